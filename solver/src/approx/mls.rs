@@ -1,0 +1,267 @@
+//! Moving-least-squares shape functions, eq. 10: Nᵀ(x) = pᵀ(x) M⁻¹(x) P W(x), with
+//! M = P W Pᵀ (eq. 4–6) and the weighting W = diag{W(x − x_i)} (eq. 8, classic MLS) or
+//! W_V = diag{W(x − x_i) V_i} (eq. 7, MLSRKPM; Liu, Li & Belytschko 1997).
+//!
+//! The basis is evaluated about a fixed centre x̄ and scaled by h for conditioning,
+//! p_j = p((x_j − x̄)/h). With γ = M⁻¹ p(x̄) the values are N_j = γᵀ p_j w_j. The gradient is the
+//! full derivative taken with x̄ held fixed (∇M⁻¹ = −M⁻¹ ∇M M⁻¹), and only then x̄ = x:
+//!
+//! ∂ₐN_j = γₐᵀ p_j w_j + γᵀ p_j ∂ₐw_j,   γₐ = M⁻¹ (∂ₐp(x̄) − ∂ₐM γ),   ∂ₐM = Σ_k p_k p_kᵀ ∂ₐw_k.
+//!
+//! M is solved by its Cholesky factor (1 + D solves), never inverted. A point whose moment matrix
+//! is singular to working precision is refused with [`ShapeError::Singular`]: it has too few
+//! neighbours for the basis, or they lie on a line.
+
+use super::{Approximation, Cloud, ShapeError};
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use nalgebra::{SMatrix, SVector};
+
+/// A polynomial basis p(ξ) of size M in D dimensions, in scaled coordinates ξ = (x − x̄)/h.
+pub trait Basis<const D: usize, const M: usize>: Copy + Default + Send + Sync + 'static {
+    /// p(ξ).
+    fn p(xi: &Vector<D>) -> SVector<f64, M>;
+    /// ∂p/∂ξₐ at ξ = 0, for each axis a.
+    fn dp_at_centre() -> [SVector<f64, M>; D];
+}
+
+/// Linear basis p = [1, ξ₁, …, ξ_D], M = D + 1.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Linear;
+
+/// Quadratic basis p = [1, ξₐ, ξₐξ_b (a ≤ b)], M = 1 + D + D(D + 1)/2.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Quadratic;
+
+fn unit_gradients<const D: usize, const M: usize>() -> [SVector<f64, M>; D] {
+    std::array::from_fn(|a| {
+        let mut e = SVector::<f64, M>::zeros();
+        e[1 + a] = 1.0;
+        e
+    })
+}
+
+impl Basis<2, 3> for Linear {
+    #[inline]
+    fn p(xi: &Vector<2>) -> SVector<f64, 3> {
+        SVector::<f64, 3>::new(1.0, xi[0], xi[1])
+    }
+    fn dp_at_centre() -> [SVector<f64, 3>; 2] {
+        unit_gradients()
+    }
+}
+
+impl Basis<3, 4> for Linear {
+    #[inline]
+    fn p(xi: &Vector<3>) -> SVector<f64, 4> {
+        SVector::<f64, 4>::new(1.0, xi[0], xi[1], xi[2])
+    }
+    fn dp_at_centre() -> [SVector<f64, 4>; 3] {
+        unit_gradients()
+    }
+}
+
+impl Basis<2, 6> for Quadratic {
+    #[inline]
+    fn p(xi: &Vector<2>) -> SVector<f64, 6> {
+        let (x, y) = (xi[0], xi[1]);
+        SVector::<f64, 6>::from([1.0, x, y, x * x, x * y, y * y])
+    }
+    fn dp_at_centre() -> [SVector<f64, 6>; 2] {
+        unit_gradients()
+    }
+}
+
+impl Basis<3, 10> for Quadratic {
+    #[inline]
+    fn p(xi: &Vector<3>) -> SVector<f64, 10> {
+        let (x, y, z) = (xi[0], xi[1], xi[2]);
+        SVector::<f64, 10>::from([1.0, x, y, z, x * x, x * y, x * z, y * y, y * z, z * z])
+    }
+    fn dp_at_centre() -> [SVector<f64, 10>; 3] {
+        unit_gradients()
+    }
+}
+
+/// The MLS weighting: how a neighbour's kernel value enters the moment matrix.
+pub trait Weighting: Copy + Default + Send + Sync + 'static {
+    const NAME: &'static str;
+    /// The factor multiplying W(x − x_j) for a neighbour of volume `volume`.
+    fn factor(volume: f64) -> f64;
+}
+
+/// W = diag{W(x − x_i)}: classic MLS, eq. 8.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct KernelWeight;
+
+/// W_V = diag{W(x − x_i) V_i}: MLSRKPM, eq. 7.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VolumeWeight;
+
+impl Weighting for KernelWeight {
+    const NAME: &'static str = "W";
+    #[inline(always)]
+    fn factor(_: f64) -> f64 {
+        1.0
+    }
+}
+
+impl Weighting for VolumeWeight {
+    const NAME: &'static str = "W_V";
+    #[inline(always)]
+    fn factor(volume: f64) -> f64 {
+        volume
+    }
+}
+
+/// MLS shape functions with basis `B` and weighting `Wt`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Mls<B, Wt>(std::marker::PhantomData<(B, Wt)>);
+
+/// Moment matrix M and its derivatives ∂ₐM at x; also stores w_j in `n` and ∇w_j in `grad`.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
+    kernel: &ScaledKernel<K, D>,
+    inv_h: f64,
+    x: &Vector<D>,
+    cloud: &Cloud<D>,
+    nbrs: &[u32],
+    n: &mut [f64],
+    grad: &mut [Vector<D>],
+) -> (SMatrix<f64, M, M>, [SMatrix<f64, M, M>; D]) {
+    let mut m = SMatrix::<f64, M, M>::zeros();
+    let mut dm = [SMatrix::<f64, M, M>::zeros(); D];
+    for (s, &j) in nbrs.iter().enumerate() {
+        let j = j as usize;
+        let xj = cloud.positions[j];
+        let (w, dw) = kernel.value_gradient(&(x - xj));
+        let f = Wt::factor(cloud.volumes[j]);
+        let (w, dw) = (w * f, dw * f);
+        n[s] = w;
+        grad[s] = dw;
+        let p = B::p(&((xj - x) * inv_h));
+        // only the upper triangle is accumulated; the lower is mirrored below
+        for c in 0..M {
+            for r in 0..=c {
+                let pp = p[r] * p[c];
+                m[(r, c)] += pp * w;
+                for a in 0..D {
+                    dm[a][(r, c)] += pp * dw[a];
+                }
+            }
+        }
+    }
+    for c in 0..M {
+        for r in 0..c {
+            m[(c, r)] = m[(r, c)];
+            for mat in dm.iter_mut() {
+                mat[(c, r)] = mat[(r, c)];
+            }
+        }
+    }
+    (m, dm)
+}
+
+/// The shared MLS row: see the module documentation for the formulas.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
+    kernel: &ScaledKernel<K, D>,
+    h: f64,
+    x: &Vector<D>,
+    cloud: &Cloud<D>,
+    nbrs: &[u32],
+    n: &mut [f64],
+    grad: &mut [Vector<D>],
+    point: usize,
+) -> Result<(), ShapeError> {
+    let inv_h = 1.0 / h;
+    let singular = ShapeError::Singular {
+        point,
+        neighbours: nbrs.len(),
+    };
+    if nbrs.len() < M {
+        return Err(singular);
+    }
+    let (m, dm) = moments::<K, B, Wt, D, M>(kernel, inv_h, x, cloud, nbrs, n, grad);
+    let chol = m.cholesky().ok_or(singular)?;
+    // The Cholesky pivots bound the condition number from below: κ(M) ≥ (max Lᵢᵢ / min Lᵢᵢ)².
+    // A pivot ratio below √(1e3·ε) means M is singular to working precision.
+    let diag = chol.l_dirty().diagonal();
+    if diag.min() <= (1e3 * f64::EPSILON).sqrt() * diag.max() {
+        return Err(singular);
+    }
+    let mut e0 = SVector::<f64, M>::zeros();
+    e0[0] = 1.0;
+    let gamma = chol.solve(&e0);
+    let dp = B::dp_at_centre();
+    let gamma_d: [SVector<f64, M>; D] =
+        std::array::from_fn(|a| chol.solve(&(dp[a] * inv_h - dm[a] * gamma)));
+    for (s, &j) in nbrs.iter().enumerate() {
+        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h));
+        let gp = gamma.dot(&p);
+        let w = n[s];
+        let dw = grad[s];
+        n[s] = gp * w;
+        grad[s] = Vector::<D>::from_fn(|a, _| gamma_d[a].dot(&p) * w + gp * dw[a]);
+    }
+    Ok(())
+}
+
+fn mls_condition<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
+    kernel: &ScaledKernel<K, D>,
+    h: f64,
+    x: &Vector<D>,
+    cloud: &Cloud<D>,
+    nbrs: &[u32],
+) -> f64 {
+    let mut n = vec![0.0; nbrs.len()];
+    let mut g = vec![Vector::<D>::zeros(); nbrs.len()];
+    let (m, _) = moments::<K, B, Wt, D, M>(kernel, 1.0 / h, x, cloud, nbrs, &mut n, &mut g);
+    let eig = nalgebra::DMatrix::from_column_slice(M, M, m.as_slice()).symmetric_eigenvalues();
+    let (lo, hi) = (eig.min(), eig.max());
+    if lo <= 0.0 {
+        f64::INFINITY
+    } else {
+        hi / lo
+    }
+}
+
+macro_rules! mls_for {
+    ($basis:ty, $d:literal, $m:literal, $name:literal) => {
+        impl<Wt: Weighting> Approximation<$d> for Mls<$basis, Wt> {
+            const NAME: &'static str = $name;
+            const MIN_NEIGHBOURS: usize = $m;
+
+            #[inline]
+            fn row<K: Kernel>(
+                kernel: &ScaledKernel<K, $d>,
+                h: f64,
+                x: &Vector<$d>,
+                cloud: &Cloud<$d>,
+                nbrs: &[u32],
+                n: &mut [f64],
+                grad: &mut [Vector<$d>],
+                point: usize,
+            ) -> Result<(), ShapeError> {
+                mls_row::<K, $basis, Wt, $d, $m>(kernel, h, x, cloud, nbrs, n, grad, point)
+            }
+
+            fn condition<K: Kernel>(
+                kernel: &ScaledKernel<K, $d>,
+                h: f64,
+                x: &Vector<$d>,
+                cloud: &Cloud<$d>,
+                nbrs: &[u32],
+            ) -> f64 {
+                mls_condition::<K, $basis, Wt, $d, $m>(kernel, h, x, cloud, nbrs)
+            }
+        }
+    };
+}
+
+mls_for!(Linear, 2, 3, "mls_linear");
+mls_for!(Linear, 3, 4, "mls_linear");
+mls_for!(Quadratic, 2, 6, "mls_quadratic");
+mls_for!(Quadratic, 3, 10, "mls_quadratic");

@@ -1,0 +1,233 @@
+//! Shape functions N_j(x) and ∇N_j(x) for every neighbour j of an evaluation point x (paper §2).
+//!
+//! The variants, one type each behind [`Approximation`]:
+//! - [`ClassicSph`]: the kernel estimate N_j = V_j W(x − x_j);
+//! - [`CorrectedSph`]: Shepard-normalised kernel with the Bonet & Lok (1999) gradient correction;
+//! - [`Mls`] with a [`Linear`] or [`Quadratic`] basis and weighting [`KernelWeight`] (W, eq. 8,
+//!   classic MLS) or [`VolumeWeight`] (W_V, eq. 7, MLSRKPM): eq. 10 with the full derivative.
+//!
+//! Values are stored row by row beside the [`NeighborList`] they were computed for: entry s of
+//! [`ShapeFunctions::n`] and [`ShapeFunctions::grad`] belongs to the pair (k, indices[s]).
+
+mod bonet_lok1999;
+mod classic_sph;
+mod mls;
+
+pub use bonet_lok1999::CorrectedSph;
+pub use classic_sph::ClassicSph;
+pub use mls::{Basis, KernelWeight, Linear, Mls, Quadratic, VolumeWeight, Weighting};
+
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbors::NeighborList;
+use crate::par::try_fill_rows2;
+
+/// The particles that carry the nodal values: positions (m) and tributary volumes V_j (m^D).
+#[derive(Clone, Copy, Debug)]
+pub struct Cloud<'a, const D: usize> {
+    pub positions: &'a [Vector<D>],
+    pub volumes: &'a [f64],
+}
+
+/// Why a row of shape functions could not be formed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShapeError {
+    /// The moment matrix (MLS) or the gradient-correction matrix (corrected SPH) at evaluation
+    /// point `point` is singular to working precision: too few neighbours, or neighbours on a
+    /// line. `neighbours` is the count found within the support.
+    Singular { point: usize, neighbours: usize },
+}
+
+impl std::fmt::Display for ShapeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShapeError::Singular { point, neighbours } => write!(
+                f,
+                "singular moment matrix at evaluation point {point} ({neighbours} neighbours in \
+                 the support): too few neighbours for the basis; increase h/dx"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ShapeError {}
+
+/// One way of building shape functions from a kernel and a particle cloud.
+pub trait Approximation<const D: usize>: Copy + Default + Send + Sync + 'static {
+    /// Name used in scene files and reports.
+    const NAME: &'static str;
+    /// The smallest number of neighbours a point needs for a non-singular row.
+    const MIN_NEIGHBOURS: usize;
+
+    /// Fills `n[s]`, `grad[s]` for the neighbours `nbrs[s]` of the point `x`. `point` is only
+    /// used to name the point in an error. Must write every entry of `n` and `grad`.
+    #[allow(clippy::too_many_arguments)]
+    fn row<K: Kernel>(
+        kernel: &ScaledKernel<K, D>,
+        h: f64,
+        x: &Vector<D>,
+        cloud: &Cloud<D>,
+        nbrs: &[u32],
+        n: &mut [f64],
+        grad: &mut [Vector<D>],
+        point: usize,
+    ) -> Result<(), ShapeError>;
+
+    /// The 2-norm condition number of the matrix this approximation solves at `x` (the MLS moment
+    /// matrix, the Bonet–Lok correction matrix; 1 for classic SPH). For studies, not hot loops.
+    fn condition<K: Kernel>(
+        kernel: &ScaledKernel<K, D>,
+        h: f64,
+        x: &Vector<D>,
+        cloud: &Cloud<D>,
+        nbrs: &[u32],
+    ) -> f64;
+}
+
+/// Shape-function values and gradients for every (point, neighbour) pair of a [`NeighborList`].
+#[derive(Clone, Debug, Default)]
+pub struct ShapeFunctions<const D: usize> {
+    /// N_j(x_k), aligned with `NeighborList::indices`.
+    pub n: Vec<f64>,
+    /// ∇N_j(x_k) (1/m), aligned with `NeighborList::indices`.
+    pub grad: Vec<Vector<D>>,
+}
+
+impl<const D: usize> ShapeFunctions<D> {
+    /// Computes the shape functions at `points` for the neighbour rows `nbrs`.
+    pub fn compute<K: Kernel, A: Approximation<D>>(
+        h: f64,
+        points: &[Vector<D>],
+        cloud: &Cloud<D>,
+        nbrs: &NeighborList,
+    ) -> Result<Self, ShapeError> {
+        let mut out = Self::default();
+        out.recompute::<K, A>(h, points, cloud, nbrs)?;
+        Ok(out)
+    }
+
+    /// Recomputes in place, reusing the allocations (the per-step path of the solver).
+    /// On error the first failing point (lowest index) is reported, for any thread count.
+    pub fn recompute<K: Kernel, A: Approximation<D>>(
+        &mut self,
+        h: f64,
+        points: &[Vector<D>],
+        cloud: &Cloud<D>,
+        nbrs: &NeighborList,
+    ) -> Result<(), ShapeError> {
+        assert_eq!(points.len(), nbrs.len(), "one neighbour row per evaluation point");
+        let kernel = ScaledKernel::<K, D>::new(h);
+        self.n.resize(nbrs.pairs(), 0.0);
+        self.grad.resize(nbrs.pairs(), Vector::zeros());
+        try_fill_rows2(&nbrs.offsets, &mut self.n, &mut self.grad, nbrs.len(), &|k, n, g| {
+            A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k)
+        })
+    }
+}
+
+/// The approximation variants a scene or study can name, for the one dispatch at the top.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ApproxKind {
+    ClassicSph,
+    CorrectedSph,
+    MlsLinear,
+    MlsQuadratic,
+}
+
+/// The MLS weighting: W (eq. 8, classic MLS) or W_V (eq. 7, MLSRKPM).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightingKind {
+    /// W = diag{W(x − x_i)}, eq. 8.
+    Kernel,
+    /// W_V = diag{W(x − x_i) V_i}, eq. 7.
+    Volume,
+}
+
+impl ApproxKind {
+    pub const ALL: [ApproxKind; 4] = [
+        ApproxKind::ClassicSph,
+        ApproxKind::CorrectedSph,
+        ApproxKind::MlsLinear,
+        ApproxKind::MlsQuadratic,
+    ];
+
+    /// True for the MLS variants, the only ones the weighting applies to.
+    pub fn is_mls(self) -> bool {
+        matches!(self, ApproxKind::MlsLinear | ApproxKind::MlsQuadratic)
+    }
+
+    /// Polynomial degree the approximation reproduces exactly (0 for classic SPH, which
+    /// reproduces nothing exactly on a general cloud).
+    pub fn degree(self) -> usize {
+        match self {
+            ApproxKind::ClassicSph => 0,
+            ApproxKind::CorrectedSph => 0,
+            ApproxKind::MlsLinear => 1,
+            ApproxKind::MlsQuadratic => 2,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ApproxKind::ClassicSph => "classic_sph",
+            ApproxKind::CorrectedSph => "corrected_sph",
+            ApproxKind::MlsLinear => "mls_linear",
+            ApproxKind::MlsQuadratic => "mls_quadratic",
+        }
+    }
+}
+
+impl WeightingKind {
+    pub const ALL: [WeightingKind; 2] = [WeightingKind::Kernel, WeightingKind::Volume];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            WeightingKind::Kernel => "W",
+            WeightingKind::Volume => "W_V",
+        }
+    }
+}
+
+/// Calls `$body` with `$A` bound to the approximation type named by `$approx` and `$weighting`
+/// (the weighting is ignored by the SPH variants): the one place where the runtime choice becomes
+/// a type.
+#[macro_export]
+macro_rules! with_approx {
+    ($approx:expr, $weighting:expr, $A:ident => $body:expr) => {{
+        use $crate::approx::{
+            ApproxKind as __Ak, KernelWeight, Linear, Mls, Quadratic, VolumeWeight,
+            WeightingKind as __Wk,
+        };
+        match ($approx, $weighting) {
+            (__Ak::ClassicSph, _) => {
+                type $A = $crate::approx::ClassicSph;
+                $body
+            }
+            (__Ak::CorrectedSph, _) => {
+                type $A = $crate::approx::CorrectedSph;
+                $body
+            }
+            (__Ak::MlsLinear, __Wk::Kernel) => {
+                type $A = Mls<Linear, KernelWeight>;
+                $body
+            }
+            (__Ak::MlsLinear, __Wk::Volume) => {
+                type $A = Mls<Linear, VolumeWeight>;
+                $body
+            }
+            (__Ak::MlsQuadratic, __Wk::Kernel) => {
+                type $A = Mls<Quadratic, KernelWeight>;
+                $body
+            }
+            (__Ak::MlsQuadratic, __Wk::Volume) => {
+                type $A = Mls<Quadratic, VolumeWeight>;
+                $body
+            }
+        }
+    }};
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,170 @@
+//! Smoothing kernels W(r, h) = σ_D / h^D · f(q), q = |r| / h (paper §2, the kernel of eq. 2).
+//!
+//! One file per kernel behind one [`Kernel`] trait. Every kernel has compact support: W = 0 for
+//! q ≥ [`Kernel::SUPPORT`], i.e. for |r| ≥ SUPPORT·h. **The support radius is SUPPORT·h, in units of
+//! h** — 2h for the cubic spline and the Wendland kernels, 3h for the quintic spline and the
+//! truncated Gaussian. Normalisation σ_D makes ∫W dV = 1 in D = 2 and D = 3.
+
+mod cubic_spline;
+mod gaussian;
+mod quintic_spline;
+mod wendland_c2;
+mod wendland_c4;
+
+pub use cubic_spline::CubicSpline;
+pub use gaussian::TruncatedGaussian;
+pub use quintic_spline::QuinticSpline;
+pub use wendland_c2::WendlandC2;
+pub use wendland_c4::WendlandC4;
+
+use crate::math::Vector;
+
+/// A radially symmetric smoothing kernel with compact support.
+///
+/// Implementors give the dimensionless profile f(q) and its derivative; the trait turns them
+/// into W(r, h) and ∇W in any dimension through [`ScaledKernel`].
+pub trait Kernel: Copy + Default + Send + Sync + 'static {
+    /// Support radius in units of h: f(q) = 0 for q ≥ SUPPORT.
+    const SUPPORT: f64;
+    /// Name used in scene files and reports (snake_case).
+    const NAME: &'static str;
+    /// Normalisation σ_D for dimension `dim` (2 or 3), so that ∫ σ_D/h^D f(|r|/h) dV = 1.
+    fn sigma(dim: usize) -> f64;
+    /// The profile f(q) and its derivative f'(q), for q ≥ 0.
+    fn profile(q: f64) -> (f64, f64);
+}
+
+/// A kernel at a fixed smoothing length h in dimension D, with σ_D/h^D precomputed so that the
+/// per-pair evaluation is one profile call.
+#[derive(Clone, Copy, Debug)]
+pub struct ScaledKernel<K: Kernel, const D: usize> {
+    inv_h: f64,
+    norm: f64,
+    radius_sq: f64,
+    _kernel: std::marker::PhantomData<K>,
+}
+
+impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
+    /// The kernel at smoothing length `h` (m). Panics if `h` is not positive and finite; the
+    /// scene validation refuses such input before any kernel is built.
+    pub fn new(h: f64) -> Self {
+        assert!(h.is_finite() && h > 0.0, "smoothing length must be positive, got {h}");
+        let inv_h = 1.0 / h;
+        let radius = K::SUPPORT * h;
+        Self {
+            inv_h,
+            norm: K::sigma(D) * inv_h.powi(D as i32),
+            radius_sq: radius * radius,
+            _kernel: std::marker::PhantomData,
+        }
+    }
+
+    /// The support radius SUPPORT·h (m).
+    pub fn radius(&self) -> f64 {
+        self.radius_sq.sqrt()
+    }
+
+    /// W(r, h) for the separation r = x − x_j.
+    #[inline]
+    pub fn value(&self, r: &Vector<D>) -> f64 {
+        let r2 = r.norm_squared();
+        if r2 >= self.radius_sq {
+            return 0.0;
+        }
+        self.norm * K::profile(r2.sqrt() * self.inv_h).0
+    }
+
+    /// W(r, h) and its gradient with respect to x, ∇ₓW(x − x_j, h), for r = x − x_j.
+    #[inline]
+    pub fn value_gradient(&self, r: &Vector<D>) -> (f64, Vector<D>) {
+        let r2 = r.norm_squared();
+        if r2 >= self.radius_sq {
+            return (0.0, Vector::zeros());
+        }
+        let dist = r2.sqrt();
+        let (f, df) = K::profile(dist * self.inv_h);
+        let grad = if dist > 0.0 {
+            r * (self.norm * df * self.inv_h / dist)
+        } else {
+            Vector::zeros()
+        };
+        (self.norm * f, grad)
+    }
+}
+
+/// The kernel variants a scene can name, for the one dispatch at the top of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    CubicSpline,
+    QuinticSpline,
+    WendlandC2,
+    WendlandC4,
+    TruncatedGaussian,
+}
+
+impl KernelKind {
+    /// Every kernel, in the order reports list them.
+    pub const ALL: [KernelKind; 5] = [
+        KernelKind::CubicSpline,
+        KernelKind::QuinticSpline,
+        KernelKind::WendlandC2,
+        KernelKind::WendlandC4,
+        KernelKind::TruncatedGaussian,
+    ];
+
+    /// Support radius in units of h.
+    pub fn support(self) -> f64 {
+        match self {
+            KernelKind::CubicSpline => CubicSpline::SUPPORT,
+            KernelKind::QuinticSpline => QuinticSpline::SUPPORT,
+            KernelKind::WendlandC2 => WendlandC2::SUPPORT,
+            KernelKind::WendlandC4 => WendlandC4::SUPPORT,
+            KernelKind::TruncatedGaussian => TruncatedGaussian::SUPPORT,
+        }
+    }
+
+    /// The snake_case name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelKind::CubicSpline => CubicSpline::NAME,
+            KernelKind::QuinticSpline => QuinticSpline::NAME,
+            KernelKind::WendlandC2 => WendlandC2::NAME,
+            KernelKind::WendlandC4 => WendlandC4::NAME,
+            KernelKind::TruncatedGaussian => TruncatedGaussian::NAME,
+        }
+    }
+}
+
+/// Calls `$body` with the type alias `$K` bound to the kernel type named by `$kind`: the one
+/// place where a runtime kernel choice becomes a compile-time type.
+#[macro_export]
+macro_rules! with_kernel {
+    ($kind:expr, $K:ident => $body:expr) => {
+        match $kind {
+            $crate::kernel::KernelKind::CubicSpline => {
+                type $K = $crate::kernel::CubicSpline;
+                $body
+            }
+            $crate::kernel::KernelKind::QuinticSpline => {
+                type $K = $crate::kernel::QuinticSpline;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC2 => {
+                type $K = $crate::kernel::WendlandC2;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC4 => {
+                type $K = $crate::kernel::WendlandC4;
+                $body
+            }
+            $crate::kernel::KernelKind::TruncatedGaussian => {
+                type $K = $crate::kernel::TruncatedGaussian;
+                $body
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests;

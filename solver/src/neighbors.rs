@@ -1,0 +1,228 @@
+//! Neighbour search by a cell-linked list.
+//!
+//! Particles are binned into square (cubic) cells of side ≥ the search radius and sorted by cell
+//! (a counting sort), so that the particles of one cell are contiguous in memory. A query for a
+//! point visits the 3^D cells around it. The result is a [`NeighborList`] in compressed-row form:
+//! for every query point k, the indices j of all particles with |x_k − x_j| < radius, in cell
+//! order (deterministic, independent of the number of threads).
+
+use crate::math::Vector;
+use crate::par::{fill_rows, ROW_BLOCK};
+use rayon::prelude::*;
+
+/// Particles binned into a uniform grid of cells, sorted by cell.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    origin: Vector<D>,
+    cell: f64,
+    dims: [usize; D],
+    /// `starts[c]..starts[c + 1]` is the range of `sorted` holding the particles of cell c.
+    starts: Vec<usize>,
+    /// particle indices sorted by cell
+    sorted: Vec<u32>,
+    /// positions in `sorted` order, for locality during queries
+    sorted_pos: Vec<Vector<D>>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Bins `positions` into cells of side at least `radius` (m). The cell side grows beyond the
+    /// radius only when a sparse, spread-out cloud would otherwise need more than about 4 cells
+    /// per particle; queries stay exact either way.
+    pub fn new(positions: &[Vector<D>], radius: f64) -> Self {
+        assert!(radius > 0.0 && radius.is_finite(), "search radius must be positive");
+        assert!(positions.len() < u32::MAX as usize, "too many particles for u32 indices");
+        let (mut lo, mut hi) = (Vector::<D>::repeat(0.0), Vector::<D>::repeat(0.0));
+        if let Some(first) = positions.first() {
+            lo = *first;
+            hi = *first;
+            for p in positions {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+        }
+        let max_cells = 4 * positions.len() + 64;
+        let mut cell = radius;
+        let mut dims = [1usize; D];
+        loop {
+            let mut total = 1usize;
+            for a in 0..D {
+                dims[a] = ((hi[a] - lo[a]) / cell).floor() as usize + 1;
+                total = total.saturating_mul(dims[a]);
+            }
+            if total <= max_cells {
+                break;
+            }
+            cell *= 2.0;
+        }
+        let ncells: usize = dims.iter().product();
+        let mut grid = Self {
+            origin: lo,
+            cell,
+            dims,
+            starts: vec![0; ncells + 1],
+            sorted: Vec::with_capacity(positions.len()),
+            sorted_pos: Vec::with_capacity(positions.len()),
+        };
+        let cells: Vec<usize> = positions.iter().map(|p| grid.cell_of(p)).collect();
+        for &c in &cells {
+            grid.starts[c + 1] += 1;
+        }
+        for c in 0..ncells {
+            grid.starts[c + 1] += grid.starts[c];
+        }
+        let mut next = grid.starts.clone();
+        grid.sorted.resize(positions.len(), 0);
+        for (i, &c) in cells.iter().enumerate() {
+            grid.sorted[next[c]] = i as u32;
+            next[c] += 1;
+        }
+        grid.sorted_pos = grid.sorted.iter().map(|&i| positions[i as usize]).collect();
+        grid
+    }
+
+    /// Integer cell coordinates of a point, clamped into the grid.
+    fn coords(&self, p: &Vector<D>) -> [usize; D] {
+        let mut c = [0usize; D];
+        for a in 0..D {
+            let x = ((p[a] - self.origin[a]) / self.cell).floor();
+            c[a] = if x <= 0.0 {
+                0
+            } else {
+                (x as usize).min(self.dims[a] - 1)
+            };
+        }
+        c
+    }
+
+    fn cell_of(&self, p: &Vector<D>) -> usize {
+        let c = self.coords(p);
+        let mut idx = 0;
+        for a in (0..D).rev() {
+            idx = idx * self.dims[a] + c[a];
+        }
+        idx
+    }
+
+    /// Particle indices in cell order: the order that keeps neighbours close in memory.
+    pub fn sorted_indices(&self) -> &[u32] {
+        &self.sorted
+    }
+
+    /// Calls `visit(j, x_j)` for every particle j with |x − x_j| < radius. `radius` must not
+    /// exceed the radius the grid was built for.
+    #[inline]
+    pub fn for_each_within(&self, x: &Vector<D>, radius: f64, mut visit: impl FnMut(u32, &Vector<D>)) {
+        if self.sorted.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        // Cells overlapping the box [x − r, x + r]; a query point outside the grid still finds
+        // the particles of the border cells within reach.
+        let lo = self.coords(&x.add_scalar(-radius));
+        let hi = self.coords(&x.add_scalar(radius));
+        let mut c = lo;
+        loop {
+            // visit the run of cells along axis 0 in one contiguous slice
+            let mut base = 0;
+            for a in (1..D).rev() {
+                base = base * self.dims[a] + c[a];
+            }
+            base *= self.dims[0];
+            let start = self.starts[base + lo[0]];
+            let end = self.starts[base + hi[0] + 1];
+            for s in start..end {
+                let xj = &self.sorted_pos[s];
+                if (x - xj).norm_squared() < r2 {
+                    visit(self.sorted[s], xj);
+                }
+            }
+            // advance the odometer over axes 1..D
+            let mut a = 1;
+            loop {
+                if a == D {
+                    return;
+                }
+                if c[a] < hi[a] {
+                    c[a] += 1;
+                    break;
+                }
+                c[a] = lo[a];
+                a += 1;
+            }
+        }
+    }
+}
+
+/// For every query point k, the particles j with |x_k − x_j| < radius, in compressed rows.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NeighborList {
+    /// Row k is `indices[offsets[k]..offsets[k + 1]]`.
+    pub offsets: Vec<usize>,
+    /// Neighbour particle indices.
+    pub indices: Vec<u32>,
+}
+
+impl NeighborList {
+    /// Neighbours of every point of `points` among the particles binned in `grid`.
+    pub fn query<const D: usize>(grid: &CellGrid<D>, points: &[Vector<D>], radius: f64) -> Self {
+        let mut list = Self::default();
+        list.rebuild(grid, points, radius);
+        list
+    }
+
+    /// Neighbours of every particle among the particles themselves (each particle is its own
+    /// neighbour).
+    pub fn of_particles<const D: usize>(positions: &[Vector<D>], radius: f64) -> Self {
+        let grid = CellGrid::new(positions, radius);
+        Self::query(&grid, positions, radius)
+    }
+
+    /// Recomputes the list in place, reusing its allocations.
+    pub fn rebuild<const D: usize>(&mut self, grid: &CellGrid<D>, points: &[Vector<D>], radius: f64) {
+        assert!(radius <= grid.cell, "query radius exceeds the grid's cell size");
+        self.offsets.clear();
+        self.offsets.resize(points.len() + 1, 0);
+        let counts = &mut self.offsets[1..];
+        counts.par_iter_mut().with_min_len(ROW_BLOCK).enumerate().for_each(|(k, n)| {
+            let mut count = 0;
+            grid.for_each_within(&points[k], radius, |_, _| count += 1);
+            *n = count;
+        });
+        for k in 0..points.len() {
+            self.offsets[k + 1] += self.offsets[k];
+        }
+        self.indices.clear();
+        self.indices.resize(self.offsets[points.len()], 0);
+        fill_rows(&self.offsets, &mut self.indices, |k, row| {
+            let mut slot = 0;
+            grid.for_each_within(&points[k], radius, |j, _| {
+                row[slot] = j;
+                slot += 1;
+            });
+        });
+    }
+
+    /// Number of rows (query points).
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// True when there are no query points.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Number of (point, neighbour) pairs.
+    pub fn pairs(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// The neighbours of point k.
+    #[inline]
+    pub fn row(&self, k: usize) -> &[u32] {
+        &self.indices[self.offsets[k]..self.offsets[k + 1]]
+    }
+}
+
+#[cfg(test)]
+mod tests;

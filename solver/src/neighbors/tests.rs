@@ -1,0 +1,110 @@
+//! The cell-linked list against brute force on uniform, jittered and clustered clouds, in 2D and
+//! 3D, and on the degenerate empty and single-particle sets.
+
+use super::*;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn brute_force<const D: usize>(points: &[Vector<D>], particles: &[Vector<D>], r: f64) -> Vec<Vec<u32>> {
+    points
+        .iter()
+        .map(|x| {
+            (0..particles.len() as u32)
+                .filter(|&j| (x - particles[j as usize]).norm_squared() < r * r)
+                .collect()
+        })
+        .collect()
+}
+
+fn assert_matches<const D: usize>(points: &[Vector<D>], particles: &[Vector<D>], r: f64) {
+    let grid = CellGrid::new(particles, r);
+    let list = NeighborList::query(&grid, points, r);
+    let expected = brute_force(points, particles, r);
+    assert_eq!(list.len(), points.len());
+    for (k, want) in expected.iter().enumerate() {
+        let mut got = list.row(k).to_vec();
+        got.sort_unstable();
+        assert_eq!(&got, want, "row {k}");
+    }
+}
+
+fn lattice<const D: usize>(n: usize, dx: f64) -> Vec<Vector<D>> {
+    (0..n.pow(D as u32))
+        .map(|idx| {
+            let mut rest = idx;
+            Vector::<D>::from_fn(|_, _| {
+                let c = rest % n;
+                rest /= n;
+                (c as f64 + 0.5) * dx
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn uniform_lattice_matches_brute_force() {
+    assert_matches(&lattice::<2>(30, 0.1), &lattice::<2>(30, 0.1), 0.26);
+    assert_matches(&lattice::<3>(10, 0.1), &lattice::<3>(10, 0.1), 0.21);
+}
+
+#[test]
+fn jittered_lattice_matches_brute_force() {
+    let mut rng = Pcg64::seed_from_u64(7);
+    let mut pts = lattice::<2>(40, 0.05);
+    for p in &mut pts {
+        p.apply(|c| *c += rng.gen_range(-0.3..0.3) * 0.05);
+    }
+    assert_matches(&pts, &pts, 0.15);
+    // query points that are not particles, some outside the cloud
+    let queries: Vec<Vector<2>> = (0..500)
+        .map(|_| Vector::<2>::new(rng.gen_range(-0.3..2.3), rng.gen_range(-0.3..2.3)))
+        .collect();
+    assert_matches(&queries, &pts, 0.15);
+}
+
+#[test]
+fn clustered_cloud_matches_brute_force() {
+    // two dense clusters far apart: the grid must coarsen its cells rather than allocate
+    // (distance / radius)^D of them, and stay exact.
+    let mut rng = Pcg64::seed_from_u64(11);
+    let mut pts: Vec<Vector<3>> = Vec::new();
+    for centre in [0.0, 1.0e4] {
+        for _ in 0..400 {
+            pts.push(Vector::<3>::new(
+                centre + rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            ));
+        }
+    }
+    assert_matches(&pts, &pts, 0.3);
+}
+
+#[test]
+fn empty_and_single_particle_sets() {
+    let empty: Vec<Vector<2>> = Vec::new();
+    let list = NeighborList::of_particles(&empty, 1.0);
+    assert!(list.is_empty());
+    assert_eq!(list.pairs(), 0);
+    // queries against an empty cloud find nothing
+    let grid = CellGrid::new(&empty, 1.0);
+    let list = NeighborList::query(&grid, &[Vector::<2>::zeros()], 1.0);
+    assert_eq!(list.row(0), &[] as &[u32]);
+
+    let one = vec![Vector::<2>::new(3.0, -2.0)];
+    let list = NeighborList::of_particles(&one, 0.5);
+    assert_eq!(list.row(0), &[0]);
+}
+
+#[test]
+fn neighbour_rows_do_not_depend_on_thread_count() {
+    let mut rng = Pcg64::seed_from_u64(3);
+    let pts: Vec<Vector<2>> = (0..20_000)
+        .map(|_| Vector::<2>::new(rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)))
+        .collect();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let a = one.install(|| NeighborList::of_particles(&pts, 0.02));
+    let b = two.install(|| NeighborList::of_particles(&pts, 0.02));
+    assert_eq!(a, b);
+}

@@ -1,0 +1,77 @@
+//! Deterministic row-parallel loops over compressed-row data.
+//!
+//! Every pass of the solver is a loop over rows (particles or evaluation points) that writes only
+//! its own row. The helpers here split the row range recursively with `rayon::join` and hand each
+//! task disjoint mutable slices, so no locks or atomics are needed and the result does not depend
+//! on the number of threads.
+
+/// Rows per sequential leaf task.
+pub const ROW_BLOCK: usize = 128;
+
+/// Calls `f(k, row_k)` for every row k, where row k is `data[offsets[k]..offsets[k + 1]]`.
+pub fn fill_rows<T: Send, F>(offsets: &[usize], data: &mut [T], f: F)
+where
+    F: Fn(usize, &mut [T]) + Sync,
+{
+    let rows = offsets.len().saturating_sub(1);
+    let _ = try_fill_rows2(offsets, data, &mut [] as &mut [()], rows, &|k, a, _: &mut [()]| {
+        f(k, a);
+        Ok::<(), ()>(())
+    });
+}
+
+/// Calls `f(k, a_k, b_k)` for every row k over two arrays that share the row layout
+/// (`b` may instead be empty, for callers that need one array). Returns the error of the lowest
+/// failing row, whatever the thread count.
+pub fn try_fill_rows2<A: Send, B: Send, E: Send, F>(
+    offsets: &[usize],
+    a: &mut [A],
+    b: &mut [B],
+    rows: usize,
+    f: &F,
+) -> Result<(), E>
+where
+    F: Fn(usize, &mut [A], &mut [B]) -> Result<(), E> + Sync,
+{
+    split(offsets, a, b, 0, rows, f)
+}
+
+fn split<A: Send, B: Send, E: Send, F>(
+    offsets: &[usize],
+    a: &mut [A],
+    b: &mut [B],
+    first: usize,
+    last: usize,
+    f: &F,
+) -> Result<(), E>
+where
+    F: Fn(usize, &mut [A], &mut [B]) -> Result<(), E> + Sync,
+{
+    let base = offsets[first];
+    if last - first <= ROW_BLOCK {
+        let mut result = Ok(());
+        for k in first..last {
+            let (lo, hi) = (offsets[k] - base, offsets[k + 1] - base);
+            let bk = if b.is_empty() { &mut [][..] } else { &mut b[lo..hi] };
+            if let Err(e) = f(k, &mut a[lo..hi], bk) {
+                if result.is_ok() {
+                    result = Err(e);
+                }
+            }
+        }
+        return result;
+    }
+    let mid = first + (last - first) / 2;
+    let cut = offsets[mid] - base;
+    let (a_lo, a_hi) = a.split_at_mut(cut);
+    let (b_lo, b_hi) = if b.is_empty() {
+        (&mut [][..], &mut [][..])
+    } else {
+        b.split_at_mut(cut)
+    };
+    let (lo, hi) = rayon::join(
+        || split(offsets, a_lo, b_lo, first, mid, f),
+        || split(offsets, a_hi, b_hi, mid, last, f),
+    );
+    lo.and(hi)
+}
