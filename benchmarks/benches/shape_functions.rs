@@ -1,1 +1,92 @@
-fn main(){}
+//! Neighbour search and the shape-function pass, 2D jittered clouds of 10k and 100k particles,
+//! linear and quadratic MLS (cubic spline, W_V), one thread and all threads. Throughput is
+//! reported in particles per second. Brute-force neighbour search at 10k is the baseline.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use galsph::approx::{Linear, Mls, Quadratic, VolumeWeight};
+use galsph::kernel::CubicSpline;
+use galsph::{Approximation, Cloud, Kernel, NeighborList, ShapeFunctions};
+use galsph_bench::{jittered_cloud, pool};
+use std::hint::black_box;
+
+const SIZES: [usize; 2] = [10_000, 100_000];
+
+fn thread_counts() -> Vec<usize> {
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if all > 1 {
+        vec![1, all]
+    } else {
+        vec![1]
+    }
+}
+
+fn neighbours(c: &mut Criterion) {
+    let mut g = c.benchmark_group("neighbours");
+    g.sample_size(10);
+    for n in SIZES {
+        let (pts, _, dx) = jittered_cloud(n);
+        let radius = 3.0 * dx;
+        g.throughput(Throughput::Elements(pts.len() as u64));
+        for threads in thread_counts() {
+            let p = pool(threads);
+            g.bench_with_input(
+                BenchmarkId::new(format!("cell_list/{threads}t"), n),
+                &n,
+                |b, _| b.iter(|| p.install(|| black_box(NeighborList::of_particles(&pts, radius)))),
+            );
+        }
+        if n == SIZES[0] {
+            g.bench_with_input(BenchmarkId::new("brute_force/1t", n), &n, |b, _| {
+                b.iter(|| {
+                    let mut pairs = 0usize;
+                    for x in &pts {
+                        pairs += pts
+                            .iter()
+                            .filter(|y| (x - *y).norm_squared() < radius * radius)
+                            .count();
+                    }
+                    black_box(pairs)
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn shape_pass<A: Approximation<2>>(c: &mut Criterion, name: &str, support_dx: f64) {
+    let mut g = c.benchmark_group(format!("shape_functions/{name}"));
+    g.sample_size(10);
+    for n in SIZES {
+        let (pts, vols, dx) = jittered_cloud(n);
+        let radius = support_dx * dx;
+        let h = radius / CubicSpline::SUPPORT;
+        let nbrs = NeighborList::of_particles(&pts, radius);
+        let cloud = Cloud {
+            positions: &pts,
+            volumes: &vols,
+        };
+        let mut sf = ShapeFunctions::<2>::default();
+        g.throughput(Throughput::Elements(pts.len() as u64));
+        for threads in thread_counts() {
+            let p = pool(threads);
+            g.bench_with_input(BenchmarkId::new(format!("{threads}t"), n), &n, |b, _| {
+                b.iter(|| {
+                    p.install(|| {
+                        sf.recompute::<CubicSpline, A>(h, &pts, &cloud, &nbrs)
+                            .unwrap()
+                    });
+                    black_box(&sf);
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn shape_functions(c: &mut Criterion) {
+    shape_pass::<Mls<Linear, VolumeWeight>>(c, "mls_linear", 3.0);
+    shape_pass::<Mls<Quadratic, VolumeWeight>>(c, "mls_quadratic", 4.0);
+}
+
+criterion_group!(benches, neighbours, shape_functions);
+criterion_main!(benches);

@@ -29,8 +29,14 @@ impl<const D: usize> CellGrid<D> {
     /// radius only when a sparse, spread-out cloud would otherwise need more than about 4 cells
     /// per particle; queries stay exact either way.
     pub fn new(positions: &[Vector<D>], radius: f64) -> Self {
-        assert!(radius > 0.0 && radius.is_finite(), "search radius must be positive");
-        assert!(positions.len() < u32::MAX as usize, "too many particles for u32 indices");
+        assert!(
+            radius > 0.0 && radius.is_finite(),
+            "search radius must be positive"
+        );
+        assert!(
+            positions.len() < u32::MAX as usize,
+            "too many particles for u32 indices"
+        );
         let (mut lo, mut hi) = (Vector::<D>::repeat(0.0), Vector::<D>::repeat(0.0));
         if let Some(first) = positions.first() {
             lo = *first;
@@ -111,7 +117,12 @@ impl<const D: usize> CellGrid<D> {
     /// Calls `visit(j, x_j)` for every particle j with |x − x_j| < radius. `radius` must not
     /// exceed the radius the grid was built for.
     #[inline]
-    pub fn for_each_within(&self, x: &Vector<D>, radius: f64, mut visit: impl FnMut(u32, &Vector<D>)) {
+    pub fn for_each_within(
+        &self,
+        x: &Vector<D>,
+        radius: f64,
+        mut visit: impl FnMut(u32, &Vector<D>),
+    ) {
         if self.sorted.is_empty() {
             return;
         }
@@ -178,16 +189,28 @@ impl NeighborList {
     }
 
     /// Recomputes the list in place, reusing its allocations.
-    pub fn rebuild<const D: usize>(&mut self, grid: &CellGrid<D>, points: &[Vector<D>], radius: f64) {
-        assert!(radius <= grid.cell, "query radius exceeds the grid's cell size");
+    pub fn rebuild<const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        points: &[Vector<D>],
+        radius: f64,
+    ) {
+        assert!(
+            radius <= grid.cell,
+            "query radius exceeds the grid's cell size"
+        );
         self.offsets.clear();
         self.offsets.resize(points.len() + 1, 0);
         let counts = &mut self.offsets[1..];
-        counts.par_iter_mut().with_min_len(ROW_BLOCK).enumerate().for_each(|(k, n)| {
-            let mut count = 0;
-            grid.for_each_within(&points[k], radius, |_, _| count += 1);
-            *n = count;
-        });
+        counts
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(k, n)| {
+                let mut count = 0;
+                grid.for_each_within(&points[k], radius, |_, _| count += 1);
+                *n = count;
+            });
         for k in 0..points.len() {
             self.offsets[k + 1] += self.offsets[k];
         }

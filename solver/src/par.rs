@@ -14,10 +14,16 @@ where
     F: Fn(usize, &mut [T]) + Sync,
 {
     let rows = offsets.len().saturating_sub(1);
-    let _ = try_fill_rows2(offsets, data, &mut [] as &mut [()], rows, &|k, a, _: &mut [()]| {
-        f(k, a);
-        Ok::<(), ()>(())
-    });
+    let _ = try_fill_rows2(
+        offsets,
+        data,
+        &mut [] as &mut [()],
+        rows,
+        &|k, a, _: &mut [()]| {
+            f(k, a);
+            Ok::<(), ()>(())
+        },
+    );
 }
 
 /// Calls `f(k, a_k, b_k)` for every row k over two arrays that share the row layout
@@ -52,7 +58,11 @@ where
         let mut result = Ok(());
         for k in first..last {
             let (lo, hi) = (offsets[k] - base, offsets[k + 1] - base);
-            let bk = if b.is_empty() { &mut [][..] } else { &mut b[lo..hi] };
+            let bk = if b.is_empty() {
+                &mut [][..]
+            } else {
+                &mut b[lo..hi]
+            };
             if let Err(e) = f(k, &mut a[lo..hi], bk) {
                 if result.is_ok() {
                     result = Err(e);

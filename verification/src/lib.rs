@@ -1,1 +1,10 @@
-pub fn x(){}
+//! # galsph-verify
+//!
+//! Verification cases, convergence studies and their reports for [`galsph`], and the `galsph`
+//! command line. A case is a scene builder with its metrics and exact solution; a study runs
+//! cases over resolutions and variants and produces a [`report::StudyReport`]; the same study
+//! function serves `cargo test` (at [`report::Level::Quick`]) and `galsph report`.
+
+pub mod cases;
+pub mod report;
+pub mod studies;

@@ -1,1 +1,146 @@
-fn main(){}
+//! The `galsph` command line: `galsph report [STUDY…]` regenerates the verification reports.
+
+use clap::{Parser, Subcommand};
+use galsph_verify::report::{write_index, write_study, Level};
+use galsph_verify::studies::{find, STUDIES};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "galsph",
+    version,
+    about = "Galerkin SPH with MLS shape functions: runs, studies and reports"
+)]
+struct Cli {
+    /// Worker threads (default: all cores). Results are bitwise identical for any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run verification studies and write reports/<study>/ (README.md, plots, metrics.json)
+    /// and the index reports/README.md.
+    Report {
+        /// Studies to run (default: all). `galsph list` names them.
+        studies: Vec<String>,
+        /// Add the heavier resolutions.
+        #[arg(long, conflicts_with = "quick")]
+        full: bool,
+        /// Only the quick resolutions that `cargo test` uses.
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "reports")]
+        out: PathBuf,
+        /// Exit with status 1 when a gate fails (the report is written either way).
+        #[arg(long)]
+        strict: bool,
+    },
+    /// List the studies.
+    List,
+}
+
+/// A user-facing failure: one line on stderr and exit status 2.
+fn fail(msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("galsph: error: {msg}");
+    ExitCode::from(2)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            return fail("--threads must be at least 1");
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            return fail(format!("cannot start {n} threads: {e}"));
+        }
+    }
+    match cli.command {
+        Command::List => {
+            for s in STUDIES {
+                println!("{:<20} {}", s.name, s.about);
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Report {
+            studies,
+            full,
+            quick,
+            out,
+            strict,
+        } => {
+            let level = if full {
+                Level::Full
+            } else if quick {
+                Level::Quick
+            } else {
+                Level::Default
+            };
+            let mut chosen = Vec::new();
+            for name in &studies {
+                match find(name) {
+                    Some(s) => chosen.push(s),
+                    None => {
+                        let known: Vec<&str> = STUDIES.iter().map(|s| s.name).collect();
+                        return fail(format!(
+                            "unknown study '{name}' (known: {})",
+                            known.join(", ")
+                        ));
+                    }
+                }
+            }
+            if chosen.is_empty() {
+                chosen = STUDIES.iter().collect();
+            }
+            if let Err(e) = std::fs::create_dir_all(&out) {
+                return fail(format!("cannot create {}: {e}", out.display()));
+            }
+            let mut failed_gates = 0;
+            for study in chosen {
+                eprintln!("galsph: running {} ({level:?})", study.name);
+                let start = Instant::now();
+                let progress = |line: &str| {
+                    eprintln!(
+                        "  [{:7.1} s] {} {line}",
+                        start.elapsed().as_secs_f64(),
+                        study.name
+                    )
+                };
+                let report = (study.run)(level, &progress);
+                let dir = match write_study(&out, &report) {
+                    Ok(d) => d,
+                    Err(e) => return fail(e),
+                };
+                for g in &report.gates {
+                    let verdict = if g.pass { "pass" } else { "FAIL" };
+                    eprintln!(
+                        "  {verdict}  {} = {:.3e} ({} {:.3e})",
+                        g.name, g.value, g.comparison, g.limit
+                    );
+                    failed_gates += usize::from(!g.pass);
+                }
+                eprintln!("galsph: wrote {}", dir.join("README.md").display());
+            }
+            if let Err(e) = write_index(&out) {
+                return fail(e);
+            }
+            eprintln!("galsph: wrote {}", out.join("README.md").display());
+            if failed_gates > 0 {
+                eprintln!("galsph: {failed_gates} gate(s) failed; see the reports");
+                if strict {
+                    return ExitCode::from(1);
+                }
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

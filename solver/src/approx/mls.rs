@@ -3,10 +3,18 @@
 //! W_V = diag{W(x − x_i) V_i} (eq. 7, MLSRKPM; Liu, Li & Belytschko 1997).
 //!
 //! The basis is evaluated about a fixed centre x̄ and scaled by h for conditioning,
-//! p_j = p((x_j − x̄)/h). With γ = M⁻¹ p(x̄) the values are N_j = γᵀ p_j w_j. The gradient is the
-//! full derivative taken with x̄ held fixed (∇M⁻¹ = −M⁻¹ ∇M M⁻¹), and only then x̄ = x:
+//! p_j = p((x_j − x̄)/h). With γ = M⁻¹ p((x − x̄)/h) the values are N_j = γᵀ p_j w_j. The
+//! gradient is the full derivative taken with x̄ held fixed (∇M⁻¹ = −M⁻¹ ∇M M⁻¹):
 //!
-//! ∂ₐN_j = γₐᵀ p_j w_j + γᵀ p_j ∂ₐw_j,   γₐ = M⁻¹ (∂ₐp(x̄) − ∂ₐM γ),   ∂ₐM = Σ_k p_k p_kᵀ ∂ₐw_k.
+//! ∂ₐN_j = γₐᵀ p_j w_j + γᵀ p_j ∂ₐw_j,   γₐ = M⁻¹ (∂ₐp(x) − ∂ₐM γ),   ∂ₐM = Σ_k p_k p_kᵀ ∂ₐw_k.
+//!
+//! For a complete polynomial basis the shape functions do not depend on the centre: a shift of
+//! x̄ maps p to T·p with T invertible, and T cancels in eq. 10. The centre is therefore free, and
+//! we take the weighted centroid of the neighbours, x̄ = Σ w_j x_j / Σ w_j, held fixed while
+//! differentiating. With x̄ = x the moment matrix of a point at the edge of the cloud (all
+//! neighbours on one side) has a large off-diagonal block and is poorly conditioned; about the
+//! centroid the constant and linear blocks decouple, which lowers κ(M) and with it the round-off
+//! in the reproducing conditions.
 //!
 //! M is solved by its Cholesky factor (1 + D solves), never inverted. A point whose moment matrix
 //! is singular to working precision is refused with [`ShapeError::Singular`]: it has too few
@@ -21,8 +29,8 @@ use nalgebra::{SMatrix, SVector};
 pub trait Basis<const D: usize, const M: usize>: Copy + Default + Send + Sync + 'static {
     /// p(ξ).
     fn p(xi: &Vector<D>) -> SVector<f64, M>;
-    /// ∂p/∂ξₐ at ξ = 0, for each axis a.
-    fn dp_at_centre() -> [SVector<f64, M>; D];
+    /// ∂p/∂ξₐ at ξ, for each axis a.
+    fn dp(xi: &Vector<D>) -> [SVector<f64, M>; D];
 }
 
 /// Linear basis p = [1, ξ₁, …, ξ_D], M = D + 1.
@@ -33,7 +41,7 @@ pub struct Linear;
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Quadratic;
 
-fn unit_gradients<const D: usize, const M: usize>() -> [SVector<f64, M>; D] {
+fn linear_gradients<const D: usize, const M: usize>() -> [SVector<f64, M>; D] {
     std::array::from_fn(|a| {
         let mut e = SVector::<f64, M>::zeros();
         e[1 + a] = 1.0;
@@ -46,8 +54,8 @@ impl Basis<2, 3> for Linear {
     fn p(xi: &Vector<2>) -> SVector<f64, 3> {
         SVector::<f64, 3>::new(1.0, xi[0], xi[1])
     }
-    fn dp_at_centre() -> [SVector<f64, 3>; 2] {
-        unit_gradients()
+    fn dp(_: &Vector<2>) -> [SVector<f64, 3>; 2] {
+        linear_gradients()
     }
 }
 
@@ -56,8 +64,8 @@ impl Basis<3, 4> for Linear {
     fn p(xi: &Vector<3>) -> SVector<f64, 4> {
         SVector::<f64, 4>::new(1.0, xi[0], xi[1], xi[2])
     }
-    fn dp_at_centre() -> [SVector<f64, 4>; 3] {
-        unit_gradients()
+    fn dp(_: &Vector<3>) -> [SVector<f64, 4>; 3] {
+        linear_gradients()
     }
 }
 
@@ -67,8 +75,12 @@ impl Basis<2, 6> for Quadratic {
         let (x, y) = (xi[0], xi[1]);
         SVector::<f64, 6>::from([1.0, x, y, x * x, x * y, y * y])
     }
-    fn dp_at_centre() -> [SVector<f64, 6>; 2] {
-        unit_gradients()
+    fn dp(xi: &Vector<2>) -> [SVector<f64, 6>; 2] {
+        let (x, y) = (xi[0], xi[1]);
+        [
+            SVector::<f64, 6>::from([0.0, 1.0, 0.0, 2.0 * x, y, 0.0]),
+            SVector::<f64, 6>::from([0.0, 0.0, 1.0, 0.0, x, 2.0 * y]),
+        ]
     }
 }
 
@@ -78,8 +90,13 @@ impl Basis<3, 10> for Quadratic {
         let (x, y, z) = (xi[0], xi[1], xi[2]);
         SVector::<f64, 10>::from([1.0, x, y, z, x * x, x * y, x * z, y * y, y * z, z * z])
     }
-    fn dp_at_centre() -> [SVector<f64, 10>; 3] {
-        unit_gradients()
+    fn dp(xi: &Vector<3>) -> [SVector<f64, 10>; 3] {
+        let (x, y, z) = (xi[0], xi[1], xi[2]);
+        [
+            SVector::<f64, 10>::from([0.0, 1.0, 0.0, 0.0, 2.0 * x, y, z, 0.0, 0.0, 0.0]),
+            SVector::<f64, 10>::from([0.0, 0.0, 1.0, 0.0, 0.0, x, 0.0, 2.0 * y, z, 0.0]),
+            SVector::<f64, 10>::from([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, x, 0.0, y, 2.0 * z]),
+        ]
     }
 }
 
@@ -118,7 +135,8 @@ impl Weighting for VolumeWeight {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Mls<B, Wt>(std::marker::PhantomData<(B, Wt)>);
 
-/// Moment matrix M and its derivatives ∂ₐM at x; also stores w_j in `n` and ∇w_j in `grad`.
+/// The moment matrix M and its derivatives ∂ₐM about the weighted centroid x̄ of the neighbours
+/// of x, and c = (x̄ − x)/h. Stores w_j in `n` and ∇w_j in `grad` for the caller's second pass.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
@@ -129,38 +147,49 @@ fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
     nbrs: &[u32],
     n: &mut [f64],
     grad: &mut [Vector<D>],
-) -> (SMatrix<f64, M, M>, [SMatrix<f64, M, M>; D]) {
+) -> (SMatrix<f64, M, M>, [SMatrix<f64, M, M>; D], Vector<D>) {
+    let mut sum_w = 0.0;
+    let mut sum_wr = Vector::<D>::zeros();
+    for (s, &j) in nbrs.iter().enumerate() {
+        let j = j as usize;
+        let r = cloud.positions[j] - x;
+        let (w, dw) = kernel.value_gradient(&(-r));
+        let f = Wt::factor(cloud.volumes[j]);
+        n[s] = w * f;
+        grad[s] = dw * f;
+        sum_w += w * f;
+        sum_wr += r * (w * f);
+    }
+    let c = if sum_w > 0.0 {
+        sum_wr * (inv_h / sum_w)
+    } else {
+        Vector::zeros()
+    };
     let mut m = SMatrix::<f64, M, M>::zeros();
     let mut dm = [SMatrix::<f64, M, M>::zeros(); D];
     for (s, &j) in nbrs.iter().enumerate() {
-        let j = j as usize;
-        let xj = cloud.positions[j];
-        let (w, dw) = kernel.value_gradient(&(x - xj));
-        let f = Wt::factor(cloud.volumes[j]);
-        let (w, dw) = (w * f, dw * f);
-        n[s] = w;
-        grad[s] = dw;
-        let p = B::p(&((xj - x) * inv_h));
+        let (w, dw) = (n[s], grad[s]);
+        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h - c));
         // only the upper triangle is accumulated; the lower is mirrored below
-        for c in 0..M {
-            for r in 0..=c {
-                let pp = p[r] * p[c];
-                m[(r, c)] += pp * w;
+        for col in 0..M {
+            for row in 0..=col {
+                let pp = p[row] * p[col];
+                m[(row, col)] += pp * w;
                 for a in 0..D {
-                    dm[a][(r, c)] += pp * dw[a];
+                    dm[a][(row, col)] += pp * dw[a];
                 }
             }
         }
     }
-    for c in 0..M {
-        for r in 0..c {
-            m[(c, r)] = m[(r, c)];
+    for col in 0..M {
+        for row in 0..col {
+            m[(col, row)] = m[(row, col)];
             for mat in dm.iter_mut() {
-                mat[(c, r)] = mat[(r, c)];
+                mat[(col, row)] = mat[(row, col)];
             }
         }
     }
-    (m, dm)
+    (m, dm, c)
 }
 
 /// The shared MLS row: see the module documentation for the formulas.
@@ -184,7 +213,7 @@ fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
     if nbrs.len() < M {
         return Err(singular);
     }
-    let (m, dm) = moments::<K, B, Wt, D, M>(kernel, inv_h, x, cloud, nbrs, n, grad);
+    let (m, dm, c) = moments::<K, B, Wt, D, M>(kernel, inv_h, x, cloud, nbrs, n, grad);
     let chol = m.cholesky().ok_or(singular)?;
     // The Cholesky pivots bound the condition number from below: κ(M) ≥ (max Lᵢᵢ / min Lᵢᵢ)².
     // A pivot ratio below √(1e3·ε) means M is singular to working precision.
@@ -192,14 +221,13 @@ fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
     if diag.min() <= (1e3 * f64::EPSILON).sqrt() * diag.max() {
         return Err(singular);
     }
-    let mut e0 = SVector::<f64, M>::zeros();
-    e0[0] = 1.0;
-    let gamma = chol.solve(&e0);
-    let dp = B::dp_at_centre();
+    // the point itself in the basis coordinates: ξ = (x − x̄)/h = −c
+    let gamma = chol.solve(&B::p(&(-c)));
+    let dp = B::dp(&(-c));
     let gamma_d: [SVector<f64, M>; D] =
         std::array::from_fn(|a| chol.solve(&(dp[a] * inv_h - dm[a] * gamma)));
     for (s, &j) in nbrs.iter().enumerate() {
-        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h));
+        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h - c));
         let gp = gamma.dot(&p);
         let w = n[s];
         let dw = grad[s];
@@ -218,7 +246,7 @@ fn mls_condition<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const
 ) -> f64 {
     let mut n = vec![0.0; nbrs.len()];
     let mut g = vec![Vector::<D>::zeros(); nbrs.len()];
-    let (m, _) = moments::<K, B, Wt, D, M>(kernel, 1.0 / h, x, cloud, nbrs, &mut n, &mut g);
+    let (m, _, _) = moments::<K, B, Wt, D, M>(kernel, 1.0 / h, x, cloud, nbrs, &mut n, &mut g);
     let eig = nalgebra::DMatrix::from_column_slice(M, M, m.as_slice()).symmetric_eigenvalues();
     let (lo, hi) = (eig.min(), eig.max());
     if lo <= 0.0 {

@@ -115,13 +115,21 @@ impl<const D: usize> ShapeFunctions<D> {
         cloud: &Cloud<D>,
         nbrs: &NeighborList,
     ) -> Result<(), ShapeError> {
-        assert_eq!(points.len(), nbrs.len(), "one neighbour row per evaluation point");
+        assert_eq!(
+            points.len(),
+            nbrs.len(),
+            "one neighbour row per evaluation point"
+        );
         let kernel = ScaledKernel::<K, D>::new(h);
         self.n.resize(nbrs.pairs(), 0.0);
         self.grad.resize(nbrs.pairs(), Vector::zeros());
-        try_fill_rows2(&nbrs.offsets, &mut self.n, &mut self.grad, nbrs.len(), &|k, n, g| {
-            A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k)
-        })
+        try_fill_rows2(
+            &nbrs.offsets,
+            &mut self.n,
+            &mut self.grad,
+            nbrs.len(),
+            &|k, n, g| A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k),
+        )
     }
 }
 

@@ -66,12 +66,28 @@ fn check_linear_reproduction<K: Kernel, A: Approximation<D>, const D: usize>(
             first += (xj - x) * sf.n[s];
             jac += xj * sf.grad[s].transpose();
         }
-        assert!((sum_n - 1.0).abs() < tol, "{}: Σ N = {sum_n} at {k}", A::NAME);
-        assert!(sum_g.norm() * setup.h < tol, "{}: Σ ∇N = {sum_g} at {k}", A::NAME);
+        assert!(
+            (sum_n - 1.0).abs() < tol,
+            "{}: Σ N = {sum_n} at {k}",
+            A::NAME
+        );
+        assert!(
+            sum_g.norm() * setup.h < tol,
+            "{}: Σ ∇N = {sum_g} at {k}",
+            A::NAME
+        );
         let id = crate::math::Tensor::<D>::identity();
-        assert!((jac - id).norm() * 1.0 < tol / setup.h, "{}: Σ x⊗∇N at {k}", A::NAME);
+        assert!(
+            (jac - id).norm() * 1.0 < tol / setup.h,
+            "{}: Σ x⊗∇N at {k}",
+            A::NAME
+        );
         if values_degree >= 1 {
-            assert!(first.norm() < tol * setup.h, "{}: Σ N (x_j − x) at {k}", A::NAME);
+            assert!(
+                first.norm() < tol * setup.h,
+                "{}: Σ N (x_j − x) at {k}",
+                A::NAME
+            );
         }
     }
 }
@@ -148,17 +164,31 @@ fn lone_particle_gives_singular_error_not_nan() {
         1.0, &positions, &cloud, &nbrs,
     )
     .unwrap_err();
-    assert_eq!(err, ShapeError::Singular { point: 0, neighbours: 1 });
+    assert_eq!(
+        err,
+        ShapeError::Singular {
+            point: 0,
+            neighbours: 1
+        }
+    );
     let err = ShapeFunctions::compute::<CubicSpline, CorrectedSph>(1.0, &positions, &cloud, &nbrs)
         .unwrap_err();
-    assert_eq!(err, ShapeError::Singular { point: 0, neighbours: 1 });
+    assert_eq!(
+        err,
+        ShapeError::Singular {
+            point: 0,
+            neighbours: 1
+        }
+    );
     assert!(err.to_string().contains("increase h/dx"));
 }
 
 #[test]
 fn collinear_neighbours_give_singular_error() {
     // five particles on a line: M for a 2D linear basis has rank 2.
-    let positions: Vec<Vector<2>> = (0..5).map(|i| Vector::<2>::new(i as f64 * 0.5, 0.0)).collect();
+    let positions: Vec<Vector<2>> = (0..5)
+        .map(|i| Vector::<2>::new(i as f64 * 0.5, 0.0))
+        .collect();
     let volumes = vec![0.25; 5];
     let cloud = Cloud {
         positions: &positions,
@@ -181,7 +211,10 @@ fn shape_functions_do_not_depend_on_thread_count() {
         volumes: &s.volumes,
     };
     let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             ShapeFunctions::compute::<CubicSpline, Mls<Linear, KernelWeight>>(
                 s.h,

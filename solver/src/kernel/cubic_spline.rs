@@ -23,7 +23,10 @@ impl Kernel for CubicSpline {
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
         if q < 1.0 {
-            (1.0 - 1.5 * q * q + 0.75 * q * q * q, -3.0 * q + 2.25 * q * q)
+            (
+                1.0 - 1.5 * q * q + 0.75 * q * q * q,
+                -3.0 * q + 2.25 * q * q,
+            )
         } else if q < 2.0 {
             let t = 2.0 - q;
             (0.25 * t * t * t, -0.75 * t * t)

@@ -48,7 +48,10 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// The kernel at smoothing length `h` (m). Panics if `h` is not positive and finite; the
     /// scene validation refuses such input before any kernel is built.
     pub fn new(h: f64) -> Self {
-        assert!(h.is_finite() && h > 0.0, "smoothing length must be positive, got {h}");
+        assert!(
+            h.is_finite() && h > 0.0,
+            "smoothing length must be positive, got {h}"
+        );
         let inv_h = 1.0 / h;
         let radius = K::SUPPORT * h;
         Self {

@@ -95,7 +95,11 @@ fn check_kernel<K: Kernel>() {
         assert_eq!(k2.value_gradient(&r).1, Vector::<2>::zeros());
     }
     let inside = Vector::<3>::new(0.0, 0.0, radius * (1.0 - 1e-3));
-    assert!(k3.value(&inside) > 0.0, "{}: W must be positive inside", K::NAME);
+    assert!(
+        k3.value(&inside) > 0.0,
+        "{}: W must be positive inside",
+        K::NAME
+    );
     assert_eq!(k2.radius(), radius);
 
     // ∇W against central differences at points spread over the support (off the axes).

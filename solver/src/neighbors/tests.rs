@@ -5,7 +5,11 @@ use super::*;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-fn brute_force<const D: usize>(points: &[Vector<D>], particles: &[Vector<D>], r: f64) -> Vec<Vec<u32>> {
+fn brute_force<const D: usize>(
+    points: &[Vector<D>],
+    particles: &[Vector<D>],
+    r: f64,
+) -> Vec<Vec<u32>> {
     points
         .iter()
         .map(|x| {
@@ -102,8 +106,14 @@ fn neighbour_rows_do_not_depend_on_thread_count() {
     let pts: Vec<Vector<2>> = (0..20_000)
         .map(|_| Vector::<2>::new(rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)))
         .collect();
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let a = one.install(|| NeighborList::of_particles(&pts, 0.02));
     let b = two.install(|| NeighborList::of_particles(&pts, 0.02));
     assert_eq!(a, b);

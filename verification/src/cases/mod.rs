@@ -1,0 +1,4 @@
+//! Verification cases: scene builders with their metrics and exact solutions. The same case
+//! serves `cargo test` gates, the convergence studies, the report and the benchmarks.
+
+pub mod cloud;

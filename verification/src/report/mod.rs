@@ -1,0 +1,168 @@
+//! Report infrastructure shared by every study: gates, the report of one study and its writer
+//! (`reports/<study>/README.md`, `metrics.json`, PNG + SVG plots), and the index
+//! `reports/README.md` over all studies.
+
+mod plot;
+mod table;
+mod write;
+
+pub use plot::{LogLogPlot, Series};
+pub use table::Table;
+pub use write::{write_index, write_study};
+
+use serde::Serialize;
+
+/// A pass/fail criterion with its measured value and limit.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Gate {
+    pub name: String,
+    pub value: f64,
+    pub limit: f64,
+    /// `"<="` (value must not exceed the limit) or `">="`.
+    pub comparison: &'static str,
+    pub pass: bool,
+}
+
+impl Gate {
+    /// Passes when `value ≤ limit` (a NaN value fails).
+    pub fn at_most(name: impl Into<String>, value: f64, limit: f64) -> Self {
+        Self {
+            name: name.into(),
+            value,
+            limit,
+            comparison: "<=",
+            pass: value <= limit,
+        }
+    }
+
+    /// Passes when `value ≥ limit` (a NaN value fails).
+    pub fn at_least(name: impl Into<String>, value: f64, limit: f64) -> Self {
+        Self {
+            name: name.into(),
+            value,
+            limit,
+            comparison: ">=",
+            pass: value >= limit,
+        }
+    }
+}
+
+/// How much of a study to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Level {
+    /// The resolutions `cargo test` runs: seconds.
+    Quick,
+    /// What `galsph report` runs: minutes on two cores.
+    Default,
+    /// `galsph report --full`: the heavier resolutions.
+    Full,
+}
+
+/// Everything one study produced, ready to be written.
+#[derive(Clone, Debug)]
+pub struct StudyReport {
+    pub name: &'static str,
+    pub title: &'static str,
+    /// One paragraph: what the study checks and how.
+    pub summary: String,
+    pub level: Level,
+    pub parameters: serde_json::Value,
+    pub gates: Vec<Gate>,
+    /// Markdown sections after the gate table (tables, discussion); plots are appended.
+    pub body: String,
+    pub plots: Vec<LogLogPlot>,
+    /// Machine-readable results beside the gates in metrics.json.
+    pub results: serde_json::Value,
+    /// Wall time of the study (s), for the reader; never asserted.
+    pub wall_seconds: f64,
+}
+
+impl StudyReport {
+    /// True when every gate passes.
+    pub fn passed(&self) -> bool {
+        self.gates.iter().all(|g| g.pass)
+    }
+}
+
+/// Formats a number for a table: 3 significant digits, scientific outside [1e-3, 1e4).
+pub fn fmt_num(x: f64) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e4).contains(&a) {
+        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+/// Rounds to `sig` significant digits, for snapshot summaries.
+pub fn round_sig(x: f64, sig: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(sig - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+/// Least-squares fit of log(error) against log(dx): returns (order, intercept, r²).
+pub fn fit_order(dx: &[f64], err: &[f64]) -> (f64, f64, f64) {
+    let pts: Vec<(f64, f64)> = dx
+        .iter()
+        .zip(err)
+        .filter(|(_, e)| **e > 0.0 && e.is_finite())
+        .map(|(d, e)| (d.ln(), e.ln()))
+        .collect();
+    let n = pts.len() as f64;
+    if pts.len() < 2 {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let syy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+    let slope = sxy / sxx;
+    let r2 = if syy > 0.0 {
+        sxy * sxy / (sxx * syy)
+    } else {
+        1.0
+    };
+    (slope, my - slope * mx, r2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_recovers_a_power_law() {
+        let dx = [0.1, 0.05, 0.025, 0.0125];
+        let err: Vec<f64> = dx.iter().map(|d: &f64| 3.0 * d.powf(1.7)).collect();
+        let (order, c, r2) = fit_order(&dx, &err);
+        assert!((order - 1.7).abs() < 1e-12);
+        assert!((c - 3f64.ln()).abs() < 1e-12);
+        assert!((r2 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gates_fail_on_nan() {
+        assert!(!Gate::at_most("x", f64::NAN, 1.0).pass);
+        assert!(!Gate::at_least("x", f64::NAN, 1.0).pass);
+        assert!(Gate::at_least("x", 2.0, 1.0).pass);
+    }
+
+    #[test]
+    fn number_formatting() {
+        assert_eq!(fmt_num(0.012345), "0.0123");
+        assert_eq!(fmt_num(1.0e-13), "1.00e-13");
+        assert_eq!(fmt_num(2.0), "2.00");
+        assert_eq!(round_sig(0.0123456, 3), 0.0123);
+    }
+}

@@ -1,0 +1,138 @@
+//! Log-log convergence plots with the fitted slopes drawn and labelled, rendered to PNG and SVG
+//! by the same drawing code. Text uses the DejaVu Sans font embedded in the binary, so plots
+//! render on a machine without system fonts.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// One line of a log-log plot: measured points and, optionally, the fitted power law.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub label: String,
+    /// (dx, error) pairs; non-positive errors are not drawn.
+    pub points: Vec<(f64, f64)>,
+    /// (order, intercept) of log(err) = intercept + order·log(dx).
+    pub fit: Option<(f64, f64)>,
+}
+
+/// A log-log plot of error against resolution.
+#[derive(Clone, Debug)]
+pub struct LogLogPlot {
+    /// File name without extension; `<stem>.png` and `<stem>.svg` are written.
+    pub stem: String,
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+            .map_err(|_| "font")
+            .expect("embedded DejaVu font is valid");
+    });
+}
+
+impl LogLogPlot {
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+    pub fn write(&self, dir: &Path) -> Result<(), String> {
+        register_fonts();
+        let png = dir.join(format!("{}.png", self.stem));
+        let svg = dir.join(format!("{}.svg", self.stem));
+        {
+            let root = BitMapBackend::new(&png, (900, 640)).into_drawing_area();
+            self.draw(&root)
+                .map_err(|e| format!("{}: {e}", png.display()))?;
+            root.present()
+                .map_err(|e| format!("{}: {e}", png.display()))?;
+        }
+        {
+            let root = SVGBackend::new(&svg, (900, 640)).into_drawing_area();
+            self.draw(&root)
+                .map_err(|e| format!("{}: {e}", svg.display()))?;
+            root.present()
+                .map_err(|e| format!("{}: {e}", svg.display()))?;
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        root.fill(&WHITE)?;
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if x0 > x1 {
+            (x0, x1, y0, y1) = (0.1, 1.0, 0.1, 1.0);
+        }
+        let (x0, x1) = (x0 / 1.3, x1 * 1.3);
+        let (y0, y1) = (y0 / 3.0, y1 * 3.0);
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 15))
+            .x_labels(6)
+            .y_labels(8)
+            .x_label_formatter(&|v| format!("{v:.3}"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()?;
+        for (i, s) in self.series.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            let data: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.1 > 0.0 && p.1.is_finite())
+                .collect();
+            let label = match s.fit {
+                Some((order, _)) => format!("{}  (slope {order:.2})", s.label),
+                None => s.label.clone(),
+            };
+            chart
+                .draw_series(data.iter().map(|&p| Circle::new(p, 4, color.filled())))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.filled())
+                });
+            if let Some((order, c)) = s.fit {
+                let (lo, hi) = data
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+                let line = [lo, hi].map(|x| (x, (c + order * x.ln()).exp()));
+                chart.draw_series(LineSeries::new(line, color.stroke_width(2)))?;
+            } else {
+                chart.draw_series(LineSeries::new(data.clone(), color.stroke_width(1)))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,649 @@
+//! The MLS consistency study: reproducing conditions and convergence of every approximation ×
+//! weighting × kernel on regular and jittered clouds in the unit square (paper §2, eq. 1–10).
+//!
+//! Evaluation points are the particles themselves (where the solver evaluates) and the lattice
+//! nodes i·dx, corners and edges of the square included, where the support is truncated as at
+//! a free surface.
+
+use crate::cases::cloud::{unit_square, unit_square_nodes, Placement};
+use crate::report::{fit_order, fmt_num, Gate, Level, LogLogPlot, Series, StudyReport, Table};
+use galsph::{
+    with_approx, with_kernel, ApproxKind, Approximation, CellGrid, Cloud, Kernel, KernelKind,
+    NeighborList, ScaledKernel, ShapeFunctions, Vector, WeightingKind,
+};
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// Parameters of the study.
+#[derive(Clone, Debug, Serialize)]
+pub struct Config {
+    /// Particles per side of the unit square (dx = 1/n), coarsest first.
+    pub resolutions: Vec<usize>,
+    /// Jitter amplitude in units of dx for the jittered cloud.
+    pub jitter: f64,
+    /// Seed of the PCG64 jitter stream (mixed with n).
+    pub seed: u64,
+    /// Support radius in units of dx for classic SPH, corrected SPH and linear MLS; h follows as
+    /// support_dx·dx / (kernel support in units of h).
+    pub support_dx: f64,
+    /// Support radius in units of dx for quadratic MLS, which needs at least 6 neighbours at a
+    /// corner of the cloud.
+    pub support_dx_quadratic: f64,
+    /// Kernel used in the approximation-comparison plots.
+    pub plot_kernel: KernelKind,
+}
+
+impl Config {
+    pub fn for_level(level: Level) -> Self {
+        let resolutions = match level {
+            Level::Quick => vec![10, 20, 40, 80],
+            Level::Default => vec![10, 20, 40, 80, 160],
+            Level::Full => vec![10, 20, 40, 80, 160, 320, 640],
+        };
+        Self {
+            resolutions,
+            jitter: 0.3,
+            seed: 2004,
+            support_dx: 3.0,
+            support_dx_quadratic: 4.0,
+            plot_kernel: KernelKind::CubicSpline,
+        }
+    }
+
+    fn support_for(&self, approx: ApproxKind) -> f64 {
+        if approx == ApproxKind::MlsQuadratic {
+            self.support_dx_quadratic
+        } else {
+            self.support_dx
+        }
+    }
+}
+
+/// Errors of one variant at one resolution. Relative errors are dimensionless.
+#[derive(Clone, Debug, Serialize)]
+pub struct AtResolution {
+    pub n: usize,
+    pub dx: f64,
+    /// Relative L2 error of û for u = sin 2πx · cos 2πy over all evaluation points.
+    pub value_l2: f64,
+    /// Relative L2 error of ∇û over all evaluation points.
+    pub grad_l2: f64,
+    /// The same over the points at least one support radius from the edge.
+    pub value_l2_interior: f64,
+    pub grad_l2_interior: f64,
+    /// Worst relative error reproducing the monomials of degree ≤ max(degree, 1), values.
+    pub repro_value: f64,
+    /// The same for the gradients of the monomials of degree 1..=max(degree, 1), evaluated in
+    /// the difference form ∇û = Σ_j ∇N_j (u_j − û(x)) that the solver uses.
+    pub repro_grad: f64,
+    /// The same in the plain form ∇û = Σ_j ∇N_j u_j. Equal in exact arithmetic (Σ ∇N_j = 0);
+    /// its round-off grows like max|u|/h, since terms of size |u|/h cancel.
+    pub repro_grad_plain: f64,
+    /// Largest 2-norm condition number of the solved matrix over the evaluation points.
+    pub cond_max: f64,
+    /// max |Σ_j N_j − 1|.
+    pub sum_n_err: f64,
+    /// max |Σ_j ∇N_j|·h.
+    pub sum_grad_err: f64,
+    /// max over points of max(|ΣN − 1|, |Σ∇N|·h) / (ε · n_k · κ_k): round-off units.
+    pub roundoff_ratio: f64,
+    /// Set when the shape functions could not be formed.
+    pub failure: Option<String>,
+}
+
+/// One variant over all resolutions, with the fitted orders.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariantResult {
+    pub placement: &'static str,
+    pub approx: ApproxKind,
+    /// `None` for the SPH variants, to which the weighting does not apply.
+    pub weighting: Option<&'static str>,
+    pub kernel: KernelKind,
+    pub support_dx: f64,
+    pub h_over_dx: f64,
+    pub resolutions: Vec<AtResolution>,
+    pub value_order: f64,
+    pub value_r2: f64,
+    pub grad_order: f64,
+    pub grad_r2: f64,
+    pub grad_order_interior: f64,
+}
+
+impl VariantResult {
+    pub fn label(&self) -> String {
+        match self.weighting {
+            Some(w) => format!("{} {w}", self.approx.name()),
+            None => self.approx.name().to_string(),
+        }
+    }
+
+    fn worst(&self, f: impl Fn(&AtResolution) -> f64) -> f64 {
+        worst(self.resolutions.iter().map(f))
+    }
+}
+
+/// Largest value, NaN if any value is NaN (a failed run must not hide).
+pub fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(f64::NEG_INFINITY, |a, b| {
+        if a.is_nan() || b.is_nan() {
+            f64::NAN
+        } else {
+            a.max(b)
+        }
+    })
+}
+
+/// Smallest value, NaN if any value is NaN.
+pub fn least(values: impl IntoIterator<Item = f64>) -> f64 {
+    -worst(values.into_iter().map(|v| -v))
+}
+
+fn field(x: &Vector<2>) -> (f64, Vector<2>) {
+    let (sx, cx) = (2.0 * PI * x.x).sin_cos();
+    let (sy, cy) = (2.0 * PI * x.y).sin_cos();
+    (
+        sx * cy,
+        Vector::<2>::new(2.0 * PI * cx * cy, -2.0 * PI * sx * sy),
+    )
+}
+
+/// Monomials x^a y^b with a + b ≤ degree, as (a, b).
+fn monomials(degree: usize) -> Vec<(i32, i32)> {
+    (0..=degree as i32)
+        .flat_map(|d| (0..=d).map(move |a| (a, d - a)))
+        .collect()
+}
+
+fn monomial(x: &Vector<2>, (a, b): (i32, i32)) -> (f64, Vector<2>) {
+    let v = x.x.powi(a) * x.y.powi(b);
+    let gx = if a > 0 {
+        a as f64 * x.x.powi(a - 1) * x.y.powi(b)
+    } else {
+        0.0
+    };
+    let gy = if b > 0 {
+        b as f64 * x.x.powi(a) * x.y.powi(b - 1)
+    } else {
+        0.0
+    };
+    (v, Vector::<2>::new(gx, gy))
+}
+
+/// Runs one variant at one resolution.
+fn evaluate<K: Kernel, A: Approximation<2>>(
+    n: usize,
+    placement: Placement,
+    support_dx: f64,
+    repro_degree: usize,
+    check_roundoff: bool,
+) -> AtResolution {
+    let dx = 1.0 / n as f64;
+    let radius = support_dx * dx;
+    let h = radius / K::SUPPORT;
+    let particles = unit_square(n, placement);
+    let grid = CellGrid::new(&particles, radius);
+    let volumes = match placement {
+        Placement::Regular => vec![dx * dx; particles.len()],
+        // number-density volumes V_j = 1 / Σ_k W(x_j − x_k), as a fluid's M/ρ would give
+        Placement::Jittered { .. } => {
+            let kernel = ScaledKernel::<K, 2>::new(h);
+            let own = NeighborList::query(&grid, &particles, radius);
+            (0..particles.len())
+                .map(|j| {
+                    let s: f64 = own
+                        .row(j)
+                        .iter()
+                        .map(|&k| kernel.value(&(particles[j] - particles[k as usize])))
+                        .sum();
+                    1.0 / s
+                })
+                .collect()
+        }
+    };
+    let mut eval = particles.clone();
+    eval.extend(unit_square_nodes(n));
+    let nbrs = NeighborList::query(&grid, &eval, radius);
+    let cloud = Cloud {
+        positions: &particles,
+        volumes: &volumes,
+    };
+    let mut out = AtResolution {
+        n,
+        dx,
+        value_l2: f64::NAN,
+        grad_l2: f64::NAN,
+        value_l2_interior: f64::NAN,
+        grad_l2_interior: f64::NAN,
+        repro_value: f64::NAN,
+        repro_grad: f64::NAN,
+        repro_grad_plain: f64::NAN,
+        cond_max: f64::NAN,
+        sum_n_err: f64::NAN,
+        sum_grad_err: f64::NAN,
+        roundoff_ratio: f64::NAN,
+        failure: None,
+    };
+    let sf = match ShapeFunctions::compute::<K, A>(h, &eval, &cloud, &nbrs) {
+        Ok(sf) => sf,
+        Err(e) => {
+            out.failure = Some(e.to_string());
+            return out;
+        }
+    };
+    // û(x_k), ∇û(x_k) in the difference form, and ∇û(x_k) in the plain form
+    let interpolate = |k: usize, f: &dyn Fn(&Vector<2>) -> f64| {
+        let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
+        let values = || {
+            row.clone()
+                .map(|s| (s, f(&particles[nbrs.indices[s] as usize])))
+        };
+        let v: f64 = values().map(|(s, fj)| sf.n[s] * fj).sum();
+        let g: Vector<2> = values().map(|(s, fj)| sf.grad[s] * (fj - v)).sum();
+        let g_plain: Vector<2> = values().map(|(s, fj)| sf.grad[s] * fj).sum();
+        (v, g, g_plain)
+    };
+    let interior = |x: &Vector<2>| x.x.min(x.y).min(1.0 - x.x).min(1.0 - x.y) >= radius;
+
+    // smooth field
+    let (mut e_v, mut e_g, mut n_v, mut n_g) = (0.0, 0.0, 0.0, 0.0);
+    let (mut ei_v, mut ei_g, mut ni_v, mut ni_g) = (0.0, 0.0, 0.0, 0.0);
+    for (k, x) in eval.iter().enumerate() {
+        let (u, du) = field(x);
+        let (v, g, _) = interpolate(k, &|y| field(y).0);
+        let (dv2, dg2) = ((v - u).powi(2), (g - du).norm_squared());
+        e_v += dv2;
+        e_g += dg2;
+        n_v += u * u;
+        n_g += du.norm_squared();
+        if interior(x) {
+            ei_v += dv2;
+            ei_g += dg2;
+            ni_v += u * u;
+            ni_g += du.norm_squared();
+        }
+    }
+    out.value_l2 = (e_v / n_v).sqrt();
+    out.grad_l2 = (e_g / n_g).sqrt();
+    out.value_l2_interior = (ei_v / ni_v).sqrt();
+    out.grad_l2_interior = (ei_g / ni_g).sqrt();
+
+    // reproduction of monomials
+    let (mut repro_v, mut repro_g, mut repro_gp) = (0.0f64, 0.0f64, 0.0f64);
+    for m in monomials(repro_degree) {
+        let (mut err_v, mut max_v, mut err_g, mut err_gp, mut max_g) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (k, x) in eval.iter().enumerate() {
+            let (q, dq) = monomial(x, m);
+            let (v, g, gp) = interpolate(k, &|y| monomial(y, m).0);
+            err_v = err_v.max((v - q).abs());
+            max_v = max_v.max(q.abs());
+            err_g = err_g.max((g - dq).norm());
+            err_gp = err_gp.max((gp - dq).norm());
+            max_g = max_g.max(dq.norm());
+        }
+        repro_v = repro_v.max(err_v / max_v);
+        if m.0 + m.1 > 0 {
+            repro_g = repro_g.max(err_g / max_g);
+            repro_gp = repro_gp.max(err_gp / max_g);
+        }
+    }
+    out.repro_value = repro_v;
+    out.repro_grad = repro_g;
+    out.repro_grad_plain = repro_gp;
+
+    // partition of unity, in units of the round-off a backward-stable solve leaves
+    let kernel = ScaledKernel::<K, 2>::new(h);
+    let (mut sn, mut sg, mut cmax, mut ratio) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (k, x) in eval.iter().enumerate() {
+        let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
+        let en = (sf.n[row.clone()].iter().sum::<f64>() - 1.0).abs();
+        let eg = sf.grad[row.clone()].iter().sum::<Vector<2>>().norm() * h;
+        sn = sn.max(en);
+        sg = sg.max(eg);
+        if check_roundoff {
+            let cond = A::condition(&kernel, h, x, &cloud, nbrs.row(k));
+            cmax = cmax.max(cond);
+            ratio = ratio.max(en.max(eg) / (f64::EPSILON * row.len() as f64 * cond));
+        }
+    }
+    out.sum_n_err = sn;
+    out.sum_grad_err = sg;
+    if check_roundoff {
+        out.cond_max = cmax;
+        out.roundoff_ratio = ratio;
+    }
+    out
+}
+
+fn run_variant(
+    cfg: &Config,
+    placement: Placement,
+    approx: ApproxKind,
+    weighting: Option<WeightingKind>,
+    kernel: KernelKind,
+) -> VariantResult {
+    let support_dx = cfg.support_for(approx);
+    let repro_degree = approx.degree().max(1);
+    let check_roundoff = approx != ApproxKind::ClassicSph;
+    let resolutions: Vec<AtResolution> = cfg
+        .resolutions
+        .iter()
+        .map(|&n| {
+            with_kernel!(kernel, K => with_approx!(approx, weighting.unwrap_or(WeightingKind::Kernel), A => {
+                evaluate::<K, A>(n, placement, support_dx, repro_degree, check_roundoff)
+            }))
+        })
+        .collect();
+    let dx: Vec<f64> = resolutions.iter().map(|r| r.dx).collect();
+    let v: Vec<f64> = resolutions.iter().map(|r| r.value_l2).collect();
+    let g: Vec<f64> = resolutions.iter().map(|r| r.grad_l2).collect();
+    let gi: Vec<f64> = resolutions.iter().map(|r| r.grad_l2_interior).collect();
+    let (value_order, _, value_r2) = fit_order(&dx, &v);
+    let (grad_order, _, grad_r2) = fit_order(&dx, &g);
+    let (grad_order_interior, _, _) = fit_order(&dx, &gi);
+    let any_failed = resolutions.iter().any(|r| r.failure.is_some());
+    let nan_if = |x: f64| if any_failed { f64::NAN } else { x };
+    VariantResult {
+        placement: match placement {
+            Placement::Regular => "regular",
+            Placement::Jittered { .. } => "jittered",
+        },
+        approx,
+        weighting: weighting.map(|w| w.name()),
+        kernel,
+        support_dx,
+        h_over_dx: support_dx / kernel.support(),
+        resolutions,
+        value_order: nan_if(value_order),
+        value_r2,
+        grad_order: nan_if(grad_order),
+        grad_r2,
+        grad_order_interior: nan_if(grad_order_interior),
+    }
+}
+
+/// Every variant on both clouds.
+pub fn run_all(cfg: &Config, progress: &dyn Fn(&str)) -> Vec<VariantResult> {
+    let placements = [
+        Placement::Regular,
+        Placement::Jittered {
+            jitter: cfg.jitter,
+            seed: cfg.seed,
+        },
+    ];
+    let mut out = Vec::new();
+    for placement in placements {
+        for approx in ApproxKind::ALL {
+            let weightings: Vec<Option<WeightingKind>> = if approx.is_mls() {
+                WeightingKind::ALL.iter().map(|&w| Some(w)).collect()
+            } else {
+                vec![None]
+            };
+            for weighting in weightings {
+                for kernel in KernelKind::ALL {
+                    let r = run_variant(cfg, placement, approx, weighting, kernel);
+                    progress(&format!(
+                        "{:>8} {:<20} {:<18}",
+                        r.placement,
+                        r.label(),
+                        kernel.name()
+                    ));
+                    out.push(r);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The gates of this study, from the results.
+pub fn gates(results: &[VariantResult]) -> Vec<Gate> {
+    fn select<'a>(
+        results: &'a [VariantResult],
+        placement: &'a str,
+        approx: ApproxKind,
+    ) -> impl Iterator<Item = &'a VariantResult> + 'a {
+        results
+            .iter()
+            .filter(move |r| r.placement == placement && r.approx == approx)
+    }
+    let mut g = Vec::new();
+    for (approx, limit, order_limit) in [
+        (ApproxKind::MlsLinear, 1e-12, 0.9),
+        (ApproxKind::MlsQuadratic, 1e-10, 1.8),
+    ] {
+        let deg = approx.degree();
+        g.push(Gate::at_most(
+            format!("{} (W, W_V; all kernels) reproduces degree-{deg} fields, jittered, edge points included: worst relative error of values", approx.name()),
+            worst(select(results, "jittered", approx).map(|r| r.worst(|a| a.repro_value))),
+            limit,
+        ));
+        g.push(Gate::at_most(
+            format!("{} (W, W_V; all kernels) reproduces gradients of degree-{deg} fields, jittered, edge points included: worst relative error", approx.name()),
+            worst(select(results, "jittered", approx).map(|r| r.worst(|a| a.repro_grad))),
+            limit,
+        ));
+        g.push(Gate::at_least(
+            format!(
+                "{} (W, W_V; all kernels): least observed order of the gradient L2 error, jittered",
+                approx.name()
+            ),
+            least(select(results, "jittered", approx).map(|r| r.grad_order)),
+            order_limit,
+        ));
+    }
+    let consistent = || {
+        results
+            .iter()
+            .filter(|r| r.approx != ApproxKind::ClassicSph)
+    };
+    g.push(Gate::at_most(
+        "Σ N_j = 1 and Σ ∇N_j = 0 at every MLS and corrected-SPH point (both clouds, all kernels): worst error in units of ε·n_k·κ(M_k)",
+        worst(consistent().map(|r| r.worst(|a| a.roundoff_ratio))),
+        16.0,
+    ));
+    g
+}
+
+fn variant_table(results: &[VariantResult], placement: &str) -> String {
+    let mut t = Table::new([
+        "approximation",
+        "kernel",
+        "h/dx",
+        "‖û−u‖ finest",
+        "order (r²)",
+        "‖∇û−∇u‖ finest",
+        "order (r²)",
+        "order interior",
+        "repro. values",
+        "repro. gradients",
+        "(plain form)",
+        "worst κ",
+        "Σ round-off units",
+    ]);
+    for r in results.iter().filter(|r| r.placement == placement) {
+        let last = r.resolutions.last().unwrap();
+        let failed = r.resolutions.iter().find_map(|a| a.failure.clone());
+        if let Some(f) = failed {
+            t.row([
+                r.label(),
+                r.kernel.name().into(),
+                fmt_num(r.h_over_dx),
+                format!("failed: {f}"),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                "".into(),
+            ]);
+            continue;
+        }
+        t.row([
+            r.label(),
+            r.kernel.name().into(),
+            fmt_num(r.h_over_dx),
+            fmt_num(last.value_l2),
+            format!("{:.2} ({:.3})", r.value_order, r.value_r2),
+            fmt_num(last.grad_l2),
+            format!("{:.2} ({:.3})", r.grad_order, r.grad_r2),
+            format!("{:.2}", r.grad_order_interior),
+            fmt_num(r.worst(|a| a.repro_value)),
+            fmt_num(r.worst(|a| a.repro_grad)),
+            fmt_num(r.worst(|a| a.repro_grad_plain)),
+            fmt_num(r.worst(|a| a.cond_max)),
+            fmt_num(r.worst(|a| a.roundoff_ratio)),
+        ]);
+    }
+    t.to_markdown()
+}
+
+fn convergence_plot(
+    results: &[VariantResult],
+    placement: &str,
+    kernel: Option<KernelKind>,
+    approx: Option<ApproxKind>,
+    gradient: bool,
+    stem: &str,
+    title: String,
+) -> LogLogPlot {
+    let series = results
+        .iter()
+        .filter(|r| r.placement == placement)
+        .filter(|r| kernel.is_none_or(|k| r.kernel == k))
+        .filter(|r| approx.is_none_or(|a| r.approx == a && r.weighting == Some("W")))
+        .map(|r| {
+            let pts: Vec<(f64, f64)> = r
+                .resolutions
+                .iter()
+                .map(|a| (a.dx, if gradient { a.grad_l2 } else { a.value_l2 }))
+                .collect();
+            let dx: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            let e: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let (order, c, _) = fit_order(&dx, &e);
+            let label = if approx.is_some() {
+                r.kernel.name().to_string()
+            } else {
+                r.label()
+            };
+            Series {
+                label,
+                points: pts,
+                fit: order.is_finite().then_some((order, c)),
+            }
+        })
+        .collect();
+    LogLogPlot {
+        stem: stem.into(),
+        title,
+        x_label: "dx (unit square, dx = 1/n)".into(),
+        y_label: if gradient {
+            "relative L2 error of ∇u".into()
+        } else {
+            "relative L2 error of u".into()
+        },
+        series,
+    }
+}
+
+/// Runs the study at `level` and assembles its report.
+pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
+    let start = Instant::now();
+    let cfg = Config::for_level(level);
+    let results = run_all(&cfg, progress);
+    let gates = gates(&results);
+    let pk = cfg.plot_kernel;
+    let mut plots = Vec::new();
+    for placement in ["regular", "jittered"] {
+        for gradient in [false, true] {
+            let what = if gradient { "gradient" } else { "value" };
+            plots.push(convergence_plot(
+                &results,
+                placement,
+                Some(pk),
+                None,
+                gradient,
+                &format!("{placement}_{what}"),
+                format!("{what} error, {placement} cloud, {}", pk.name()),
+            ));
+        }
+    }
+    plots.push(convergence_plot(
+        &results,
+        "jittered",
+        None,
+        Some(ApproxKind::MlsLinear),
+        true,
+        "jittered_gradient_kernels",
+        "gradient error, jittered cloud, mls_linear W, by kernel".into(),
+    ));
+
+    let sph_jittered: Vec<&VariantResult> = results
+        .iter()
+        .filter(|r| r.placement == "jittered" && r.approx == ApproxKind::ClassicSph)
+        .collect();
+    let sph_orders: Vec<String> = sph_jittered
+        .iter()
+        .map(|r| format!("{} {:.2}", r.kernel.name(), r.grad_order))
+        .collect();
+    let mut body = String::new();
+    body += "## What is measured\n\n\
+        - **Field**: u = sin 2πx · cos 2πy on [0, 1]²; relative L2 errors of û = Σ N_j u_j and of \
+        ∇û = Σ ∇N_j u_j over all evaluation points (the particles and the (n+1)² lattice nodes, \
+        corners and edges included), and over the interior points only (≥ one support radius \
+        from the edge). Order = least-squares slope of log error against log dx, with r².\n\
+        - **Reproduction**: worst relative error max|û − q| / max|q| over the monomials q of degree ≤ p \
+        (p = the basis degree, 1 for the SPH variants), and the same for the gradients of the \
+        non-constant ones, at every evaluation point and every resolution. Gradients are \
+        evaluated in the difference form ∇û(x) = Σ_j ∇N_j (u_j − û(x)), which the solver also \
+        uses; it equals Σ_j ∇N_j u_j in exact arithmetic because Σ_j ∇N_j = 0, but its round-off \
+        does not grow with max|u|/h. The plain form is shown beside it: its error grows like 1/dx \
+        (terms of size |u|/h cancel), which is round-off, not inconsistency.\n\
+        - **Basis centre**: the MLS basis is centred at the weighted centroid of each point's \
+        neighbours (the shape functions do not depend on the centre for a complete basis); this \
+        keeps κ(M) small at the edge of the cloud, where centring at x itself gives a 20× \
+        larger round-off in the reproducing conditions.\n\
+        - **Round-off**: max over points of max(|Σ N_j − 1|, h·|Σ ∇N_j|) / (ε · n_k · κ_k), with n_k \
+        the neighbour count and κ_k the 2-norm condition number of the matrix solved at the point \
+        (the MLS moment matrix M, the Bonet–Lok correction matrix). A backward-stable solve leaves \
+        residuals of order one in these units.\n\
+        - **Volumes**: dx² on the regular cloud; on the jittered cloud the number-density volumes \
+        V_j = 1/Σ_k W(x_j − x_k), as a fluid's M/ρ would give. With uniform volumes the weightings \
+        W (eq. 8) and W_V (eq. 7) give identical shape functions (M scales by V, M⁻¹ by 1/V), so \
+        the two columns differ only on the jittered cloud.\n\n";
+    body += &format!(
+        "## Findings\n\n- Classic SPH's gradient does not converge on the jittered cloud: its \
+        observed orders are {} (the kernel-sum error Σ_j V_j ∇W_j does not vanish with dx when \
+        the particles are disordered). Its values do not converge at the edge either (the \
+        truncated support loses mass); compare the interior column.\n\
+        - Corrected SPH reproduces gradients of linear fields exactly (Bonet–Lok) but values only \
+        of constants (Shepard), hence its first-order values.\n\n",
+        sph_orders.join(", ")
+    );
+    body += "## Regular cloud\n\n";
+    body += &variant_table(&results, "regular");
+    body += "\n## Jittered cloud (±30 % of dx)\n\n";
+    body += &variant_table(&results, "jittered");
+
+    StudyReport {
+        name: "mls_consistency",
+        title: "MLS consistency: reproducing conditions and convergence of the shape functions",
+        summary: "Every approximation (classic SPH, corrected SPH, MLS linear and quadratic) × \
+                  weighting (W, eq. 8; W_V, eq. 7) × kernel, on regular and jittered particle \
+                  clouds in the unit square: polynomial reproduction to round-off, partition of \
+                  unity, and observed convergence orders of values and gradients of a smooth \
+                  field."
+            .into(),
+        level,
+        parameters: serde_json::to_value(&cfg).unwrap(),
+        gates,
+        body,
+        plots,
+        results: serde_json::to_value(&results).unwrap(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}

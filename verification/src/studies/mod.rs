@@ -1,0 +1,28 @@
+//! The studies `galsph report` knows, by name.
+
+pub mod mls_consistency;
+
+use crate::report::{Level, StudyReport};
+
+/// Receives one line per finished unit of work of a study.
+pub type Progress<'a> = &'a dyn Fn(&str);
+
+/// A study: its name on the command line and the function that runs it. `progress` receives
+/// one line per finished unit of work.
+pub struct StudyDef {
+    pub name: &'static str,
+    pub about: &'static str,
+    pub run: fn(Level, Progress) -> StudyReport,
+}
+
+/// Every study, in report order.
+pub const STUDIES: &[StudyDef] = &[StudyDef {
+    name: "mls_consistency",
+    about: "reproducing conditions and convergence of every shape-function variant",
+    run: mls_consistency::run,
+}];
+
+/// The study called `name`.
+pub fn find(name: &str) -> Option<&'static StudyDef> {
+    STUDIES.iter().find(|s| s.name == name)
+}

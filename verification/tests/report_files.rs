@@ -1,0 +1,54 @@
+//! The report writer: a study folder with README.md, metrics.json (gates beside parameters) and
+//! PNG + SVG plots, and the index over all studies.
+
+use galsph_verify::report::{
+    write_index, write_study, Gate, Level, LogLogPlot, Series, StudyReport,
+};
+
+#[test]
+fn study_folder_and_index_are_written() {
+    let root = std::env::temp_dir().join(format!("galsph-report-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let report = StudyReport {
+        name: "demo",
+        title: "Demo study",
+        summary: "A study made up for the test.".into(),
+        level: Level::Quick,
+        parameters: serde_json::json!({"n": [1, 2]}),
+        gates: vec![
+            Gate::at_most("error", 0.5, 1.0),
+            Gate::at_least("order", 0.5, 1.0),
+        ],
+        body: "## Body\n".into(),
+        plots: vec![LogLogPlot {
+            stem: "conv".into(),
+            title: "convergence".into(),
+            x_label: "dx".into(),
+            y_label: "error".into(),
+            series: vec![Series {
+                label: "a".into(),
+                points: vec![(0.1, 0.01), (0.05, 0.0025)],
+                fit: Some((2.0, (1.0f64).ln())),
+            }],
+        }],
+        results: serde_json::json!({}),
+        wall_seconds: 0.0,
+    };
+    let dir = write_study(&root, &report).unwrap();
+    write_index(&root).unwrap();
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["gates"][0]["pass"], true);
+    assert_eq!(metrics["gates"][1]["pass"], false);
+    assert_eq!(metrics["parameters"]["n"][1], 2);
+    let png = std::fs::read(dir.join("conv.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let svg = std::fs::read_to_string(dir.join("conv.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("convergence"));
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    assert!(readme.contains("**FAIL**") && readme.contains("conv.png"));
+    let index = std::fs::read_to_string(root.join("README.md")).unwrap();
+    assert!(index.contains("[demo](demo/README.md)") && index.contains("1/2"));
+    std::fs::remove_dir_all(&root).unwrap();
+}
