@@ -1,0 +1,127 @@
+//! Tait equation of state, eq. 16: p = κ[(ρ/ρ₀)^γ − 1]; hydrostatic initial density, eq. 17;
+//! wave celerity, eq. 38: c = √(γκ/ρ).
+
+use serde::{Deserialize, Serialize};
+
+/// A weakly compressible Newtonian fluid. All fields SI.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    /// Reference density ρ₀ (kg/m³).
+    pub rho0: f64,
+    /// Dynamic viscosity μ (Pa·s).
+    pub mu: f64,
+    /// Tait bulk parameter κ (Pa), eq. 16.
+    pub kappa: f64,
+    /// Tait exponent γ (–), typically 7.
+    pub gamma: f64,
+}
+
+impl Material {
+    /// The material with κ chosen so that the celerity at ρ₀ is `c0` (m/s): κ = ρ₀c₀²/γ.
+    pub fn with_sound_speed(rho0: f64, mu: f64, c0: f64, gamma: f64) -> Self {
+        Self {
+            rho0,
+            mu,
+            kappa: rho0 * c0 * c0 / gamma,
+            gamma,
+        }
+    }
+
+    /// Pressure (Pa) at density ρ, eq. 16.
+    #[inline]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        self.kappa * ((rho / self.rho0).powf(self.gamma) - 1.0)
+    }
+
+    /// Density (kg/m³) at pressure p, the inverse of eq. 16; None where p ≤ −κ (no density
+    /// gives that pressure).
+    #[inline]
+    pub fn density(&self, p: f64) -> Option<f64> {
+        let base = 1.0 + p / self.kappa;
+        (base > 0.0).then(|| self.rho0 * base.powf(1.0 / self.gamma))
+    }
+
+    /// Hydrostatic density at depth `depth` = H − z (m) below the free surface under gravity
+    /// `g` (m/s²), eq. 17: ρ = ρ₀(1 + ρ₀g(H − z)/κ)^{1/γ}.
+    pub fn hydrostatic_density(&self, g: f64, depth: f64) -> f64 {
+        self.rho0 * (1.0 + self.rho0 * g * depth / self.kappa).powf(1.0 / self.gamma)
+    }
+
+    /// Wave celerity (m/s) at density ρ, eq. 38: c = √(γκ/ρ).
+    #[inline]
+    pub fn sound_speed(&self, rho: f64) -> f64 {
+        (self.gamma * self.kappa / rho).sqrt()
+    }
+
+    /// Reference sound speed c₀ = √(γκ/ρ₀) (m/s).
+    pub fn c0(&self) -> f64 {
+        self.sound_speed(self.rho0)
+    }
+
+    /// Kinematic viscosity ν = μ/ρ₀ (m²/s).
+    pub fn nu(&self) -> f64 {
+        self.mu / self.rho0
+    }
+
+    /// Elastic energy per unit mass (J/kg) stored by compression to ρ,
+    /// e(ρ) = ∫_{ρ₀}^{ρ} p(s)/s² ds = κ[((ρ/ρ₀)^{γ−1} − 1)/((γ − 1)ρ₀) + 1/ρ − 1/ρ₀].
+    #[inline]
+    pub fn elastic_energy(&self, rho: f64) -> f64 {
+        let r = rho / self.rho0;
+        self.kappa
+            * ((r.powf(self.gamma - 1.0) - 1.0) / ((self.gamma - 1.0) * self.rho0) + 1.0 / rho
+                - 1.0 / self.rho0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn water() -> Material {
+        Material::with_sound_speed(1000.0, 1e-3, 30.0, 7.0)
+    }
+
+    #[test]
+    fn pressure_and_density_are_inverse() {
+        let m = water();
+        for p in [-1e4, 0.0, 1.0, 1e3, 1e5] {
+            let rho = m.density(p).unwrap();
+            assert!((m.pressure(rho) - p).abs() <= 64.0 * f64::EPSILON * m.kappa);
+        }
+        assert!(m.density(-2.0 * m.kappa).is_none());
+        assert_eq!(m.pressure(m.rho0), 0.0);
+        assert!((m.c0() - 30.0).abs() < 1e-12 * 30.0);
+    }
+
+    #[test]
+    fn hydrostatic_density_gives_hydrostatic_pressure() {
+        // eq. 17 inverts eq. 16 for p = ρ₀ g (H − z)
+        let m = water();
+        for depth in [0.0, 0.3, 1.0, 2.0] {
+            let rho = m.hydrostatic_density(9.81, depth);
+            let p = m.pressure(rho);
+            let exact = m.rho0 * 9.81 * depth;
+            assert!(
+                (p - exact).abs() <= 64.0 * f64::EPSILON * m.kappa,
+                "{p} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn elastic_energy_derivative_is_p_over_rho_squared() {
+        let m = water();
+        for rho in [990.0, 1000.0, 1003.0, 1010.0] {
+            let d = 1e-4;
+            let fd = (m.elastic_energy(rho + d) - m.elastic_energy(rho - d)) / (2.0 * d);
+            let exact = m.pressure(rho) / (rho * rho);
+            // central difference: O(d²) truncation, O(ε e / d) round-off
+            assert!(
+                (fd - exact).abs() < 1e-6 * (m.kappa / (m.rho0 * m.rho0)),
+                "{fd} vs {exact}"
+            );
+        }
+        assert_eq!(m.elastic_energy(m.rho0), 0.0);
+    }
+}

@@ -1,0 +1,96 @@
+//! The one run loop: steps a [`Simulation`] to an end time, landing exactly on every output
+//! time, and hands each output state to the caller. Tests, studies, the CLI and the benches all
+//! run through here.
+
+use crate::math::Vector;
+use crate::simulation::{Simulation, StepError};
+
+/// When to stop and when to hand out states (s).
+#[derive(Clone, Copy, Debug)]
+pub struct Schedule {
+    pub end_time: f64,
+    /// Interval between outputs; the initial state is output too.
+    pub output_interval: f64,
+    /// Stop after this many steps at most (for smoke tests and benches).
+    pub max_steps: Option<u64>,
+}
+
+/// Particle state of a step, kept so that a failed run can still write its last good frame.
+#[derive(Clone, Debug, Default)]
+pub struct Snapshot {
+    pub time: f64,
+    pub step: u64,
+    pub pos: Vec<Vector<2>>,
+    pub vel: Vec<Vector<2>>,
+    pub rho: Vec<f64>,
+}
+
+impl Snapshot {
+    fn capture(&mut self, sim: &Simulation) {
+        self.time = sim.time;
+        self.step = sim.steps;
+        self.pos.clone_from(&sim.pos);
+        self.vel.clone_from(&sim.vel);
+        self.rho.clone_from(&sim.rho);
+    }
+
+    /// Puts the snapshot's state back into `sim`.
+    pub fn restore(&self, sim: &mut Simulation) {
+        sim.time = self.time;
+        sim.steps = self.step;
+        sim.pos.clone_from(&self.pos);
+        sim.vel.clone_from(&self.vel);
+        sim.rho.clone_from(&self.rho);
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug)]
+pub enum RunError<E> {
+    /// A step failed; `last_good` is the state before it, when the run kept one.
+    Step {
+        error: StepError,
+        last_good: Option<Box<Snapshot>>,
+    },
+    /// The output callback failed.
+    Output(E),
+}
+
+/// Runs `sim` on `schedule`. `on_output` gets the state at t = 0, at every output time and at
+/// the end; `on_step` gets every step (for progress). With `keep_last_good` the state before
+/// each step is kept for [`RunError::Step`] (one copy of the particle arrays per step).
+pub fn run<E>(
+    sim: &mut Simulation,
+    schedule: &Schedule,
+    keep_last_good: bool,
+    mut on_output: impl FnMut(&Simulation) -> Result<(), E>,
+    mut on_step: impl FnMut(&Simulation),
+) -> Result<(), RunError<E>> {
+    let end = schedule.end_time;
+    let tol = 1e-12 * end.max(f64::MIN_POSITIVE);
+    on_output(sim).map_err(RunError::Output)?;
+    let mut next = (sim.time + schedule.output_interval).min(end);
+    let mut last_good = keep_last_good.then(|| Box::new(Snapshot::default()));
+    let start_steps = sim.steps;
+    while sim.time < end - tol {
+        if schedule
+            .max_steps
+            .is_some_and(|m| sim.steps - start_steps >= m)
+        {
+            break;
+        }
+        sim.dt_cap_time = next;
+        if let Some(s) = last_good.as_mut() {
+            s.capture(sim);
+        }
+        if let Err(error) = sim.step() {
+            return Err(RunError::Step { error, last_good });
+        }
+        on_step(sim);
+        if sim.time >= next - tol {
+            on_output(sim).map_err(RunError::Output)?;
+            next = (next + schedule.output_interval).min(end);
+        }
+    }
+    Ok(())
+}

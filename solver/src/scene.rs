@@ -1,0 +1,775 @@
+//! Scene files: the typed, validated description of a run (TOML, read with serde).
+//!
+//! Units are SI throughout: metres, seconds, kilograms, pascals, pascal-seconds. A 2D scene is
+//! per unit depth (masses in kg/m). Defaults live here and only here ([`defaults`]). Every
+//! invalid input is refused by [`Scene::validate`] / [`Scene::build`] with a [`SceneError`] that
+//! names the key and the reason, before any step runs.
+
+use crate::approx::{ApproxKind, WeightingKind};
+use crate::kernel::KernelKind;
+use crate::math::Vector;
+use crate::physics::Material;
+use crate::run::Schedule;
+use crate::simulation::{FluidInit, Params, Simulation, Variant};
+use crate::walls::{Side, Slip, Wall, WallParticles, WallShape, WallTreatment};
+use serde::{Deserialize, Serialize};
+
+type V2 = Vector<2>;
+
+/// The defaults of every optional key, in one place.
+pub mod defaults {
+    use super::*;
+    pub const CFL: f64 = 0.2;
+    pub const H_OVER_DX: f64 = 1.3;
+    pub const GAMMA: f64 = 7.0;
+    pub const DT_FLOOR: f64 = 1e-12;
+    pub const KERNEL: KernelKind = KernelKind::CubicSpline;
+    pub const APPROXIMATION: ApproxKind = ApproxKind::MlsLinear;
+    pub const WEIGHTING: WeightingKind = WeightingKind::Volume;
+    pub const WALLS: WallTreatment = WallTreatment::Dummy;
+    pub const GRAVITY: [f64; 2] = [0.0, -9.81];
+    /// The domain defaults to the bounding box of fluid and walls grown by this fraction of its
+    /// size on every side.
+    pub const DOMAIN_MARGIN: f64 = 0.5;
+    pub fn kernel() -> KernelKind {
+        KERNEL
+    }
+    pub fn approximation() -> ApproxKind {
+        APPROXIMATION
+    }
+    pub fn weighting() -> WeightingKind {
+        WEIGHTING
+    }
+    pub fn walls() -> WallTreatment {
+        WALLS
+    }
+    pub fn h_over_dx() -> f64 {
+        H_OVER_DX
+    }
+    pub fn cfl() -> f64 {
+        CFL
+    }
+    pub fn dt_floor() -> f64 {
+        DT_FLOOR
+    }
+    pub fn gamma() -> f64 {
+        GAMMA
+    }
+    pub fn gravity() -> [f64; 2] {
+        GRAVITY
+    }
+}
+
+/// A whole scene file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free text shown in outputs.
+    #[serde(default)]
+    pub name: Option<String>,
+    pub run: RunSection,
+    pub method: MethodSection,
+    pub material: MaterialSection,
+    /// Gravity (m/s²).
+    #[serde(default = "defaults::gravity")]
+    pub gravity: [f64; 2],
+    /// Fluid regions, `[[fluid]]` tables.
+    #[serde(default, rename = "fluid")]
+    pub fluids: Vec<FluidRegion>,
+    /// Walls, `[[wall]]` tables.
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<WallSpec>,
+}
+
+/// `[run]`: time span and outputs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// End time (s), > 0.
+    pub end_time: f64,
+    /// Interval between output frames (s), > 0.
+    pub output_interval: f64,
+    /// Courant number of eq. 37, in (0, 1].
+    #[serde(default = "defaults::cfl")]
+    pub cfl: f64,
+    /// A time step below this (s) stops the run.
+    #[serde(default = "defaults::dt_floor")]
+    pub dt_floor: f64,
+    /// Particles leaving this box stop the run; default: fluid and walls' box grown by half.
+    #[serde(default)]
+    pub domain: Option<BoxSpec>,
+}
+
+/// An axis-aligned box (m).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
+}
+
+/// `[method]`: the discretisation and the variant.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodSection {
+    /// Particle spacing (m), > 0.
+    pub dx: f64,
+    /// Smoothing length in units of dx.
+    #[serde(default = "defaults::h_over_dx")]
+    pub h_over_dx: f64,
+    #[serde(default = "defaults::kernel")]
+    pub kernel: KernelKind,
+    #[serde(default = "defaults::approximation")]
+    pub approximation: ApproxKind,
+    /// MLS weighting: "kernel" (W, eq. 8) or "volume" (W_V, eq. 7).
+    #[serde(default = "defaults::weighting")]
+    pub weighting: WeightingKind,
+    /// Mass treatment; only "lumped" (physical masses, the paper's choice) is implemented.
+    #[serde(default)]
+    pub mass: MassTreatment,
+    /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
+    #[serde(default = "defaults::walls")]
+    pub walls: WallTreatment,
+}
+
+/// The mass matrix of eq. 30.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassTreatment {
+    /// Lumped, with the physical particle masses M_k (the paper's choice).
+    #[default]
+    Lumped,
+}
+
+/// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSection {
+    /// "water_10c", "water_15c", "water_20c", "water_25c" or "water_30c": ρ₀, μ and the
+    /// physical sound speed from `references/water/` (IAPWS-95 via CoolProp). Explicit keys
+    /// override the preset.
+    pub preset: Option<String>,
+    /// Reference density (kg/m³).
+    pub rho0: Option<f64>,
+    /// Dynamic viscosity (Pa·s); 0 for an inviscid run.
+    pub mu: Option<f64>,
+    /// Sound speed at ρ₀ (m/s); κ = ρ₀c₀²/γ. Give c0 or kappa, not both.
+    pub c0: Option<f64>,
+    /// Tait bulk parameter κ (Pa).
+    pub kappa: Option<f64>,
+    /// Tait exponent γ.
+    #[serde(default = "defaults::gamma")]
+    pub gamma: f64,
+}
+
+/// A `[[fluid]]` region. Keys by shape: rectangle `min`, `max`; circle `centre`, `radius`;
+/// ellipse `centre`, `semi_axes`; polygon `points`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidRegion {
+    pub shape: RegionShape,
+    pub min: Option<[f64; 2]>,
+    pub max: Option<[f64; 2]>,
+    pub centre: Option<[f64; 2]>,
+    pub radius: Option<f64>,
+    pub semi_axes: Option<[f64; 2]>,
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Initial velocity v₀ (m/s); the velocity is v = v₀ + G·x.
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    /// Initial velocity gradient G (1/s), rows: [[∂vx/∂x, ∂vx/∂y], [∂vy/∂x, ∂vy/∂y]].
+    #[serde(default)]
+    pub velocity_gradient: [[f64; 2]; 2],
+    /// Height of the free surface (m) for the hydrostatic initial density of eq. 17; default:
+    /// the top of the region. Ignored without gravity.
+    pub surface_level: Option<f64>,
+    /// "hydrostatic" (eq. 17, the default under gravity) or "reference" (ρ = ρ₀).
+    #[serde(default)]
+    pub initial_density: Option<InitialDensity>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegionShape {
+    Rectangle,
+    Circle,
+    Ellipse,
+    Polygon,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialDensity {
+    Hydrostatic,
+    Reference,
+}
+
+/// A `[[wall]]`. Keys by shape: polyline `points` and `fluid` = "left"/"right" (side of travel);
+/// arc `centre`, `radius`, `start_deg`, `end_deg`, `fluid` = "inside"/"outside"; circle
+/// `centre`, `radius`, `fluid` = "inside"/"outside".
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    pub shape: WallKind,
+    pub points: Option<Vec<[f64; 2]>>,
+    pub centre: Option<[f64; 2]>,
+    pub radius: Option<f64>,
+    pub start_deg: Option<f64>,
+    pub end_deg: Option<f64>,
+    pub fluid: Side,
+    #[serde(default)]
+    pub slip: Slip,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    Polyline,
+    Arc,
+    Circle,
+}
+
+/// An invalid scene: the key at fault and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    pub key: String,
+    pub reason: String,
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.reason)
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+fn err<T>(key: impl Into<String>, reason: impl Into<String>) -> Result<T, SceneError> {
+    Err(SceneError {
+        key: key.into(),
+        reason: reason.into(),
+    })
+}
+
+fn positive(key: &str, x: f64) -> Result<(), SceneError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        err(key, format!("must be a positive number, got {x}"))
+    }
+}
+
+fn v2(a: [f64; 2]) -> V2 {
+    V2::new(a[0], a[1])
+}
+
+/// Water properties at 101 325 Pa from `references/water/water_properties.csv`.
+const WATER_TABLE: &str = include_str!("../../references/water/water_properties.csv");
+
+/// (ρ, μ, c) of a water preset, from the committed table.
+pub fn water_preset(name: &str) -> Option<(f64, f64, f64)> {
+    let t: f64 = name
+        .strip_prefix("water_")?
+        .strip_suffix('c')?
+        .parse()
+        .ok()?;
+    WATER_TABLE
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("T_C"))
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            (v.len() >= 5 && v[1] == 101_325.0).then_some(v)
+        })
+        .find(|v| v[0] == t)
+        .map(|v| (v[2], v[3], v[4]))
+}
+
+/// The preset names the table offers.
+pub fn water_presets() -> Vec<String> {
+    let mut out: Vec<String> = WATER_TABLE
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("T_C"))
+        .filter_map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v.len() > 1 && v[1].trim() == "101325").then(|| format!("water_{}c", v[0].trim()))
+        })
+        .collect();
+    out.dedup();
+    out
+}
+
+impl MaterialSection {
+    /// The material, or the key that is missing or wrong.
+    pub fn resolve(&self) -> Result<Material, SceneError> {
+        let preset = match &self.preset {
+            Some(p) => Some(water_preset(p).ok_or_else(|| SceneError {
+                key: "material.preset".into(),
+                reason: format!(
+                    "unknown preset '{p}' (known: {})",
+                    water_presets().join(", ")
+                ),
+            })?),
+            None => None,
+        };
+        let rho0 = self
+            .rho0
+            .or(preset.map(|p| p.0))
+            .ok_or_else(|| SceneError {
+                key: "material.rho0".into(),
+                reason: "missing (give rho0 or a preset)".into(),
+            })?;
+        positive("material.rho0", rho0)?;
+        let mu = self.mu.or(preset.map(|p| p.1)).unwrap_or(0.0);
+        if !(mu.is_finite() && mu >= 0.0) {
+            return err("material.mu", format!("must be ≥ 0, got {mu}"));
+        }
+        positive("material.gamma", self.gamma)?;
+        if self.gamma <= 1.0 {
+            return err(
+                "material.gamma",
+                format!("must exceed 1, got {}", self.gamma),
+            );
+        }
+        match (self.c0, self.kappa) {
+            (Some(_), Some(_)) => err("material.c0", "give c0 or kappa, not both"),
+            (Some(c0), None) => {
+                positive("material.c0", c0)?;
+                Ok(Material::with_sound_speed(rho0, mu, c0, self.gamma))
+            }
+            (None, Some(kappa)) => {
+                positive("material.kappa", kappa)?;
+                Ok(Material {
+                    rho0,
+                    mu,
+                    kappa,
+                    gamma: self.gamma,
+                })
+            }
+            (None, None) => match preset {
+                Some(p) => Ok(Material::with_sound_speed(rho0, mu, p.2, self.gamma)),
+                None => err("material.c0", "missing (give c0 or kappa)"),
+            },
+        }
+    }
+}
+
+impl FluidRegion {
+    fn contains(&self, p: &V2) -> bool {
+        match self.shape {
+            RegionShape::Rectangle => {
+                let (lo, hi) = (self.min.unwrap(), self.max.unwrap());
+                p.x > lo[0] && p.x < hi[0] && p.y > lo[1] && p.y < hi[1]
+            }
+            RegionShape::Circle => (p - v2(self.centre.unwrap())).norm() < self.radius.unwrap(),
+            RegionShape::Ellipse => {
+                let r = p - v2(self.centre.unwrap());
+                let a = self.semi_axes.unwrap();
+                (r.x / a[0]).powi(2) + (r.y / a[1]).powi(2) < 1.0
+            }
+            RegionShape::Polygon => {
+                // even-odd rule
+                let pts = self.points.as_ref().unwrap();
+                let mut inside = false;
+                let mut j = pts.len() - 1;
+                for i in 0..pts.len() {
+                    let (a, b) = (pts[i], pts[j]);
+                    if (a[1] > p.y) != (b[1] > p.y)
+                        && p.x < (b[0] - a[0]) * (p.y - a[1]) / (b[1] - a[1]) + a[0]
+                    {
+                        inside = !inside;
+                    }
+                    j = i;
+                }
+                inside
+            }
+        }
+    }
+
+    fn bounding_box(&self) -> (V2, V2) {
+        match self.shape {
+            RegionShape::Rectangle => (v2(self.min.unwrap()), v2(self.max.unwrap())),
+            RegionShape::Circle => {
+                let c = v2(self.centre.unwrap());
+                let r = self.radius.unwrap();
+                (c.add_scalar(-r), c.add_scalar(r))
+            }
+            RegionShape::Ellipse => {
+                let c = v2(self.centre.unwrap());
+                let a = v2(self.semi_axes.unwrap());
+                (c - a, c + a)
+            }
+            RegionShape::Polygon => {
+                let pts = self.points.as_ref().unwrap();
+                pts.iter().fold((v2(pts[0]), v2(pts[0])), |(lo, hi), p| {
+                    (lo.inf(&v2(*p)), hi.sup(&v2(*p)))
+                })
+            }
+        }
+    }
+
+    fn validate(&self, key: &str) -> Result<(), SceneError> {
+        let need = |present: bool, name: &str| {
+            if present {
+                Ok(())
+            } else {
+                err(
+                    format!("{key}.{name}"),
+                    format!("required for shape = \"{}\"", shape_name(self.shape)),
+                )
+            }
+        };
+        let forbid = |present: bool, name: &str| {
+            if present {
+                err(
+                    format!("{key}.{name}"),
+                    format!("not used by shape = \"{}\"", shape_name(self.shape)),
+                )
+            } else {
+                Ok(())
+            }
+        };
+        let s = self.shape;
+        let uses = |name: &str| match s {
+            RegionShape::Rectangle => name == "min" || name == "max",
+            RegionShape::Circle => name == "centre" || name == "radius",
+            RegionShape::Ellipse => name == "centre" || name == "semi_axes",
+            RegionShape::Polygon => name == "points",
+        };
+        for (name, present) in [
+            ("min", self.min.is_some()),
+            ("max", self.max.is_some()),
+            ("centre", self.centre.is_some()),
+            ("radius", self.radius.is_some()),
+            ("semi_axes", self.semi_axes.is_some()),
+            ("points", self.points.is_some()),
+        ] {
+            if uses(name) {
+                need(present, name)?;
+            } else {
+                forbid(present, name)?;
+            }
+        }
+        if let Some(r) = self.radius {
+            positive(&format!("{key}.radius"), r)?;
+        }
+        if let Some(a) = self.semi_axes {
+            positive(&format!("{key}.semi_axes"), a[0].min(a[1]))?;
+        }
+        if let (Some(lo), Some(hi)) = (self.min, self.max) {
+            if !(lo[0] < hi[0] && lo[1] < hi[1]) {
+                return err(format!("{key}.max"), "must exceed min in both coordinates");
+            }
+        }
+        if let Some(p) = &self.points {
+            if p.len() < 3 {
+                return err(format!("{key}.points"), "a polygon needs at least 3 points");
+            }
+        }
+        Ok(())
+    }
+}
+
+fn shape_name(s: RegionShape) -> &'static str {
+    match s {
+        RegionShape::Rectangle => "rectangle",
+        RegionShape::Circle => "circle",
+        RegionShape::Ellipse => "ellipse",
+        RegionShape::Polygon => "polygon",
+    }
+}
+
+impl WallSpec {
+    /// The wall geometry, or the key that is wrong.
+    pub fn to_wall(&self, key: &str) -> Result<Wall, SceneError> {
+        let need = |name: &str| SceneError {
+            key: format!("{key}.{name}"),
+            reason: "required for this wall shape".into(),
+        };
+        let round = |side: Side, ok: bool| {
+            if ok {
+                Ok(side)
+            } else {
+                err(
+                    format!("{key}.fluid"),
+                    "must be \"inside\" or \"outside\" for arcs and circles",
+                )
+            }
+        };
+        let shape = match self.shape {
+            WallKind::Polyline => {
+                let pts = self.points.as_ref().ok_or_else(|| need("points"))?;
+                if pts.len() < 2 {
+                    return err(
+                        format!("{key}.points"),
+                        "a polyline needs at least 2 points",
+                    );
+                }
+                if pts.windows(2).any(|w| w[0] == w[1]) {
+                    return err(format!("{key}.points"), "two consecutive points coincide");
+                }
+                if !matches!(self.fluid, Side::Left | Side::Right) {
+                    return err(
+                        format!("{key}.fluid"),
+                        "must be \"left\" or \"right\" for polylines",
+                    );
+                }
+                WallShape::Polyline {
+                    points: pts.iter().map(|p| v2(*p)).collect(),
+                    fluid: self.fluid,
+                }
+            }
+            WallKind::Circle => {
+                let radius = self.radius.ok_or_else(|| need("radius"))?;
+                positive(&format!("{key}.radius"), radius)?;
+                WallShape::Circle {
+                    centre: v2(self.centre.ok_or_else(|| need("centre"))?),
+                    radius,
+                    fluid: round(
+                        self.fluid,
+                        matches!(self.fluid, Side::Inside | Side::Outside),
+                    )?,
+                }
+            }
+            WallKind::Arc => {
+                let radius = self.radius.ok_or_else(|| need("radius"))?;
+                positive(&format!("{key}.radius"), radius)?;
+                let start = self.start_deg.ok_or_else(|| need("start_deg"))?;
+                let end = self.end_deg.ok_or_else(|| need("end_deg"))?;
+                if !(end > start && end - start <= 360.0) {
+                    return err(
+                        format!("{key}.end_deg"),
+                        "must exceed start_deg by at most 360",
+                    );
+                }
+                WallShape::Arc {
+                    centre: v2(self.centre.ok_or_else(|| need("centre"))?),
+                    radius,
+                    start: start.to_radians(),
+                    end: end.to_radians(),
+                    fluid: round(
+                        self.fluid,
+                        matches!(self.fluid, Side::Inside | Side::Outside),
+                    )?,
+                }
+            }
+        };
+        Ok(Wall {
+            shape,
+            slip: self.slip,
+        })
+    }
+}
+
+/// The smallest support radius (in units of dx) each approximation needs for non-singular rows
+/// at a free surface or corner.
+pub fn min_support_dx(approx: ApproxKind) -> f64 {
+    match approx {
+        ApproxKind::ClassicSph | ApproxKind::CorrectedSph => 1.5,
+        ApproxKind::MlsLinear => 2.0,
+        ApproxKind::MlsQuadratic => 3.0,
+    }
+}
+
+impl Scene {
+    /// Parses TOML text. The error is one line naming the line of the file and the key.
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .unwrap_or(0);
+            SceneError {
+                key: format!("line {line}"),
+                reason: e.message().replace('\n', " ").trim().to_string(),
+            }
+        })
+    }
+
+    /// Checks everything that can be checked without building particles.
+    pub fn validate(&self) -> Result<Material, SceneError> {
+        let r = &self.run;
+        positive("run.end_time", r.end_time)?;
+        positive("run.output_interval", r.output_interval)?;
+        if !(r.cfl > 0.0 && r.cfl <= 1.0) {
+            return err("run.cfl", format!("must lie in (0, 1], got {}", r.cfl));
+        }
+        positive("run.dt_floor", r.dt_floor)?;
+        if let Some(d) = r.domain {
+            if !(d.min[0] < d.max[0] && d.min[1] < d.max[1]) {
+                return err("run.domain.max", "must exceed min in both coordinates");
+            }
+        }
+        let m = &self.method;
+        positive("method.dx", m.dx)?;
+        positive("method.h_over_dx", m.h_over_dx)?;
+        let support = m.h_over_dx * m.kernel.support();
+        let need = min_support_dx(m.approximation);
+        if support < need {
+            return err(
+                "method.h_over_dx",
+                format!(
+                    "{} gives a support of {support:.2} dx with {}, below the {need} dx that {} \
+                     needs for non-singular rows at a free surface",
+                    m.h_over_dx,
+                    m.kernel.name(),
+                    m.approximation.name()
+                ),
+            );
+        }
+        if !self.gravity.iter().all(|g| g.is_finite()) {
+            return err("gravity", "must be finite");
+        }
+        let material = self.material.resolve()?;
+        if self.fluids.is_empty() {
+            return err("fluid", "the scene has no [[fluid]] region");
+        }
+        for (i, f) in self.fluids.iter().enumerate() {
+            f.validate(&format!("fluid[{i}]"))?;
+        }
+        for (i, w) in self.walls.iter().enumerate() {
+            w.to_wall(&format!("wall[{i}]"))?;
+        }
+        Ok(material)
+    }
+
+    /// The run schedule of the scene.
+    pub fn schedule(&self) -> Schedule {
+        Schedule {
+            end_time: self.run.end_time,
+            output_interval: self.run.output_interval,
+            max_steps: None,
+        }
+    }
+
+    /// The method variant.
+    pub fn variant(&self) -> Variant {
+        Variant {
+            kernel: self.method.kernel,
+            approximation: self.method.approximation,
+            weighting: self.method.weighting,
+            walls: self.method.walls,
+        }
+    }
+
+    /// Validates and builds the simulation: fluid particles on the lattice (i + ½)dx inside the
+    /// regions (a site in two regions belongs to the first), with masses ρ dx² from their
+    /// initial density; wall particles of the chosen treatment.
+    pub fn build(&self) -> Result<Simulation, SceneError> {
+        let material = self.validate()?;
+        let dx = self.method.dx;
+        let h = self.method.h_over_dx * dx;
+        let g = v2(self.gravity);
+        let walls: Vec<Wall> = self
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.to_wall(&format!("wall[{i}]")))
+            .collect::<Result<_, _>>()?;
+
+        let mut fluid = FluidInit::default();
+        let mut taken = std::collections::HashSet::new();
+        for (r, region) in self.fluids.iter().enumerate() {
+            let (lo, hi) = region.bounding_box();
+            let (i0, i1) = (
+                (lo.x / dx).floor() as i64 - 1,
+                (hi.x / dx).ceil() as i64 + 1,
+            );
+            let (j0, j1) = (
+                (lo.y / dx).floor() as i64 - 1,
+                (hi.y / dx).ceil() as i64 + 1,
+            );
+            if (i1 - i0).saturating_mul(j1 - j0) > 50_000_000 {
+                return err(
+                    "method.dx",
+                    format!("fluid[{r}] would need more than 5e7 particles"),
+                );
+            }
+            let surface = region.surface_level.unwrap_or(hi.y);
+            let hydrostatic = match region.initial_density {
+                Some(InitialDensity::Reference) => false,
+                Some(InitialDensity::Hydrostatic) => true,
+                None => g != V2::zeros(),
+            };
+            let grad = nalgebra::Matrix2::new(
+                region.velocity_gradient[0][0],
+                region.velocity_gradient[0][1],
+                region.velocity_gradient[1][0],
+                region.velocity_gradient[1][1],
+            );
+            let mut count = 0;
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let p = V2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    if !region.contains(&p) || !taken.insert((i, j)) {
+                        continue;
+                    }
+                    for (w, wall) in walls.iter().enumerate() {
+                        let (d, _) = wall.shape.signed_distance(&p);
+                        if d < 0.25 * dx && d > -h * 4.0 {
+                            return err(
+                                format!("fluid[{r}]"),
+                                format!(
+                                    "overlaps wall[{w}]: the lattice site ({:.4}, {:.4}) m lies \
+                                     {} the wall",
+                                    p.x,
+                                    p.y,
+                                    if d < 0.0 { "behind" } else { "on" }
+                                ),
+                            );
+                        }
+                    }
+                    let rho = if hydrostatic {
+                        // depth along gravity below the surface level, eq. 17
+                        material.hydrostatic_density(g.norm(), (surface - p.y).max(0.0))
+                    } else {
+                        material.rho0
+                    };
+                    fluid.positions.push(p);
+                    fluid.velocities.push(v2(region.velocity) + grad * p);
+                    fluid.densities.push(rho);
+                    fluid.masses.push(rho * dx * dx);
+                    count += 1;
+                }
+            }
+            if count == 0 {
+                return err(
+                    format!("fluid[{r}]"),
+                    format!("yields no particle at dx = {dx} m (region smaller than the lattice, or covered by an earlier region)"),
+                );
+            }
+        }
+        let wall_particles = match self.method.walls {
+            WallTreatment::Particle => WallParticles::on_lines(&walls, dx),
+            WallTreatment::Dummy => {
+                let thickness = self.method.kernel.support() * h * (1.0 + crate::simulation::SKIN);
+                WallParticles::dummy_layers(&walls, dx, thickness)
+            }
+        };
+        let domain = match self.run.domain {
+            Some(d) => (v2(d.min), v2(d.max)),
+            None => {
+                let all = fluid.positions.iter().chain(&wall_particles.positions);
+                let (lo, hi) = all.fold(
+                    (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+                );
+                let margin = (hi - lo) * defaults::DOMAIN_MARGIN;
+                (lo - margin, hi + margin)
+            }
+        };
+        let params = Params {
+            material,
+            gravity: g,
+            dx,
+            h,
+            cfl: self.run.cfl,
+            dt_floor: self.run.dt_floor,
+            domain,
+            variant: self.variant(),
+        };
+        Ok(Simulation::new(params, fluid, wall_particles))
+    }
+}
+
+#[cfg(test)]
+mod tests;

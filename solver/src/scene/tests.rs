@@ -1,0 +1,142 @@
+//! Scene parsing and validation, the water presets, and the Tait equation against the IAPWS-95
+//! compression curve.
+
+use super::*;
+
+const TANK: &str = r#"
+[run]
+end_time = 0.1
+output_interval = 0.01
+
+[method]
+dx = 0.05
+
+[material]
+rho0 = 1000.0
+c0 = 20.0
+
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+
+[[wall]]
+shape = "polyline"
+points = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+fluid = "left"
+"#;
+
+#[test]
+fn tank_scene_builds_with_defaults() {
+    let scene = Scene::from_toml(TANK).unwrap();
+    let sim = scene.build().unwrap();
+    assert_eq!(sim.n_fluid, 100);
+    assert!(sim.n_walls() > 0);
+    assert_eq!(scene.method.kernel, defaults::KERNEL);
+    // hydrostatic densities (eq. 17): the deepest particle is the densest
+    let deepest = (0..sim.n_fluid)
+        .min_by(|&a, &b| sim.pos[a].y.total_cmp(&sim.pos[b].y))
+        .unwrap();
+    let top = (0..sim.n_fluid)
+        .max_by(|&a, &b| sim.pos[a].y.total_cmp(&sim.pos[b].y))
+        .unwrap();
+    assert!(sim.rho[deepest] > sim.rho[top]);
+}
+
+fn error_of(text: &str) -> SceneError {
+    match Scene::from_toml(text) {
+        Err(e) => e,
+        Ok(scene) => scene.build().err().expect("scene should be refused"),
+    }
+}
+
+#[test]
+fn invalid_scenes_name_the_key() {
+    let cases: Vec<(String, &str)> = vec![
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\ncolour = 1"),
+            "unknown field `colour`",
+        ),
+        (TANK.replace("dx = 0.05", "dx = \"fine\""), "invalid type"),
+        (TANK.replace("dx = 0.05", "dx = -0.05"), "method.dx"),
+        (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nh_over_dx = 0.6"),
+            "method.h_over_dx",
+        ),
+        (
+            TANK.replace("max = [0.5, 0.5]", "max = [1.5, 0.5]"),
+            "overlaps wall[0]",
+        ),
+        (
+            TANK.replace("max = [0.5, 0.5]", "max = [0.01, 0.01]"),
+            "yields no particle",
+        ),
+        (
+            TANK.replace(
+                "output_interval = 0.01",
+                "output_interval = 0.01\ncfl = 1.5",
+            ),
+            "run.cfl",
+        ),
+        (
+            TANK.replace(
+                "output_interval = 0.01",
+                "output_interval = 0.01\ncfl = 0.0",
+            ),
+            "run.cfl",
+        ),
+        (
+            TANK.replace("end_time = 0.1", "end_time = 0.0"),
+            "run.end_time",
+        ),
+        (
+            TANK.replace("end_time = 0.1", "end_time = -1.0"),
+            "run.end_time",
+        ),
+        (TANK.replace("c0 = 20.0", ""), "material.c0"),
+        (
+            TANK.replace("rho0 = 1000.0", "preset = \"water_99c\""),
+            "material.preset",
+        ),
+        (
+            TANK.replace("fluid = \"left\"", "fluid = \"inside\""),
+            "wall[0].fluid",
+        ),
+        ("this is not toml".to_string(), "line 1"),
+    ];
+    for (text, expect) in cases {
+        let e = error_of(&text);
+        let line = e.to_string();
+        assert!(line.contains(expect), "expected '{expect}' in: {line}");
+        assert!(!line.contains('\n'), "error must be one line: {line:?}");
+    }
+}
+
+#[test]
+fn water_presets_come_from_the_table() {
+    let (rho, mu, c) = water_preset("water_20c").unwrap();
+    assert_eq!((rho, mu, c), (998.20715, 1.001596e-3, 1482.3462));
+    assert_eq!(water_presets().len(), 5);
+    assert!(water_preset("water_21c").is_none());
+}
+
+/// The Tait equation (γ = 7, κ = ρ₀c₀²/7 from the 20 °C, 1 atm row) against the IAPWS-95
+/// isothermal compression curve at 20 °C up to 10 MPa. The deviation, stated: the Tait
+/// density is within 5e-5 relative of IAPWS-95 over 0.2–10 MPa (the studies reach at most
+/// ~0.1 MPa above atmospheric). Tait with the *isentropic* sound speed slightly overestimates
+/// the isothermal compressibility; 5e-5 is that model error, not round-off.
+#[test]
+fn tait_equation_matches_iapws95_over_the_study_pressure_range() {
+    let (rho0, _, c0) = water_preset("water_20c").unwrap();
+    let tait = Material::with_sound_speed(rho0, 0.0, c0, 7.0);
+    let mut worst: f64 = 0.0;
+    for line in WATER_TABLE.lines().filter(|l| l.starts_with("20,")) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let (p, rho) = (v[1], v[2]);
+        let rho_tait = tait.density(p - 101_325.0).unwrap();
+        worst = worst.max((rho_tait - rho).abs() / rho);
+    }
+    assert!(worst < 5e-5, "Tait vs IAPWS-95: {worst:e}");
+    assert!(worst > 0.0);
+}

@@ -1,0 +1,745 @@
+//! The weakly compressible Galerkin scheme of §3.2, one step at a time.
+//!
+//! Per step (positions x^k, densities ρ^k, velocities v^{k−½}, accelerations a^{k−1}):
+//!
+//! 1. neighbours (reused while no particle has moved more than half the skin);
+//! 2. wall state: dummy pressure/velocity extrapolated from the fluid (Adami et al. 2012), or
+//!    the tangential velocity of free-slip particle walls;
+//! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10);
+//! 4. pressure p_k (eq. 16) and stress σ_k = −p_k I + 2μ d′_k (eq. 14–15), the velocity gradient
+//!    l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted v* = v^{k−½} + ½Δt^k a^{k−1}
+//!    (only when μ > 0);
+//! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
+//!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
+//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses);
+//! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
+//! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
+//!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35); x^{k+1} = x^k + Δt^{k+1} v̂_i with
+//!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36).
+//!
+//! Sums over neighbours use differences (v_j − v_k): equal to the plain sums because
+//! Σ_j ∇N_j = 0, with round-off that does not grow with |v|/h.
+//!
+//! Every pass is a parallel loop over particles that writes only its own particle, so results
+//! are bitwise identical for any number of threads. The variant (kernel, approximation, walls,
+//! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function.
+
+use crate::approx::{ApproxKind, Cloud, ShapeError, ShapeFunctions, WeightingKind};
+use crate::kernel::{Kernel, KernelKind, ScaledKernel};
+use crate::math::{Tensor, Vector};
+use crate::neighbors::{CellGrid, NeighborList};
+use crate::par::{fill_rows, ROW_BLOCK};
+use crate::physics::{cauchy_stress, Material};
+use crate::walls::{Slip, WallParticles, WallTreatment};
+use rayon::prelude::*;
+
+type V2 = Vector<2>;
+type T2 = Tensor<2>;
+
+/// Safety factor of the viscous limit Δt ≤ C_ν h²/ν.
+pub const C_VISCOUS: f64 = 0.125;
+/// Safety factor of the acceleration limit Δt ≤ C_a √(h/|a|).
+pub const C_ACCEL: f64 = 0.25;
+/// Neighbour-list skin as a fraction of the support radius.
+pub const SKIN: f64 = 0.15;
+
+/// The method variant of a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Variant {
+    pub kernel: KernelKind,
+    pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
+    pub walls: WallTreatment,
+}
+
+/// Everything a simulation needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct Params {
+    pub material: Material,
+    /// Gravity (m/s²).
+    pub gravity: V2,
+    /// Lattice spacing dx (m).
+    pub dx: f64,
+    /// Smoothing length h (m).
+    pub h: f64,
+    /// Courant number C_FL of eq. 37, in (0, 1].
+    pub cfl: f64,
+    /// A step whose Δt falls below this (s) stops the run.
+    pub dt_floor: f64,
+    /// Particles outside this box (m) stop the run.
+    pub domain: (V2, V2),
+    pub variant: Variant,
+}
+
+/// The initial fluid particles.
+#[derive(Clone, Debug, Default)]
+pub struct FluidInit {
+    pub positions: Vec<V2>,
+    pub velocities: Vec<V2>,
+    pub densities: Vec<f64>,
+    /// Physical masses M_i (kg per unit depth in 2D).
+    pub masses: Vec<f64>,
+}
+
+/// What went wrong in a step, where, and which scene key to look at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepError {
+    pub step: u64,
+    pub time: f64,
+    /// Index of the offending particle (fluid particles first, then walls), and its position.
+    pub particle: Option<(usize, V2)>,
+    pub what: String,
+    pub hint: &'static str,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "step {} (t = {:.6e} s): {}",
+            self.step, self.time, self.what
+        )?;
+        if let Some((id, x)) = self.particle {
+            write!(f, " at particle {id} ({:.6e}, {:.6e}) m", x.x, x.y)?;
+        }
+        write!(f, "; check {}", self.hint)
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Conserved and monitored quantities (SI, per unit depth in 2D).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Diagnostics {
+    pub time: f64,
+    pub step: u64,
+    /// The last step's Δt (s).
+    pub dt: f64,
+    pub mass: f64,
+    pub momentum: [f64; 2],
+    pub kinetic: f64,
+    pub potential: f64,
+    pub elastic: f64,
+    pub max_speed: f64,
+    pub rho_min: f64,
+    pub rho_max: f64,
+}
+
+type StepFn = fn(&mut Simulation) -> Result<(), StepError>;
+
+/// A running simulation: particle state, work buffers, and the step function of its variant.
+pub struct Simulation {
+    pub params: Params,
+    /// Fluid particles first (`n_fluid` of them), then wall particles.
+    pub pos: Vec<V2>,
+    /// Nodal velocities: v^{k−½} for fluid, the current wall values for walls.
+    pub vel: Vec<V2>,
+    pub rho: Vec<f64>,
+    /// Physical masses (fluid) and nominal masses ρ₀V (walls).
+    pub mass: Vec<f64>,
+    pub n_fluid: usize,
+    walls: WallParticles,
+    /// a^{k−1} of the fluid particles.
+    pub acc: Vec<V2>,
+    pub time: f64,
+    pub steps: u64,
+    /// Δt^k, the step that led to the current state (0 before the first step).
+    pub dt_prev: f64,
+    /// Steps never go past this time (s); set by the run loop to land on output times.
+    pub dt_cap_time: f64,
+    kernels: Kernels,
+    // work buffers, reused every step
+    grid_positions: Vec<V2>,
+    nbrs: NeighborList,
+    transpose: Vec<u32>,
+    sf: ShapeFunctions<2>,
+    vol: Vec<f64>,
+    body_weight: Vec<f64>,
+    pressure: Vec<f64>,
+    stress: Vec<T2>,
+    vstar: Vec<V2>,
+    drho: Vec<f64>,
+    vhat: Vec<V2>,
+    /// Neighbour-list rebuilds so far.
+    pub rebuilds: u64,
+}
+
+impl Simulation {
+    /// Builds a simulation; the variant's step function is chosen here, once.
+    pub fn new(params: Params, fluid: FluidInit, walls: WallParticles) -> Self {
+        let n_fluid = fluid.positions.len();
+        let mut pos = fluid.positions;
+        let mut vel = fluid.velocities;
+        let mut rho = fluid.densities;
+        let mut mass = fluid.masses;
+        let m = &params.material;
+        let wall_volume = match params.variant.walls {
+            WallTreatment::Dummy => params.dx * params.dx,
+            WallTreatment::Particle => 0.5 * params.dx * params.dx,
+        };
+        for &p in &walls.positions {
+            pos.push(p);
+            vel.push(V2::zeros());
+            rho.push(m.rho0);
+            mass.push(m.rho0 * wall_volume);
+        }
+        let kernels = select(&params, !walls.is_empty());
+        let n = pos.len();
+        Self {
+            params,
+            pos,
+            vel,
+            rho,
+            mass,
+            n_fluid,
+            walls,
+            acc: vec![V2::zeros(); n_fluid],
+            time: 0.0,
+            steps: 0,
+            dt_prev: 0.0,
+            dt_cap_time: f64::INFINITY,
+            kernels,
+            grid_positions: Vec::new(),
+            nbrs: NeighborList::default(),
+            transpose: Vec::new(),
+            sf: ShapeFunctions::default(),
+            vol: vec![0.0; n],
+            body_weight: vec![0.0; n],
+            pressure: vec![0.0; n],
+            stress: vec![T2::zeros(); n],
+            vstar: vec![V2::zeros(); n],
+            drho: vec![0.0; n],
+            vhat: vec![V2::zeros(); n_fluid],
+            rebuilds: 0,
+        }
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        (self.kernels.step)(self)
+    }
+
+    /// Number of wall particles.
+    pub fn n_walls(&self) -> usize {
+        self.pos.len() - self.n_fluid
+    }
+
+    /// Wall particle data (normals, measures, slip).
+    pub fn walls(&self) -> &WallParticles {
+        &self.walls
+    }
+
+    /// Pressure (Pa) of every node at the current state, from eq. 16 (walls: their current
+    /// pressure).
+    pub fn pressures(&self) -> Vec<f64> {
+        (0..self.pos.len())
+            .map(|i| {
+                if i < self.n_fluid || self.params.variant.walls == WallTreatment::Particle {
+                    self.params.material.pressure(self.rho[i])
+                } else {
+                    self.pressure[i]
+                }
+            })
+            .collect()
+    }
+
+    /// Conserved and monitored quantities of the fluid, summed in a fixed order (deterministic
+    /// for any thread count).
+    pub fn diagnostics(&self) -> Diagnostics {
+        let m = &self.params.material;
+        let g = self.params.gravity;
+        let nf = self.n_fluid;
+        let mut d = Diagnostics {
+            time: self.time,
+            step: self.steps,
+            dt: self.dt_prev,
+            rho_min: f64::INFINITY,
+            rho_max: f64::NEG_INFINITY,
+            ..Default::default()
+        };
+        let mut mom = V2::zeros();
+        for i in 0..nf {
+            let (mi, v) = (self.mass[i], self.vel[i]);
+            d.mass += mi;
+            mom += v * mi;
+            d.kinetic += 0.5 * mi * v.norm_squared();
+            d.potential -= mi * g.dot(&self.pos[i]);
+            d.elastic += mi * m.elastic_energy(self.rho[i]);
+            d.max_speed = d.max_speed.max(v.norm());
+            d.rho_min = d.rho_min.min(self.rho[i]);
+            d.rho_max = d.rho_max.max(self.rho[i]);
+        }
+        d.momentum = [mom.x, mom.y];
+        d
+    }
+
+    /// The neighbour rows of the last step (rows over fluid then wall nodes).
+    pub fn neighbours(&self) -> &NeighborList {
+        &self.nbrs
+    }
+
+    /// Shape functions of the last step, aligned with [`Simulation::neighbours`].
+    pub fn shape_functions(&self) -> &ShapeFunctions<2> {
+        &self.sf
+    }
+
+    /// Internal-force-only accelerations of the current state, without advancing: used by tests
+    /// of the force pass. Returns a^k.
+    pub fn accelerations(&mut self) -> Result<Vec<V2>, StepError> {
+        let saved = (
+            self.pos.clone(),
+            self.vel.clone(),
+            self.rho.clone(),
+            self.acc.clone(),
+        );
+        let (t, s, dtp) = (self.time, self.steps, self.dt_prev);
+        let cap = self.dt_cap_time;
+        self.dt_cap_time = self.time; // a zero-length step
+        let result = self.step();
+        let acc = self.acc.clone();
+        (self.pos, self.vel, self.rho, self.acc) = saved;
+        (self.time, self.steps, self.dt_prev, self.dt_cap_time) = (t, s, dtp, cap);
+        result.map(|_| acc)
+    }
+}
+
+/// The shape-function pass of the chosen kernel and approximation.
+type ShapeFn =
+    fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> Result<(), ShapeError>;
+/// The wall-state update of the chosen kernel and wall treatment.
+type WallFn = fn(&mut Simulation);
+
+/// Monomorphised pieces of a step, chosen once from the runtime variant.
+#[derive(Clone, Copy)]
+struct Kernels {
+    step: StepFn,
+    shape: ShapeFn,
+    walls: WallFn,
+    support: f64,
+}
+
+/// The one dispatch from the runtime variant to monomorphised code: the shape-function pass per
+/// kernel × approximation, the wall update per kernel × treatment, and the rest of the step per
+/// walls × viscosity × gravity (so a run without walls, viscosity or gravity does not pay for
+/// them, and the number of instantiations stays a sum, not a product).
+fn select(params: &Params, has_walls: bool) -> Kernels {
+    let v = params.variant;
+    let viscous = params.material.mu > 0.0;
+    let gravity = params.gravity != V2::zeros();
+    let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
+        v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute::<K, A>
+    ));
+    let walls: WallFn = match (has_walls, v.walls) {
+        (false, _) => |_| {},
+        (true, WallTreatment::Dummy) => crate::with_kernel!(v.kernel, K => update_dummies::<K>),
+        (true, WallTreatment::Particle) => {
+            crate::with_kernel!(v.kernel, K => update_particle_walls::<K>)
+        }
+    };
+    macro_rules! by_physics {
+        ($W:ty) => {
+            match (viscous, gravity) {
+                (false, false) => step::<$W, false, false>,
+                (false, true) => step::<$W, false, true>,
+                (true, false) => step::<$W, true, false>,
+                (true, true) => step::<$W, true, true>,
+            }
+        };
+    }
+    let step: StepFn = match (has_walls, v.walls) {
+        (false, _) => by_physics!(NoWalls),
+        (true, WallTreatment::Dummy) => by_physics!(DummyWalls),
+        (true, WallTreatment::Particle) => by_physics!(ParticleWalls),
+    };
+    Kernels {
+        step,
+        shape,
+        walls,
+        support: v.kernel.support(),
+    }
+}
+
+/// How wall nodes take part in a step: a type per treatment, so that a run without walls, or
+/// with the other treatment, carries no runtime branch for it.
+trait WallModel {
+    /// Wall nodes are quadrature points of the domain integrals (eq. 32 and the body force).
+    const QUADRATURE: bool;
+    /// Wall nodes carry the eq. 33 boundary term and evolve their density by continuity.
+    const BOUNDARY_TERM: bool;
+}
+
+struct NoWalls;
+struct DummyWalls;
+struct ParticleWalls;
+
+impl WallModel for NoWalls {
+    const QUADRATURE: bool = false;
+    const BOUNDARY_TERM: bool = false;
+}
+impl WallModel for DummyWalls {
+    const QUADRATURE: bool = true;
+    const BOUNDARY_TERM: bool = false;
+}
+impl WallModel for ParticleWalls {
+    const QUADRATURE: bool = false;
+    const BOUNDARY_TERM: bool = true;
+}
+
+/// Rebuilds the neighbour rows (support radius plus skin) and the transposed index when some
+/// particle has moved more than half the skin since the last build.
+fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
+    let skin = SKIN * radius;
+    let moved = sim.grid_positions.len() == sim.pos.len()
+        && sim.pos[..sim.n_fluid]
+            .par_iter()
+            .zip(&sim.grid_positions[..sim.n_fluid])
+            .all(|(a, b)| (a - b).norm_squared() < 0.25 * skin * skin);
+    if moved {
+        return;
+    }
+    let reach = radius + skin;
+    let grid = CellGrid::new(&sim.pos, reach);
+    sim.nbrs.rebuild(&grid, &sim.pos, reach);
+    sim.grid_positions.clone_from(&sim.pos);
+    // transpose[t] for the entry t = (row i, neighbour k): the slot of i in row k
+    let nbrs = &sim.nbrs;
+    sim.transpose.resize(nbrs.pairs(), 0);
+    fill_rows(&nbrs.offsets, &mut sim.transpose, |i, out| {
+        for (t, &k) in nbrs.row(i).iter().enumerate() {
+            let start = nbrs.offsets[k as usize];
+            let pos = nbrs.row(k as usize).iter().position(|&j| j as usize == i);
+            out[t] = (start + pos.expect("neighbour rows are symmetric")) as u32;
+        }
+    });
+    sim.rebuilds += 1;
+}
+
+/// Dummy-particle state from the fluid, Adami, Hu & Adams (2012) eq. 27:
+/// p_w = [Σ_f p_f W_wf + g·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f W_wf, ρ_w from the inverse of eq. 16;
+/// velocity mirrored about the wall: −ṽ (no-slip) or ṽ with its normal part reversed (free-slip),
+/// ṽ = Σ_f v_f W_wf / Σ_f W_wf.
+fn update_dummies<K: Kernel>(sim: &mut Simulation) {
+    let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
+    let nf = sim.n_fluid;
+    let m = sim.params.material;
+    let g = sim.params.gravity;
+    let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
+    let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
+    let mut state: Vec<(f64, f64, V2)> = Vec::new();
+    (nf..pos.len())
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .map(|w| {
+            let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
+            for &f in nbrs.row(w) {
+                let f = f as usize;
+                if f >= nf {
+                    continue;
+                }
+                let r = pos[w] - pos[f];
+                let wk = kernel.value(&r);
+                sw += wk;
+                sp += m.pressure(rho_f[f]) * wk;
+                sr += r * (rho_f[f] * wk);
+                sv += vel_f[f] * wk;
+            }
+            if sw <= 0.0 {
+                return (0.0, m.rho0, V2::zeros());
+            }
+            let p = (sp + g.dot(&sr)) / sw;
+            let v = sv / sw;
+            let n = walls.normals[w - nf];
+            let vw = match walls.slip[w - nf] {
+                Slip::NoSlip => -v,
+                Slip::FreeSlip => v - n * (2.0 * v.dot(&n)),
+            };
+            // a tension beyond −κ has no density: hold the wall at the most negative one
+            let rho = m
+                .density(p)
+                .unwrap_or_else(|| m.density(-0.999 * m.kappa).unwrap());
+            (p, rho, vw)
+        })
+        .collect_into_vec(&mut state);
+    for (w, (p, rho, v)) in (nf..sim.pos.len()).zip(state) {
+        sim.pressure[w] = p;
+        sim.rho[w] = rho;
+        sim.vel[w] = v;
+    }
+}
+
+/// Free-slip particle walls move with the tangential part of the Shepard-interpolated fluid
+/// velocity; no-slip ones stay at rest.
+fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
+    let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
+    let nf = sim.n_fluid;
+    for w in nf..sim.pos.len() {
+        let k = w - nf;
+        sim.vel[w] = match sim.walls.slip[k] {
+            Slip::NoSlip => V2::zeros(),
+            Slip::FreeSlip => {
+                let (mut sw, mut sv) = (0.0, V2::zeros());
+                for &f in sim.nbrs.row(w) {
+                    let f = f as usize;
+                    if f < nf {
+                        let wk = kernel.value(&(sim.pos[w] - sim.pos[f]));
+                        sw += wk;
+                        sv += sim.vel[f] * wk;
+                    }
+                }
+                let n = sim.walls.normals[k];
+                let v = if sw > 0.0 { sv / sw } else { V2::zeros() };
+                v - n * v.dot(&n)
+            }
+        };
+    }
+}
+
+fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
+    sim: &mut Simulation,
+) -> Result<(), StepError> {
+    let h = sim.params.h;
+    let radius = sim.kernels.support * h;
+    let nf = sim.n_fluid;
+    let n = sim.pos.len();
+    let m = sim.params.material;
+    let g = sim.params.gravity;
+
+    // 1. neighbours
+    refresh_neighbours(sim, radius);
+    // 2. walls
+    (sim.kernels.walls)(sim);
+    // 3. volumes, body-force weights, shape functions
+    let dx2 = sim.params.dx * sim.params.dx;
+    for i in 0..n {
+        sim.vol[i] = if i < nf || W::BOUNDARY_TERM {
+            sim.mass[i] / sim.rho[i]
+        } else {
+            dx2
+        };
+        sim.body_weight[i] = if i < nf || W::QUADRATURE {
+            sim.rho[i] * sim.vol[i]
+        } else {
+            0.0
+        };
+    }
+    let cloud = Cloud {
+        positions: &sim.pos,
+        volumes: &sim.vol,
+    };
+    let approx_name = sim.params.variant.approximation.name();
+    (sim.kernels.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs).map_err(|e| match e {
+        ShapeError::Singular { point, neighbours } => StepError {
+            step: sim.steps,
+            time: sim.time,
+            particle: Some((point, sim.pos[point])),
+            what: format!(
+                "singular moment matrix: {neighbours} neighbours within the support are too \
+                     few for {approx_name} (an isolated particle or a thin jet)"
+            ),
+            hint: "method.h_over_dx (a larger support) or method.approximation",
+        },
+    })?;
+
+    // 4. pressure and stress at every node
+    let nbrs = &sim.nbrs;
+    let sf = &sim.sf;
+    if VISCOUS {
+        let half_dt = 0.5 * sim.dt_prev;
+        let (vel, acc) = (&sim.vel, &sim.acc);
+        sim.vstar
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, vs)| {
+                *vs = if i < nf {
+                    vel[i] + acc[i] * half_dt
+                } else {
+                    vel[i]
+                }
+            });
+    }
+    {
+        let (rho, vstar, wall_p) = (&sim.rho, &sim.vstar, &sim.pressure);
+        let mu = m.mu;
+        sim.stress
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(k, s)| {
+                let p = if k < nf || !W::QUADRATURE {
+                    m.pressure(rho[k])
+                } else {
+                    wall_p[k]
+                };
+                *s = if VISCOUS {
+                    let mut l = T2::zeros();
+                    let vk = vstar[k];
+                    for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
+                        l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
+                    }
+                    cauchy_stress(p, mu, &l)
+                } else {
+                    T2::identity() * -p
+                };
+            });
+    }
+
+    // 5. forces on fluid particles, gathered over k ∈ nbr(i) through the transposed index
+    {
+        let (stress, vol, bw, mass) = (&sim.stress, &sim.vol, &sim.body_weight, &sim.mass);
+        let (tr, walls) = (&sim.transpose, &sim.walls);
+        sim.acc
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, a)| {
+                let mut f = V2::zeros();
+                let mut weight = 0.0;
+                for t in nbrs.offsets[i]..nbrs.offsets[i + 1] {
+                    let k = nbrs.indices[t] as usize;
+                    let s = tr[t] as usize;
+                    if W::BOUNDARY_TERM && k >= nf {
+                        // eq. 33: N_i(x_k) σ_k n A_k with n the fluid's outward normal
+                        let w = k - nf;
+                        f -= stress[k] * walls.normals[w] * (sf.n[s] * walls.measure[w]);
+                    } else {
+                        f -= stress[k] * sf.grad[s] * vol[k];
+                    }
+                    if GRAVITY {
+                        weight += sf.n[s] * bw[k];
+                    }
+                }
+                if GRAVITY {
+                    f += g * weight;
+                }
+                *a = f / mass[i];
+            });
+    }
+
+    // 6. time step
+    let (vel, rho, acc) = (&sim.vel, &sim.rho, &sim.acc);
+    let (max_signal, max_acc) = (0..nf)
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .map(|i| (m.sound_speed(rho[i]) + vel[i].norm(), acc[i].norm()))
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    let mut dt = sim.params.cfl * h / max_signal.max(f64::MIN_POSITIVE);
+    if VISCOUS {
+        dt = dt.min(C_VISCOUS * h * h / m.nu());
+    }
+    if max_acc > 0.0 {
+        dt = dt.min(C_ACCEL * (h / max_acc).sqrt());
+    }
+    if !(dt >= sim.params.dt_floor) {
+        let worst = (0..nf)
+            .max_by(|&a, &b| acc[a].norm().total_cmp(&acc[b].norm()))
+            .unwrap_or(0);
+        return Err(StepError {
+            step: sim.steps,
+            time: sim.time,
+            particle: (nf > 0).then(|| (worst, sim.pos[worst])),
+            what: format!(
+                "time step {dt:.3e} s fell below the floor {:.3e} s (max |a| = {max_acc:.3e} m/s², \
+                 max c + |v| = {max_signal:.3e} m/s)",
+                sim.params.dt_floor
+            ),
+            hint: "run.dt_floor, run.cfl, or the scene's speeds against material.c0",
+        });
+    }
+    dt = dt.min(sim.dt_cap_time - sim.time).max(0.0);
+
+    // 7. velocities (eq. 34), then density (eq. 29, 35) and positions (eq. 36)
+    let kick = 0.5 * (sim.dt_prev + dt);
+    {
+        let acc = &sim.acc;
+        sim.vel[..nf]
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .zip(acc)
+            .for_each(|(v, a)| *v += a * kick);
+    }
+    let rows = if W::BOUNDARY_TERM { n } else { nf };
+    {
+        let (vel, rho) = (&sim.vel, &sim.rho);
+        sim.drho[..rows]
+            .par_iter_mut()
+            .zip(&mut sim.vhat[..])
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, (d, vh))| {
+                let vi = vel[i];
+                let (mut div, mut v) = (0.0, V2::zeros());
+                for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
+                    let vj = vel[nbrs.indices[slot] as usize];
+                    div += (vj - vi).dot(&sf.grad[slot]);
+                    v += vj * sf.n[slot];
+                }
+                *d = -rho[i] * div;
+                *vh = v;
+            });
+        if W::BOUNDARY_TERM {
+            // wall rows beyond the zip with vhat (fluid only)
+            let (drho, _) = sim.drho.split_at_mut(rows);
+            drho[nf..].par_iter_mut().enumerate().for_each(|(w, d)| {
+                let i = nf + w;
+                let vi = vel[i];
+                let mut div = 0.0;
+                for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
+                    div += (vel[nbrs.indices[slot] as usize] - vi).dot(&sf.grad[slot]);
+                }
+                *d = -rho[i] * div;
+            });
+        }
+    }
+    for i in 0..rows {
+        sim.rho[i] += dt * sim.drho[i];
+    }
+    for i in 0..nf {
+        sim.pos[i] += sim.vhat[i] * dt;
+    }
+    sim.time += dt;
+    sim.dt_prev = dt;
+    sim.steps += 1;
+
+    // checks: the lowest offending index, for any thread count
+    let (lo, hi) = sim.params.domain;
+    let (pos, vel, rho) = (&sim.pos, &sim.vel, &sim.rho);
+    let bad = (0..rows)
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .find_first(|&i| {
+            !(rho[i].is_finite() && rho[i] > 0.0)
+                || (i < nf
+                    && (!pos[i].iter().all(|c| c.is_finite())
+                        || !vel[i].iter().all(|c| c.is_finite())))
+        });
+    if let Some(i) = bad {
+        return Err(StepError {
+            step: sim.steps,
+            time: sim.time,
+            particle: Some((i, pos[i])),
+            what: format!(
+                "non-finite or non-positive state (ρ = {:e}, v = ({:e}, {:e}))",
+                rho[i], vel[i].x, vel[i].y
+            ),
+            hint: "run.cfl (smaller), method.h_over_dx, material.c0",
+        });
+    }
+    let out = (0..nf)
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .find_first(|&i| {
+            let p = pos[i];
+            p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y
+        });
+    if let Some(i) = out {
+        return Err(StepError {
+            step: sim.steps,
+            time: sim.time,
+            particle: Some((i, pos[i])),
+            what: "particle left the domain".into(),
+            hint: "run.domain, or the walls (is the fluid leaking through a wall?)",
+        });
+    }
+    Ok(())
+}
