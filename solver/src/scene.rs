@@ -130,6 +130,9 @@ pub struct MethodSection {
     /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
     #[serde(default = "defaults::walls")]
     pub walls: WallTreatment,
+    /// Artificial bulk viscosity α ≥ 0, a stabiliser the paper does not use (default 0).
+    #[serde(default)]
+    pub artificial_viscosity: f64,
 }
 
 /// The mass matrix of eq. 30.
@@ -601,6 +604,9 @@ impl Scene {
         }
         let m = &self.method;
         positive("method.dx", m.dx)?;
+        if !(m.artificial_viscosity.is_finite() && m.artificial_viscosity >= 0.0) {
+            return err("method.artificial_viscosity", "must be ≥ 0");
+        }
         positive("method.h_over_dx", m.h_over_dx)?;
         let support = m.h_over_dx * m.kernel.support();
         let need = min_support_dx(m.approximation);
@@ -765,6 +771,7 @@ impl Scene {
             cfl: self.run.cfl,
             dt_floor: self.run.dt_floor,
             domain,
+            artificial_viscosity: self.method.artificial_viscosity,
             variant: self.variant(),
         };
         Ok(Simulation::new(params, fluid, wall_particles))

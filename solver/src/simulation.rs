@@ -5,7 +5,9 @@
 //! 1. neighbours (reused while no particle has moved more than half the skin);
 //! 2. wall state: dummy pressure/velocity extrapolated from the fluid (Adami et al. 2012), or
 //!    the tangential velocity of free-slip particle walls;
-//! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10);
+//! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
+//!    with a singular moment matrix falls back to Shepard functions and is counted
+//!    ([`Simulation::fallback_rows`]);
 //! 4. pressure p_k (eq. 16) and stress σ_k = −p_k I + 2μ d′_k (eq. 14–15), the velocity gradient
 //!    l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted v* = v^{k−½} + ½Δt^k a^{k−1}
 //!    (only when μ > 0);
@@ -24,7 +26,7 @@
 //! are bitwise identical for any number of threads. The variant (kernel, approximation, walls,
 //! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function.
 
-use crate::approx::{ApproxKind, Cloud, ShapeError, ShapeFunctions, WeightingKind};
+use crate::approx::{ApproxKind, Cloud, ShapeFunctions, WeightingKind};
 use crate::kernel::{Kernel, KernelKind, ScaledKernel};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::{CellGrid, NeighborList};
@@ -68,6 +70,10 @@ pub struct Params {
     pub dt_floor: f64,
     /// Particles outside this box (m) stop the run.
     pub domain: (V2, V2),
+    /// Artificial bulk viscosity α (–), a stabiliser the paper does not use (0 = off): under
+    /// compression (tr l < 0) the stress gains α ρ c h tr(l) I, the bulk analogue of
+    /// Monaghan's artificial viscosity.
+    pub artificial_viscosity: f64,
     pub variant: Variant,
 }
 
@@ -162,6 +168,9 @@ pub struct Simulation {
     vhat: Vec<V2>,
     /// Neighbour-list rebuilds so far.
     pub rebuilds: u64,
+    /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
+    /// so far. Reported in the run summary.
+    pub fallback_rows: u64,
 }
 
 impl Simulation {
@@ -211,6 +220,7 @@ impl Simulation {
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
             rebuilds: 0,
+            fallback_rows: 0,
         }
     }
 
@@ -304,8 +314,7 @@ impl Simulation {
 }
 
 /// The shape-function pass of the chosen kernel and approximation.
-type ShapeFn =
-    fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> Result<(), ShapeError>;
+type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
 
@@ -324,10 +333,10 @@ struct Kernels {
 /// them, and the number of instantiations stays a sum, not a product).
 fn select(params: &Params, has_walls: bool) -> Kernels {
     let v = params.variant;
-    let viscous = params.material.mu > 0.0;
+    let viscous = params.material.mu > 0.0 || params.artificial_viscosity > 0.0;
     let gravity = params.gravity != V2::zeros();
     let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
-        v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute::<K, A>
+        v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute_with_fallback::<K, A>
     ));
     let walls: WallFn = match (has_walls, v.walls) {
         (false, _) => |_| {},
@@ -446,7 +455,10 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros());
             }
-            let p = (sp + g.dot(&sr)) / sw;
+            // A wall does not pull on the fluid: where the extrapolation gives tension (above a
+            // free surface that meets the wall) the dummy carries zero pressure, and (below,
+            // in the force pass) no ghost weight.
+            let p = ((sp + g.dot(&sr)) / sw).max(0.0);
             let v = sv / sw;
             let n = walls.normals[w - nf];
             let vw = match walls.slip[w - nf] {
@@ -516,7 +528,9 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
         } else {
             dx2
         };
-        sim.body_weight[i] = if i < nf || W::QUADRATURE {
+        // Dummies are ghost fluid: their weight balances the hydrostatic part of their
+        // extrapolated pressure gradient, so a dummy without pressure carries no weight.
+        sim.body_weight[i] = if i < nf || (W::QUADRATURE && sim.pressure[i] > 0.0) {
             sim.rho[i] * sim.vol[i]
         } else {
             0.0
@@ -526,19 +540,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
         positions: &sim.pos,
         volumes: &sim.vol,
     };
-    let approx_name = sim.params.variant.approximation.name();
-    (sim.kernels.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs).map_err(|e| match e {
-        ShapeError::Singular { point, neighbours } => StepError {
-            step: sim.steps,
-            time: sim.time,
-            particle: Some((point, sim.pos[point])),
-            what: format!(
-                "singular moment matrix: {neighbours} neighbours within the support are too \
-                     few for {approx_name} (an isolated particle or a thin jet)"
-            ),
-            hint: "method.h_over_dx (a larger support) or method.approximation",
-        },
-    })?;
+    sim.fallback_rows += (sim.kernels.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs) as u64;
 
     // 4. pressure and stress at every node
     let nbrs = &sim.nbrs;
@@ -561,6 +563,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     {
         let (rho, vstar, wall_p) = (&sim.rho, &sim.vstar, &sim.pressure);
         let mu = m.mu;
+        let alpha_h = sim.params.artificial_viscosity * h;
         sim.stress
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
@@ -577,7 +580,12 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                     for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
                         l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
                     }
-                    cauchy_stress(p, mu, &l)
+                    let mut s = cauchy_stress(p, mu, &l);
+                    let div = l.trace();
+                    if alpha_h > 0.0 && div < 0.0 {
+                        s += T2::identity() * (alpha_h * rho[k] * m.sound_speed(rho[k]) * div);
+                    }
+                    s
                 } else {
                     T2::identity() * -p
                 };
@@ -595,9 +603,9 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .for_each(|(i, a)| {
                 let mut f = V2::zeros();
                 let mut weight = 0.0;
-                for t in nbrs.offsets[i]..nbrs.offsets[i + 1] {
-                    let k = nbrs.indices[t] as usize;
-                    let s = tr[t] as usize;
+                let row = nbrs.offsets[i]..nbrs.offsets[i + 1];
+                for (&k, &s) in nbrs.indices[row.clone()].iter().zip(&tr[row]) {
+                    let (k, s) = (k as usize, s as usize);
                     if W::BOUNDARY_TERM && k >= nf {
                         // eq. 33: N_i(x_k) σ_k n A_k with n the fluid's outward normal
                         let w = k - nf;
@@ -630,7 +638,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     if max_acc > 0.0 {
         dt = dt.min(C_ACCEL * (h / max_acc).sqrt());
     }
-    if !(dt >= sim.params.dt_floor) {
+    if dt.is_nan() || dt < sim.params.dt_floor {
         let worst = (0..nf)
             .max_by(|&a, &b| acc[a].norm().total_cmp(&acc[b].norm()))
             .unwrap_or(0);

@@ -6,5 +6,7 @@
 //! function serves `cargo test` (at [`report::Level::Quick`]) and `galsph report`.
 
 pub mod cases;
+pub mod output;
 pub mod report;
+pub mod run_scene;
 pub mod studies;

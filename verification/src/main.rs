@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use galsph_verify::report::{write_index, write_study, Level};
+use galsph_verify::run_scene::{run_scene, Outcome};
 use galsph_verify::studies::{find, STUDIES};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,6 +42,18 @@ enum Command {
         #[arg(long)]
         strict: bool,
     },
+    /// Run a scene file and write VTK frames (a ParaView .pvd time series), diagnostics.csv and
+    /// summary.json into the output folder.
+    Run {
+        /// The scene (TOML; see scenes/ for examples).
+        scene: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Also write CSV frames (id, x, y, vx, vy, rho, p, mass).
+        #[arg(long)]
+        csv: bool,
+    },
     /// List the studies.
     List,
 }
@@ -65,6 +78,14 @@ fn main() -> ExitCode {
         }
     }
     match cli.command {
+        Command::Run { scene, out, csv } => match run_scene(&scene, &out, csv) {
+            Outcome::Done => ExitCode::SUCCESS,
+            Outcome::BadInput(e) => fail(e),
+            Outcome::Failed(e) => {
+                eprintln!("galsph: error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::List => {
             for s in STUDIES {
                 println!("{:<20} {}", s.name, s.about);

@@ -15,7 +15,7 @@ pub struct CorrectedSph;
 
 /// Fills the Shepard values and their exact gradients; returns A = Σ_j (x_j − x) ⊗ ∇N_j, or None
 /// when the Shepard sum vanishes (no neighbour within the support).
-fn shepard<K: Kernel, const D: usize>(
+pub(crate) fn shepard<K: Kernel, const D: usize>(
     kernel: &ScaledKernel<K, D>,
     x: &Vector<D>,
     cloud: &Cloud<D>,

@@ -133,6 +133,47 @@ impl<const D: usize> ShapeFunctions<D> {
     }
 }
 
+impl<const D: usize> ShapeFunctions<D> {
+    /// Like [`ShapeFunctions::recompute`], but a row whose matrix is singular (a particle that
+    /// has lost its neighbours: a splash, a thin jet, a wall point far from the fluid) falls back
+    /// to Shepard functions N_j = V_j W_j / Σ_k V_k W_k with their exact gradient, which keep
+    /// Σ_j N_j = 1 and Σ_j ∇N_j = 0 (so momentum is still conserved) but reproduce only
+    /// constants. Returns the number of rows that fell back; callers report it. The point must
+    /// be its own neighbour (as particles are), so the Shepard sum is positive.
+    pub fn recompute_with_fallback<K: Kernel, A: Approximation<D>>(
+        &mut self,
+        h: f64,
+        points: &[Vector<D>],
+        cloud: &Cloud<D>,
+        nbrs: &NeighborList,
+    ) -> usize {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        assert_eq!(
+            points.len(),
+            nbrs.len(),
+            "one neighbour row per evaluation point"
+        );
+        let kernel = ScaledKernel::<K, D>::new(h);
+        self.n.resize(nbrs.pairs(), 0.0);
+        self.grad.resize(nbrs.pairs(), Vector::zeros());
+        let fallbacks = AtomicUsize::new(0);
+        let _ = try_fill_rows2(
+            &nbrs.offsets,
+            &mut self.n,
+            &mut self.grad,
+            nbrs.len(),
+            &|k, n, g| {
+                if A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k).is_err() {
+                    fallbacks.fetch_add(1, Ordering::Relaxed);
+                    bonet_lok1999::shepard(&kernel, &points[k], cloud, nbrs.row(k), n, g);
+                }
+                Ok::<(), ()>(())
+            },
+        );
+        fallbacks.into_inner()
+    }
+}
+
 /// The approximation variants a scene or study can name, for the one dispatch at the top.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -8,7 +8,7 @@ mod write;
 
 pub use plot::{LogLogPlot, Series};
 pub use table::Table;
-pub use write::{write_index, write_study};
+pub use write::{write_atomic, write_index, write_study};
 
 use serde::Serialize;
 

@@ -1,0 +1,150 @@
+//! The Galerkin step: conservation of linear momentum by the MLS internal forces, rest states,
+//! and bitwise determinism across thread counts.
+
+use galsph::scene::Scene;
+use galsph::simulation::Simulation;
+use galsph::Vector;
+
+fn drop_scene(approximation: &str, weighting: &str) -> String {
+    let h_over_dx = if approximation == "mls_quadratic" {
+        1.6
+    } else {
+        1.3
+    };
+    format!(
+        r#"
+gravity = [0.0, 0.0]
+[run]
+end_time = 1.0
+output_interval = 0.1
+[method]
+dx = 0.1
+h_over_dx = {h_over_dx}
+approximation = "{approximation}"
+weighting = "{weighting}"
+[material]
+rho0 = 1000.0
+c0 = 100.0
+mu = 0.05
+[[fluid]]
+shape = "ellipse"
+centre = [0.1, -0.2]
+semi_axes = [1.0, 0.7]
+velocity = [0.3, -0.2]
+velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]
+"#
+    )
+}
+
+/// Σ_i M_i a_i = Σ_k σ_k V_k Σ_i ∇N_i(x_k) = 0 because Σ_i ∇N_i = 0 (eq. 32): the MLS
+/// internal forces conserve linear momentum to round-off, without walls or gravity. The
+/// density field is perturbed so that the pressure is far from uniform.
+#[test]
+fn mls_internal_forces_conserve_linear_momentum() {
+    for (approx, weighting) in [
+        ("mls_linear", "kernel"),
+        ("mls_linear", "volume"),
+        ("mls_quadratic", "volume"),
+        ("corrected_sph", "volume"),
+    ] {
+        let mut sim = Scene::from_toml(&drop_scene(approx, weighting))
+            .unwrap()
+            .build()
+            .unwrap();
+        for i in 0..sim.n_fluid {
+            let x = sim.pos[i];
+            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
+        }
+        let acc = sim.accelerations().unwrap();
+        let (mut total, mut scale) = (Vector::<2>::zeros(), 0.0);
+        for (i, a) in acc.iter().enumerate() {
+            total += a * sim.mass[i];
+            scale += (a * sim.mass[i]).norm();
+        }
+        let tol = 64.0 * f64::EPSILON * scale * (sim.n_fluid as f64).sqrt();
+        assert!(
+            total.norm() < tol,
+            "{approx}/{weighting}: Σ f = {total} (scale {scale})"
+        );
+        assert!(scale > 0.0);
+    }
+}
+
+#[test]
+fn momentum_stays_constant_over_steps() {
+    let mut sim = Scene::from_toml(&drop_scene("mls_linear", "volume"))
+        .unwrap()
+        .build()
+        .unwrap();
+    let p0 = sim.diagnostics().momentum;
+    let scale: f64 = (0..sim.n_fluid)
+        .map(|i| sim.mass[i] * sim.vel[i].norm())
+        .sum();
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let p1 = sim.diagnostics().momentum;
+    let drift = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt();
+    assert!(
+        drift < 1e3 * f64::EPSILON * scale,
+        "momentum drift {drift} of {scale}"
+    );
+}
+
+#[test]
+fn fluid_at_rest_without_gravity_stays_at_rest() {
+    let text = drop_scene("mls_linear", "volume")
+        .replace("velocity = [0.3, -0.2]", "")
+        .replace("velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]", "");
+    let mut sim = Scene::from_toml(&text).unwrap().build().unwrap();
+    let x0 = sim.pos.clone();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.pos, x0);
+    assert!(sim.vel.iter().all(|v| *v == Vector::<2>::zeros()));
+    assert!(sim.rho[..sim.n_fluid].iter().all(|&r| r == 1000.0));
+}
+
+fn tank() -> Simulation {
+    let text = r#"
+[run]
+end_time = 1.0
+output_interval = 0.1
+[method]
+dx = 0.05
+approximation = "mls_linear"
+walls = "dummy"
+[material]
+preset = "water_20c"
+c0 = 20.0
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [0.4, 0.6]
+[[wall]]
+shape = "polyline"
+points = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]
+fluid = "left"
+"#;
+    Scene::from_toml(text).unwrap().build().unwrap()
+}
+
+#[test]
+fn one_and_two_threads_give_bitwise_identical_states() {
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim = tank();
+            for _ in 0..100 {
+                sim.step().unwrap();
+            }
+            (sim.pos, sim.vel, sim.rho, sim.time)
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2 && a.3 == b.3);
+}

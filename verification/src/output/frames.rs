@@ -1,0 +1,111 @@
+//! Particle frames: VTK XML unstructured grids of vertex cells (via vtkio), the `.pvd` collection
+//! that makes ParaView read them as a time series, and plain CSV frames for scripts.
+
+use galsph::simulation::Simulation;
+use galsph::Vector;
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType,
+    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+};
+
+/// The state to write: positions, velocities, densities of every node (fluid first).
+pub struct FrameData<'a> {
+    pub pos: &'a [Vector<2>],
+    pub vel: &'a [Vector<2>],
+    pub rho: &'a [f64],
+}
+
+/// A `.vtu` file (VTK XML unstructured grid, one vertex cell per particle) of the fluid and wall
+/// particles, with point data id, kind (0 fluid, 1 wall), velocity (m/s), rho (kg/m³), p (Pa)
+/// and mass (kg/m).
+pub fn frame_vtu(sim: &Simulation, data: &FrameData, time: f64) -> Result<Vec<u8>, String> {
+    let n = data.pos.len();
+    let m = sim.params.material;
+    let points: Vec<f64> = data.pos.iter().flat_map(|p| [p.x, p.y, 0.0]).collect();
+    let vel: Vec<f64> = data.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    let pressure: Vec<f64> =
+        if data.rho.len() == sim.rho.len() && std::ptr::eq(data.rho, &sim.rho[..]) {
+            sim.pressures()
+        } else {
+            data.rho.iter().map(|&r| m.pressure(r)).collect()
+        };
+    let ids: Vec<i64> = (0..n as i64).collect();
+    let kind: Vec<i32> = (0..n).map(|i| i32::from(i >= sim.n_fluid)).collect();
+    let scalar = |name: &str, buf: vtkio::IOBuffer| {
+        Attribute::DataArray(DataArray {
+            name: name.into(),
+            elem: ElementType::Scalars {
+                num_comp: 1,
+                lookup_table: None,
+            },
+            data: buf,
+        })
+    };
+    let piece = UnstructuredGridPiece {
+        points: points.into(),
+        cells: Cells {
+            cell_verts: VertexNumbers::XML {
+                connectivity: (0..n as u64).collect(),
+                offsets: (1..=n as u64).collect(),
+            },
+            types: vec![CellType::Vertex; n],
+        },
+        data: Attributes {
+            point: vec![
+                scalar("id", ids.into()),
+                scalar("kind", kind.into()),
+                Attribute::DataArray(DataArray {
+                    name: "velocity".into(),
+                    elem: ElementType::Vectors,
+                    data: vel.into(),
+                }),
+                scalar("rho", data.rho.to_vec().into()),
+                scalar("p", pressure.into()),
+                scalar("mass", sim.mass.clone().into()),
+            ],
+            cell: vec![],
+        },
+    };
+    let vtk = Vtk {
+        version: Version::new((1, 0)),
+        title: format!("galsph t = {time:.9e} s"),
+        byte_order: ByteOrder::LittleEndian,
+        data: DataSet::inline(piece),
+        file_path: None,
+    };
+    let mut out = Vec::new();
+    vtk.write_xml(&mut out).map_err(|e| format!("VTK: {e}"))?;
+    Ok(out)
+}
+
+/// The `.pvd` collection over `(time, file name)` pairs.
+pub fn pvd_index(frames: &[(f64, String)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, f) in frames {
+        s += &format!("    <DataSet timestep=\"{t:.9e}\" group=\"\" part=\"0\" file=\"{f}\"/>\n");
+    }
+    s += "  </Collection>\n</VTKFile>\n";
+    s
+}
+
+/// A CSV frame of the fluid particles: id, x, y, vx, vy, rho, p, mass (SI).
+pub fn frame_csv(sim: &Simulation, data: &FrameData) -> String {
+    let m = sim.params.material;
+    let mut s = String::from("id,x_m,y_m,vx_m_s,vy_m_s,rho_kg_m3,p_Pa,mass_kg\n");
+    for i in 0..sim.n_fluid {
+        let (p, v) = (data.pos[i], data.vel[i]);
+        s += &format!(
+            "{i},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            p.x,
+            p.y,
+            v.x,
+            v.y,
+            data.rho[i],
+            m.pressure(data.rho[i]),
+            sim.mass[i]
+        );
+    }
+    s
+}

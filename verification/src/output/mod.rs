@@ -1,0 +1,47 @@
+//! What `galsph run` writes: VTK particle frames with a ParaView `.pvd` time-series index,
+//! `diagnostics.csv`, optional CSV frames, and `summary.json`. Every file is written whole: to a
+//! temporary name first, then renamed, so an interrupted run never leaves a truncated file.
+
+mod frames;
+
+pub use frames::{frame_csv, frame_vtu, pvd_index, FrameData};
+
+/// The current state of `sim` as frame data.
+pub fn frames_data(sim: &galsph::simulation::Simulation) -> FrameData<'_> {
+    FrameData {
+        pos: &sim.pos,
+        vel: &sim.vel,
+        rho: &sim.rho,
+    }
+}
+
+use crate::report::write_atomic;
+use galsph::simulation::Diagnostics;
+use std::path::Path;
+
+/// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D).
+pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3";
+
+/// One CSV row of diagnostics.
+pub fn diagnostics_row(d: &Diagnostics) -> String {
+    format!(
+        "{:.9e},{},{:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.6e},{:.9e},{:.9e}",
+        d.time,
+        d.step,
+        d.dt,
+        d.mass,
+        d.momentum[0],
+        d.momentum[1],
+        d.kinetic,
+        d.potential,
+        d.elastic,
+        d.max_speed,
+        d.rho_min,
+        d.rho_max
+    )
+}
+
+/// Writes `text` to `path` whole.
+pub fn write_text(path: &Path, text: &str) -> Result<(), String> {
+    write_atomic(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

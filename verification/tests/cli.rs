@@ -1,0 +1,258 @@
+//! The `galsph` command line as a user meets it: every class of invalid input is refused with
+//! one line naming the key and exit status 2 (no panic, no backtrace); a valid run writes its
+//! frames, the ParaView index, diagnostics and summary; every example scene runs a few steps.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn galsph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_galsph"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("galsph-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const TANK: &str = r#"
+[run]
+end_time = 0.02
+output_interval = 0.01
+[method]
+dx = 0.05
+[material]
+rho0 = 1000.0
+c0 = 20.0
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+[[wall]]
+shape = "polyline"
+points = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+fluid = "left"
+"#;
+
+/// Runs `galsph run` on `text` and returns (status, stderr).
+fn run_text(text: &str, tag: &str) -> (i32, String) {
+    let dir = temp_dir(tag);
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    run_path(&scene, &dir.join("out"))
+}
+
+fn run_path(scene: &Path, out: &Path) -> (i32, String) {
+    let o = galsph()
+        .arg("run")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn invalid_input_is_one_line_and_exit_status_2() {
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "unknown-key",
+            TANK.replace("dx = 0.05", "dx = 0.05\nspacing = 1"),
+            "unknown field `spacing`",
+        ),
+        (
+            "wrong-type",
+            TANK.replace("dx = 0.05", "dx = [1]"),
+            "invalid type",
+        ),
+        (
+            "negative-dx",
+            TANK.replace("dx = 0.05", "dx = -0.05"),
+            "method.dx",
+        ),
+        (
+            "zero-dx",
+            TANK.replace("dx = 0.05", "dx = 0.0"),
+            "method.dx",
+        ),
+        (
+            "small-h",
+            TANK.replace("dx = 0.05", "dx = 0.05\nh_over_dx = 0.5"),
+            "method.h_over_dx",
+        ),
+        (
+            "overlap",
+            TANK.replace("max = [0.5, 0.5]", "max = [1.2, 0.5]"),
+            "overlaps wall[0]",
+        ),
+        (
+            "no-particle",
+            TANK.replace("max = [0.5, 0.5]", "max = [0.02, 0.02]"),
+            "yields no particle",
+        ),
+        (
+            "cfl-high",
+            TANK.replace(
+                "output_interval = 0.01",
+                "output_interval = 0.01\ncfl = 2.0",
+            ),
+            "run.cfl",
+        ),
+        (
+            "cfl-zero",
+            TANK.replace(
+                "output_interval = 0.01",
+                "output_interval = 0.01\ncfl = 0.0",
+            ),
+            "run.cfl",
+        ),
+        (
+            "end-time",
+            TANK.replace("end_time = 0.02", "end_time = 0.0"),
+            "run.end_time",
+        ),
+        ("not-toml", "[run\nend_time = ".to_string(), "line"),
+    ];
+    for (tag, text, expect) in cases {
+        let (code, err) = run_text(&text, tag);
+        assert_eq!(code, 2, "{tag}: exit status {code}, stderr: {err}");
+        assert!(err.contains(expect), "{tag}: '{expect}' not in: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{tag}: not one line: {err}"
+        );
+        assert!(
+            !err.contains("panicked") && !err.contains("backtrace"),
+            "{tag}: {err}"
+        );
+    }
+    let (code, err) = run_path(Path::new("/nonexistent/scene.toml"), &temp_dir("missing"));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("cannot read scene") && err.trim_end().lines().count() == 1,
+        "{err}"
+    );
+}
+
+#[test]
+fn a_run_writes_frames_pvd_diagnostics_and_summary() {
+    let dir = temp_dir("outputs");
+    let scene = dir.join("tank.toml");
+    std::fs::write(&scene, TANK).unwrap();
+    let out = dir.join("out");
+    let o = galsph()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    assert_eq!(
+        pvd.matches("<DataSet").count(),
+        3,
+        "frames at t = 0, 0.01, 0.02: {pvd}"
+    );
+    let vtu = std::fs::read_to_string(out.join("frame_00002.vtu")).unwrap();
+    assert!(vtu.contains("UnstructuredGrid") && vtu.contains("velocity"));
+    let diag = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
+    assert_eq!(diag.lines().count(), 4);
+    let csv = std::fs::read_to_string(out.join("frame_00001.csv")).unwrap();
+    assert!(csv.starts_with("id,x_m,y_m,vx_m_s,vy_m_s,rho_kg_m3,p_Pa,mass_kg"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["fluid_particles"], 100);
+    assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    // no temporary files are left behind
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.contains("tmp-write"), "{name}");
+    }
+}
+
+#[test]
+fn a_failing_run_says_where_keeps_the_last_good_frame_and_exits_nonzero() {
+    // a time-step floor above the CFL step fails on the first step
+    let text = TANK.replace(
+        "output_interval = 0.01",
+        "output_interval = 0.01\ndt_floor = 1.0",
+    );
+    let dir = temp_dir("failing");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    let (code, err) = run_path(&scene, &dir.join("out"));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("step 0") && err.contains("run.dt_floor") && err.contains("particle"),
+        "{err}"
+    );
+    assert!(dir.join("out/last_good.vtu").exists());
+    let summary = std::fs::read_to_string(dir.join("out/summary.json")).unwrap();
+    assert!(summary.contains("\"failed\""));
+}
+
+#[test]
+fn every_example_scene_runs_a_few_steps() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let scene = galsph::scene::Scene::from_toml(&text)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut sim = scene
+            .build()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut schedule = scene.schedule();
+        schedule.max_steps = Some(5);
+        galsph::run::run(&mut sim, &schedule, false, |_| Ok::<(), ()>(()), |_| {})
+            .unwrap_or_else(|_| panic!("{} failed in its first steps", path.display()));
+        assert_eq!(sim.steps, 5, "{}", path.display());
+        count += 1;
+    }
+    assert!(count >= 4, "only {count} scenes found");
+}
+
+/// The wall-crossing test: the wall_impact scene throws a block at 2 m/s against a no-slip
+/// dummy-particle wall; no fluid particle may end up behind the wall at any output time.
+#[test]
+fn no_particle_crosses_a_wall_on_impact() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/wall_impact.toml");
+    let scene = galsph::scene::Scene::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut sim = scene.build().unwrap();
+    let mut crossings = 0usize;
+    let mut closest = f64::INFINITY;
+    galsph::run::run(
+        &mut sim,
+        &scene.schedule(),
+        false,
+        |s| {
+            for x in &s.pos[..s.n_fluid] {
+                crossings += usize::from(x.x < 0.0);
+                closest = closest.min(x.x);
+            }
+            Ok::<(), ()>(())
+        },
+        |_| {},
+    )
+    .unwrap_or_else(|e| panic!("impact run failed: {e:?}"));
+    assert!((sim.time - 0.12).abs() < 1e-12);
+    assert_eq!(crossings, 0, "closest approach x = {closest} m");
+    // the block did reach the wall (within a particle spacing)
+    assert!(closest < 0.01, "closest approach x = {closest} m");
+}
