@@ -26,6 +26,13 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// A copy of the particle state of `sim`.
+    pub fn take(sim: &Simulation) -> Self {
+        let mut s = Self::default();
+        s.capture(sim);
+        s
+    }
+
     fn capture(&mut self, sim: &Simulation) {
         self.time = sim.time;
         self.step = sim.steps;

@@ -2,7 +2,7 @@
 //! PNG + SVG plots, and the index over all studies.
 
 use galsph_verify::report::{
-    write_index, write_study, Gate, Level, LogLogPlot, Series, StudyReport,
+    write_index, write_study, Gate, Level, LogLogPlot, Plot, Series, StudyReport,
 };
 
 #[test]
@@ -21,7 +21,7 @@ fn study_folder_and_index_are_written() {
             Gate::at_least("order", 0.5, 1.0),
         ],
         body: "## Body\n".into(),
-        plots: vec![LogLogPlot {
+        plots: vec![Plot::LogLog(LogLogPlot {
             stem: "conv".into(),
             title: "convergence".into(),
             x_label: "dx".into(),
@@ -31,7 +31,7 @@ fn study_folder_and_index_are_written() {
                 points: vec![(0.1, 0.01), (0.05, 0.0025)],
                 fit: Some((2.0, (1.0f64).ln())),
             }],
-        }],
+        })],
         results: serde_json::json!({}),
         wall_seconds: 0.0,
     };

@@ -2,3 +2,5 @@
 //! serves `cargo test` gates, the convergence studies, the report and the benchmarks.
 
 pub mod cloud;
+pub mod elliptical_drop;
+pub mod hydrostatic;

@@ -6,7 +6,7 @@ mod plot;
 mod table;
 mod write;
 
-pub use plot::{LogLogPlot, Series};
+pub use plot::{Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use table::Table;
 pub use write::{write_atomic, write_index, write_study};
 
@@ -71,7 +71,7 @@ pub struct StudyReport {
     pub gates: Vec<Gate>,
     /// Markdown sections after the gate table (tables, discussion); plots are appended.
     pub body: String,
-    pub plots: Vec<LogLogPlot>,
+    pub plots: Vec<Plot>,
     /// Machine-readable results beside the gates in metrics.json.
     pub results: serde_json::Value,
     /// Wall time of the study (s), for the reader; never asserted.

@@ -68,7 +68,9 @@ pub fn write_study(root: &Path, report: &StudyReport) -> Result<PathBuf, String>
         for p in &report.plots {
             md += &format!(
                 "![{}]({}.png)\n\n([SVG]({}.svg))\n\n",
-                p.title, p.stem, p.stem
+                p.title(),
+                p.stem(),
+                p.stem()
             );
         }
     }

@@ -6,7 +6,9 @@
 //! a free surface.
 
 use crate::cases::cloud::{unit_square, unit_square_nodes, Placement};
-use crate::report::{fit_order, fmt_num, Gate, Level, LogLogPlot, Series, StudyReport, Table};
+use crate::report::{
+    fit_order, fmt_num, Gate, Level, LogLogPlot, Plot, Series, StudyReport, Table,
+};
 use galsph::{
     with_approx, with_kernel, ApproxKind, Approximation, CellGrid, Cloud, Kernel, KernelKind,
     NeighborList, ScaledKernel, ShapeFunctions, Vector, WeightingKind,
@@ -561,7 +563,7 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
     for placement in ["regular", "jittered"] {
         for gradient in [false, true] {
             let what = if gradient { "gradient" } else { "value" };
-            plots.push(convergence_plot(
+            plots.push(Plot::LogLog(convergence_plot(
                 &results,
                 placement,
                 Some(pk),
@@ -569,10 +571,10 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
                 gradient,
                 &format!("{placement}_{what}"),
                 format!("{what} error, {placement} cloud, {}", pk.name()),
-            ));
+            )));
         }
     }
-    plots.push(convergence_plot(
+    plots.push(Plot::LogLog(convergence_plot(
         &results,
         "jittered",
         None,
@@ -580,7 +582,7 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
         true,
         "jittered_gradient_kernels",
         "gradient error, jittered cloud, mls_linear W, by kernel".into(),
-    ));
+    )));
 
     let sph_jittered: Vec<&VariantResult> = results
         .iter()

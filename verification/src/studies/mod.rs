@@ -1,5 +1,7 @@
 //! The studies `galsph report` knows, by name.
 
+pub mod elliptical_drop;
+pub mod hydrostatic;
 pub mod mls_consistency;
 
 use crate::report::{Level, StudyReport};
@@ -16,11 +18,23 @@ pub struct StudyDef {
 }
 
 /// Every study, in report order.
-pub const STUDIES: &[StudyDef] = &[StudyDef {
-    name: "mls_consistency",
-    about: "reproducing conditions and convergence of every shape-function variant",
-    run: mls_consistency::run,
-}];
+pub const STUDIES: &[StudyDef] = &[
+    StudyDef {
+        name: "mls_consistency",
+        about: "reproducing conditions and convergence of every shape-function variant",
+        run: mls_consistency::run,
+    },
+    StudyDef {
+        name: "hydrostatic",
+        about: "water column at rest in a tank against p = ρ₀g(H − z)",
+        run: hydrostatic::run_study,
+    },
+    StudyDef {
+        name: "elliptical_drop",
+        about: "Monaghan's elliptical drop against its exact solution",
+        run: elliptical_drop::run_study,
+    },
+];
 
 /// The study called `name`.
 pub fn find(name: &str) -> Option<&'static StudyDef> {

@@ -1,0 +1,181 @@
+//! Hydrostatic column: water of depth H at rest in an open tank of width L, densities from
+//! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
+
+use galsph::approx::ApproxKind;
+use galsph::kernel::KernelKind;
+use galsph::scene::Scene;
+use galsph::simulation::Simulation;
+use galsph::walls::WallTreatment;
+
+/// Parameters of the case (SI).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct ColumnCase {
+    /// Depth H (m).
+    pub depth: f64,
+    /// Tank width L (m).
+    pub width: f64,
+    /// H/dx.
+    pub resolution: usize,
+    pub rho0: f64,
+    pub g: f64,
+    /// c₀ = 10·√(gH) by default (m/s).
+    pub c0: f64,
+    pub approximation: ApproxKind,
+    pub kernel: KernelKind,
+    pub walls: WallTreatment,
+}
+
+impl ColumnCase {
+    /// The issue's configuration: H = 1 m, L = 1 m, ρ₀ = 1000 kg/m³, g = 9.81 m/s², γ = 7,
+    /// c₀ = 10√(gH), inviscid, free-slip walls.
+    pub fn standard(
+        resolution: usize,
+        approximation: ApproxKind,
+        kernel: KernelKind,
+        walls: WallTreatment,
+    ) -> Self {
+        Self {
+            depth: 1.0,
+            width: 1.0,
+            resolution,
+            rho0: 1000.0,
+            g: 9.81,
+            c0: 10.0 * (9.81f64 * 1.0).sqrt(),
+            approximation,
+            kernel,
+            walls,
+        }
+    }
+
+    pub fn dx(&self) -> f64 {
+        self.depth / self.resolution as f64
+    }
+
+    /// The simulation at t = 0.
+    pub fn build(&self) -> Simulation {
+        let h_over_dx = if self.kernel.support() >= 3.0 {
+            1.0
+        } else {
+            1.3
+        };
+        let text = format!(
+            r#"
+gravity = [0.0, {ming}]
+[run]
+end_time = 1.0
+output_interval = 1.0
+[method]
+dx = {dx}
+h_over_dx = {h_over_dx}
+kernel = "{kernel}"
+approximation = "{approx}"
+walls = "{walls}"
+[material]
+rho0 = {rho0}
+c0 = {c0}
+mu = 0.0
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [{w}, {d}]
+surface_level = {d}
+[[wall]]
+shape = "polyline"
+points = [[0.0, {top}], [0.0, 0.0], [{w}, 0.0], [{w}, {top}]]
+fluid = "left"
+slip = "free_slip"
+"#,
+            ming = -self.g,
+            dx = self.dx(),
+            kernel = self.kernel.name(),
+            approx = self.approximation.name(),
+            walls = match self.walls {
+                WallTreatment::Dummy => "dummy",
+                WallTreatment::Particle => "particle",
+            },
+            rho0 = self.rho0,
+            c0 = self.c0,
+            w = self.width,
+            d = self.depth,
+            top = 1.5 * self.depth,
+        );
+        Scene::from_toml(&text)
+            .and_then(|s| s.build())
+            .expect("the column scene is valid")
+    }
+}
+
+/// Metrics of a column state (pressures relative to ρ₀gH).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct ColumnMetrics {
+    pub time: f64,
+    pub l2_pressure: f64,
+    pub linf_pressure: f64,
+    /// The same over particles more than 2h from the walls and the initial surface.
+    pub l2_pressure_interior: f64,
+    pub linf_pressure_interior: f64,
+    /// Kinetic energy per unit mass over g·H.
+    pub kinetic_per_mass_over_gh: f64,
+    /// Highest fluid particle now minus at t = 0, over H.
+    pub surface_drift: f64,
+    /// Bottom pressure from the lowest row, extrapolated to z = 0, over (weight / width).
+    pub bottom_pressure_ratio: f64,
+    /// Fluid particles outside the tank (behind a wall).
+    pub penetrations: usize,
+}
+
+/// Measures `sim` against the exact hydrostatic profile; `top0` is the initial highest z.
+pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics {
+    let n = sim.n_fluid;
+    let p = sim.pressures();
+    let scale = case.rho0 * case.g * case.depth;
+    let two_h = 2.0 * sim.params.h;
+    let (mut e2, mut n2, mut emax, mut ei2, mut ni2, mut eimax) =
+        (0.0, 0.0, 0.0f64, 0.0, 0.0, 0.0f64);
+    let (mut kin, mut mass, mut top) = (0.0, 0.0, f64::NEG_INFINITY);
+    let (mut bottom_sum, mut bottom_n) = (0.0, 0usize);
+    let mut penetrations = 0;
+    let dx = case.dx();
+    #[allow(clippy::needless_range_loop)] // i indexes positions, velocities, masses and p
+    for i in 0..n {
+        let x = sim.pos[i];
+        let exact = case.rho0 * case.g * (case.depth - x.y);
+        let e = p[i] - exact;
+        e2 += e * e;
+        n2 += exact * exact;
+        emax = emax.max(e.abs());
+        let interior =
+            x.x > two_h && x.x < case.width - two_h && x.y > two_h && x.y < case.depth - two_h;
+        if interior {
+            ei2 += e * e;
+            ni2 += exact * exact;
+            eimax = eimax.max(e.abs());
+        }
+        kin += 0.5 * sim.mass[i] * sim.vel[i].norm_squared();
+        mass += sim.mass[i];
+        top = top.max(x.y);
+        if x.y < dx {
+            bottom_sum += p[i] + case.rho0 * case.g * x.y;
+            bottom_n += 1;
+        }
+        if x.x < 0.0 || x.x > case.width || x.y < 0.0 {
+            penetrations += 1;
+        }
+    }
+    let weight_per_width = mass * case.g / case.width;
+    ColumnMetrics {
+        time: sim.time,
+        l2_pressure: (e2 / n2).sqrt(),
+        linf_pressure: emax / scale,
+        l2_pressure_interior: (ei2 / ni2.max(f64::MIN_POSITIVE)).sqrt(),
+        linf_pressure_interior: eimax / scale,
+        kinetic_per_mass_over_gh: kin / mass / (case.g * case.depth),
+        surface_drift: (top - top0) / case.depth,
+        bottom_pressure_ratio: if bottom_n > 0 {
+            bottom_sum / bottom_n as f64 / weight_per_width
+        } else {
+            f64::NAN
+        },
+        penetrations,
+    }
+}

@@ -1,0 +1,415 @@
+//! Monaghan's elliptical drop (`galsph report elliptical_drop`): a free surface without walls,
+//! against the exact affine solution, over resolutions and approximation variants.
+
+use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
+use crate::report::{
+    fit_order, fmt_num, Curve, Gate, Level, LogLogPlot, Plot, Series, StudyReport, Table, XyPlot,
+};
+use crate::studies::Progress;
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::run::{run, RunError, Schedule};
+use galsph::Vector;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The time at which the drop is judged (s).
+pub const END_TIME: f64 = 0.0076;
+
+/// One run of the drop.
+#[derive(Clone, Debug, Serialize)]
+pub struct DropRun {
+    pub case: DropCase,
+    pub particles: usize,
+    pub steps: u64,
+    /// None when the run reached END_TIME.
+    pub failure: Option<String>,
+    pub metrics: Option<DropMetrics>,
+    /// |P(t) − P(0)| / Σ M|v₀|.
+    pub momentum_drift: f64,
+    /// (K + E)(t)/(K + E)(0) − 1: kinetic plus elastic energy, conserved without viscosity.
+    pub energy_drift: f64,
+    /// (t, kinetic energy J/m) at every output.
+    pub kinetic: Vec<(f64, f64)>,
+    /// Particle positions at a few times, for the pictures (finest runs only).
+    #[serde(skip)]
+    pub pictures: Vec<(f64, Vec<Vector<2>>)>,
+    pub wall_seconds: f64,
+}
+
+/// Runs one case to `end_time`, recording diagnostics every `end_time / 20`.
+pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun {
+    let start = Instant::now();
+    let mut sim = case.build(end_time);
+    let x0: Vec<Vector<2>> = sim.pos[..sim.n_fluid].to_vec();
+    let d0 = sim.diagnostics();
+    let p_scale: f64 = (0..sim.n_fluid)
+        .map(|i| sim.mass[i] * sim.vel[i].norm())
+        .sum();
+    let e0 = d0.kinetic + d0.elastic;
+    let mut kinetic = Vec::new();
+    let mut pictures = Vec::new();
+    let mut drift: (f64, f64) = (0.0, 0.0);
+    let schedule = Schedule {
+        end_time,
+        output_interval: end_time / 20.0,
+        max_steps: None,
+    };
+    let result = run(
+        &mut sim,
+        &schedule,
+        false,
+        |s| {
+            let d = s.diagnostics();
+            kinetic.push((d.time, d.kinetic));
+            let dp = ((d.momentum[0] - d0.momentum[0]).powi(2)
+                + (d.momentum[1] - d0.momentum[1]).powi(2))
+            .sqrt();
+            drift.0 = drift.0.max(dp / p_scale);
+            drift.1 = (d.kinetic + d.elastic) / e0 - 1.0;
+            let frame = kinetic.len() - 1;
+            if keep_pictures && frame % 10 == 0 {
+                pictures.push((d.time, s.pos[..s.n_fluid].to_vec()));
+            }
+            Ok::<(), ()>(())
+        },
+        |_| {},
+    );
+    let failure = match result {
+        Ok(()) => None,
+        Err(RunError::Step { error, .. }) => Some(error.to_string()),
+        Err(RunError::Output(())) => Some("output failed".into()),
+    };
+    let metrics = failure.is_none().then(|| measure(case, &x0, &sim));
+    DropRun {
+        case: *case,
+        particles: sim.n_fluid,
+        steps: sim.steps,
+        failure,
+        metrics,
+        momentum_drift: drift.0,
+        energy_drift: drift.1,
+        kinetic,
+        pictures,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Parameters of the study.
+#[derive(Clone, Debug, Serialize)]
+pub struct Config {
+    /// Particle spacings (m), coarsest first.
+    pub dxs: Vec<f64>,
+    /// (approximation, weighting) pairs run at every resolution.
+    pub variants: Vec<(ApproxKind, WeightingKind)>,
+    /// How far the stability probe continues the linear-MLS run at dx = 0.025 m (s).
+    pub probe_end_time: f64,
+}
+
+impl Config {
+    pub fn for_level(level: Level) -> Self {
+        use ApproxKind::*;
+        use WeightingKind::*;
+        let all = vec![
+            (MlsLinear, Volume),
+            (MlsLinear, Kernel),
+            (MlsQuadratic, Volume),
+            (MlsQuadratic, Kernel),
+            (CorrectedSph, Volume),
+            (ClassicSph, Volume),
+        ];
+        match level {
+            Level::Quick => Self {
+                dxs: vec![0.05, 0.025],
+                variants: vec![(MlsLinear, Volume)],
+                probe_end_time: 0.0,
+            },
+            Level::Default => Self {
+                dxs: vec![0.1, 0.05, 0.025, 0.0125],
+                variants: all,
+                probe_end_time: 0.02,
+            },
+            Level::Full => Self {
+                dxs: vec![0.1, 0.05, 0.025, 0.0125, 0.00625],
+                variants: all,
+                probe_end_time: 0.02,
+            },
+        }
+    }
+}
+
+/// All runs of the study: every variant at every resolution from p = 0, and linear MLS (W_V)
+/// also from the exact initial pressure.
+pub fn run_all(cfg: &Config, progress: Progress) -> Vec<DropRun> {
+    let mut out = Vec::new();
+    let finest = *cfg.dxs.last().unwrap();
+    for &(approx, weighting) in &cfg.variants {
+        let pressures: &[bool] =
+            if approx == ApproxKind::MlsLinear && weighting == WeightingKind::Volume {
+                &[false, true]
+            } else {
+                &[false]
+            };
+        for &exact_p in pressures {
+            for &dx in &cfg.dxs {
+                let mut case = DropCase::monaghan(dx, approx, weighting);
+                case.exact_initial_pressure = exact_p;
+                let r = run_drop(&case, END_TIME, dx == finest);
+                progress(&format!(
+                    "{} {} dx = {dx} p0 = {}: {}",
+                    approx.name(),
+                    weighting.name(),
+                    if exact_p { "exact" } else { "zero" },
+                    match &r.failure {
+                        None => format!("{} steps, {:.1} s", r.steps, r.wall_seconds),
+                        Some(f) => format!("FAILED: {f}"),
+                    }
+                ));
+                out.push(r);
+            }
+        }
+    }
+    out
+}
+
+fn is_primary(r: &DropRun) -> bool {
+    r.case.approximation == ApproxKind::MlsLinear
+        && r.case.weighting == WeightingKind::Volume
+        && !r.case.exact_initial_pressure
+}
+
+/// The gates: linear MLS (W_V, p₀ = 0).
+pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
+    let primary: Vec<&DropRun> = runs.iter().filter(|r| is_primary(r)).collect();
+    let at = |dx: f64| primary.iter().find(|r| (r.case.dx - dx).abs() < 1e-12);
+    let metric = |dx: f64, f: &dyn Fn(&DropMetrics) -> f64| {
+        at(dx).and_then(|r| r.metrics.as_ref()).map_or(f64::NAN, f)
+    };
+    let fine: Vec<f64> = primary
+        .iter()
+        .filter(|r| r.case.dx <= 0.025 + 1e-12)
+        .map(|r| r.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments))
+        .collect();
+    let worst_fine = fine.iter().copied().fold(f64::NEG_INFINITY, |a, b| {
+        if a.is_nan() || b.is_nan() {
+            f64::NAN
+        } else {
+            a.max(b)
+        }
+    });
+    vec![
+        Gate::at_most(
+            "mls_linear W_V: semi-major axis b from the second moments, relative error at t = 0.0076 s, worst over dx ≤ 0.025 m",
+            worst_fine,
+            1e-3,
+        ),
+        Gate::at_most(
+            "mls_linear W_V, dx = 0.025 m: semi-major axis b from the extreme particles, relative error",
+            metric(0.025, &|m| m.rel_err_b_extreme),
+            5e-3,
+        ),
+        Gate::at_most(
+            "mls_linear W_V, dx = 0.025 m: rms particle position error (units of dx)",
+            metric(0.025, &|m| m.rms_position_error_dx),
+            0.25,
+        ),
+        Gate::at_most(
+            "mls_linear W_V, dx = 0.025 m: momentum drift |ΔP| / Σ M|v|",
+            at(0.025).map_or(f64::NAN, |r| if r.failure.is_some() { f64::NAN } else { r.momentum_drift }),
+            1e-12,
+        ),
+    ]
+}
+
+fn label(r: &DropRun) -> String {
+    format!(
+        "{} {}{}",
+        r.case.approximation.name(),
+        r.case.weighting.name(),
+        if r.case.exact_initial_pressure {
+            " (exact p0)"
+        } else {
+            ""
+        }
+    )
+}
+
+/// Runs the study at `level` and assembles its report.
+pub fn run_study(level: Level, progress: Progress) -> StudyReport {
+    let start = Instant::now();
+    let cfg = Config::for_level(level);
+    let runs = run_all(&cfg, progress);
+    let gates = gates(&runs);
+
+    // stability probe: continue the primary run past the judged time
+    let probe = (cfg.probe_end_time > END_TIME).then(|| {
+        let case = DropCase::monaghan(0.025, ApproxKind::MlsLinear, WeightingKind::Volume);
+        let r = run_drop(&case, cfg.probe_end_time, false);
+        progress(&format!(
+            "stability probe to t = {} s: {:?}",
+            cfg.probe_end_time, r.failure
+        ));
+        r
+    });
+
+    let mut table = Table::new([
+        "variant",
+        "dx (m)",
+        "particles",
+        "steps",
+        "b err (moments)",
+        "b err (extreme)",
+        "a err (moments)",
+        "rms pos. err / dx",
+        "max pos. err / dx",
+        "momentum drift",
+        "(K+E) drift",
+        "status",
+    ]);
+    for r in &runs {
+        let m = r.metrics.as_ref();
+        let f = |g: &dyn Fn(&DropMetrics) -> f64| m.map_or("—".to_string(), |m| fmt_num(g(m)));
+        table.row([
+            label(r),
+            fmt_num(r.case.dx),
+            r.particles.to_string(),
+            r.steps.to_string(),
+            f(&|m| m.rel_err_b_moments),
+            f(&|m| m.rel_err_b_extreme),
+            f(&|m| m.rel_err_a_moments),
+            f(&|m| m.rms_position_error_dx),
+            f(&|m| m.max_position_error_dx),
+            fmt_num(r.momentum_drift),
+            fmt_num(r.energy_drift),
+            r.failure
+                .clone()
+                .map_or("ok".into(), |e| format!("failed: {e}")),
+        ]);
+    }
+
+    // convergence of the axis error per variant
+    let mut series = Vec::new();
+    let mut orders = Vec::new();
+    let mut labels: Vec<String> = runs.iter().map(label).collect();
+    labels.dedup();
+    for l in &labels {
+        let pts: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| &label(r) == l)
+            .filter_map(|r| r.metrics.map(|m| (r.case.dx, m.rel_err_b_moments)))
+            .collect();
+        let dx: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let e: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let (order, c, r2) = fit_order(&dx, &e);
+        if pts.len() >= 3 {
+            orders.push(serde_json::json!({"variant": l, "order": order, "r2": r2}));
+        }
+        series.push(Series {
+            label: l.clone(),
+            points: pts,
+            fit: order.is_finite().then_some((order, c)),
+        });
+    }
+    let mut plots = vec![Plot::LogLog(LogLogPlot {
+        stem: "axis_error".into(),
+        title: "elliptical drop: error of b (second moments) at t = 0.0076 s".into(),
+        x_label: "dx (m)".into(),
+        y_label: "relative error of b".into(),
+        series,
+    })];
+
+    // particles over the exact ellipse, finest primary run
+    if let Some(r) = runs.iter().rfind(|r| is_primary(r)) {
+        let mut curves = Vec::new();
+        for (t, pts) in &r.pictures {
+            let (a, b, _) = exact_axes(1.0, 100.0, *t, 20_000);
+            curves.push(Curve {
+                label: format!("particles, t = {t:.4} s"),
+                points: pts.iter().map(|p| (p.x, p.y)).collect(),
+                dots: true,
+            });
+            curves.push(Curve {
+                label: format!("exact ellipse, t = {t:.4} s"),
+                points: (0..=200)
+                    .map(|k| {
+                        let th = k as f64 / 200.0 * std::f64::consts::TAU;
+                        (a * th.cos(), b * th.sin())
+                    })
+                    .collect(),
+                dots: false,
+            });
+        }
+        plots.push(Plot::Xy(XyPlot {
+            stem: "particles".into(),
+            title: format!("elliptical drop, {} , dx = {} m", label(r), r.case.dx),
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            curves,
+            log_y: false,
+            equal_aspect: true,
+        }));
+    }
+    plots.push(Plot::Xy(XyPlot {
+        stem: "kinetic_energy".into(),
+        title: "elliptical drop: kinetic energy".into(),
+        x_label: "t (s)".into(),
+        y_label: "kinetic energy (J/m)".into(),
+        curves: runs
+            .iter()
+            .filter(|r| (r.case.dx - 0.025).abs() < 1e-12)
+            .map(|r| Curve {
+                label: label(r),
+                points: r.kinetic.clone(),
+                dots: false,
+            })
+            .collect(),
+        log_y: false,
+        equal_aspect: false,
+    }));
+
+    let mut body = String::new();
+    body += "## Setup\n\nR = 1 m, A₀ = 100 s⁻¹, ρ₀ = 1000 kg/m³, c₀ = 1400 m/s, inviscid (μ = 0), \
+        no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, h = 1.3 dx \
+        (1.6 dx for quadratic MLS), cubic spline, CFL 0.2. The initial pressure is zero \
+        (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait density of \
+        that pressure and masses ρ dx². The exact solution is integrated by RK4 (20 000 steps; \
+        a·b = R² holds to 1e-12, b(0.0076 s) = 1.9445 m as Monaghan gives).\n\n\
+        **Measures.** The semi-axes from the second moments are R·√(⟨y²⟩/⟨y₀²⟩): the exact \
+        affine flow of the same particles gives exactly b, so the lattice's own moment error \
+        (⟨y₀²⟩ ≠ R²/4) drops out. From the extreme particles: R·max|y|/max|y₀| (raw max|y| is \
+        short of b by about dx/2, 1.25 % at dx = 0.025 m; both raw values are in metrics.json). \
+        Position errors compare every particle with its exact position ((a/R)x₀, (b/R)y₀).\n\n";
+    if let Some(p) = &probe {
+        body += &format!(
+            "## Stability beyond t = 0.0076 s\n\nThe linear-MLS (W_V) run at dx = 0.025 m continued \
+             to t = {} s: {}.\n\n",
+            cfg.probe_end_time,
+            match &p.failure {
+                None => "it stayed stable to the end".to_string(),
+                Some(f) => format!("it stopped — {f}"),
+            }
+        );
+    }
+    body += "## Runs\n\n";
+    body += &table.to_markdown();
+
+    StudyReport {
+        name: "elliptical_drop",
+        title: "Elliptical drop (Monaghan 1994): free surface against an exact solution",
+        summary: "A circular drop stretched by v = (−A₀x, A₀y) stays an ellipse; the particle \
+                  semi-axes, the particle positions and the conserved quantities are compared \
+                  with the exact affine solution over resolutions and approximation variants."
+            .into(),
+        level,
+        parameters: serde_json::json!({"config": cfg, "end_time_s": END_TIME}),
+        gates,
+        body,
+        plots,
+        results: serde_json::json!({
+            "runs": runs,
+            "orders_b_moments": orders,
+            "stability_probe": probe.as_ref().map(|p| serde_json::json!({
+                "end_time_s": cfg.probe_end_time, "failure": p.failure, "steps": p.steps})),
+        }),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}
