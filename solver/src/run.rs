@@ -63,6 +63,16 @@ pub enum RunError<E> {
     Output(E),
 }
 
+impl<E: std::fmt::Display> RunError<E> {
+    /// One line saying why the run stopped.
+    pub fn describe(&self) -> String {
+        match self {
+            RunError::Step { error, .. } => error.to_string(),
+            RunError::Output(e) => format!("output failed: {e}"),
+        }
+    }
+}
+
 /// Runs `sim` on `schedule`. `on_output` gets the state at t = 0, at every output time and at
 /// the end; `on_step` gets every step (for progress). With `keep_last_good` the state before
 /// each step is kept for [`RunError::Step`] (one copy of the particle arrays per step).

@@ -1,24 +1,14 @@
 //! The elliptical-drop study at its quick resolutions: the gates (linear MLS, W_V, dx = 0.025 m)
 //! must pass, and a rounded summary is pinned.
 
-use galsph_verify::report::round_sig;
-use galsph_verify::report::Level;
+use galsph_verify::report::{failing_gates, round_sig, Level};
 use galsph_verify::studies::elliptical_drop::{gates, run_all, Config};
 use std::collections::BTreeMap;
 
 #[test]
 fn elliptical_drop_gates_pass_and_summary_is_stable() {
     let runs = run_all(&Config::for_level(Level::Quick), &|_| {});
-    let failing: Vec<String> = gates(&runs)
-        .iter()
-        .filter(|g| !g.pass)
-        .map(|g| {
-            format!(
-                "{}: {} (limit {} {})",
-                g.name, g.value, g.comparison, g.limit
-            )
-        })
-        .collect();
+    let failing = failing_gates(&gates(&runs));
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     let summary: BTreeMap<String, BTreeMap<&str, f64>> = runs
         .iter()

@@ -1,17 +1,21 @@
-//! The hydrostatic-column study at its quick resolutions (H/dx = 20, 40; t = 0.5 s): the gates
-//! of the convergence runs must pass, and a rounded summary is pinned. The long run is only in
-//! the report (`galsph report hydrostatic`).
+//! The hydrostatic-column study at its quick resolutions (H/dx = 20, 40) over the first 0.5 s:
+//! the column initialised by eq. 17 between dummy walls must hold the exact profile (the gates
+//! of the study) that long, and a rounded summary is pinned.
+//!
+//! This is not the study's verdict: `galsph report hydrostatic` runs to 1 s and a 50 000-step
+//! long run, and there the gates FAIL — the scheme without a stabiliser develops a growing
+//! free-surface instability after about a second (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use galsph_verify::cases::hydrostatic::ColumnCase;
-use galsph_verify::report::{round_sig, Level};
+use galsph_verify::report::{failing_gates, round_sig, Level};
 use galsph_verify::studies::hydrostatic::{gates, run_column, Config};
 use std::collections::BTreeMap;
 
 #[test]
-fn hydrostatic_gates_pass_and_summary_is_stable() {
+fn column_holds_the_hydrostatic_profile_for_half_a_second() {
     let cfg = Config::for_level(Level::Quick);
     let conv: Vec<_> = cfg
         .resolutions
@@ -26,16 +30,7 @@ fn hydrostatic_gates_pass_and_summary_is_stable() {
             run_column(&case, cfg.end_time, None, 10)
         })
         .collect();
-    let failing: Vec<String> = gates(&conv, None)
-        .iter()
-        .filter(|g| !g.pass)
-        .map(|g| {
-            format!(
-                "{}: {} (limit {} {})",
-                g.name, g.value, g.comparison, g.limit
-            )
-        })
-        .collect();
+    let failing = failing_gates(&gates(&conv, None));
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     let summary: BTreeMap<String, BTreeMap<&str, f64>> = conv
         .iter()

@@ -2,7 +2,7 @@
 //! the rounded summary (observed orders, error magnitudes) is pinned by an insta snapshot.
 
 use galsph::ApproxKind;
-use galsph_verify::report::{round_sig, Level};
+use galsph_verify::report::{failing_gates, round_sig, Level};
 use galsph_verify::studies::mls_consistency::{gates, run_all, Config, VariantResult};
 use std::collections::BTreeMap;
 
@@ -27,16 +27,7 @@ fn summary(results: &[VariantResult]) -> BTreeMap<String, BTreeMap<&'static str,
 #[test]
 fn mls_consistency_gates_pass_and_summary_is_stable() {
     let results = run_all(&Config::for_level(Level::Quick), &|_| {});
-    let failing: Vec<String> = gates(&results)
-        .iter()
-        .filter(|g| !g.pass)
-        .map(|g| {
-            format!(
-                "{}: {} (limit {} {})",
-                g.name, g.value, g.comparison, g.limit
-            )
-        })
-        .collect();
+    let failing = failing_gates(&gates(&results));
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
 
     // What the issue expects of classic SPH on disordered points: its gradient does not

@@ -55,6 +55,7 @@ gravity = [0.0, 0.0]
 [run]
 end_time = {end_time}
 output_interval = {end_time}
+domain = {{ min = [{lo}, {lo}], max = [{hi}, {hi}] }}
 [method]
 dx = {dx}
 h_over_dx = {hdx}
@@ -81,6 +82,8 @@ velocity_gradient = [[{ma}, 0.0], [0.0, {a}]]
             rho0 = self.rho0,
             c0 = self.c0,
             r = self.radius,
+            lo = -10.0 * self.radius,
+            hi = 10.0 * self.radius,
             a = self.a0,
             ma = -self.a0,
         );

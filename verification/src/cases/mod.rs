@@ -2,5 +2,6 @@
 //! serves `cargo test` gates, the convergence studies, the report and the benchmarks.
 
 pub mod cloud;
+pub mod dam_break;
 pub mod elliptical_drop;
 pub mod hydrostatic;

@@ -47,6 +47,20 @@ impl Gate {
     }
 }
 
+/// One line per failing gate: name, value, comparison and limit (empty when all pass).
+pub fn failing_gates(gates: &[Gate]) -> Vec<String> {
+    gates
+        .iter()
+        .filter(|g| !g.pass)
+        .map(|g| {
+            format!(
+                "{}: {} (limit {} {})",
+                g.name, g.value, g.comparison, g.limit
+            )
+        })
+        .collect()
+}
+
 /// How much of a study to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -7,7 +7,7 @@ use crate::report::{
 };
 use crate::studies::Progress;
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::run::{run, RunError, Schedule};
+use galsph::run::{run, Schedule};
 use galsph::Vector;
 use serde::Serialize;
 use std::time::Instant;
@@ -70,15 +70,11 @@ pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun 
             if keep_pictures && frame % 10 == 0 {
                 pictures.push((d.time, s.pos[..s.n_fluid].to_vec()));
             }
-            Ok::<(), ()>(())
+            Ok::<(), String>(())
         },
         |_| {},
     );
-    let failure = match result {
-        Ok(()) => None,
-        Err(RunError::Step { error, .. }) => Some(error.to_string()),
-        Err(RunError::Output(())) => Some("output failed".into()),
-    };
+    let failure = result.err().map(|e| e.describe());
     let metrics = failure.is_none().then(|| measure(case, &x0, &sim));
     DropRun {
         case: *case,

@@ -8,7 +8,7 @@ use crate::report::{
 use crate::studies::Progress;
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::run::{run, RunError, Schedule};
+use galsph::run::{run, Schedule};
 use galsph::walls::WallTreatment;
 use serde::Serialize;
 use std::time::Instant;
@@ -59,15 +59,11 @@ pub fn run_column(
         false,
         |s| {
             history.push(measure(case, s, top0));
-            Ok::<(), ()>(())
+            Ok::<(), String>(())
         },
         |_| {},
     );
-    let failure = match result {
-        Ok(()) => None,
-        Err(RunError::Step { error, .. }) => Some(error.to_string()),
-        Err(RunError::Output(())) => Some("output failed".into()),
-    };
+    let failure = result.err().map(|e| e.describe());
     if failure.is_none() && history.last().is_some_and(|m| m.time < sim.time) {
         history.push(measure(case, &sim, top0));
     }

@@ -1,5 +1,6 @@
 //! The studies `galsph report` knows, by name.
 
+pub mod dam_break;
 pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
@@ -33,6 +34,11 @@ pub const STUDIES: &[StudyDef] = &[
         name: "elliptical_drop",
         about: "Monaghan's elliptical drop against its exact solution",
         run: elliptical_drop::run_study,
+    },
+    StudyDef {
+        name: "dam_break",
+        about: "dam break against the Martin & Moyce (1952) experiment",
+        run: dam_break::run_study,
     },
 ];
 

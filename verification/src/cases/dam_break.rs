@@ -1,0 +1,231 @@
+//! Dam break after Martin & Moyce (1952): a water column of width a and height n²a (n² = 2) at
+//! rest in a tank collapses onto a dry floor. Reference: the experimental surge front Z(T) and
+//! residual height H(τ) in `references/dam_break/`.
+
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::scene::Scene;
+use galsph::simulation::Simulation;
+use galsph::walls::WallTreatment;
+
+/// Martin & Moyce's tables, embedded at compile time.
+const DATA: &str = include_str!("../../../references/dam_break/martin_moyce_1952_n2.csv");
+
+/// The experimental points of one series ("front": (T, Z); "height": (τ, H)).
+pub fn experiment(series: &str) -> Vec<(f64, f64)> {
+    DATA.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f.len() == 3 && f[0] == series).then(|| (f[1].parse().unwrap(), f[2].parse().unwrap()))
+        })
+        .collect()
+}
+
+/// Parameters of the case (SI).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct DamBreakCase {
+    /// Column width a (m); height n²a with n² = 2.
+    pub a: f64,
+    /// a/dx.
+    pub resolution: usize,
+    /// Tank floor length in units of a.
+    pub floor: f64,
+    pub c0: f64,
+    pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
+    pub walls: WallTreatment,
+    /// Artificial bulk viscosity α (the runs are unstable at impact without it).
+    pub alpha: f64,
+}
+
+pub const G: f64 = 9.81;
+pub const N2: f64 = 2.0;
+
+impl DamBreakCase {
+    /// a = 0.05715 m, floor 8a, c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), α = 0.5. The run's
+    /// domain reaches 20a up, so a splash over the 3a walls is not taken for a leak.
+    pub fn standard(
+        resolution: usize,
+        approximation: ApproxKind,
+        weighting: WeightingKind,
+        walls: WallTreatment,
+    ) -> Self {
+        Self {
+            a: 0.05715,
+            resolution,
+            floor: 8.0,
+            c0: 15.0,
+            approximation,
+            weighting,
+            walls,
+            alpha: 0.5,
+        }
+    }
+
+    pub fn dx(&self) -> f64 {
+        self.a / self.resolution as f64
+    }
+
+    /// T = t√(2g/a) for time t (s).
+    pub fn front_time(&self, t: f64) -> f64 {
+        t * (2.0 * G / self.a).sqrt()
+    }
+
+    /// τ = t√(g/a).
+    pub fn height_time(&self, t: f64) -> f64 {
+        t * (G / self.a).sqrt()
+    }
+
+    pub fn build(&self) -> Simulation {
+        let (a, l, top) = (self.a, self.floor * self.a, 3.0 * self.a);
+        let text = format!(
+            r#"
+[run]
+end_time = 1.0
+output_interval = 1.0
+domain = {{ min = [{dlo}, {dlo}], max = [{dhx}, {dhy}] }}
+[method]
+dx = {dx}
+h_over_dx = 1.3
+approximation = "{approx}"
+weighting = "{weighting}"
+walls = "{walls}"
+artificial_viscosity = {alpha}
+[material]
+preset = "water_20c"
+c0 = {c0}
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [{a}, {h}]
+[[wall]]
+shape = "polyline"
+points = [[0.0, {top}], [0.0, 0.0], [{l}, 0.0], [{l}, {top}]]
+fluid = "left"
+slip = "free_slip"
+"#,
+            dx = self.dx(),
+            approx = self.approximation.name(),
+            weighting = match self.weighting {
+                WeightingKind::Kernel => "kernel",
+                WeightingKind::Volume => "volume",
+            },
+            walls = match self.walls {
+                WallTreatment::Dummy => "dummy",
+                WallTreatment::Particle => "particle",
+            },
+            alpha = self.alpha,
+            c0 = self.c0,
+            h = N2 * a,
+            dlo = -2.0 * a,
+            dhx = l + 2.0 * a,
+            dhy = 20.0 * a,
+        );
+        Scene::from_toml(&text)
+            .and_then(|s| s.build())
+            .expect("the dam-break scene is valid")
+    }
+}
+
+/// The front Z = x/a: the largest x of fluid particles within 2h of the floor that have another
+/// fluid particle within 2h (detached droplets are ignored).
+pub fn front(case: &DamBreakCase, sim: &Simulation) -> f64 {
+    extreme(
+        sim,
+        2.0 * sim.params.h,
+        |p| p.y < 2.0 * sim.params.h,
+        |p| p.x,
+    ) / case.a
+}
+
+/// The residual height H = h/(n²a): the highest fluid particle within 0.1a of the left wall,
+/// detached droplets ignored.
+pub fn height(case: &DamBreakCase, sim: &Simulation) -> f64 {
+    extreme(sim, 2.0 * sim.params.h, |p| p.x < 0.1 * case.a, |p| p.y) / (N2 * case.a)
+}
+
+fn extreme(
+    sim: &Simulation,
+    reach: f64,
+    keep: impl Fn(&galsph::Vector<2>) -> bool,
+    key: impl Fn(&galsph::Vector<2>) -> f64,
+) -> f64 {
+    let fluid = &sim.pos[..sim.n_fluid];
+    let mut cand: Vec<usize> = (0..fluid.len()).filter(|&i| keep(&fluid[i])).collect();
+    cand.sort_by(|&i, &j| key(&fluid[j]).total_cmp(&key(&fluid[i])));
+    for &i in &cand {
+        let attached = fluid
+            .iter()
+            .enumerate()
+            .any(|(j, q)| j != i && (q - fluid[i]).norm() < reach);
+        if attached {
+            return key(&fluid[i]);
+        }
+    }
+    f64::NAN
+}
+
+/// Linear interpolation of a monotone-in-x series at x (clamped to its ends).
+pub fn interpolate(series: &[(f64, f64)], x: f64) -> f64 {
+    if series.is_empty() {
+        return f64::NAN;
+    }
+    if x <= series[0].0 {
+        return series[0].1;
+    }
+    for w in series.windows(2) {
+        if x <= w[1].0 {
+            let s = (x - w[0].0) / (w[1].0 - w[0].0);
+            return w[0].1 + s * (w[1].1 - w[0].1);
+        }
+    }
+    f64::NAN
+}
+
+/// RMS and max relative deviation of `sim` (shifted by `shift` in time) from `exp` over the
+/// experimental points with time ≤ `t_max`. NaN when the simulation does not cover them.
+pub fn deviation(sim: &[(f64, f64)], exp: &[(f64, f64)], t_max: f64, shift: f64) -> (f64, f64) {
+    let (mut s2, mut max, mut n) = (0.0f64, 0.0f64, 0);
+    for &(t, v) in exp.iter().filter(|p| p.0 <= t_max) {
+        let d = (interpolate(sim, t + shift) - v) / v;
+        s2 += d * d;
+        max = max.max(d.abs());
+        n += 1;
+        if d.is_nan() {
+            return (f64::NAN, f64::NAN);
+        }
+    }
+    ((s2 / n as f64).sqrt(), max)
+}
+
+/// The shift ΔT in [−limit, limit] (step 0.001) that minimises the RMS deviation.
+pub fn best_shift(sim: &[(f64, f64)], exp: &[(f64, f64)], t_max: f64, limit: f64) -> (f64, f64) {
+    let steps = (limit / 1e-3).round() as i64;
+    (-steps..=steps)
+        .map(|k| {
+            let s = k as f64 * 1e-3;
+            (s, deviation(sim, exp, t_max, s).0)
+        })
+        .filter(|p| p.1.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((f64::NAN, f64::NAN))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_data_and_deviation_measures() {
+        let f = experiment("front");
+        let h = experiment("height");
+        assert_eq!((f.len(), h.len()), (15, 17));
+        assert_eq!(f[0], (0.41, 1.11));
+        // a series compared with itself deviates by nothing, and is best unshifted
+        assert_eq!(deviation(&f, &f, 2.5, 0.0).0, 0.0);
+        assert_eq!(best_shift(&f, &f, 2.5, 0.4).0, 0.0);
+        // a copy delayed by 0.2 is found again
+        let late: Vec<(f64, f64)> = f.iter().map(|p| (p.0 + 0.2, p.1)).collect();
+        assert!((best_shift(&late, &f, 2.5, 0.4).0 - 0.2).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,437 @@
+//! Dam break against Martin & Moyce (1952) (`galsph report dam_break`): surge front Z(T) and
+//! residual height H(τ) over resolutions and variants.
+
+use crate::cases::dam_break::{
+    best_shift, deviation, experiment, front, height, interpolate, DamBreakCase,
+};
+use crate::report::{fmt_num, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot};
+use crate::studies::Progress;
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::run::{run, Schedule};
+use galsph::walls::WallTreatment;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Front comparisons cover T ≤ 2.5, height comparisons τ ≤ 2.4 (the issue's ranges).
+pub const FRONT_T_MAX: f64 = 2.5;
+pub const HEIGHT_T_MAX: f64 = 2.4;
+/// Largest time shift searched (|ΔT| ≤ 0.4).
+pub const SHIFT_LIMIT: f64 = 0.4;
+
+/// One dam-break run.
+#[derive(Clone, Debug, Serialize)]
+pub struct DamRun {
+    pub case: DamBreakCase,
+    pub particles: usize,
+    pub steps: u64,
+    pub end_time: f64,
+    pub failure: Option<String>,
+    /// (T, Z) and (τ, H) at every output.
+    pub front: Vec<(f64, f64)>,
+    pub height: Vec<(f64, f64)>,
+    pub front_rms: f64,
+    pub front_max: f64,
+    pub shift: f64,
+    pub front_rms_shifted: f64,
+    pub height_rms: f64,
+    pub height_max: f64,
+    /// Z at T = 2.
+    pub front_at_t2: f64,
+    pub penetrations: usize,
+    /// (T, particles (x, y, p)) at four instants, for the pictures.
+    #[serde(skip)]
+    pub snapshots: Vec<(f64, Vec<(f64, f64, f64)>)>,
+    pub wall_seconds: f64,
+}
+
+/// Runs `case` until τ = `tau_end`, recording front and height `outputs` times.
+pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool) -> DamRun {
+    let start = Instant::now();
+    let mut sim = case.build();
+    let t_end = tau_end / (galsph_g() / case.a).sqrt();
+    let (mut fr, mut he, mut snaps, mut pen) = (Vec::new(), Vec::new(), Vec::new(), 0usize);
+    let schedule = Schedule {
+        end_time: t_end,
+        output_interval: t_end / outputs as f64,
+        max_steps: None,
+    };
+    let l = case.floor * case.a;
+    let mut count = 0usize;
+    let result = run(
+        &mut sim,
+        &schedule,
+        false,
+        |s| {
+            fr.push((case.front_time(s.time), front(case, s)));
+            he.push((case.height_time(s.time), height(case, s)));
+            pen = pen.max(
+                s.pos[..s.n_fluid]
+                    .iter()
+                    .filter(|p| p.x < 0.0 || p.y < 0.0 || p.x > l)
+                    .count(),
+            );
+            if pictures && count % (outputs / 4).max(1) == 0 && snaps.len() < 4 {
+                let p = s.pressures();
+                snaps.push((
+                    case.front_time(s.time),
+                    (0..s.n_fluid)
+                        .map(|i| (s.pos[i].x, s.pos[i].y, p[i]))
+                        .collect(),
+                ));
+            }
+            count += 1;
+            Ok::<(), String>(())
+        },
+        |_| {},
+    );
+    let failure = result.err().map(|e| e.describe());
+    let (front_rms, front_max) = deviation(&fr, &experiment("front"), FRONT_T_MAX, 0.0);
+    let (shift, front_rms_shifted) =
+        best_shift(&fr, &experiment("front"), FRONT_T_MAX, SHIFT_LIMIT);
+    let (height_rms, height_max) = deviation(&he, &experiment("height"), HEIGHT_T_MAX, 0.0);
+    DamRun {
+        case: *case,
+        particles: sim.n_fluid,
+        steps: sim.steps,
+        end_time: sim.time,
+        failure,
+        front_at_t2: if fr.last().is_some_and(|p| p.0 >= 2.0) {
+            interpolate(&fr, 2.0)
+        } else {
+            f64::NAN
+        },
+        front: fr,
+        height: he,
+        front_rms,
+        front_max,
+        shift,
+        front_rms_shifted,
+        height_rms,
+        height_max,
+        penetrations: pen,
+        snapshots: snaps,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+fn galsph_g() -> f64 {
+    crate::cases::dam_break::G
+}
+
+/// Parameters of the study.
+#[derive(Clone, Debug, Serialize)]
+pub struct Config {
+    /// a/dx of the convergence runs (linear MLS, W_V, dummy walls).
+    pub resolutions: Vec<usize>,
+    /// τ at the end of every run (covers T = √2·τ for the front).
+    pub tau_end: f64,
+    pub outputs: usize,
+}
+
+impl Config {
+    pub fn for_level(level: Level) -> Self {
+        match level {
+            Level::Quick => Self {
+                resolutions: vec![20],
+                tau_end: 2.4,
+                outputs: 60,
+            },
+            Level::Default => Self {
+                resolutions: vec![20, 40, 80],
+                tau_end: 2.4,
+                outputs: 120,
+            },
+            Level::Full => Self {
+                resolutions: vec![20, 40, 80, 160],
+                tau_end: 2.4,
+                outputs: 120,
+            },
+        }
+    }
+}
+
+fn primary(res: usize) -> DamBreakCase {
+    DamBreakCase::standard(
+        res,
+        ApproxKind::MlsLinear,
+        WeightingKind::Volume,
+        WallTreatment::Dummy,
+    )
+}
+
+/// (convergence runs, variant runs at a/dx = 40).
+pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
+    let say = |r: &DamRun| {
+        progress(&format!(
+            "a/dx = {} {} {} {:?}: {} steps, {}",
+            r.case.resolution,
+            r.case.approximation.name(),
+            r.case.weighting.name(),
+            r.case.walls,
+            r.steps,
+            r.failure.clone().unwrap_or_else(|| "ok".into())
+        ))
+    };
+    let conv: Vec<DamRun> = cfg
+        .resolutions
+        .iter()
+        .map(|&res| {
+            let r = run_dam(
+                &primary(res),
+                cfg.tau_end,
+                cfg.outputs,
+                res == 40 || cfg.resolutions.len() == 1,
+            );
+            say(&r);
+            r
+        })
+        .collect();
+    let mut variants = Vec::new();
+    if cfg.resolutions.len() > 1 {
+        for (approx, w, walls) in [
+            (
+                ApproxKind::MlsLinear,
+                WeightingKind::Kernel,
+                WallTreatment::Dummy,
+            ),
+            (
+                ApproxKind::ClassicSph,
+                WeightingKind::Volume,
+                WallTreatment::Dummy,
+            ),
+            (
+                ApproxKind::MlsLinear,
+                WeightingKind::Volume,
+                WallTreatment::Particle,
+            ),
+        ] {
+            let r = run_dam(
+                &DamBreakCase::standard(40, approx, w, walls),
+                cfg.tau_end,
+                cfg.outputs,
+                false,
+            );
+            say(&r);
+            variants.push(r);
+        }
+    }
+    (conv, variants)
+}
+
+/// Gates: linear MLS (W_V) with dummy walls at a/dx = 40.
+pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
+    let r40 = conv.iter().find(|r| r.case.resolution == 40);
+    let get = |f: &dyn Fn(&DamRun) -> f64| {
+        r40.map_or(
+            f64::NAN,
+            |r| if r.failure.is_some() { f64::NAN } else { f(r) },
+        )
+    };
+    let z2: Vec<f64> = conv.iter().map(|r| r.front_at_t2).collect();
+    let self_converges = z2.len() >= 3
+        && z2
+            .windows(3)
+            .all(|w| (w[2] - w[1]).abs() < (w[1] - w[0]).abs());
+    vec![
+        Gate::at_most(
+            "a/dx = 40: front RMS relative deviation, raw, T ≤ 2.5",
+            get(&|r| r.front_rms),
+            0.137,
+        ),
+        Gate::at_most(
+            "a/dx = 40: front RMS relative deviation after the best shift, T ≤ 2.5",
+            get(&|r| r.front_rms_shifted),
+            0.025,
+        ),
+        Gate::at_most(
+            "a/dx = 40: |best shift ΔT|",
+            get(&|r| r.shift.abs()),
+            SHIFT_LIMIT,
+        ),
+        Gate::at_most(
+            "a/dx = 40: residual height RMS relative deviation, τ ≤ 2.4",
+            get(&|r| r.height_rms),
+            0.108,
+        ),
+        Gate::at_most(
+            "a/dx = 40: wall penetrations",
+            get(&|r| r.penetrations as f64),
+            0.0,
+        ),
+        Gate::at_least(
+            "front at T = 2 self-converges: |Z80 − Z40| < |Z40 − Z20| (1 = yes)",
+            f64::from(u8::from(self_converges)),
+            1.0,
+        ),
+    ]
+}
+
+fn table_row(t: &mut Table, r: &DamRun) {
+    t.row([
+        r.case.resolution.to_string(),
+        format!(
+            "{} {}",
+            r.case.approximation.name(),
+            r.case.weighting.name()
+        ),
+        format!("{:?}", r.case.walls).to_lowercase(),
+        r.particles.to_string(),
+        r.steps.to_string(),
+        fmt_num(r.front_rms),
+        fmt_num(r.front_max),
+        format!("{:.3}", r.shift),
+        fmt_num(r.front_rms_shifted),
+        fmt_num(r.height_rms),
+        fmt_num(r.height_max),
+        fmt_num(r.front_at_t2),
+        r.penetrations.to_string(),
+        r.failure
+            .clone()
+            .map_or("ok".into(), |f| format!("failed: {f}")),
+    ]);
+}
+
+/// Runs the study at `level` and assembles its report.
+pub fn run_study(level: Level, progress: Progress) -> StudyReport {
+    let start = Instant::now();
+    let cfg = Config::for_level(level);
+    let (conv, variants) = run_all(&cfg, progress);
+    let gates = gates(&conv);
+    let header = [
+        "a/dx",
+        "variant",
+        "walls",
+        "particles",
+        "steps",
+        "front RMS (raw)",
+        "front max (raw)",
+        "best ΔT",
+        "front RMS (shifted)",
+        "height RMS",
+        "height max",
+        "Z(T = 2)",
+        "penetrations",
+        "status",
+    ];
+    let mut t = Table::new(header);
+    conv.iter()
+        .chain(&variants)
+        .for_each(|r| table_row(&mut t, r));
+    let mut body = String::from(
+        "## Setup\n\nColumn a × 2a (a = 0.05715 m, n² = 2) at rest in a tank with a floor 8a long \
+         (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from references/water/), Tait γ = 7, \
+         c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), densities from eq. 17, h = 1.3 dx, cubic spline, \
+         CFL 0.2. **All runs use the artificial bulk viscosity stabiliser α = 0.5** (not in the \
+         paper): without it the collapse blows up when the front runs along the floor.\n\n\
+         Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
+         that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
+         left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \
+         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−0.4, 0.4].\n\n\
+         For scale (the issue's measurement of PySPH 1.0b2's classic WCSPH on its own dam break): \
+         front RMS 13.7 % raw for T ≤ 2.5 (max 18.8 %), 2.5 % after ΔT = −0.255; height RMS \
+         10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",
+    );
+    body += &t.to_markdown();
+
+    let exp_f = experiment("front");
+    let exp_h = experiment("height");
+    let mut fcurves = vec![Curve {
+        label: "Martin & Moyce (1952)".into(),
+        points: exp_f.clone(),
+        dots: true,
+    }];
+    let mut hcurves = vec![Curve {
+        label: "Martin & Moyce (1952)".into(),
+        points: exp_h.clone(),
+        dots: true,
+    }];
+    for r in conv.iter().chain(&variants) {
+        let l = format!(
+            "{} {} {:?}, a/dx = {}",
+            r.case.approximation.name(),
+            r.case.weighting.name(),
+            r.case.walls,
+            r.case.resolution
+        );
+        fcurves.push(Curve {
+            label: l.clone(),
+            points: r.front.clone(),
+            dots: false,
+        });
+        hcurves.push(Curve {
+            label: l,
+            points: r.height.clone(),
+            dots: false,
+        });
+    }
+    let mut plots = vec![
+        Plot::Xy(XyPlot {
+            stem: "front".into(),
+            title: "dam break: surge front".into(),
+            x_label: "T = t√(2g/a)".into(),
+            y_label: "Z = x/a".into(),
+            curves: fcurves,
+            log_y: false,
+            equal_aspect: false,
+        }),
+        Plot::Xy(XyPlot {
+            stem: "height".into(),
+            title: "dam break: residual column height".into(),
+            x_label: "τ = t√(g/a)".into(),
+            y_label: "H = h/(n²a)".into(),
+            curves: hcurves,
+            log_y: false,
+            equal_aspect: false,
+        }),
+    ];
+    if let Some(r) = conv.iter().find(|r| !r.snapshots.is_empty()) {
+        for (k, (tt, pts)) in r.snapshots.iter().enumerate() {
+            let pmax = pts.iter().map(|p| p.2).fold(1.0, f64::max);
+            let bands = 5;
+            let curves = (0..bands)
+                .map(|b| {
+                    let (lo, hi) = (
+                        pmax * b as f64 / bands as f64,
+                        pmax * (b + 1) as f64 / bands as f64,
+                    );
+                    Curve {
+                        label: format!("p in [{:.0}, {:.0}) Pa", lo, hi),
+                        points: pts
+                            .iter()
+                            .filter(|p| (p.2 >= lo || b == 0) && (p.2 < hi || b == bands - 1))
+                            .map(|p| (p.0, p.1))
+                            .collect(),
+                        dots: true,
+                    }
+                })
+                .collect();
+            plots.push(Plot::Xy(XyPlot {
+                stem: format!("snapshot_{k}"),
+                title: format!(
+                    "dam break, a/dx = {}, T = {tt:.2}, coloured by pressure",
+                    r.case.resolution
+                ),
+                x_label: "x (m)".into(),
+                y_label: "y (m)".into(),
+                curves,
+                log_y: false,
+                equal_aspect: true,
+            }));
+        }
+    }
+    StudyReport {
+        name: "dam_break",
+        title: "Dam break against Martin & Moyce (1952)",
+        summary: "The collapse of a water column (n² = 2): surge front and residual height \
+                  against the experiment, raw and after the best time shift, over resolutions \
+                  and variants."
+            .into(),
+        level,
+        parameters: serde_json::to_value(&cfg).unwrap(),
+        gates,
+        body,
+        plots,
+        results: serde_json::json!({"convergence": conv, "variants": variants}),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}
