@@ -293,8 +293,9 @@ impl Simulation {
         &self.sf
     }
 
-    /// Internal-force-only accelerations of the current state, without advancing: used by tests
-    /// of the force pass. Returns a^k.
+    /// The accelerations a^k of the current state (internal, body and boundary forces over the
+    /// lumped masses), computed by a zero-length step whose effects are undone: for tests of
+    /// the force pass.
     pub fn accelerations(&mut self) -> Result<Vec<V2>, StepError> {
         let saved = (
             self.pos.clone(),

@@ -28,6 +28,31 @@ pub struct LogLogPlot {
     pub series: Vec<Series>,
 }
 
+/// Pixel size of every plot.
+const SIZE: (u32, u32) = (900, 640);
+
+/// Draws `$plot` (anything with `stem` and a generic `draw`) into `<dir>/<stem>.png` and
+/// `<dir>/<stem>.svg` with the same drawing code.
+macro_rules! write_png_svg {
+    ($plot:expr, $dir:expr) => {{
+        register_fonts();
+        let png = $dir.join(format!("{}.png", $plot.stem));
+        let svg = $dir.join(format!("{}.svg", $plot.stem));
+        let fail = |p: &std::path::Path, e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
+        {
+            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+            $plot.draw(&root).map_err(|e| fail(&png, &e))?;
+            root.present().map_err(|e| fail(&png, &e))?;
+        }
+        {
+            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+            $plot.draw(&root).map_err(|e| fail(&svg, &e))?;
+            root.present().map_err(|e| fail(&svg, &e))?;
+        }
+        Ok(())
+    }};
+}
+
 fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -40,24 +65,7 @@ fn register_fonts() {
 impl LogLogPlot {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
-        register_fonts();
-        let png = dir.join(format!("{}.png", self.stem));
-        let svg = dir.join(format!("{}.svg", self.stem));
-        {
-            let root = BitMapBackend::new(&png, (900, 640)).into_drawing_area();
-            self.draw(&root)
-                .map_err(|e| format!("{}: {e}", png.display()))?;
-            root.present()
-                .map_err(|e| format!("{}: {e}", png.display()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, (900, 640)).into_drawing_area();
-            self.draw(&root)
-                .map_err(|e| format!("{}: {e}", svg.display()))?;
-            root.present()
-                .map_err(|e| format!("{}: {e}", svg.display()))?;
-        }
-        Ok(())
+        write_png_svg!(self, dir)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -162,25 +170,7 @@ pub struct XyPlot {
 impl XyPlot {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
-        register_fonts();
-        let png = dir.join(format!("{}.png", self.stem));
-        let svg = dir.join(format!("{}.svg", self.stem));
-        let size = (900, 640);
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root)
-                .map_err(|e| format!("{}: {e}", png.display()))?;
-            root.present()
-                .map_err(|e| format!("{}: {e}", png.display()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root)
-                .map_err(|e| format!("{}: {e}", svg.display()))?;
-            root.present()
-                .map_err(|e| format!("{}: {e}", svg.display()))?;
-        }
-        Ok(())
+        write_png_svg!(self, dir)
     }
 
     fn bounds(&self) -> (f64, f64, f64, f64) {

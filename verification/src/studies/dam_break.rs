@@ -18,6 +18,9 @@ pub const HEIGHT_T_MAX: f64 = 2.4;
 /// Largest time shift searched (|ΔT| ≤ 0.4).
 pub const SHIFT_LIMIT: f64 = 0.4;
 
+/// Particles (x, y, p) at front time T, for a picture.
+pub type Snapshot = (f64, Vec<(f64, f64, f64)>);
+
 /// One dam-break run.
 #[derive(Clone, Debug, Serialize)]
 pub struct DamRun {
@@ -38,9 +41,9 @@ pub struct DamRun {
     /// Z at T = 2.
     pub front_at_t2: f64,
     pub penetrations: usize,
-    /// (T, particles (x, y, p)) at four instants, for the pictures.
+    /// Four instants, for the pictures.
     #[serde(skip)]
-    pub snapshots: Vec<(f64, Vec<(f64, f64, f64)>)>,
+    pub snapshots: Vec<Snapshot>,
     pub wall_seconds: f64,
 }
 
@@ -70,7 +73,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
                     .filter(|p| p.x < 0.0 || p.y < 0.0 || p.x > l)
                     .count(),
             );
-            if pictures && count % (outputs / 4).max(1) == 0 && snaps.len() < 4 {
+            if pictures && count.is_multiple_of((outputs / 4).max(1)) && snaps.len() < 4 {
                 let p = s.pressures();
                 snaps.push((
                     case.front_time(s.time),
