@@ -6,7 +6,7 @@ mod plot;
 mod table;
 mod write;
 
-pub use plot::{Curve, LogLogPlot, Plot, Series, XyPlot};
+pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use table::Table;
 pub use write::{write_atomic, write_index, write_study};
 

@@ -312,3 +312,34 @@ impl Plot {
         }
     }
 }
+
+/// A particle picture coloured by pressure: particles (x, y, p) drawn in five pressure bands
+/// from 0 to the largest pressure, on equal axes.
+pub fn pressure_picture(stem: String, title: String, particles: &[(f64, f64, f64)]) -> XyPlot {
+    let pmax = particles.iter().map(|p| p.2).fold(1.0, f64::max);
+    let bands = 5;
+    let curves = (0..bands)
+        .map(|b| {
+            let lo = pmax * b as f64 / bands as f64;
+            let hi = pmax * (b + 1) as f64 / bands as f64;
+            Curve {
+                label: format!("p in [{lo:.0}, {hi:.0}) Pa"),
+                points: particles
+                    .iter()
+                    .filter(|p| (p.2 >= lo || b == 0) && (p.2 < hi || b == bands - 1))
+                    .map(|p| (p.0, p.1))
+                    .collect(),
+                dots: true,
+            }
+        })
+        .collect();
+    XyPlot {
+        stem,
+        title,
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        curves,
+        log_y: false,
+        equal_aspect: true,
+    }
+}

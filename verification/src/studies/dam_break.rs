@@ -4,7 +4,9 @@
 use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, DamBreakCase,
 };
-use crate::report::{fmt_num, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot};
+use crate::report::{
+    fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
+};
 use crate::studies::Progress;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::run::{run, Schedule};
@@ -389,37 +391,14 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     ];
     if let Some(r) = conv.iter().find(|r| !r.snapshots.is_empty()) {
         for (k, (tt, pts)) in r.snapshots.iter().enumerate() {
-            let pmax = pts.iter().map(|p| p.2).fold(1.0, f64::max);
-            let bands = 5;
-            let curves = (0..bands)
-                .map(|b| {
-                    let (lo, hi) = (
-                        pmax * b as f64 / bands as f64,
-                        pmax * (b + 1) as f64 / bands as f64,
-                    );
-                    Curve {
-                        label: format!("p in [{:.0}, {:.0}) Pa", lo, hi),
-                        points: pts
-                            .iter()
-                            .filter(|p| (p.2 >= lo || b == 0) && (p.2 < hi || b == bands - 1))
-                            .map(|p| (p.0, p.1))
-                            .collect(),
-                        dots: true,
-                    }
-                })
-                .collect();
-            plots.push(Plot::Xy(XyPlot {
-                stem: format!("snapshot_{k}"),
-                title: format!(
+            plots.push(Plot::Xy(pressure_picture(
+                format!("snapshot_{k}"),
+                format!(
                     "dam break, a/dx = {}, T = {tt:.2}, coloured by pressure",
                     r.case.resolution
                 ),
-                x_label: "x (m)".into(),
-                y_label: "y (m)".into(),
-                curves,
-                log_y: false,
-                equal_aspect: true,
-            }));
+                pts,
+            )));
         }
     }
     StudyReport {

@@ -3,7 +3,8 @@
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
 use crate::report::{
-    fit_order, fmt_num, Curve, Gate, Level, LogLogPlot, Plot, Series, StudyReport, Table, XyPlot,
+    fit_order, fmt_num, pressure_picture, Curve, Gate, Level, LogLogPlot, Plot, Series,
+    StudyReport, Table, XyPlot,
 };
 use crate::studies::Progress;
 use galsph::approx::ApproxKind;
@@ -28,9 +29,12 @@ pub struct ColumnRun {
     /// Least-squares slope of log(kinetic energy) against t over the second half (1/s):
     /// positive means growing.
     pub kinetic_growth_rate: f64,
-    /// (z, p_simulated) of the fluid particles at the end, and the exact line, for plots.
+    /// (z, p_simulated) of the fluid particles at the end, for plots.
     #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
+    /// (x, y, p) of the fluid particles at the end, for the particle picture.
+    #[serde(skip)]
+    pub final_state: Vec<(f64, f64, f64)>,
     pub wall_seconds: f64,
 }
 
@@ -69,6 +73,9 @@ pub fn run_column(
     }
     let p = sim.pressures();
     let profile = (0..sim.n_fluid).map(|i| (sim.pos[i].y, p[i])).collect();
+    let final_state = (0..sim.n_fluid)
+        .map(|i| (sim.pos[i].x, sim.pos[i].y, p[i]))
+        .collect();
     let half: Vec<&ColumnMetrics> = history
         .iter()
         .filter(|m| m.time >= 0.5 * sim.time && m.kinetic_per_mass_over_gh > 0.0)
@@ -100,6 +107,7 @@ pub fn run_column(
         history,
         kinetic_growth_rate,
         profile,
+        final_state,
         wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
@@ -379,6 +387,14 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             log_y: false,
             equal_aspect: false,
         }));
+        plots.push(Plot::Xy(pressure_picture(
+            "particles".into(),
+            format!(
+                "particles coloured by pressure, H/dx = 40, t = {:.2} s",
+                r.end_time
+            ),
+            &r.final_state,
+        )));
     }
     let mut ke_curves: Vec<Curve> = conv
         .iter()
