@@ -106,6 +106,17 @@ impl<const D: usize> ShapeFunctions<D> {
         Ok(out)
     }
 
+    /// Sizes the storage for the pairs of `nbrs` (one row per point), keeping allocations.
+    fn prepare(&mut self, points: &[Vector<D>], nbrs: &NeighborList) {
+        assert_eq!(
+            points.len(),
+            nbrs.len(),
+            "one neighbour row per evaluation point"
+        );
+        self.n.resize(nbrs.pairs(), 0.0);
+        self.grad.resize(nbrs.pairs(), Vector::zeros());
+    }
+
     /// Recomputes in place, reusing the allocations (the per-step path of the solver).
     /// On error the first failing point (lowest index) is reported, for any thread count.
     pub fn recompute<K: Kernel, A: Approximation<D>>(
@@ -115,14 +126,8 @@ impl<const D: usize> ShapeFunctions<D> {
         cloud: &Cloud<D>,
         nbrs: &NeighborList,
     ) -> Result<(), ShapeError> {
-        assert_eq!(
-            points.len(),
-            nbrs.len(),
-            "one neighbour row per evaluation point"
-        );
+        self.prepare(points, nbrs);
         let kernel = ScaledKernel::<K, D>::new(h);
-        self.n.resize(nbrs.pairs(), 0.0);
-        self.grad.resize(nbrs.pairs(), Vector::zeros());
         try_fill_rows2(
             &nbrs.offsets,
             &mut self.n,
@@ -148,14 +153,8 @@ impl<const D: usize> ShapeFunctions<D> {
         nbrs: &NeighborList,
     ) -> usize {
         use std::sync::atomic::{AtomicUsize, Ordering};
-        assert_eq!(
-            points.len(),
-            nbrs.len(),
-            "one neighbour row per evaluation point"
-        );
+        self.prepare(points, nbrs);
         let kernel = ScaledKernel::<K, D>::new(h);
-        self.n.resize(nbrs.pairs(), 0.0);
-        self.grad.resize(nbrs.pairs(), Vector::zeros());
         let fallbacks = AtomicUsize::new(0);
         let _ = try_fill_rows2(
             &nbrs.offsets,
