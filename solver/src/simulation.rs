@@ -166,6 +166,8 @@ pub struct Simulation {
     vstar: Vec<V2>,
     drho: Vec<f64>,
     vhat: Vec<V2>,
+    /// (p, ρ, v) of the dummy particles, reused every step.
+    dummy_state: Vec<(f64, f64, V2)>,
     /// Neighbour-list rebuilds so far.
     pub rebuilds: u64,
     /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
@@ -219,6 +221,7 @@ impl Simulation {
             vstar: vec![V2::zeros(); n],
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
+            dummy_state: Vec::new(),
             rebuilds: 0,
             fallback_rows: 0,
         }
@@ -435,7 +438,7 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
     let g = sim.params.gravity;
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
-    let mut state: Vec<(f64, f64, V2)> = Vec::new();
+    let mut state = std::mem::take(&mut sim.dummy_state);
     (nf..pos.len())
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
@@ -473,11 +476,12 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
             (p, rho, vw)
         })
         .collect_into_vec(&mut state);
-    for (w, (p, rho, v)) in (nf..sim.pos.len()).zip(state) {
+    for (w, &(p, rho, v)) in (nf..sim.pos.len()).zip(&state) {
         sim.pressure[w] = p;
         sim.rho[w] = rho;
         sim.vel[w] = v;
     }
+    sim.dummy_state = state;
 }
 
 /// Free-slip particle walls move with the tangential part of the Shepard-interpolated fluid
