@@ -452,6 +452,30 @@ impl FluidRegion {
                 forbid(present, name)?;
             }
         }
+        let finite = |name: &str, values: &[f64]| {
+            if values.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                err(format!("{key}.{name}"), "must be finite numbers")
+            }
+        };
+        finite("velocity", &self.velocity)?;
+        finite("velocity_gradient", self.velocity_gradient.as_flattened())?;
+        for (name, v) in [
+            ("min", self.min),
+            ("max", self.max),
+            ("centre", self.centre),
+        ] {
+            if let Some(v) = v {
+                finite(name, &v)?;
+            }
+        }
+        if let Some(p) = &self.points {
+            finite("points", p.as_flattened())?;
+        }
+        if let Some(z) = self.surface_level {
+            finite("surface_level", &[z])?;
+        }
         if let Some(r) = self.radius {
             positive(&format!("{key}.radius"), r)?;
         }
@@ -498,6 +522,22 @@ impl WallSpec {
                 )
             }
         };
+        let numbers = self
+            .points
+            .iter()
+            .flatten()
+            .flatten()
+            .chain(self.centre.iter().flatten());
+        let angles = [self.radius, self.start_deg, self.end_deg];
+        if !numbers
+            .chain(angles.iter().flatten())
+            .all(|v| v.is_finite())
+        {
+            return err(
+                key.to_string(),
+                "every coordinate, radius and angle must be finite",
+            );
+        }
         let shape = match self.shape {
             WallKind::Polyline => {
                 let pts = self.points.as_ref().ok_or_else(|| need("points"))?;

@@ -104,6 +104,17 @@ fn invalid_scenes_name_the_key() {
             "wall[0].fluid",
         ),
         ("this is not toml".to_string(), "line 1"),
+        (
+            TANK.replace(
+                "max = [0.5, 0.5]",
+                "max = [0.5, 0.5]\nvelocity = [nan, 0.0]",
+            ),
+            "fluid[0].velocity",
+        ),
+        (
+            TANK.replace("[1.0, 0.0], [1.0, 1.0]]", "[1.0, 0.0], [inf, 1.0]]"),
+            "wall[0]",
+        ),
     ];
     for (text, expect) in cases {
         let e = error_of(&text);
