@@ -232,6 +232,15 @@ pub enum WallKind {
     Circle,
 }
 
+/// How a scene file spells an enum value (`WallTreatment::Dummy` → `dummy`): serde's own
+/// renaming, so code that writes scene text never keeps a second copy of the names.
+pub fn scene_name<T: Serialize>(value: &T) -> String {
+    match toml::Value::try_from(value) {
+        Ok(toml::Value::String(s)) => s,
+        other => panic!("not a unit enum value: {other:?}"),
+    }
+}
+
 /// An invalid scene: the key at fault and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneError {

@@ -207,9 +207,6 @@ fn variant_line(scene: &Scene) -> String {
         v.kernel.name(),
         v.approximation.name(),
         v.weighting.name(),
-        match v.walls {
-            galsph::walls::WallTreatment::Dummy => "dummy",
-            galsph::walls::WallTreatment::Particle => "particle",
-        }
+        galsph::scene::scene_name(&v.walls)
     )
 }

@@ -151,3 +151,22 @@ fn tait_equation_matches_iapws95_over_the_study_pressure_range() {
     assert!(worst < 5e-5, "Tait vs IAPWS-95: {worst:e}");
     assert!(worst > 0.0);
 }
+
+#[test]
+fn scene_names_are_the_serde_spellings() {
+    assert_eq!(scene_name(&WallTreatment::Dummy), "dummy");
+    assert_eq!(scene_name(&WeightingKind::Volume), "volume");
+    assert_eq!(scene_name(&ApproxKind::MlsQuadratic), "mls_quadratic");
+    // and they parse back through the scene
+    let text = TANK.replace(
+        "dx = 0.05",
+        &format!(
+            "dx = 0.05\nwalls = \"{}\"",
+            scene_name(&WallTreatment::Particle)
+        ),
+    );
+    assert_eq!(
+        Scene::from_toml(&text).unwrap().method.walls,
+        WallTreatment::Particle
+    );
+}

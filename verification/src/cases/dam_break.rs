@@ -3,7 +3,7 @@
 //! residual height H(τ) in `references/dam_break/`.
 
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::scene::Scene;
+use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
 use galsph::walls::WallTreatment;
 
@@ -106,14 +106,8 @@ slip = "free_slip"
 "#,
             dx = self.dx(),
             approx = self.approximation.name(),
-            weighting = match self.weighting {
-                WeightingKind::Kernel => "kernel",
-                WeightingKind::Volume => "volume",
-            },
-            walls = match self.walls {
-                WallTreatment::Dummy => "dummy",
-                WallTreatment::Particle => "particle",
-            },
+            weighting = scene_name(&self.weighting),
+            walls = scene_name(&self.walls),
             alpha = self.alpha,
             c0 = self.c0,
             h = N2 * a,
@@ -185,17 +179,16 @@ pub fn interpolate(series: &[(f64, f64)], x: f64) -> f64 {
 /// RMS and max relative deviation of `sim` (shifted by `shift` in time) from `exp` over the
 /// experimental points with time ≤ `t_max`. NaN when the simulation does not cover them.
 pub fn deviation(sim: &[(f64, f64)], exp: &[(f64, f64)], t_max: f64, shift: f64) -> (f64, f64) {
-    let (mut s2, mut max, mut n) = (0.0f64, 0.0f64, 0);
-    for &(t, v) in exp.iter().filter(|p| p.0 <= t_max) {
-        let d = (interpolate(sim, t + shift) - v) / v;
-        s2 += d * d;
-        max = max.max(d.abs());
-        n += 1;
-        if d.is_nan() {
-            return (f64::NAN, f64::NAN);
-        }
+    let devs: Vec<f64> = exp
+        .iter()
+        .filter(|p| p.0 <= t_max)
+        .map(|&(t, v)| (interpolate(sim, t + shift) - v) / v)
+        .collect();
+    if devs.is_empty() || devs.iter().any(|d| d.is_nan()) {
+        return (f64::NAN, f64::NAN);
     }
-    ((s2 / n as f64).sqrt(), max)
+    let rms = (devs.iter().map(|d| d * d).sum::<f64>() / devs.len() as f64).sqrt();
+    (rms, devs.iter().fold(0.0, |m, d| m.max(d.abs())))
 }
 
 /// The shift ΔT in [−limit, limit] (step 0.001) that minimises the RMS deviation.

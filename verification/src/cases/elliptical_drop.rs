@@ -4,7 +4,7 @@
 //! da/dt = −A a, dA/dt = A²(a⁴ − R⁴)/(a⁴ + R⁴), a(0) = R, A(0) = A₀.
 
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::scene::Scene;
+use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
 use galsph::Vector;
 
@@ -75,10 +75,7 @@ velocity_gradient = [[{ma}, 0.0], [0.0, {a}]]
             dx = self.dx,
             hdx = self.h_over_dx,
             approx = self.approximation.name(),
-            weighting = match self.weighting {
-                WeightingKind::Kernel => "kernel",
-                WeightingKind::Volume => "volume",
-            },
+            weighting = scene_name(&self.weighting),
             rho0 = self.rho0,
             c0 = self.c0,
             r = self.radius,

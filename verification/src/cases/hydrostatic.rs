@@ -3,7 +3,7 @@
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::scene::Scene;
+use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
 use galsph::walls::WallTreatment;
 
@@ -89,10 +89,7 @@ slip = "free_slip"
             dx = self.dx(),
             kernel = self.kernel.name(),
             approx = self.approximation.name(),
-            walls = match self.walls {
-                WallTreatment::Dummy => "dummy",
-                WallTreatment::Particle => "particle",
-            },
+            walls = scene_name(&self.walls),
             rho0 = self.rho0,
             c0 = self.c0,
             w = self.width,

@@ -2,7 +2,7 @@
 //! residual height H(τ) over resolutions and variants.
 
 use crate::cases::dam_break::{
-    best_shift, deviation, experiment, front, height, interpolate, DamBreakCase,
+    best_shift, deviation, experiment, front, height, interpolate, DamBreakCase, G,
 };
 use crate::report::{
     fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
@@ -21,7 +21,7 @@ pub const HEIGHT_T_MAX: f64 = 2.4;
 pub const SHIFT_LIMIT: f64 = 0.4;
 
 /// Particles (x, y, p) at front time T, for a picture.
-pub type Snapshot = (f64, Vec<(f64, f64, f64)>);
+pub type Picture = (f64, Vec<(f64, f64, f64)>);
 
 /// One dam-break run.
 #[derive(Clone, Debug, Serialize)]
@@ -45,7 +45,7 @@ pub struct DamRun {
     pub penetrations: usize,
     /// Four instants, for the pictures.
     #[serde(skip)]
-    pub snapshots: Vec<Snapshot>,
+    pub snapshots: Vec<Picture>,
     pub wall_seconds: f64,
 }
 
@@ -53,7 +53,7 @@ pub struct DamRun {
 pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool) -> DamRun {
     let start = Instant::now();
     let mut sim = case.build();
-    let t_end = tau_end / (galsph_g() / case.a).sqrt();
+    let t_end = tau_end / (G / case.a).sqrt();
     let (mut fr, mut he, mut snaps, mut pen) = (Vec::new(), Vec::new(), Vec::new(), 0usize);
     let schedule = Schedule {
         end_time: t_end,
@@ -117,10 +117,6 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
         snapshots: snaps,
         wall_seconds: start.elapsed().as_secs_f64(),
     }
-}
-
-fn galsph_g() -> f64 {
-    crate::cases::dam_break::G
 }
 
 /// Parameters of the study.
