@@ -130,7 +130,8 @@ pub struct MethodSection {
     /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
     #[serde(default = "defaults::walls")]
     pub walls: WallTreatment,
-    /// Artificial bulk viscosity α ≥ 0, a stabiliser the paper does not use (default 0).
+    /// Monaghan's artificial viscosity α ≥ 0 (–), a pair stabiliser the paper does not use
+    /// (default 0, the paper's scheme); 0.1 damps the particle-scale modes of nodal integration.
     #[serde(default)]
     pub artificial_viscosity: f64,
 }

@@ -13,7 +13,9 @@
 //!    (only when μ > 0);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
 //!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
-//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses);
+//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses), plus,
+//!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
+//!    not use, [`crate::physics::add_artificial_viscosity`]);
 //! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
 //! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
 //!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35); x^{k+1} = x^k + Δt^{k+1} v̂_i with
@@ -31,7 +33,7 @@ use crate::kernel::{Kernel, KernelKind, ScaledKernel};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::par::{fill_rows, ROW_BLOCK};
-use crate::physics::{cauchy_stress, Material};
+use crate::physics::{add_artificial_viscosity, cauchy_stress, Material, PairNodes};
 use crate::walls::{Slip, WallParticles, WallTreatment};
 use rayon::prelude::*;
 
@@ -70,9 +72,8 @@ pub struct Params {
     pub dt_floor: f64,
     /// Particles outside this box (m) stop the run.
     pub domain: (V2, V2),
-    /// Artificial bulk viscosity α (–), a stabiliser the paper does not use (0 = off): under
-    /// compression (tr l < 0) the stress gains α ρ c h tr(l) I, the bulk analogue of
-    /// Monaghan's artificial viscosity.
+    /// Monaghan's artificial viscosity α (–), a stabiliser the paper does not use (0 = off):
+    /// a pair force on approaching neighbours, see [`crate::physics::add_artificial_viscosity`].
     pub artificial_viscosity: f64,
     pub variant: Variant,
 }
@@ -321,6 +322,8 @@ impl Simulation {
 type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
+/// A pass that adds pair accelerations to the fluid particles' accelerations.
+type PairFn = fn(&Simulation, &mut [V2]);
 
 /// Monomorphised pieces of a step, chosen once from the runtime variant.
 #[derive(Clone, Copy)]
@@ -328,6 +331,8 @@ struct Kernels {
     step: StepFn,
     shape: ShapeFn,
     walls: WallFn,
+    /// Monaghan's artificial viscosity, when the scene asks for it.
+    artificial_viscosity: Option<PairFn>,
     support: f64,
 }
 
@@ -337,7 +342,7 @@ struct Kernels {
 /// them, and the number of instantiations stays a sum, not a product).
 fn select(params: &Params, has_walls: bool) -> Kernels {
     let v = params.variant;
-    let viscous = params.material.mu > 0.0 || params.artificial_viscosity > 0.0;
+    let viscous = params.material.mu > 0.0;
     let gravity = params.gravity != V2::zeros();
     let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
         v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute_with_fallback::<K, A>
@@ -364,10 +369,13 @@ fn select(params: &Params, has_walls: bool) -> Kernels {
         (true, WallTreatment::Dummy) => by_physics!(DummyWalls),
         (true, WallTreatment::Particle) => by_physics!(ParticleWalls),
     };
+    let artificial_viscosity: Option<PairFn> = (params.artificial_viscosity > 0.0)
+        .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
     Kernels {
         step,
         shape,
         walls,
+        artificial_viscosity,
         support: v.kernel.support(),
     }
 }
@@ -568,7 +576,6 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     {
         let (rho, vstar, wall_p) = (&sim.rho, &sim.vstar, &sim.pressure);
         let mu = m.mu;
-        let alpha_h = sim.params.artificial_viscosity * h;
         sim.stress
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
@@ -585,12 +592,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                     for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
                         l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
                     }
-                    let mut s = cauchy_stress(p, mu, &l);
-                    let div = l.trace();
-                    if alpha_h > 0.0 && div < 0.0 {
-                        s += T2::identity() * (alpha_h * rho[k] * m.sound_speed(rho[k]) * div);
-                    }
-                    s
+                    cauchy_stress(p, mu, &l)
                 } else {
                     T2::identity() * -p
                 };
@@ -629,6 +631,11 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             });
     }
 
+    if let Some(pass) = sim.kernels.artificial_viscosity {
+        let mut acc = std::mem::take(&mut sim.acc);
+        pass(sim, &mut acc);
+        sim.acc = acc;
+    }
     // 6. time step
     let (vel, rho, acc) = (&sim.vel, &sim.rho, &sim.acc);
     let (max_signal, max_acc) = (0..nf)
@@ -755,4 +762,18 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
         });
     }
     Ok(())
+}
+
+/// The artificial-viscosity pass of kernel K over the current state (v^{k−½} for fluid, the
+/// wall values for wall nodes).
+fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
+    let nodes = PairNodes {
+        positions: &sim.pos,
+        velocities: &sim.vel,
+        densities: &sim.rho,
+        masses: &sim.mass,
+        neighbours: &sim.nbrs,
+    };
+    let p = &sim.params;
+    add_artificial_viscosity::<K>(&nodes, &p.material, p.artificial_viscosity, p.h, acc);
 }

@@ -70,12 +70,12 @@ fn mls_internal_forces_conserve_linear_momentum() {
     }
 }
 
+/// Over steps, with the artificial-viscosity pair term on as well (its pair forces cancel).
 #[test]
 fn momentum_stays_constant_over_steps() {
-    let mut sim = Scene::from_toml(&drop_scene("mls_linear", "volume"))
-        .unwrap()
-        .build()
-        .unwrap();
+    let text = drop_scene("mls_linear", "volume")
+        .replace("[material]", "artificial_viscosity = 0.1\n[material]");
+    let mut sim = Scene::from_toml(&text).unwrap().build().unwrap();
     let p0 = sim.diagnostics().momentum;
     let scale: f64 = (0..sim.n_fluid)
         .map(|i| sim.mass[i] * sim.vel[i].norm())
@@ -115,6 +115,7 @@ output_interval = 0.1
 dx = 0.05
 approximation = "mls_linear"
 walls = "dummy"
+artificial_viscosity = 0.1
 [material]
 preset = "water_20c"
 c0 = 20.0

@@ -2,6 +2,7 @@
 //! rest in a tank collapses onto a dry floor. Reference: the experimental surge front Z(T) and
 //! residual height H(τ) in `references/dam_break/`.
 
+use crate::cases::STABILISER_ALPHA;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
@@ -34,7 +35,7 @@ pub struct DamBreakCase {
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,
     pub walls: WallTreatment,
-    /// Artificial bulk viscosity α (the runs are unstable at impact without it).
+    /// Monaghan's artificial viscosity α (0 = the paper's scheme, which blows up at impact).
     pub alpha: f64,
 }
 
@@ -42,7 +43,8 @@ pub const G: f64 = 9.81;
 pub const N2: f64 = 2.0;
 
 impl DamBreakCase {
-    /// a = 0.05715 m, floor 8a, c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), α = 0.5. The run's
+    /// a = 0.05715 m, floor 8a, c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s),
+    /// α = [`STABILISER_ALPHA`]. The run's
     /// domain reaches 20a up, so a splash over the 3a walls is not taken for a leak.
     pub fn standard(
         resolution: usize,
@@ -58,7 +60,7 @@ impl DamBreakCase {
             approximation,
             weighting,
             walls,
-            alpha: 0.5,
+            alpha: STABILISER_ALPHA,
         }
     }
 

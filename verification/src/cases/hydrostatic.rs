@@ -1,6 +1,7 @@
 //! Hydrostatic column: water of depth H at rest in an open tank of width L, densities from
 //! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
 
+use crate::cases::STABILISER_ALPHA;
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
 use galsph::scene::{scene_name, Scene};
@@ -23,11 +24,13 @@ pub struct ColumnCase {
     pub approximation: ApproxKind,
     pub kernel: KernelKind,
     pub walls: WallTreatment,
+    /// Monaghan's artificial viscosity α (0 = the paper's scheme).
+    pub alpha: f64,
 }
 
 impl ColumnCase {
     /// The configuration: H = 1 m, L = 1 m, ρ₀ = 1000 kg/m³, g = 9.81 m/s², γ = 7,
-    /// c₀ = 10√(gH), inviscid, free-slip walls.
+    /// c₀ = 10√(gH), inviscid, free-slip walls, artificial viscosity α = [`STABILISER_ALPHA`].
     pub fn standard(
         resolution: usize,
         approximation: ApproxKind,
@@ -44,6 +47,7 @@ impl ColumnCase {
             approximation,
             kernel,
             walls,
+            alpha: STABILISER_ALPHA,
         }
     }
 
@@ -70,6 +74,7 @@ h_over_dx = {h_over_dx}
 kernel = "{kernel}"
 approximation = "{approx}"
 walls = "{walls}"
+artificial_viscosity = {alpha}
 [material]
 rho0 = {rho0}
 c0 = {c0}
@@ -90,6 +95,7 @@ slip = "free_slip"
             kernel = self.kernel.name(),
             approx = self.approximation.name(),
             walls = scene_name(&self.walls),
+            alpha = self.alpha,
             rho0 = self.rho0,
             c0 = self.c0,
             w = self.width,

@@ -5,3 +5,8 @@ pub mod cloud;
 pub mod dam_break;
 pub mod elliptical_drop;
 pub mod hydrostatic;
+
+/// Monaghan's artificial viscosity α of the stabilised configuration the studies gate on. The
+/// paper's scheme (α = 0) grows particle-scale modes under gravity (a hydrostatic column after
+/// ≈ 1 s) and blows up at wall impacts; the studies show it beside the stabilised runs.
+pub const STABILISER_ALPHA: f64 = 0.1;

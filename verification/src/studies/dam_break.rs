@@ -164,8 +164,9 @@ fn primary(res: usize) -> DamBreakCase {
 pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
     let say = |r: &DamRun| {
         progress(&format!(
-            "a/dx = {} {} {} {:?}: {} steps, {}",
+            "a/dx = {} α = {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
+            r.case.alpha,
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
@@ -189,6 +190,18 @@ pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
         .collect();
     let mut variants = Vec::new();
     if cfg.resolutions.len() > 1 {
+        // the paper's scheme, without the stabiliser
+        let r = run_dam(
+            &DamBreakCase {
+                alpha: 0.0,
+                ..primary(40)
+            },
+            cfg.tau_end,
+            cfg.outputs,
+            false,
+        );
+        say(&r);
+        variants.push(r);
         for (approx, w, walls) in [
             (
                 ApproxKind::MlsLinear,
@@ -276,6 +289,7 @@ fn table_row(t: &mut Table, r: &DamRun) {
             r.case.weighting.name()
         ),
         format!("{:?}", r.case.walls).to_lowercase(),
+        r.case.alpha.to_string(),
         r.particles.to_string(),
         r.steps.to_string(),
         fmt_num(r.front_rms),
@@ -302,6 +316,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "a/dx",
         "variant",
         "walls",
+        "α",
         "particles",
         "steps",
         "front RMS (raw)",
@@ -322,8 +337,9 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "## Setup\n\nColumn a × 2a (a = 0.05715 m, n² = 2) at rest in a tank with a floor 8a long \
          (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from references/water/), Tait γ = 7, \
          c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), densities from eq. 17, h = 1.3 dx, cubic spline, \
-         CFL 0.2. **All runs use the artificial bulk viscosity stabiliser α = 0.5** (not in the \
-         paper): without it the collapse blows up when the front runs along the floor.\n\n\
+         CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a stabiliser the paper \
+         does not use, `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant \
+         row), blows up when the front runs along the floor.\n\n\
          Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
          that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
          left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \

@@ -156,8 +156,9 @@ pub fn run_all(
 ) -> (Vec<ColumnRun>, Vec<ColumnRun>, Option<ColumnRun>) {
     let report = |r: &ColumnRun, what: &str| {
         progress(&format!(
-            "{what} H/dx = {} {} {} {:?}: {} steps, {}",
+            "{what} H/dx = {} α = {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
+            r.case.alpha,
             r.case.approximation.name(),
             r.case.kernel.name(),
             r.case.walls,
@@ -182,7 +183,16 @@ pub fn run_all(
             r
         })
         .collect();
-    let mut variants = Vec::new();
+    // the paper's scheme, without the stabiliser
+    let mut variants = vec![{
+        let case = ColumnCase {
+            alpha: 0.0,
+            ..primary(40)
+        };
+        let r = run_column(&case, cfg.end_time, None, 20);
+        report(&r, "variant (paper, α = 0)");
+        r
+    }];
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
@@ -214,7 +224,7 @@ fn last(r: &ColumnRun) -> ColumnMetrics {
     r.history.last().copied().unwrap_or_default()
 }
 
-/// Gates: dummy walls, linear MLS.
+/// Gates: dummy walls, linear MLS, α = [`crate::cases::STABILISER_ALPHA`].
 pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
     let at = |res: usize| conv.iter().find(|r| r.case.resolution == res);
     let ok = |r: &ColumnRun| r.failure.is_none();
@@ -276,6 +286,7 @@ fn row(t: &mut Table, r: &ColumnRun) {
         r.case.approximation.name().into(),
         r.case.kernel.name().into(),
         format!("{:?}", r.case.walls).to_lowercase(),
+        r.case.alpha.to_string(),
         r.particles.to_string(),
         r.steps.to_string(),
         format!("{:.3}", r.end_time),
@@ -298,6 +309,7 @@ fn table() -> Table {
         "approximation",
         "kernel",
         "walls",
+        "α",
         "particles",
         "steps",
         "t end (s)",
@@ -323,7 +335,11 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "## Setup\n\nH = 1 m of water in an open tank 1 m wide (walls to 1.5 m), ρ₀ = 1000 kg/m³, \
          g = 9.81 m/s², Tait γ = 7, c₀ = 10√(gH) = 31.3 m/s, inviscid, free-slip walls, \
          densities from eq. 17, at rest, gravity on from t = 0; h = 1.3 dx (cubic spline, \
-         Wendland C2), CFL 0.2. Pressure errors are relative to the exact profile (L2) or to \
+         Wendland C2), CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a \
+         stabiliser the paper does not use; `method.artificial_viscosity`): the paper's scheme, \
+         α = 0 (first variant row), grows particle-scale velocity modes from the free surface \
+         after about a second, earlier at finer resolution; the Galerkin operators with nodal \
+         integration do not see those modes, so only a pair term damps them. Pressure errors are relative to the exact profile (L2) or to \
          ρ₀gH (L∞); *interior* excludes particles within 2h of the walls and the surface.\n\n",
     );
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";

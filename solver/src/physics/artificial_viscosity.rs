@@ -1,0 +1,143 @@
+//! Monaghan's artificial viscosity (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30:543, eq. 4.1;
+//! Monaghan 1994, J. Comput. Phys. 110:399): a stabiliser the paper does not use.
+//!
+//! Why it is needed with this scheme: the Galerkin operators with nodal integration (eq. 29, 32)
+//! are blind to particle-scale velocity modes (a velocity field that alternates from particle to
+//! particle has an almost vanishing MLS gradient), so neither the physical viscosity of eq. 15,
+//! which acts through that gradient, nor a bulk viscosity built on it damps them. A hydrostatic
+//! column left to itself grows such modes from its free surface (reports/hydrostatic). The pair
+//! term below acts on the relative velocity of each pair of neighbours directly, so it sees
+//! them:
+//!
+//! dv_i/dt += −Σ_j M_j Π_ij ∇_i W(x_i − x_j),
+//! Π_ij = −α c̄_ij μ_ij / ρ̄_ij  where v_ij·x_ij < 0, else 0,
+//! μ_ij = h v_ij·x_ij / (|x_ij|² + 0.01 h²),
+//!
+//! with v_ij = v_i − v_j, x_ij = x_i − x_j, c̄ and ρ̄ the pair means. Π_ij is symmetric and ∇W
+//! antisymmetric, so the pair forces cancel (linear momentum is conserved exactly), and the
+//! kinetic-energy rate Σ_i M_i v_i·a_i = ½ Σ_ij M_i M_j Π_ij v_ij·∇_i W_ij is never positive.
+
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbors::NeighborList;
+use crate::par::ROW_BLOCK;
+use crate::physics::Material;
+use rayon::prelude::*;
+
+type V2 = Vector<2>;
+
+/// The nodes a pair term reads: every node (fluid first, then walls) with its neighbour rows.
+pub struct PairNodes<'a> {
+    pub positions: &'a [V2],
+    pub velocities: &'a [V2],
+    pub densities: &'a [f64],
+    pub masses: &'a [f64],
+    pub neighbours: &'a NeighborList,
+}
+
+/// Adds the artificial-viscosity acceleration to `acc[i]` for every i < `acc.len()` (the fluid
+/// particles), from all their neighbours (fluid and wall nodes alike). `alpha` is Monaghan's α
+/// (–), `h` the smoothing length (m). One parallel loop over particles, each writing only its
+/// own entry: deterministic for any thread count.
+pub fn add_artificial_viscosity<K: Kernel>(
+    nodes: &PairNodes,
+    material: &Material,
+    alpha: f64,
+    h: f64,
+    acc: &mut [V2],
+) {
+    let kernel = ScaledKernel::<K, 2>::new(h);
+    let eps = 0.01 * h * h;
+    let PairNodes {
+        positions: pos,
+        velocities: vel,
+        densities: rho,
+        masses: mass,
+        neighbours: nbrs,
+    } = *nodes;
+    acc.par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, a)| {
+            let ci = material.sound_speed(rho[i]);
+            let mut sum = V2::zeros();
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                let r = pos[i] - pos[j];
+                let vr = (vel[i] - vel[j]).dot(&r);
+                if vr >= 0.0 {
+                    continue; // receding pairs (and i itself) carry no viscosity
+                }
+                let mu = h * vr / (r.norm_squared() + eps);
+                let c = 0.5 * (ci + material.sound_speed(rho[j]));
+                let pi = -alpha * c * mu / (0.5 * (rho[i] + rho[j]));
+                let (_, grad) = kernel.value_gradient(&r);
+                sum -= grad * (mass[j] * pi);
+            }
+            *a += sum;
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+
+    /// A jittered 12 × 12 patch with random velocities, all nodes fluid.
+    fn patch() -> (Vec<V2>, Vec<V2>, Vec<f64>, Vec<f64>, NeighborList, f64) {
+        let (n, dx) = (12, 0.1);
+        let h = 1.3 * dx;
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rnd = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut pos = Vec::new();
+        let mut vel = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                pos.push(V2::new(
+                    (i as f64 + 0.3 * rnd()) * dx,
+                    (j as f64 + 0.3 * rnd()) * dx,
+                ));
+                vel.push(V2::new(rnd(), rnd()));
+            }
+        }
+        let rho: Vec<f64> = (0..n * n).map(|_| 1000.0 * (1.0 + 0.01 * rnd())).collect();
+        let mass: Vec<f64> = rho.iter().map(|r| r * dx * dx).collect();
+        let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
+        (pos, vel, rho, mass, nbrs, h)
+    }
+
+    #[test]
+    fn conserves_momentum_and_dissipates_kinetic_energy() {
+        let (pos, vel, rho, mass, nbrs, h) = patch();
+        let material = Material::with_sound_speed(1000.0, 0.0, 20.0, 7.0);
+        let nodes = PairNodes {
+            positions: &pos,
+            velocities: &vel,
+            densities: &rho,
+            masses: &mass,
+            neighbours: &nbrs,
+        };
+        let mut acc = vec![V2::zeros(); pos.len()];
+        add_artificial_viscosity::<CubicSpline>(&nodes, &material, 0.1, h, &mut acc);
+        let (mut force, mut scale, mut power) = (V2::zeros(), 0.0, 0.0);
+        for i in 0..pos.len() {
+            force += acc[i] * mass[i];
+            scale += (acc[i] * mass[i]).norm();
+            power += mass[i] * vel[i].dot(&acc[i]);
+        }
+        // Σ_i M_i a_i cancels pair by pair: zero up to the round-off of the sum
+        assert!(
+            force.norm() <= 16.0 * f64::EPSILON * scale,
+            "net force {force:?} against Σ|f| = {scale:e}"
+        );
+        assert!(
+            power < 0.0,
+            "kinetic-energy rate {power:e} must be negative"
+        );
+    }
+}
