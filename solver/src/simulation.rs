@@ -19,7 +19,9 @@
 //! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
 //! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
 //!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35); x^{k+1} = x^k + Δt^{k+1} v̂_i with
-//!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36).
+//!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36); with walls, a particle that came closer than dx/4 to a
+//!    wall line is put back and its velocity towards the wall removed (a counted safeguard the
+//!    paper does not state, [`Simulation::wall_corrections`]).
 //!
 //! Sums over neighbours use differences (v_j − v_k): equal to the plain sums because
 //! Σ_j ∇N_j = 0, with round-off that does not grow with |v|/h.
@@ -44,6 +46,9 @@ type T2 = Tensor<2>;
 pub const C_VISCOUS: f64 = 0.125;
 /// Safety factor of the acceleration limit Δt ≤ C_a √(h/|a|).
 pub const C_ACCEL: f64 = 0.25;
+/// Clearance of the wall constraint in units of dx ([`WallParticles::keep_clear`]): fluid
+/// particles start dx/2 from a wall, and one that comes closer than dx/4 is put back there.
+pub const CLEARANCE: f64 = 0.25;
 /// Neighbour-list skin as a fraction of the support radius.
 pub const SKIN: f64 = 0.15;
 
@@ -167,6 +172,9 @@ pub struct Simulation {
     vstar: Vec<V2>,
     drho: Vec<f64>,
     vhat: Vec<V2>,
+    /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
+    /// ones the clearance constraint can concern before the next rebuild.
+    near_wall: Vec<bool>,
     /// (p, ρ, v) of the dummy particles, reused every step.
     dummy_state: Vec<(f64, f64, V2)>,
     /// Neighbour-list rebuilds so far.
@@ -174,6 +182,10 @@ pub struct Simulation {
     /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
     /// so far. Reported in the run summary.
     pub fallback_rows: u64,
+    /// Fluid particle moves by the wall clearance constraint so far (particle × step): how
+    /// often the wall treatment alone would have let a particle reach its wall. Reported in the
+    /// run summary and the studies.
+    pub wall_corrections: u64,
 }
 
 impl Simulation {
@@ -222,9 +234,11 @@ impl Simulation {
             vstar: vec![V2::zeros(); n],
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
+            near_wall: vec![false; n_fluid],
             dummy_state: Vec::new(),
             rebuilds: 0,
             fallback_rows: 0,
+            wall_corrections: 0,
         }
     }
 
@@ -432,6 +446,13 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
             out[t] = (start + pos.expect("neighbour rows are symmetric")) as u32;
         }
     });
+    let nf = sim.n_fluid;
+    let nbrs = &sim.nbrs;
+    sim.near_wall
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(ROW_BLOCK)
+        .for_each(|(i, near)| *near = nbrs.row(i).iter().any(|&k| k as usize >= nf));
     sim.rebuilds += 1;
 }
 
@@ -716,6 +737,17 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     }
     for i in 0..nf {
         sim.pos[i] += sim.vhat[i] * dt;
+    }
+    if W::QUADRATURE || W::BOUNDARY_TERM {
+        let (clearance, band) = (CLEARANCE * sim.params.dx, radius);
+        let (walls, near) = (&sim.walls, &sim.near_wall);
+        sim.wall_corrections += sim.pos[..nf]
+            .par_iter_mut()
+            .zip(&mut sim.vel[..nf])
+            .zip(near)
+            .with_min_len(ROW_BLOCK)
+            .map(|((x, v), &near)| u64::from(near && walls.keep_clear(x, v, clearance, band)))
+            .sum::<u64>();
     }
     sim.time += dt;
     sim.dt_prev = dt;

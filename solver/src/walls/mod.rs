@@ -56,6 +56,9 @@ pub struct WallParticles {
     /// area dx² for dummy particles.
     pub measure: Vec<f64>,
     pub slip: Vec<Slip>,
+    /// The walls these particles represent, for the clearance constraint
+    /// ([`WallParticles::keep_clear`]).
+    pub walls: Vec<Wall>,
 }
 
 impl WallParticles {
@@ -69,7 +72,10 @@ impl WallParticles {
 
     /// One layer of particles on every wall line at spacing ≈ dx (the paper's particle walls).
     pub fn on_lines(walls: &[Wall], dx: f64) -> Self {
-        let mut out = Self::default();
+        let mut out = Self {
+            walls: walls.to_vec(),
+            ..Self::default()
+        };
         for w in walls {
             for (p, n, a) in w.shape.sample(dx) {
                 out.positions.push(p);
@@ -84,7 +90,10 @@ impl WallParticles {
     /// Dummy particles on the lattice (i + ½)dx that lie behind a wall, within `thickness` of it
     /// (Adami et al. 2012). A lattice site claimed by two walls is kept once, for the first.
     pub fn dummy_layers(walls: &[Wall], dx: f64, thickness: f64) -> Self {
-        let mut out = Self::default();
+        let mut out = Self {
+            walls: walls.to_vec(),
+            ..Self::default()
+        };
         let mut taken = std::collections::HashSet::new();
         for w in walls {
             let (lo, hi) = w.shape.bounding_box();
@@ -105,5 +114,71 @@ impl WallParticles {
             }
         }
         out
+    }
+
+    /// The clearance constraint, a safeguard the paper does not state: a fluid particle that
+    /// ends a step less than `clearance` (m) in front of a wall line — or behind it, by less
+    /// than `band` (m) — is moved back along the wall normal to `clearance`, and the part of
+    /// its velocity towards the wall is removed. Returns whether it was moved. Particles
+    /// further behind a wall than `band` are left where they are (and counted as penetrations
+    /// by the studies): near the open end of a polyline the side is ambiguous.
+    pub fn keep_clear(
+        &self,
+        x: &mut Vector<2>,
+        v: &mut Vector<2>,
+        clearance: f64,
+        band: f64,
+    ) -> bool {
+        let mut moved = false;
+        for w in &self.walls {
+            let (d, n) = w.shape.signed_distance(x);
+            if d < clearance && d > -band {
+                *x += n * (clearance - d);
+                let vn = v.dot(&n);
+                if vn < 0.0 {
+                    *v -= n * vn;
+                }
+                moved = true;
+            }
+        }
+        moved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clearance_constraint_puts_particles_back_in_front_of_the_wall() {
+        // a floor along y = 0 with the fluid above it (left of the direction +x)
+        let floor = Wall {
+            shape: WallShape::Polyline {
+                points: vec![Vector::<2>::new(-1.0, 0.0), Vector::<2>::new(1.0, 0.0)],
+                fluid: Side::Left,
+            },
+            slip: Slip::FreeSlip,
+        };
+        let walls = WallParticles::on_lines(&[floor], 0.1);
+        let (clearance, band) = (0.025, 0.26);
+        let down_right = Vector::<2>::new(0.5, -2.0);
+
+        // slightly behind the wall, moving into it: back to the clearance, normal speed gone
+        let (mut x, mut v) = (Vector::<2>::new(0.3, -0.01), down_right);
+        assert!(walls.keep_clear(&mut x, &mut v, clearance, band));
+        assert!((x.y - clearance).abs() <= 4.0 * f64::EPSILON && x.x == 0.3);
+        assert_eq!(v, Vector::<2>::new(0.5, 0.0));
+
+        // inside the clearance but moving away: moved, velocity kept
+        let (mut x, mut v) = (Vector::<2>::new(0.3, 0.01), Vector::<2>::new(0.0, 1.0));
+        assert!(walls.keep_clear(&mut x, &mut v, clearance, band));
+        assert_eq!(v, Vector::<2>::new(0.0, 1.0));
+
+        // clear of the wall, or far behind it (beyond the band): untouched
+        for y in [0.05, -0.5] {
+            let (mut x, mut v) = (Vector::<2>::new(0.3, y), down_right);
+            assert!(!walls.keep_clear(&mut x, &mut v, clearance, band));
+            assert_eq!((x, v), (Vector::<2>::new(0.3, y), down_right));
+        }
     }
 }

@@ -46,6 +46,8 @@ pub struct DamRun {
     /// Four instants, for the pictures.
     #[serde(skip)]
     pub snapshots: Vec<Picture>,
+    /// Particle moves by the wall clearance constraint (particle × step).
+    pub wall_corrections: u64,
     pub wall_seconds: f64,
 }
 
@@ -115,6 +117,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
         height_max,
         penetrations: pen,
         snapshots: snaps,
+        wall_corrections: sim.wall_corrections,
         wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
@@ -268,7 +271,7 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
             0.108,
         ),
         Gate::at_most(
-            "a/dx = 40: wall penetrations",
+            "a/dx = 40: wall penetrations (clearance constraint on)",
             get(&|r| r.penetrations as f64),
             0.0,
         ),
@@ -300,6 +303,7 @@ fn table_row(t: &mut Table, r: &DamRun) {
         fmt_num(r.height_max),
         fmt_num(r.front_at_t2),
         r.penetrations.to_string(),
+        r.wall_corrections.to_string(),
         r.failure
             .clone()
             .map_or("ok".into(), |f| format!("failed: {f}")),
@@ -327,6 +331,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "height max",
         "Z(T = 2)",
         "penetrations",
+        "wall corrections",
         "status",
     ];
     let mut t = Table::new(header);
@@ -339,7 +344,10 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), densities from eq. 17, h = 1.3 dx, cubic spline, \
          CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a stabiliser the paper \
          does not use, `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant \
-         row), blows up when the front runs along the floor.\n\n\
+         row), blows up when the front runs along the floor. *Penetrations*: fluid particles behind a \
+         wall line at an output; *wall corrections*: moves by the clearance constraint, a \
+         safeguard not in the paper (a fluid particle closer than dx/4 to a wall line is put \
+         back there and its velocity into the wall removed), per particle and step.\n\n\
          Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
          that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
          left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \

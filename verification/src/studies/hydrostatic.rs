@@ -35,6 +35,8 @@ pub struct ColumnRun {
     /// (x, y, p) of the fluid particles at the end, for the particle picture.
     #[serde(skip)]
     pub final_state: Vec<(f64, f64, f64)>,
+    /// Particle moves by the wall clearance constraint (particle × step).
+    pub wall_corrections: u64,
     pub wall_seconds: f64,
 }
 
@@ -108,6 +110,7 @@ pub fn run_column(
         kinetic_growth_rate,
         profile,
         final_state,
+        wall_corrections: sim.wall_corrections,
         wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
@@ -253,7 +256,7 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
             1e-4,
         ),
         Gate::at_most(
-            "dummy walls, mls_linear: wall penetrations, all resolutions",
+            "dummy walls, mls_linear: wall penetrations, all resolutions (clearance constraint on)",
             conv.iter()
                 .map(|r| r.max_penetrations as f64)
                 .fold(0.0, f64::max),
@@ -297,6 +300,7 @@ fn row(t: &mut Table, r: &ColumnRun) {
         fmt_num(m.surface_drift),
         fmt_num(m.bottom_pressure_ratio),
         r.max_penetrations.to_string(),
+        r.wall_corrections.to_string(),
         r.failure
             .clone()
             .map_or("ok".into(), |f| format!("failed: {f}")),
@@ -320,6 +324,7 @@ fn table() -> Table {
         "surface drift / H",
         "bottom p / (W/L)",
         "penetrations",
+        "wall corrections",
         "status",
     ])
 }
@@ -340,7 +345,11 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          α = 0 (first variant row), grows particle-scale velocity modes from the free surface \
          after about a second, earlier at finer resolution; the Galerkin operators with nodal \
          integration do not see those modes, so only a pair term damps them. Pressure errors are relative to the exact profile (L2) or to \
-         ρ₀gH (L∞); *interior* excludes particles within 2h of the walls and the surface.\n\n",
+         ρ₀gH (L∞); *interior* excludes particles within 2h of the walls and the surface. *Penetrations*: \
+         fluid particles behind a wall line at an output; *wall corrections*: moves by the \
+         clearance constraint, a safeguard not in the paper (a fluid particle that comes closer \
+         than dx/4 to a wall line is put back there and its velocity into the wall removed), \
+         counted per particle and step, so the penetration gate is read together with it.\n\n",
     );
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
     let mut t = table();
