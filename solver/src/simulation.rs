@@ -164,6 +164,8 @@ pub struct Simulation {
     grid_positions: Vec<V2>,
     nbrs: NeighborList,
     transpose: Vec<u32>,
+    /// Rank of every node in the cell order of the last neighbour build.
+    rank: Vec<u32>,
     sf: ShapeFunctions<2>,
     vol: Vec<f64>,
     body_weight: Vec<f64>,
@@ -226,6 +228,7 @@ impl Simulation {
             grid_positions: Vec::new(),
             nbrs: NeighborList::default(),
             transpose: Vec::new(),
+            rank: Vec::new(),
             sf: ShapeFunctions::default(),
             vol: vec![0.0; n],
             body_weight: vec![0.0; n],
@@ -436,13 +439,22 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
     let grid = CellGrid::new(&sim.pos, reach);
     sim.nbrs.rebuild(&grid, &sim.pos, reach);
     sim.grid_positions.clone_from(&sim.pos);
-    // transpose[t] for the entry t = (row i, neighbour k): the slot of i in row k
-    let nbrs = &sim.nbrs;
+    // transpose[t] for the entry t = (row i, neighbour k): the slot of i in row k. Every row
+    // lists its neighbours in the grid's cell order, so a row is sorted by the rank of its
+    // entries in that order and the slot is found by binary search.
+    let rank = &mut sim.rank;
+    rank.resize(sim.pos.len(), 0);
+    for (r, &j) in grid.sorted_indices().iter().enumerate() {
+        rank[j as usize] = r as u32;
+    }
+    let (nbrs, rank) = (&sim.nbrs, &sim.rank);
     sim.transpose.resize(nbrs.pairs(), 0);
     fill_rows(&nbrs.offsets, &mut sim.transpose, |i, out| {
         for (t, &k) in nbrs.row(i).iter().enumerate() {
             let start = nbrs.offsets[k as usize];
-            let pos = nbrs.row(k as usize).iter().position(|&j| j as usize == i);
+            let pos = nbrs
+                .row(k as usize)
+                .binary_search_by_key(&rank[i], |&j| rank[j as usize]);
             out[t] = (start + pos.expect("neighbour rows are symmetric")) as u32;
         }
     });

@@ -1,8 +1,7 @@
-//! The dam-break case at a/dx = 20 to τ = 2.4: the run completes and the front leads the
-//! experiment; the rounded deviations and the penetration count are pinned so that a change in
-//! behaviour shows. This is not the verdict: the gates (a/dx = 40, zero penetrations) are judged
-//! in `galsph report dam_break`, where they currently FAIL — at a/dx = 20 some particles end up
-//! outside the tank, and the runs at a/dx = 40 and 80 blow up before τ = 2.4.
+//! The dam-break case at a/dx = 20 to τ = 2.4 (stabilised, α = 0.1): the run completes, leaves
+//! no particle behind a wall and leads the experiment; the rounded deviations are pinned so
+//! that a change in behaviour shows. The gates (at a/dx = 40, with self-convergence over 20, 40,
+//! 80) are judged in `galsph report dam_break` (reports/dam_break/README.md).
 
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::walls::WallTreatment;
@@ -21,6 +20,7 @@ fn dam_break_at_a_over_dx_20_runs_through_and_its_summary_is_pinned() {
     );
     let r = run_dam(&case, 2.4, 60, false);
     assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert_eq!(r.penetrations, 0, "particles behind a wall");
     // every simulation leads the (not instantly released) experimental column
     assert!(r.shift < 0.0, "best shift {}", r.shift);
     let mut m = BTreeMap::new();

@@ -2,9 +2,9 @@
 //! the column initialised by eq. 17 between dummy walls must hold the exact profile (the gates
 //! of the study) that long, and a rounded summary is pinned.
 //!
-//! This is not the study's verdict: `galsph report hydrostatic` runs to 1 s and a 50 000-step
-//! long run, and there the gates FAIL — the scheme without a stabiliser develops a growing
-//! free-surface instability after about a second (reports/hydrostatic/README.md).
+//! The runs use the study's stabilised configuration (Monaghan's artificial viscosity α = 0.1).
+//! The full verdict — to 1 s at H/dx = 20, 40, 80 and a 50 000-step long run, beside the
+//! paper's unstabilised scheme — is `galsph report hydrostatic` (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;

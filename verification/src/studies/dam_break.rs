@@ -372,10 +372,11 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     }];
     for r in conv.iter().chain(&variants) {
         let l = format!(
-            "{} {} {:?}, a/dx = {}",
+            "{} {} {:?}, α = {}, a/dx = {}",
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
+            r.case.alpha,
             r.case.resolution
         );
         fcurves.push(Curve {

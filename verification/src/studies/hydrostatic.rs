@@ -29,6 +29,10 @@ pub struct ColumnRun {
     /// Least-squares slope of log(kinetic energy) against t over the second half (1/s):
     /// positive means growing.
     pub kinetic_growth_rate: f64,
+    /// Mean kinetic energy over the last quarter of the run over its mean over the third
+    /// quarter: above 1 means growing. Means over many sloshing periods, so unlike the log fit
+    /// of the instantaneous energy it is not swayed by where the oscillation's minima fall.
+    pub kinetic_quarter_ratio: f64,
     /// (z, p_simulated) of the fluid particles at the end, for plots.
     #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
@@ -99,6 +103,15 @@ pub fn run_column(
     } else {
         f64::NAN
     };
+    let mean_ke = |a: f64, b: f64| {
+        let w: Vec<f64> = history
+            .iter()
+            .filter(|m| m.time >= a * sim.time && m.time <= b * sim.time)
+            .map(|m| m.kinetic_per_mass_over_gh)
+            .collect();
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    let kinetic_quarter_ratio = mean_ke(0.75, 1.0) / mean_ke(0.5, 0.75);
     ColumnRun {
         case: *case,
         particles: sim.n_fluid,
@@ -108,6 +121,7 @@ pub fn run_column(
         max_penetrations: history.iter().map(|m| m.penetrations).max().unwrap_or(0),
         history,
         kinetic_growth_rate,
+        kinetic_quarter_ratio,
         profile,
         final_state,
         wall_corrections: sim.wall_corrections,
@@ -211,11 +225,13 @@ pub fn run_all(
         }
     }
     let long = (cfg.long_steps > 0).then(|| {
+        // measured every 0.05 s (the step count ends the run long before t = 1000 s), so the
+        // kinetic-energy trend is fitted through the sloshing, not aliased by it
         let r = run_column(
             &primary(cfg.long_resolution),
             1e3,
             Some(cfg.long_steps),
-            1000,
+            20_000,
         );
         report(&r, "long run");
         r
@@ -270,13 +286,14 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
             50_000.0,
         ));
         g.push(Gate::at_most(
-            "long run: growth rate of kinetic energy over the second half (1/s)",
+            "long run: kinetic energy does not grow over the second half (mean over the last \
+             quarter / mean over the third)",
             if l.failure.is_some() {
                 f64::NAN
             } else {
-                l.kinetic_growth_rate
+                l.kinetic_quarter_ratio
             },
-            0.0,
+            1.0,
         ));
     }
     g
@@ -362,14 +379,19 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     if let Some(l) = &long {
         body +=
             &format!(
-            "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; kinetic energy \
-             growth rate over the second half {} 1/s; {}.\n",
+            "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; {}. Kinetic energy \
+             over the second half: mean over the last quarter / mean over the third quarter \
+             {} (the gate), least-squares growth rate of log KE {} 1/s (swayed by where the \
+             sloshing minima fall; sampled every 0.05 s).\n",
             l.case.resolution,
             cfg.long_steps,
             l.steps,
             l.end_time,
+            l.failure
+                .clone()
+                .map_or("completed".into(), |f| format!("stopped: {f}")),
+            fmt_num(l.kinetic_quarter_ratio),
             fmt_num(l.kinetic_growth_rate),
-            l.failure.clone().map_or("completed".into(), |f| format!("stopped: {f}"))
         );
     }
 
