@@ -17,6 +17,7 @@
 
 pub mod approx;
 pub mod kernel;
+pub mod mass;
 pub mod math;
 pub mod neighbors;
 pub mod par;

@@ -124,7 +124,9 @@ pub struct MethodSection {
     /// MLS weighting: "kernel" (W, eq. 8) or "volume" (W_V, eq. 7).
     #[serde(default = "defaults::weighting")]
     pub weighting: WeightingKind,
-    /// Mass treatment; only "lumped" (physical masses, the paper's choice) is implemented.
+    /// Mass matrix (eq. 30–31): "lumped" (physical masses, the paper's choice, default),
+    /// "row_sum" (eq. 31) or "consistent" (conjugate gradients; with nodal integration the matrix
+    /// is nearly singular and the solve stalls: see `galsph::mass`).
     #[serde(default)]
     pub mass: MassTreatment,
     /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
@@ -136,14 +138,7 @@ pub struct MethodSection {
     pub artificial_viscosity: f64,
 }
 
-/// The mass matrix of eq. 30.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MassTreatment {
-    /// Lumped, with the physical particle masses M_k (the paper's choice).
-    #[default]
-    Lumped,
-}
+pub use crate::mass::MassTreatment;
 
 /// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -704,6 +699,7 @@ impl Scene {
             approximation: self.method.approximation,
             weighting: self.method.weighting,
             walls: self.method.walls,
+            mass: self.method.mass,
         }
     }
 

@@ -32,6 +32,7 @@
 
 use crate::approx::{ApproxKind, Cloud, ShapeFunctions, WeightingKind};
 use crate::kernel::{Kernel, KernelKind, ScaledKernel};
+use crate::mass::{solve_consistent, CgBuffers, MassOperator, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::par::{fill_rows, ROW_BLOCK};
@@ -59,6 +60,8 @@ pub struct Variant {
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,
     pub walls: WallTreatment,
+    #[serde(default)]
+    pub mass: MassTreatment,
 }
 
 /// Everything a simulation needs besides the particles.
@@ -177,6 +180,14 @@ pub struct Simulation {
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild.
     near_wall: Vec<bool>,
+    /// Row-sum masses of the fluid rows and a per-node scratch array (row-sum and consistent
+    /// mass treatments).
+    row_mass: Vec<f64>,
+    node_scratch: Vec<f64>,
+    /// The consistent mass solve: CG buffers, forces, and the previous solution (warm start).
+    cg: CgBuffers,
+    force: Vec<V2>,
+    mass_solution: Vec<V2>,
     /// (p, ρ, v) of the dummy particles, reused every step.
     dummy_state: Vec<(f64, f64, V2)>,
     /// Neighbour-list rebuilds so far.
@@ -188,6 +199,8 @@ pub struct Simulation {
     /// often the wall treatment alone would have let a particle reach its wall. Reported in the
     /// run summary and the studies.
     pub wall_corrections: u64,
+    /// CG iterations of the consistent mass solves so far.
+    pub cg_iterations: u64,
 }
 
 impl Simulation {
@@ -238,10 +251,16 @@ impl Simulation {
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
             near_wall: vec![false; n_fluid],
+            row_mass: Vec::new(),
+            node_scratch: Vec::new(),
+            cg: CgBuffers::default(),
+            force: Vec::new(),
+            mass_solution: vec![V2::zeros(); n_fluid],
             dummy_state: Vec::new(),
             rebuilds: 0,
             fallback_rows: 0,
             wall_corrections: 0,
+            cg_iterations: 0,
         }
     }
 
@@ -664,11 +683,15 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             });
     }
 
+    if sim.params.variant.mass != MassTreatment::Lumped {
+        mass_matrix(sim)?;
+    }
     if let Some(pass) = sim.kernels.artificial_viscosity {
         let mut acc = std::mem::take(&mut sim.acc);
         pass(sim, &mut acc);
         sim.acc = acc;
     }
+    let (nbrs, sf) = (&sim.nbrs, &sim.sf);
     // 6. time step
     let (vel, rho, acc) = (&sim.vel, &sim.rho, &sim.acc);
     let (max_signal, max_acc) = (0..nf)
@@ -820,4 +843,67 @@ fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
     };
     let p = &sim.params;
     add_artificial_viscosity::<K>(&nodes, &p.material, p.artificial_viscosity, p.h, acc);
+}
+
+/// Replaces the lumped accelerations f_i / M_i of the force pass by the solution of the chosen
+/// mass matrix (eq. 30–31, [`crate::mass`]).
+fn mass_matrix(sim: &mut Simulation) -> Result<(), StepError> {
+    let nf = sim.n_fluid;
+    let op = MassOperator {
+        neighbours: &sim.nbrs,
+        transpose: &sim.transpose,
+        n: &sim.sf.n,
+        quadrature_mass: &sim.body_weight,
+        n_fluid: nf,
+    };
+    sim.row_mass.resize(nf, 0.0);
+    sim.node_scratch.resize(sim.pos.len(), 0.0);
+    op.row_sums(&mut sim.node_scratch, &mut sim.row_mass);
+    if let Some(i) = (0..nf).find(|&i| sim.row_mass[i].is_nan() || sim.row_mass[i] <= 0.0) {
+        return Err(StepError {
+            step: sim.steps,
+            time: sim.time,
+            particle: Some((i, sim.pos[i])),
+            what: format!("row-sum mass {:e} kg is not positive", sim.row_mass[i]),
+            hint: "method.mass (\"lumped\" always works), method.h_over_dx",
+        });
+    }
+    match sim.params.variant.mass {
+        MassTreatment::Lumped => {}
+        MassTreatment::RowSum => {
+            let (mass, row) = (&sim.mass, &sim.row_mass);
+            sim.acc
+                .par_iter_mut()
+                .with_min_len(ROW_BLOCK)
+                .enumerate()
+                .for_each(|(i, a)| *a *= mass[i] / row[i]);
+        }
+        MassTreatment::Consistent => {
+            sim.force.clear();
+            sim.force
+                .extend(sim.acc.iter().zip(&sim.mass).map(|(a, m)| a * *m));
+            match solve_consistent(
+                &op,
+                &sim.force,
+                &sim.row_mass,
+                &mut sim.mass_solution,
+                &mut sim.cg,
+            ) {
+                Ok(it) => sim.cg_iterations += it as u64,
+                Err(residual) => {
+                    return Err(StepError {
+                        step: sim.steps,
+                        time: sim.time,
+                        particle: None,
+                        what: format!(
+                            "the consistent mass solve stopped at relative residual {residual:.2e}"
+                        ),
+                        hint: "method.mass (\"row_sum\" or \"lumped\")",
+                    })
+                }
+            }
+            sim.acc.copy_from_slice(&sim.mass_solution);
+        }
+    }
+    Ok(())
 }

@@ -149,3 +149,28 @@ fn one_and_two_threads_give_bitwise_identical_states() {
     let (a, b) = (run(1), run(2));
     assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2 && a.3 == b.3);
 }
+
+/// Row-sum lumping (eq. 31) with the body force of the same quadrature: a drop at rest with
+/// p = 0 (no internal forces) in gravity accelerates at exactly g everywhere, surface included,
+/// while the lumped physical masses leave the surface rows off g.
+#[test]
+fn row_sum_mass_gives_free_fall_exactly() {
+    let text = drop_scene("mls_linear", "volume")
+        .replace("gravity = [0.0, 0.0]", "gravity = [0.0, -9.81]")
+        .replace("velocity = [0.3, -0.2]", "initial_density = \"reference\"")
+        .replace("velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]", "");
+    let worst = |mass: &str| {
+        let t = text.replace("[material]", &format!("mass = \"{mass}\"\n[material]"));
+        let mut sim = Scene::from_toml(&t).unwrap().build().unwrap();
+        let acc = sim.accelerations().unwrap();
+        acc.iter()
+            .map(|a| (a - Vector::<2>::new(0.0, -9.81)).norm())
+            .fold(0.0, f64::max)
+    };
+    let (row_sum, lumped) = (worst("row_sum"), worst("lumped"));
+    assert!(
+        row_sum <= 64.0 * f64::EPSILON * 9.81,
+        "row-sum: |a − g| = {row_sum:e}"
+    );
+    assert!(lumped > 1e-3 * 9.81, "lumped: |a − g| = {lumped:e}");
+}

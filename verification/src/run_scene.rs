@@ -166,6 +166,7 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         "neighbour_rebuilds": sim.rebuilds,
         "shepard_fallback_rows": sim.fallback_rows,
         "wall_corrections": sim.wall_corrections,
+        "cg_iterations": sim.cg_iterations,
         "wall_time_s": wall,
         "particle_steps_per_second": n * sim.steps as f64 / wall.max(1e-9),
         "frames": writer.frames.len(),

@@ -4,6 +4,7 @@
 //! da/dt = −A a, dA/dt = A²(a⁴ − R⁴)/(a⁴ + R⁴), a(0) = R, A(0) = A₀.
 
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::mass::MassTreatment;
 use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
 use galsph::Vector;
@@ -22,6 +23,7 @@ pub struct DropCase {
     pub h_over_dx: f64,
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,
+    pub mass: MassTreatment,
     /// Start from the exact pressure p = ρ₀A₀²(R² − r²)/2 (with the matching Tait density)
     /// instead of p = 0.
     pub exact_initial_pressure: bool,
@@ -43,6 +45,7 @@ impl DropCase {
             },
             approximation,
             weighting,
+            mass: MassTreatment::Lumped,
             exact_initial_pressure: false,
         }
     }
@@ -61,6 +64,7 @@ dx = {dx}
 h_over_dx = {hdx}
 approximation = "{approx}"
 weighting = "{weighting}"
+mass = "{mass}"
 [material]
 rho0 = {rho0}
 c0 = {c0}
@@ -76,6 +80,7 @@ velocity_gradient = [[{ma}, 0.0], [0.0, {a}]]
             hdx = self.h_over_dx,
             approx = self.approximation.name(),
             weighting = scene_name(&self.weighting),
+            mass = self.mass.name(),
             rho0 = self.rho0,
             c0 = self.c0,
             r = self.radius,

@@ -7,6 +7,7 @@ use crate::report::{
 };
 use crate::studies::Progress;
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::mass::MassTreatment;
 use galsph::run::{run, Schedule};
 use galsph::Vector;
 use serde::Serialize;
@@ -97,6 +98,8 @@ pub struct Config {
     pub dxs: Vec<f64>,
     /// (approximation, weighting) pairs run at every resolution.
     pub variants: Vec<(ApproxKind, WeightingKind)>,
+    /// Mass treatments besides the lumped one, run with linear MLS (W_V) at every resolution.
+    pub masses: Vec<MassTreatment>,
     /// How far the stability probe continues the linear-MLS run at dx = 0.025 m (s).
     pub probe_end_time: f64,
 }
@@ -117,16 +120,19 @@ impl Config {
             Level::Quick => Self {
                 dxs: vec![0.05, 0.025],
                 variants: vec![(MlsLinear, Volume)],
+                masses: vec![],
                 probe_end_time: 0.0,
             },
             Level::Default => Self {
                 dxs: vec![0.1, 0.05, 0.025, 0.0125],
-                variants: all,
+                variants: all.clone(),
+                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
                 probe_end_time: 0.02,
             },
             Level::Full => Self {
                 dxs: vec![0.1, 0.05, 0.025, 0.0125, 0.00625],
                 variants: all,
+                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
                 probe_end_time: 0.02,
             },
         }
@@ -164,12 +170,29 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Vec<DropRun> {
             }
         }
     }
+    for &mass in &cfg.masses {
+        for &dx in &cfg.dxs {
+            let mut case = DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume);
+            case.mass = mass;
+            let r = run_drop(&case, END_TIME, false);
+            progress(&format!(
+                "mls_linear W_V, {} mass, dx = {dx}: {}",
+                mass.name(),
+                match &r.failure {
+                    None => format!("{} steps, {:.1} s", r.steps, r.wall_seconds),
+                    Some(f) => format!("FAILED: {f}"),
+                }
+            ));
+            out.push(r);
+        }
+    }
     out
 }
 
 fn is_primary(r: &DropRun) -> bool {
     r.case.approximation == ApproxKind::MlsLinear
         && r.case.weighting == WeightingKind::Volume
+        && r.case.mass == MassTreatment::Lumped
         && !r.case.exact_initial_pressure
 }
 
@@ -218,9 +241,13 @@ pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
 
 fn label(r: &DropRun) -> String {
     format!(
-        "{} {}{}",
+        "{} {}{}{}",
         r.case.approximation.name(),
         r.case.weighting.name(),
+        match r.case.mass {
+            MassTreatment::Lumped => String::new(),
+            m => format!(" {} mass", m.name()),
+        },
         if r.case.exact_initial_pressure {
             " (exact p0)"
         } else {
@@ -368,7 +395,11 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         (1.6 dx for quadratic MLS), cubic spline, CFL 0.2. The initial pressure is zero \
         (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait density of \
         that pressure and masses ρ dx². The exact solution is integrated by RK4 (20 000 steps; \
-        a·b = R² holds to 1e-12, b(0.0076 s) = 1.9445 m as Monaghan gives).\n\n\
+        a·b = R² holds to 1e-12, b(0.0076 s) = 1.9445 m as Monaghan gives). Masses are lumped \
+        (the paper's choice) unless marked: *row_sum mass* is eq. 31's row-sum lumping, \
+        *consistent mass* the full eq. 30 matrix solved by CG, which with nodal integration is \
+        nearly singular (particle-scale fields barely show in N_j(x_k)), so the solve stalls \
+        and the run stops (see `galsph::mass`).\n\n\
         **Measures.** The semi-axes from the second moments are R·√(⟨y²⟩/⟨y₀²⟩): the exact \
         affine flow of the same particles gives exactly b, so the lattice's own moment error \
         (⟨y₀²⟩ ≠ R²/4) drops out. From the extreme particles: R·max|y|/max|y₀| (raw max|y| is \
