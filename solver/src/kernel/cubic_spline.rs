@@ -22,16 +22,8 @@ impl Kernel for CubicSpline {
 
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
-        if q < 1.0 {
-            (
-                1.0 - 1.5 * q * q + 0.75 * q * q * q,
-                -3.0 * q + 2.25 * q * q,
-            )
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            (0.25 * t * t * t, -0.75 * t * t)
-        } else {
-            (0.0, 0.0)
-        }
+        // the B-spline form ¼[(2 − q)₊³ − 4(1 − q)₊³], free of branches
+        let (a, b) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        (0.25 * a * a * a - b * b * b, -0.75 * a * a + 3.0 * b * b)
     }
 }

@@ -28,10 +28,8 @@ impl Kernel for TruncatedGaussian {
 
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
-        if q >= 3.0 {
-            return (0.0, 0.0);
-        }
-        let f = (-q * q).exp();
+        // truncated at q = 3 by a select rather than a branch
+        let f = if q < 3.0 { (-q * q).exp() } else { 0.0 };
         (f, -2.0 * q * f)
     }
 }

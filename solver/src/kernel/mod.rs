@@ -80,18 +80,20 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// W(r, h) and its gradient with respect to x, ∇ₓW(x − x_j, h), for r = x − x_j.
     #[inline]
     pub fn value_gradient(&self, r: &Vector<D>) -> (f64, Vector<D>) {
+        // Selects instead of an early return: a branch on the distance is mispredicted for
+        // about a quarter of the candidate pairs (the neighbour-list skin). Outside the support
+        // (r² ≥ radius², the same test as before) both are exactly zero.
         let r2 = r.norm_squared();
-        if r2 >= self.radius_sq {
-            return (0.0, Vector::zeros());
-        }
         let dist = r2.sqrt();
         let (f, df) = K::profile(dist * self.inv_h);
-        let grad = if dist > 0.0 {
-            r * (self.norm * df * self.inv_h / dist)
+        let inside = r2 < self.radius_sq;
+        let w = if inside { self.norm * f } else { 0.0 };
+        let s = if inside && dist > 0.0 {
+            self.norm * df * self.inv_h / dist
         } else {
-            Vector::zeros()
+            0.0
         };
-        (self.norm * f, grad)
+        (w, r * s)
     }
 }
 

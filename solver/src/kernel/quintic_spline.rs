@@ -23,13 +23,9 @@ impl Kernel for QuinticSpline {
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
         let term = |c: f64, a: f64| {
-            let t = a - q;
-            if t > 0.0 {
-                let t2 = t * t;
-                (c * t2 * t2 * t, -5.0 * c * t2 * t2)
-            } else {
-                (0.0, 0.0)
-            }
+            let t = (a - q).max(0.0);
+            let t2 = t * t;
+            (c * t2 * t2 * t, -5.0 * c * t2 * t2)
         };
         let (f3, d3) = term(1.0, 3.0);
         let (f2, d2) = term(-6.0, 2.0);

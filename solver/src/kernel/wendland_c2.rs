@@ -22,10 +22,7 @@ impl Kernel for WendlandC2 {
 
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
-        if q >= 2.0 {
-            return (0.0, 0.0);
-        }
-        let t = 1.0 - 0.5 * q;
+        let t = (1.0 - 0.5 * q).max(0.0);
         let t3 = t * t * t;
         // d/dq [t⁴ (2q + 1)] = −2 t³ (2q + 1) + 2 t⁴ = −5 q t³
         (t3 * t * (2.0 * q + 1.0), -5.0 * q * t3)

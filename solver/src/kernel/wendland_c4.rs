@@ -22,10 +22,7 @@ impl Kernel for WendlandC4 {
 
     #[inline]
     fn profile(q: f64) -> (f64, f64) {
-        if q >= 2.0 {
-            return (0.0, 0.0);
-        }
-        let t = 1.0 - 0.5 * q;
+        let t = (1.0 - 0.5 * q).max(0.0);
         let t2 = t * t;
         let t5 = t2 * t2 * t;
         let poly = 35.0 / 12.0 * q * q + 3.0 * q + 1.0;
