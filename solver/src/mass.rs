@@ -10,8 +10,8 @@
 //! What the consistent treatment meets with nodal integration: m = Nᵀ Q N with N_kj = N_j(x_k)
 //! the shape functions at the nodes, and N nearly annihilates particle-scale (checkerboard)
 //! fields, so m is nearly singular. On a ±25 % jittered 14 × 14 patch (linear MLS, cubic
-//! spline, h = 1.3 dx) its eigenvalues span 1.2e-4 … 11.7 (κ ≈ 1e5); in the elliptical drop CG
-//! stalls at a relative residual of 5e-2 after 200 iterations and 5e-3 after 3000, and the run
+//! spline, h = 1.3 dx) its eigenvalues span 1.2e-4 … 11.7 (κ ≈ 1e5); in the elliptical drop (dx =
+//! 0.05 m) CG stalls at a relative residual of 5e-2 after 200 iterations and 5e-3 after 3000, and the run
 //! stops with that message. It is kept as the variant the paper's eq. 30 defines, with its
 //! failure reported (reports/elliptical_drop); lumped and row-sum masses are the usable ones.
 //!

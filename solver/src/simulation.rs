@@ -13,7 +13,8 @@
 //!    (only when μ > 0);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
 //!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
-//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses), plus,
+//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses) or the
+//!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
 //!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
 //!    not use, [`crate::physics::add_artificial_viscosity`]);
 //! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
