@@ -69,7 +69,7 @@ pub const CG_MAX_ITERATIONS: usize = 500;
 /// The shape functions and quadrature of one step, as the mass matrix reads them.
 pub struct MassOperator<'a> {
     pub neighbours: &'a NeighborList,
-    /// transpose[t] for the entry t = (row i, neighbour k): the slot of i in row k.
+    /// `transpose[t]` for the entry t = (row i, neighbour k): the slot of i in row k.
     pub transpose: &'a [u32],
     /// N_j(x_k) per pair, aligned with `neighbours`.
     pub n: &'a [f64],

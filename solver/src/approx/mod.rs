@@ -7,7 +7,7 @@
 //!   classic MLS) or [`VolumeWeight`] (W_V, eq. 7, MLSRKPM): eq. 10 with the full derivative.
 //!
 //! Values are stored row by row beside the [`NeighborList`] they were computed for: entry s of
-//! [`ShapeFunctions::n`] and [`ShapeFunctions::grad`] belongs to the pair (k, indices[s]).
+//! [`ShapeFunctions::n`] and [`ShapeFunctions::grad`] belongs to the pair (k, `indices[s]`).
 
 mod bonet_lok1999;
 mod classic_sph;
