@@ -46,12 +46,6 @@ pub enum MassTreatment {
 }
 
 impl MassTreatment {
-    pub const ALL: [MassTreatment; 3] = [
-        MassTreatment::Lumped,
-        MassTreatment::RowSum,
-        MassTreatment::Consistent,
-    ];
-
     pub fn name(self) -> &'static str {
         match self {
             MassTreatment::Lumped => "lumped",
@@ -165,16 +159,17 @@ pub struct CgBuffers {
     q: Vec<V2>,
     z: Vec<V2>,
     node: Vec<V2>,
+    /// Block partial sums of the dot products.
+    partial: Vec<f64>,
 }
 
 /// Σ_i a_i·b_i summed per block of ROW_BLOCK in parallel and then over the blocks in order: the
-/// same value for any thread count.
-fn dot(a: &[V2], b: &[V2]) -> f64 {
-    let partial: Vec<f64> = a
-        .par_chunks(ROW_BLOCK)
+/// same value for any thread count. `partial` is a work buffer.
+fn dot(a: &[V2], b: &[V2], partial: &mut Vec<f64>) -> f64 {
+    a.par_chunks(ROW_BLOCK)
         .zip(b.par_chunks(ROW_BLOCK))
         .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u.dot(v)).sum::<f64>())
-        .collect();
+        .collect_into_vec(partial);
     partial.iter().sum()
 }
 
@@ -194,8 +189,15 @@ pub fn solve_consistent(
         v.resize(nf, V2::zeros());
     }
     buf.node.resize(nodes, V2::zeros());
-    let CgBuffers { r, p, q, z, node } = buf;
-    let norm_f = dot(f, f).sqrt();
+    let CgBuffers {
+        r,
+        p,
+        q,
+        z,
+        node,
+        partial,
+    } = buf;
+    let norm_f = dot(f, f, partial).sqrt();
     if norm_f == 0.0 {
         a.iter_mut().for_each(|x| *x = V2::zeros());
         return Ok(0);
@@ -213,13 +215,13 @@ pub fn solve_consistent(
     };
     precondition(r, z);
     p.copy_from_slice(z);
-    let mut rz = dot(r, z);
+    let mut rz = dot(r, z, partial);
     for it in 0..CG_MAX_ITERATIONS {
-        if dot(r, r).sqrt() <= CG_TOLERANCE * norm_f {
+        if dot(r, r, partial).sqrt() <= CG_TOLERANCE * norm_f {
             return Ok(it);
         }
         op.apply(p, node, q);
-        let alpha = rz / dot(p, q);
+        let alpha = rz / dot(p, q, partial);
         a.par_iter_mut()
             .zip(r.par_iter_mut())
             .zip(p.par_iter().zip(q.par_iter()))
@@ -228,14 +230,14 @@ pub fn solve_consistent(
                 *r -= q * alpha;
             });
         precondition(r, z);
-        let rz_new = dot(r, z);
+        let rz_new = dot(r, z, partial);
         let beta = rz_new / rz;
         rz = rz_new;
         p.par_iter_mut()
             .zip(z.par_iter())
             .for_each(|(p, z)| *p = z + *p * beta);
     }
-    let res = dot(r, r).sqrt() / norm_f;
+    let res = dot(r, r, partial).sqrt() / norm_f;
     if res <= CG_TOLERANCE {
         Ok(CG_MAX_ITERATIONS)
     } else {
@@ -248,6 +250,7 @@ mod tests {
     use super::*;
     use crate::approx::{Cloud, Linear, Mls, ShapeFunctions, VolumeWeight};
     use crate::kernel::CubicSpline;
+    use crate::neighbors::CellGrid;
     use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
 
@@ -265,7 +268,8 @@ mod tests {
             .collect();
         let vol = vec![dx * dx; pos.len()];
         let h = 1.3 * dx;
-        let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
+        let grid = CellGrid::new(&pos, 2.0 * h);
+        let nbrs = NeighborList::query(&grid, &pos, 2.0 * h);
         let cloud = Cloud {
             positions: &pos,
             volumes: &vol,
@@ -274,13 +278,8 @@ mod tests {
             h, &pos, &cloud, &nbrs,
         )
         .unwrap();
-        let mut tr = vec![0u32; nbrs.pairs()];
-        for i in 0..pos.len() {
-            for (t, &k) in nbrs.row(i).iter().enumerate() {
-                let slot = nbrs.row(k as usize).iter().position(|&j| j as usize == i);
-                tr[nbrs.offsets[i] + t] = (nbrs.offsets[k as usize] + slot.unwrap()) as u32;
-            }
-        }
+        let (mut rank, mut tr) = (Vec::new(), Vec::new());
+        nbrs.transpose_into(&grid, &mut rank, &mut tr);
         let qm: Vec<f64> = (0..pos.len())
             .map(|k| 1000.0 * vol[k] * (1.0 + 0.01 * (k % 5) as f64))
             .collect();
@@ -309,7 +308,8 @@ mod tests {
         let (mut ma, mut mb) = (vec![V2::zeros(); nf], vec![V2::zeros(); nf]);
         op.apply(&a, &mut node, &mut ma);
         op.apply(&b, &mut node, &mut mb);
-        let (bma, amb) = (dot(&b, &ma), dot(&a, &mb));
+        let mut partial = Vec::new();
+        let (bma, amb) = (dot(&b, &ma, &mut partial), dot(&a, &mb, &mut partial));
         let scale: f64 =
             ma.iter().map(|v| v.norm()).sum::<f64>() + mb.iter().map(|v| v.norm()).sum::<f64>();
         assert!(

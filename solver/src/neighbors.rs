@@ -245,6 +245,34 @@ impl NeighborList {
     pub fn row(&self, k: usize) -> &[u32] {
         &self.indices[self.offsets[k]..self.offsets[k + 1]]
     }
+
+    /// The transposed index of a symmetric list (the particles' neighbours among themselves,
+    /// built from `grid`): `out[t]` for the entry t = (row i, neighbour k) is the slot of i in
+    /// row k. Every row lists its neighbours in the grid's cell order, so a row is sorted by
+    /// the rank of its entries in that order and the slot is found by binary search; `rank` is
+    /// a work buffer. Panics if the list is not symmetric.
+    pub fn transpose_into<const D: usize>(
+        &self,
+        grid: &CellGrid<D>,
+        rank: &mut Vec<u32>,
+        out: &mut Vec<u32>,
+    ) {
+        rank.resize(self.len(), 0);
+        for (r, &j) in grid.sorted_indices().iter().enumerate() {
+            rank[j as usize] = r as u32;
+        }
+        let rank = &rank[..];
+        out.resize(self.pairs(), 0);
+        fill_rows(&self.offsets, out, |i, out| {
+            for (t, &k) in self.row(i).iter().enumerate() {
+                let pos = self
+                    .row(k as usize)
+                    .binary_search_by_key(&rank[i], |&j| rank[j as usize]);
+                out[t] =
+                    (self.offsets[k as usize] + pos.expect("neighbour rows are symmetric")) as u32;
+            }
+        });
+    }
 }
 
 #[cfg(test)]

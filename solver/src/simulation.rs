@@ -36,7 +36,7 @@ use crate::kernel::{Kernel, KernelKind, ScaledKernel};
 use crate::mass::{solve_consistent, CgBuffers, MassOperator, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::{CellGrid, NeighborList};
-use crate::par::{fill_rows, ROW_BLOCK};
+use crate::par::ROW_BLOCK;
 use crate::physics::{add_artificial_viscosity, cauchy_stress, Material, PairNodes};
 use crate::walls::{Slip, WallParticles, WallTreatment};
 use rayon::prelude::*;
@@ -168,7 +168,7 @@ pub struct Simulation {
     grid_positions: Vec<V2>,
     nbrs: NeighborList,
     transpose: Vec<u32>,
-    /// Rank of every node in the cell order of the last neighbour build.
+    /// Work buffer of the transposition (rank of every node in the grid's cell order).
     rank: Vec<u32>,
     sf: ShapeFunctions<2>,
     vol: Vec<f64>,
@@ -459,32 +459,17 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
     let grid = CellGrid::new(&sim.pos, reach);
     sim.nbrs.rebuild(&grid, &sim.pos, reach);
     sim.grid_positions.clone_from(&sim.pos);
-    // transpose[t] for the entry t = (row i, neighbour k): the slot of i in row k. Every row
-    // lists its neighbours in the grid's cell order, so a row is sorted by the rank of its
-    // entries in that order and the slot is found by binary search.
-    let rank = &mut sim.rank;
-    rank.resize(sim.pos.len(), 0);
-    for (r, &j) in grid.sorted_indices().iter().enumerate() {
-        rank[j as usize] = r as u32;
+    sim.nbrs
+        .transpose_into(&grid, &mut sim.rank, &mut sim.transpose);
+    if sim.n_walls() > 0 {
+        let nf = sim.n_fluid;
+        let nbrs = &sim.nbrs;
+        sim.near_wall
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(ROW_BLOCK)
+            .for_each(|(i, near)| *near = nbrs.row(i).iter().any(|&k| k as usize >= nf));
     }
-    let (nbrs, rank) = (&sim.nbrs, &sim.rank);
-    sim.transpose.resize(nbrs.pairs(), 0);
-    fill_rows(&nbrs.offsets, &mut sim.transpose, |i, out| {
-        for (t, &k) in nbrs.row(i).iter().enumerate() {
-            let start = nbrs.offsets[k as usize];
-            let pos = nbrs
-                .row(k as usize)
-                .binary_search_by_key(&rank[i], |&j| rank[j as usize]);
-            out[t] = (start + pos.expect("neighbour rows are symmetric")) as u32;
-        }
-    });
-    let nf = sim.n_fluid;
-    let nbrs = &sim.nbrs;
-    sim.near_wall
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(ROW_BLOCK)
-        .for_each(|(i, near)| *near = nbrs.row(i).iter().any(|&k| k as usize >= nf));
     sim.rebuilds += 1;
 }
 
@@ -684,9 +669,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             });
     }
 
-    if sim.params.variant.mass != MassTreatment::Lumped {
-        mass_matrix(sim)?;
-    }
+    mass_matrix(sim)?;
     if let Some(pass) = sim.kernels.artificial_viscosity {
         let mut acc = std::mem::take(&mut sim.acc);
         pass(sim, &mut acc);
@@ -849,6 +832,9 @@ fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
 /// Replaces the lumped accelerations f_i / M_i of the force pass by the solution of the chosen
 /// mass matrix (eq. 30–31, [`crate::mass`]).
 fn mass_matrix(sim: &mut Simulation) -> Result<(), StepError> {
+    if sim.params.variant.mass == MassTreatment::Lumped {
+        return Ok(()); // the force pass already divided by M_i
+    }
     let nf = sim.n_fluid;
     let op = MassOperator {
         neighbours: &sim.nbrs,
@@ -870,7 +856,7 @@ fn mass_matrix(sim: &mut Simulation) -> Result<(), StepError> {
         });
     }
     match sim.params.variant.mass {
-        MassTreatment::Lumped => {}
+        MassTreatment::Lumped => unreachable!("returned above"),
         MassTreatment::RowSum => {
             let (mass, row) = (&sim.mass, &sim.row_mass);
             sim.acc

@@ -118,3 +118,25 @@ fn neighbour_rows_do_not_depend_on_thread_count() {
     let b = two.install(|| NeighborList::of_particles(&pts, 0.02));
     assert_eq!(a, b);
 }
+
+#[test]
+fn transposed_index_points_each_pair_at_its_mirror() {
+    let mut rng = Pcg64::seed_from_u64(5);
+    let mut pts = lattice::<2>(30, 0.05);
+    for p in &mut pts {
+        p.apply(|c| *c += rng.gen_range(-0.3..0.3) * 0.05);
+    }
+    let grid = CellGrid::new(&pts, 0.14);
+    let list = NeighborList::query(&grid, &pts, 0.14);
+    let (mut rank, mut tr) = (Vec::new(), Vec::new());
+    list.transpose_into(&grid, &mut rank, &mut tr);
+    for i in 0..list.len() {
+        for (t, &k) in list.row(i).iter().enumerate() {
+            let slot = tr[list.offsets[i] + t] as usize;
+            // the slot lies in row k and holds i; transposing twice is the identity
+            assert!((list.offsets[k as usize]..list.offsets[k as usize + 1]).contains(&slot));
+            assert_eq!(list.indices[slot] as usize, i);
+            assert_eq!(tr[slot] as usize, list.offsets[i] + t);
+        }
+    }
+}
