@@ -85,3 +85,31 @@ where
     );
     lo.and(hi)
 }
+
+/// The lowest index i < `n` with `pred(i)`, whatever the thread count: each block of
+/// [`ROW_BLOCK`] indices is scanned sequentially and the lowest hit over the blocks wins (far
+/// cheaper than an item-by-item parallel search for the checks every step makes).
+pub fn first_where<P>(n: usize, pred: P) -> Option<usize>
+where
+    P: Fn(usize) -> bool + Sync,
+{
+    use rayon::prelude::*;
+    (0..n.div_ceil(ROW_BLOCK))
+        .into_par_iter()
+        .filter_map(|b| (b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(n)).find(|&i| pred(i)))
+        .min()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_where_finds_the_lowest_hit() {
+        let n = 10 * ROW_BLOCK + 7;
+        assert_eq!(first_where(n, |_| false), None);
+        assert_eq!(first_where(n, |i| i % 700 == 699), Some(699));
+        assert_eq!(first_where(n, |i| i == n - 1), Some(n - 1));
+        assert_eq!(first_where(0, |_| true), None);
+    }
+}

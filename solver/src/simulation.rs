@@ -36,12 +36,13 @@ use crate::kernel::{Kernel, KernelKind, ScaledKernel};
 use crate::mass::{solve_consistent, CgBuffers, MassOperator, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::{CellGrid, NeighborList};
-use crate::par::ROW_BLOCK;
+use crate::par::{first_where, ROW_BLOCK};
 use crate::physics::{add_artificial_viscosity, cauchy_stress, Material, PairNodes};
 use crate::walls::{Slip, WallParticles, WallTreatment};
 use rayon::prelude::*;
 
 type V2 = Vector<2>;
+
 type T2 = Tensor<2>;
 
 /// Safety factor of the viscous limit Δt ≤ C_ν h²/ν.
@@ -775,15 +776,14 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     // checks: the lowest offending index, for any thread count
     let (lo, hi) = sim.params.domain;
     let (pos, vel, rho) = (&sim.pos, &sim.vel, &sim.rho);
-    let bad = (0..rows)
-        .into_par_iter()
-        .with_min_len(ROW_BLOCK)
-        .find_first(|&i| {
-            !(rho[i].is_finite() && rho[i] > 0.0)
-                || (i < nf
-                    && (!pos[i].iter().all(|c| c.is_finite())
-                        || !vel[i].iter().all(|c| c.is_finite())))
-        });
+    let bad = first_where(rows, |i| {
+        !(rho[i].is_finite() && rho[i] > 0.0)
+            || (i < nf
+                && !(pos[i].x.is_finite()
+                    && pos[i].y.is_finite()
+                    && vel[i].x.is_finite()
+                    && vel[i].y.is_finite()))
+    });
     if let Some(i) = bad {
         return Err(StepError {
             step: sim.steps,
@@ -796,13 +796,10 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             hint: "run.cfl (smaller), method.h_over_dx, material.c0",
         });
     }
-    let out = (0..nf)
-        .into_par_iter()
-        .with_min_len(ROW_BLOCK)
-        .find_first(|&i| {
-            let p = pos[i];
-            p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y
-        });
+    let out = first_where(nf, |i| {
+        let p = pos[i];
+        p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y
+    });
     if let Some(i) = out {
         return Err(StepError {
             step: sim.steps,

@@ -195,7 +195,7 @@ fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
 /// The shared MLS row: see the module documentation for the formulas.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
+pub(super) fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
     kernel: &ScaledKernel<K, D>,
     h: f64,
     x: &Vector<D>,
@@ -258,6 +258,9 @@ fn mls_condition<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const
 
 macro_rules! mls_for {
     ($basis:ty, $d:literal, $m:literal, $name:literal) => {
+        mls_for!($basis, $d, $m, $name, mls_row::<K, $basis, Wt, $d, $m>);
+    };
+    ($basis:ty, $d:literal, $m:literal, $name:literal, $row:expr) => {
         impl<Wt: Weighting> Approximation<$d> for Mls<$basis, Wt> {
             const NAME: &'static str = $name;
             const MIN_NEIGHBOURS: usize = $m;
@@ -273,7 +276,7 @@ macro_rules! mls_for {
                 grad: &mut [Vector<$d>],
                 point: usize,
             ) -> Result<(), ShapeError> {
-                mls_row::<K, $basis, Wt, $d, $m>(kernel, h, x, cloud, nbrs, n, grad, point)
+                $row(kernel, h, x, cloud, nbrs, n, grad, point)
             }
 
             fn condition<K: Kernel>(
@@ -289,7 +292,14 @@ macro_rules! mls_for {
     };
 }
 
-mls_for!(Linear, 2, 3, "mls_linear");
+// the paper's production row has its own throughput-minded implementation
+mls_for!(
+    Linear,
+    2,
+    3,
+    "mls_linear",
+    super::mls_linear_2d::linear_row_2d::<K, Wt>
+);
 mls_for!(Linear, 3, 4, "mls_linear");
 mls_for!(Quadratic, 2, 6, "mls_quadratic");
 mls_for!(Quadratic, 3, 10, "mls_quadratic");

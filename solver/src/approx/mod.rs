@@ -12,6 +12,7 @@
 mod bonet_lok1999;
 mod classic_sph;
 mod mls;
+mod mls_linear_2d;
 
 pub use bonet_lok1999::CorrectedSph;
 pub use classic_sph::ClassicSph;

@@ -229,3 +229,59 @@ fn shape_functions_do_not_depend_on_thread_count() {
     assert_eq!(a.n, b.n);
     assert_eq!(a.grad, b.grad);
 }
+
+/// The throughput-minded 2D linear row ([`super::mls_linear_2d`]) against the generic MLS row
+/// it replaces: the same formulas, summed in another order, so equal to round-off (scaled by
+/// κ(M) and the row length like the reproducing conditions), for short rows and long ones
+/// (h = 2 dx), rows at the edge of the cloud, and both weightings.
+fn check_fast_linear_row<K: Kernel, Wt: super::mls::Weighting>(h_over_dx: f64) {
+    let s = jittered::<2>(24, h_over_dx, 5);
+    // the solver's rows include the neighbour-list skin: candidates beyond the support
+    let nbrs = NeighborList::of_particles(&s.positions, 1.15 * K::SUPPORT * s.h);
+    let cloud = Cloud {
+        positions: &s.positions,
+        volumes: &s.volumes,
+    };
+    let kernel = ScaledKernel::<K, 2>::new(s.h);
+    for k in 0..nbrs.len() {
+        let row = nbrs.row(k);
+        let x = s.positions[k];
+        let (mut n0, mut g0) = (vec![0.0; row.len()], vec![Vector::<2>::zeros(); row.len()]);
+        let (mut n1, mut g1) = (n0.clone(), g0.clone());
+        super::mls::mls_row::<K, Linear, Wt, 2, 3>(
+            &kernel, s.h, &x, &cloud, row, &mut n0, &mut g0, k,
+        )
+        .unwrap();
+        super::mls_linear_2d::linear_row_2d::<K, Wt>(
+            &kernel, s.h, &x, &cloud, row, &mut n1, &mut g1, k,
+        )
+        .unwrap();
+        let cond = Mls::<Linear, Wt>::condition(&kernel, s.h, &x, &cloud, row);
+        let tol = 16.0 * f64::EPSILON * cond * row.len() as f64;
+        for j in 0..row.len() {
+            assert!(
+                (n0[j] - n1[j]).abs() <= tol,
+                "N at row {k}: {} vs {}",
+                n0[j],
+                n1[j]
+            );
+            assert!(
+                (g0[j] - g1[j]).norm() * s.h <= tol,
+                "∇N at row {k}: {} vs {}",
+                g0[j],
+                g1[j]
+            );
+        }
+    }
+}
+
+#[test]
+fn fast_linear_row_matches_the_generic_mls_row() {
+    for h_over_dx in [1.3, 2.0] {
+        check_fast_linear_row::<CubicSpline, VolumeWeight>(h_over_dx);
+        check_fast_linear_row::<CubicSpline, KernelWeight>(h_over_dx);
+        check_fast_linear_row::<QuinticSpline, VolumeWeight>(h_over_dx);
+        check_fast_linear_row::<WendlandC2, KernelWeight>(h_over_dx);
+        check_fast_linear_row::<crate::kernel::TruncatedGaussian, VolumeWeight>(h_over_dx);
+    }
+}

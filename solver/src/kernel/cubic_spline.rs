@@ -1,7 +1,7 @@
 //! Cubic B-spline (Monaghan & Lattanzio 1985): f(q) = 1 − 3/2 q² + 3/4 q³ on [0, 1),
 //! ¼(2 − q)³ on [1, 2), 0 beyond. Support 2h; σ₂ = 10/(7π), σ₃ = 1/π.
 
-use super::Kernel;
+use super::{Kernel, Real};
 use std::f64::consts::PI;
 
 /// The cubic B-spline kernel, support radius 2h.
@@ -20,10 +20,10 @@ impl Kernel for CubicSpline {
         }
     }
 
-    #[inline]
-    fn profile(q: f64) -> (f64, f64) {
+    #[inline(always)]
+    fn profile<R: Real>(q: R) -> (R, R) {
         // the B-spline form ¼[(2 − q)₊³ − 4(1 − q)₊³], free of branches
-        let (a, b) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        (0.25 * a * a * a - b * b * b, -0.75 * a * a + 3.0 * b * b)
+        let (a, b) = ((R::splat(2.0) - q).max0(), (R::splat(1.0) - q).max0());
+        (a * 0.25 * a * a - b * b * b, a * -0.75 * a + b * 3.0 * b)
     }
 }

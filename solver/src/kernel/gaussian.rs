@@ -3,7 +3,7 @@
 //! σ₃ = 1/(π^{3/2} erf 3 − 6π e⁻⁹). The truncation leaves a jump of e⁻⁹ ≈ 1.2e-4 relative to W(0)
 //! at the edge of the support.
 
-use super::Kernel;
+use super::{Kernel, Real};
 use std::f64::consts::PI;
 
 /// erf(3), to double precision.
@@ -27,9 +27,9 @@ impl Kernel for TruncatedGaussian {
     }
 
     #[inline]
-    fn profile(q: f64) -> (f64, f64) {
+    fn profile<R: Real>(q: R) -> (R, R) {
         // truncated at q = 3 by a select rather than a branch
-        let f = if q < 3.0 { (-q * q).exp() } else { 0.0 };
-        (f, -2.0 * q * f)
+        let f = (q * -1.0 * q).exp().where_below(q, 3.0);
+        (f, q * -2.0 * f)
     }
 }

@@ -8,16 +8,19 @@
 mod cubic_spline;
 mod gaussian;
 mod quintic_spline;
+mod real;
 mod wendland_c2;
 mod wendland_c4;
 
 pub use cubic_spline::CubicSpline;
 pub use gaussian::TruncatedGaussian;
 pub use quintic_spline::QuinticSpline;
+pub use real::Real;
 pub use wendland_c2::WendlandC2;
 pub use wendland_c4::WendlandC4;
 
 use crate::math::Vector;
+use wide::{f64x4, CmpGt, CmpLt};
 
 /// A radially symmetric smoothing kernel with compact support.
 ///
@@ -30,8 +33,9 @@ pub trait Kernel: Copy + Default + Send + Sync + 'static {
     const NAME: &'static str;
     /// Normalisation σ_D for dimension `dim` (2 or 3), so that ∫ σ_D/h^D f(|r|/h) dV = 1.
     fn sigma(dim: usize) -> f64;
-    /// The profile f(q) and its derivative f'(q), for q ≥ 0.
-    fn profile(q: f64) -> (f64, f64);
+    /// The profile f(q) and its derivative f'(q), for q ≥ 0: of one value (`f64`) or of four
+    /// at once (`wide::f64x4`), with the same arithmetic lane by lane.
+    fn profile<R: Real>(q: R) -> (R, R);
 }
 
 /// A kernel at a fixed smoothing length h in dimension D, with σ_D/h^D precomputed so that the
@@ -80,10 +84,18 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// W(r, h) and its gradient with respect to x, ∇ₓW(x − x_j, h), for r = x − x_j.
     #[inline]
     pub fn value_gradient(&self, r: &Vector<D>) -> (f64, Vector<D>) {
+        let (w, s) = self.value_radial(r.norm_squared());
+        (w, r * s)
+    }
+
+    /// W and the radial factor s = W′(|r|)/|r| of the gradient, ∇ₓW(x − x_j) = (x − x_j)·s,
+    /// from the squared distance r² = |x − x_j|² (m²). Free of branches, so that loops over
+    /// candidate pairs vectorise.
+    #[inline(always)]
+    pub fn value_radial(&self, r2: f64) -> (f64, f64) {
         // Selects instead of an early return: a branch on the distance is mispredicted for
         // about a quarter of the candidate pairs (the neighbour-list skin). Outside the support
-        // (r² ≥ radius², the same test as before) both are exactly zero.
-        let r2 = r.norm_squared();
+        // (r² ≥ radius²) both are exactly zero.
         let dist = r2.sqrt();
         let (f, df) = K::profile(dist * self.inv_h);
         let inside = r2 < self.radius_sq;
@@ -93,7 +105,19 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
         } else {
             0.0
         };
-        (w, r * s)
+        (w, s)
+    }
+
+    /// [`ScaledKernel::value_radial`] of four squared distances at once, equal lane by lane.
+    #[inline(always)]
+    pub fn value_radial4(&self, r2: f64x4) -> (f64x4, f64x4) {
+        let dist = r2.sqrt();
+        let (f, df) = K::profile(dist * self.inv_h);
+        let inside = r2.cmp_lt(f64x4::splat(self.radius_sq));
+        let w = inside.blend(f * self.norm, f64x4::ZERO);
+        let s = (inside & dist.cmp_gt(f64x4::ZERO))
+            .blend(df * self.norm * self.inv_h / dist, f64x4::ZERO);
+        (w, s)
     }
 }
 

@@ -1,7 +1,7 @@
 //! Quintic B-spline (Morris, Fox & Zhu 1997): f(q) = (3 − q)⁵ − 6(2 − q)⁵ + 15(1 − q)⁵, each term
 //! only where its bracket is positive. Support 3h; σ₂ = 7/(478π), σ₃ = 1/(120π).
 
-use super::Kernel;
+use super::{Kernel, Real};
 use std::f64::consts::PI;
 
 /// The quintic B-spline kernel, support radius 3h.
@@ -21,11 +21,11 @@ impl Kernel for QuinticSpline {
     }
 
     #[inline]
-    fn profile(q: f64) -> (f64, f64) {
+    fn profile<R: Real>(q: R) -> (R, R) {
         let term = |c: f64, a: f64| {
-            let t = (a - q).max(0.0);
+            let t = (R::splat(a) - q).max0();
             let t2 = t * t;
-            (c * t2 * t2 * t, -5.0 * c * t2 * t2)
+            (t2 * c * t2 * t, t2 * (-5.0 * c) * t2)
         };
         let (f3, d3) = term(1.0, 3.0);
         let (f2, d2) = term(-6.0, 2.0);

@@ -165,3 +165,31 @@ fn kernel_kind_names_and_supports_match_types() {
         assert_eq!(kind.support(), support);
     }
 }
+
+/// The packed kernel evaluation equals the scalar one bitwise, lane by lane, inside the
+/// support, outside it, at its edge and at zero distance.
+fn check_packed_matches_scalar<K: Kernel>() {
+    let k = ScaledKernel::<K, 2>::new(0.7);
+    let radius = K::SUPPORT * 0.7;
+    let r2: Vec<f64> = (0..=40)
+        .map(|i| (f64::from(i) / 32.0 * radius).powi(2))
+        .chain([0.0, radius * radius, 1e-300])
+        .collect();
+    for c in r2.chunks(4).filter(|c| c.len() == 4) {
+        let (w, s) = k.value_radial4(wide::f64x4::new([c[0], c[1], c[2], c[3]]));
+        for (l, &r2) in c.iter().enumerate() {
+            let (w1, s1) = k.value_radial(r2);
+            assert_eq!(w.to_array()[l].to_bits(), w1.to_bits(), "W at r² = {r2}");
+            assert_eq!(s.to_array()[l].to_bits(), s1.to_bits(), "s at r² = {r2}");
+        }
+    }
+}
+
+#[test]
+fn packed_kernels_equal_scalar_kernels_bitwise() {
+    check_packed_matches_scalar::<CubicSpline>();
+    check_packed_matches_scalar::<QuinticSpline>();
+    check_packed_matches_scalar::<WendlandC2>();
+    check_packed_matches_scalar::<WendlandC4>();
+    check_packed_matches_scalar::<TruncatedGaussian>();
+}

@@ -1,7 +1,7 @@
 //! Wendland C2 (Wendland 1995, in the SPH scaling of Dehnen & Aly 2012): f(q) = (1 − q/2)⁴ (2q + 1)
 //! on [0, 2). Support 2h; σ₂ = 7/(4π), σ₃ = 21/(16π).
 
-use super::Kernel;
+use super::{Kernel, Real};
 use std::f64::consts::PI;
 
 /// The Wendland C2 kernel, support radius 2h.
@@ -21,10 +21,10 @@ impl Kernel for WendlandC2 {
     }
 
     #[inline]
-    fn profile(q: f64) -> (f64, f64) {
-        let t = (1.0 - 0.5 * q).max(0.0);
+    fn profile<R: Real>(q: R) -> (R, R) {
+        let t = (R::splat(1.0) - q * 0.5).max0();
         let t3 = t * t * t;
         // d/dq [t⁴ (2q + 1)] = −2 t³ (2q + 1) + 2 t⁴ = −5 q t³
-        (t3 * t * (2.0 * q + 1.0), -5.0 * q * t3)
+        (t3 * t * (q * 2.0 + 1.0), q * -5.0 * t3)
     }
 }

@@ -30,7 +30,7 @@ impl Material {
     /// Pressure (Pa) at density ρ, eq. 16.
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.kappa * ((rho / self.rho0).powf(self.gamma) - 1.0)
+        self.kappa * (power(rho / self.rho0, self.gamma) - 1.0)
     }
 
     /// Density (kg/m³) at pressure p, the inverse of eq. 16; None where p ≤ −κ (no density
@@ -69,8 +69,19 @@ impl Material {
     pub fn elastic_energy(&self, rho: f64) -> f64 {
         let r = rho / self.rho0;
         self.kappa
-            * ((r.powf(self.gamma - 1.0) - 1.0) / ((self.gamma - 1.0) * self.rho0) + 1.0 / rho
+            * ((power(r, self.gamma - 1.0) - 1.0) / ((self.gamma - 1.0) * self.rho0) + 1.0 / rho
                 - 1.0 / self.rho0)
+    }
+}
+
+/// x^e, by repeated multiplication when e is a small whole number (γ = 7 in every scene we
+/// know of: an order of magnitude faster than `powf`, to within a few ulp of it), else `powf`.
+#[inline]
+fn power(x: f64, e: f64) -> f64 {
+    if e.fract() == 0.0 && (0.0..=32.0).contains(&e) {
+        x.powi(e as i32)
+    } else {
+        x.powf(e)
     }
 }
 
@@ -92,6 +103,24 @@ mod tests {
         assert!(m.density(-2.0 * m.kappa).is_none());
         assert_eq!(m.pressure(m.rho0), 0.0);
         assert!((m.c0() - 30.0).abs() < 1e-12 * 30.0);
+    }
+
+    #[test]
+    fn whole_exponents_multiply_to_within_a_few_ulp_of_powf() {
+        // over the density ratios of a weakly compressible run (a few per cent either side)
+        for e in [1.0, 6.0, 7.0] {
+            for k in 0..=200 {
+                let x = 0.95 + 1e-3 * f64::from(k) / 2.0;
+                let (fast, exact) = (power(x, e), x.powf(e));
+                assert!(
+                    (fast - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                    "{x}^{e}"
+                );
+            }
+        }
+        // other exponents go to powf unchanged
+        assert_eq!(power(1.01, 7.5), 1.01f64.powf(7.5));
+        assert_eq!(power(1.01, -2.0), 1.01f64.powf(-2.0));
     }
 
     #[test]

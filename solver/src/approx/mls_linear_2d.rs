@@ -1,0 +1,220 @@
+//! The paper's production row, linear MLS in 2D (eq. 10 with the full derivative, the formulas
+//! of [`super::mls`]), written for throughput: the neighbours are gathered once into
+//! structure-of-arrays buffers (per thread, reused), the kernel is evaluated four neighbours at
+//! a time in packed arithmetic, the moments are summed in two interleaved lanes, and the 3 × 3
+//! moment matrix is factored (LDLᵀ) and solved by hand. A row's sums run in a fixed order, so its
+//! result does not depend on the thread count; it agrees with the generic row to round-off
+//! (tested), not bitwise.
+
+use super::mls::Weighting;
+use super::{Cloud, ShapeError};
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use std::cell::RefCell;
+use wide::{f64x2, f64x4};
+
+/// Per-neighbour buffers of one row, padded to a multiple of four lanes.
+#[derive(Default)]
+struct Scratch {
+    /// r = x_j − x, then ξ = r/h − c.
+    rx: Vec<f64>,
+    ry: Vec<f64>,
+    /// the weighting factor, then w_j = W(x − x_j)·factor
+    w: Vec<f64>,
+    /// ∇w_j
+    gx: Vec<f64>,
+    gy: Vec<f64>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// One row N_j(x), ∇N_j(x) for the neighbours `nbrs` of x; see [`super::mls`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
+    kernel: &ScaledKernel<K, 2>,
+    h: f64,
+    x: &Vector<2>,
+    cloud: &Cloud<2>,
+    nbrs: &[u32],
+    n: &mut [f64],
+    grad: &mut [Vector<2>],
+    point: usize,
+) -> Result<(), ShapeError> {
+    let len = nbrs.len();
+    let singular = ShapeError::Singular {
+        point,
+        neighbours: len,
+    };
+    if len < 3 {
+        return Err(singular);
+    }
+    SCRATCH.with_borrow_mut(|s| row::<K, Wt>(s, kernel, h, x, cloud, nbrs, n, grad).ok_or(singular))
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn row<K: Kernel, Wt: Weighting>(
+    s: &mut Scratch,
+    kernel: &ScaledKernel<K, 2>,
+    h: f64,
+    x: &Vector<2>,
+    cloud: &Cloud<2>,
+    nbrs: &[u32],
+    n: &mut [f64],
+    grad: &mut [Vector<2>],
+) -> Option<()> {
+    let len = nbrs.len();
+    let padded = len.div_ceil(4) * 4;
+    for v in [&mut s.rx, &mut s.ry, &mut s.w, &mut s.gx, &mut s.gy] {
+        v.resize(padded, 0.0);
+    }
+    let (rx, ry) = (&mut s.rx[..padded], &mut s.ry[..padded]);
+    let (w, gx, gy) = (&mut s.w[..padded], &mut s.gx[..padded], &mut s.gy[..padded]);
+    let inv_h = 1.0 / h;
+    // gather r = x_j − x and the weighting factors; padding lanes get r = 0 and factor 0,
+    // so that they carry w = ∇w = 0
+    for (k, &j) in nbrs.iter().enumerate() {
+        let j = j as usize;
+        let p = cloud.positions[j];
+        rx[k] = p.x - x.x;
+        ry[k] = p.y - x.y;
+        w[k] = Wt::factor(cloud.volumes[j]);
+    }
+    for k in len..padded {
+        (rx[k], ry[k], w[k]) = (0.0, 0.0, 0.0);
+    }
+    // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a time
+    let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
+    for ((((rx, ry), w), gx), gy) in rx
+        .chunks_exact(4)
+        .zip(ry.chunks_exact(4))
+        .zip(w.chunks_exact_mut(4))
+        .zip(gx.chunks_exact_mut(4))
+        .zip(gy.chunks_exact_mut(4))
+    {
+        let (rx, ry, f) = (four(rx), four(ry), four(w));
+        let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
+        let sf = sk * f;
+        w.copy_from_slice(&(wk * f).to_array());
+        gx.copy_from_slice(&(rx * f64x4::splat(-1.0) * sf).to_array());
+        gy.copy_from_slice(&(ry * f64x4::splat(-1.0) * sf).to_array());
+    }
+    // the weighted centroid, as c = (x̄ − x)/h
+    let (mut sw, mut swx, mut swy) = (0.0, 0.0, 0.0);
+    for ((&w, &rx), &ry) in w[..len].iter().zip(&rx[..len]).zip(&ry[..len]) {
+        sw += w;
+        swx += w * rx;
+        swy += w * ry;
+    }
+    let (cx, cy) = if sw > 0.0 {
+        (swx * inv_h / sw, swy * inv_h / sw)
+    } else {
+        (0.0, 0.0)
+    };
+    // scaled coordinates ξ = r/h − c (padding lanes too: finite, with zero weight)
+    for (a, b) in rx.iter_mut().zip(ry.iter_mut()) {
+        *a = *a * inv_h - cx;
+        *b = *b * inv_h - cy;
+    }
+    let (xi, eta) = (&*rx, &*ry);
+    // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), upper triangles, even and odd
+    // neighbours in the two lanes
+    let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
+    let mut m = [f64x2::ZERO; 6];
+    let mut mx = [f64x2::ZERO; 6];
+    let mut my = [f64x2::ZERO; 6];
+    for ((((a, b), w), gx), gy) in xi
+        .chunks_exact(2)
+        .zip(eta.chunks_exact(2))
+        .zip(w.chunks_exact(2))
+        .zip(gx.chunks_exact(2))
+        .zip(gy.chunks_exact(2))
+    {
+        let (a, b) = (two(a), two(b));
+        let (w, gx, gy) = (two(w), two(gx), two(gy));
+        let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
+        for e in 0..6 {
+            m[e] += w * p[e];
+            mx[e] += gx * p[e];
+            my[e] += gy * p[e];
+        }
+    }
+    let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
+    let (m, mx, my) = (fold(m), fold(mx), fold(my));
+    let chol = Ldlt3::new(&m)?;
+    // γ = M⁻¹ p(−c); γₐ = M⁻¹ (∂ₐp/h − ∂ₐM γ) with ∂ₐp = e₁₊ₐ
+    let gamma = chol.solve([1.0, -cx, -cy]);
+    let dmg = |d: &[f64; 6]| {
+        [
+            d[0] * gamma[0] + d[1] * gamma[1] + d[2] * gamma[2],
+            d[1] * gamma[0] + d[3] * gamma[1] + d[4] * gamma[2],
+            d[2] * gamma[0] + d[4] * gamma[1] + d[5] * gamma[2],
+        ]
+    };
+    let (ax, ay) = (dmg(&mx), dmg(&my));
+    let gamma_x = chol.solve([-ax[0], inv_h - ax[1], -ax[2]]);
+    let gamma_y = chol.solve([-ay[0], -ay[1], inv_h - ay[2]]);
+    for (k, (n, g)) in n.iter_mut().zip(grad.iter_mut()).enumerate() {
+        let (a, b, w) = (xi[k], eta[k], w[k]);
+        let gp = gamma[0] + gamma[1] * a + gamma[2] * b;
+        let gpx = gamma_x[0] + gamma_x[1] * a + gamma_x[2] * b;
+        let gpy = gamma_y[0] + gamma_y[1] * a + gamma_y[2] * b;
+        *n = gp * w;
+        *g = Vector::<2>::new(gpx * w + gp * gx[k], gpy * w + gp * gy[k]);
+    }
+    Some(())
+}
+
+/// The LDLᵀ factors of a symmetric 3 × 3 matrix given by its upper triangle
+/// (m₀₀, m₀₁, m₀₂, m₁₁, m₁₂, m₂₂): the strict lower triangle of the unit L and the reciprocal
+/// of D. Free of square roots, so the factorisation is a short chain of three divisions.
+struct Ldlt3 {
+    l10: f64,
+    l20: f64,
+    l21: f64,
+    inv_d: [f64; 3],
+}
+
+impl Ldlt3 {
+    /// None when the matrix is not positive definite, or singular to working precision by the
+    /// criterion of the generic row, there on the Cholesky pivots Lᵢᵢ = √dᵢ:
+    /// min dᵢ ≤ 1e3·ε max dᵢ (κ(M) ≥ max dᵢ / min dᵢ).
+    #[inline(always)]
+    fn new(m: &[f64; 6]) -> Option<Self> {
+        // a pivot that is not positive (or NaN) refuses the matrix
+        let positive = |d: f64| Some(d).filter(|d| *d > 0.0);
+        let d0 = positive(m[0])?;
+        let i0 = 1.0 / d0;
+        let (l10, l20) = (m[1] * i0, m[2] * i0);
+        let d1 = positive(m[3] - l10 * m[1])?;
+        let i1 = 1.0 / d1;
+        let e21 = m[4] - l20 * m[1];
+        let l21 = e21 * i1;
+        let d2 = positive(m[5] - l20 * m[2] - l21 * e21)?;
+        let (lo, hi) = (d0.min(d1).min(d2), d0.max(d1).max(d2));
+        if lo <= 1e3 * f64::EPSILON * hi {
+            return None;
+        }
+        Some(Self {
+            l10,
+            l20,
+            l21,
+            inv_d: [i0, i1, 1.0 / d2],
+        })
+    }
+
+    /// M⁻¹ b: L z = b, then Lᵀ y = D⁻¹ z.
+    #[inline(always)]
+    fn solve(&self, b: [f64; 3]) -> [f64; 3] {
+        let z0 = b[0];
+        let z1 = b[1] - self.l10 * z0;
+        let z2 = b[2] - self.l20 * z0 - self.l21 * z1;
+        let y2 = z2 * self.inv_d[2];
+        let y1 = z1 * self.inv_d[1] - self.l21 * y2;
+        let y0 = z0 * self.inv_d[0] - self.l10 * y1 - self.l20 * y2;
+        [y0, y1, y2]
+    }
+}
