@@ -574,19 +574,27 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     (sim.kernels.walls)(sim);
     // 3. volumes, body-force weights, shape functions
     let dx2 = sim.params.dx * sim.params.dx;
-    for i in 0..n {
-        sim.vol[i] = if i < nf || W::BOUNDARY_TERM {
-            sim.mass[i] / sim.rho[i]
-        } else {
-            dx2
-        };
-        // Dummies are ghost fluid: their weight balances the hydrostatic part of their
-        // extrapolated pressure gradient, so a dummy without pressure carries no weight.
-        sim.body_weight[i] = if i < nf || (W::QUADRATURE && sim.pressure[i] > 0.0) {
-            sim.rho[i] * sim.vol[i]
-        } else {
-            0.0
-        };
+    {
+        let (mass, rho, pressure) = (&sim.mass, &sim.rho, &sim.pressure);
+        sim.vol
+            .par_iter_mut()
+            .zip(&mut sim.body_weight)
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, (v, bw))| {
+                *v = if i < nf || W::BOUNDARY_TERM {
+                    mass[i] / rho[i]
+                } else {
+                    dx2
+                };
+                // Dummies are ghost fluid: their weight balances the hydrostatic part of their
+                // extrapolated pressure gradient, so a dummy without pressure carries no weight.
+                *bw = if i < nf || (W::QUADRATURE && pressure[i] > 0.0) {
+                    rho[i] * *v
+                } else {
+                    0.0
+                };
+            });
     }
     let cloud = Cloud {
         positions: &sim.pos,
@@ -612,7 +620,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 }
             });
     }
-    {
+    if VISCOUS {
         let (rho, vstar, wall_p) = (&sim.rho, &sim.vstar, &sim.pressure);
         let mu = m.mu;
         sim.stress
@@ -625,22 +633,32 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 } else {
                     wall_p[k]
                 };
-                *s = if VISCOUS {
-                    let mut l = T2::zeros();
-                    let vk = vstar[k];
-                    for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
-                        l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
-                    }
-                    cauchy_stress(p, mu, &l)
-                } else {
-                    T2::identity() * -p
-                };
+                let mut l = T2::zeros();
+                let vk = vstar[k];
+                for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
+                    l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
+                }
+                *s = cauchy_stress(p, mu, &l);
+            });
+    } else {
+        // σ = −p I: the force pass needs only p, one number per node instead of a tensor
+        // (dummy walls keep the extrapolated pressure they already hold)
+        let rho = &sim.rho;
+        sim.pressure
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(k, p)| {
+                if k < nf || !W::QUADRATURE {
+                    *p = m.pressure(rho[k]);
+                }
             });
     }
 
     // 5. forces on fluid particles, gathered over k ∈ nbr(i) through the transposed index
     {
-        let (stress, vol, bw, mass) = (&sim.stress, &sim.vol, &sim.body_weight, &sim.mass);
+        let (stress, pressure) = (&sim.stress, &sim.pressure);
+        let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
         let (tr, walls) = (&sim.transpose, &sim.walls);
         sim.acc
             .par_iter_mut()
@@ -655,9 +673,15 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                     if W::BOUNDARY_TERM && k >= nf {
                         // eq. 33: N_i(x_k) σ_k n A_k with n the fluid's outward normal
                         let w = k - nf;
-                        f -= stress[k] * walls.normals[w] * (sf.n[s] * walls.measure[w]);
-                    } else {
+                        if VISCOUS {
+                            f -= stress[k] * walls.normals[w] * (sf.n[s] * walls.measure[w]);
+                        } else {
+                            f += walls.normals[w] * pressure[k] * (sf.n[s] * walls.measure[w]);
+                        }
+                    } else if VISCOUS {
                         f -= stress[k] * sf.grad[s] * vol[k];
+                    } else {
+                        f += sf.grad[s] * pressure[k] * vol[k];
                     }
                     if GRAVITY {
                         weight += sf.n[s] * bw[k];
@@ -752,12 +776,16 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             });
         }
     }
-    for i in 0..rows {
-        sim.rho[i] += dt * sim.drho[i];
-    }
-    for i in 0..nf {
-        sim.pos[i] += sim.vhat[i] * dt;
-    }
+    sim.rho[..rows]
+        .par_iter_mut()
+        .zip(&sim.drho[..rows])
+        .with_min_len(ROW_BLOCK)
+        .for_each(|(r, d)| *r += dt * d);
+    sim.pos[..nf]
+        .par_iter_mut()
+        .zip(&sim.vhat[..nf])
+        .with_min_len(ROW_BLOCK)
+        .for_each(|(x, v)| *x += v * dt);
     if W::QUADRATURE || W::BOUNDARY_TERM {
         let (clearance, band) = (CLEARANCE * sim.params.dx, radius);
         let (walls, near) = (&sim.walls, &sim.near_wall);

@@ -285,3 +285,28 @@ fn fast_linear_row_matches_the_generic_mls_row() {
         check_fast_linear_row::<crate::kernel::TruncatedGaussian, VolumeWeight>(h_over_dx);
     }
 }
+
+#[test]
+fn packed_classic_rows_equal_the_kernel_estimate_bitwise() {
+    // rows of every length mod 4 (the packed loop's remainder), skin candidates included
+    let s = jittered::<2>(20, 1.3, 3);
+    let nbrs = NeighborList::of_particles(&s.positions, 1.15 * 2.0 * s.h);
+    let cloud = Cloud {
+        positions: &s.positions,
+        volumes: &s.volumes,
+    };
+    let sf = ShapeFunctions::compute::<CubicSpline, ClassicSph>(s.h, &s.positions, &cloud, &nbrs)
+        .unwrap();
+    let kernel = ScaledKernel::<CubicSpline, 2>::new(s.h);
+    let mut lengths = std::collections::HashSet::new();
+    for k in 0..nbrs.len() {
+        lengths.insert(nbrs.row(k).len() % 4);
+        for (slot, &j) in (nbrs.offsets[k]..).zip(nbrs.row(k)) {
+            let (w, dw) = kernel.value_gradient(&(s.positions[k] - s.positions[j as usize]));
+            let v = s.volumes[j as usize];
+            assert_eq!(sf.n[slot].to_bits(), (v * w).to_bits());
+            assert_eq!(sf.grad[slot], dw * v);
+        }
+    }
+    assert_eq!(lengths.len(), 4, "rows of every remainder were checked");
+}
