@@ -7,7 +7,7 @@
 //! order (deterministic, independent of the number of threads).
 
 use crate::math::Vector;
-use crate::par::{fill_rows, ROW_BLOCK};
+use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
 
 /// Particles binned into a uniform grid of cells, sorted by cell.
@@ -165,12 +165,21 @@ impl<const D: usize> CellGrid<D> {
 }
 
 /// For every query point k, the particles j with |x_k − x_j| < radius, in compressed rows.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct NeighborList {
     /// Row k is `indices[offsets[k]..offsets[k + 1]]`.
     pub offsets: Vec<usize>,
     /// Neighbour particle indices.
     pub indices: Vec<u32>,
+    /// Work buffers of [`NeighborList::rebuild`]: the rows of each block of [`ROW_BLOCK`]
+    /// points, kept between rebuilds.
+    blocks: Vec<Vec<u32>>,
+}
+
+impl PartialEq for NeighborList {
+    fn eq(&self, other: &Self) -> bool {
+        self.offsets == other.offsets && self.indices == other.indices
+    }
 }
 
 impl NeighborList {
@@ -199,30 +208,40 @@ impl NeighborList {
             radius <= grid.cell,
             "query radius exceeds the grid's cell size"
         );
+        // one query per point: each block of rows collects its neighbours in its own buffer
+        // and its row lengths in `offsets`, then the buffers are laid end to end
+        let n = points.len();
         self.offsets.clear();
-        self.offsets.resize(points.len() + 1, 0);
-        let counts = &mut self.offsets[1..];
-        counts
+        self.offsets.resize(n + 1, 0);
+        self.blocks.resize_with(n.div_ceil(ROW_BLOCK), Vec::new);
+        self.blocks
             .par_iter_mut()
-            .with_min_len(ROW_BLOCK)
+            .zip(self.offsets[1..].par_chunks_mut(ROW_BLOCK))
             .enumerate()
-            .for_each(|(k, n)| {
-                let mut count = 0;
-                grid.for_each_within(&points[k], radius, |_, _| count += 1);
-                *n = count;
+            .for_each(|(b, (buf, counts))| {
+                buf.clear();
+                for (r, count) in counts.iter_mut().enumerate() {
+                    let before = buf.len();
+                    grid.for_each_within(&points[b * ROW_BLOCK + r], radius, |j, _| buf.push(j));
+                    *count = buf.len() - before;
+                }
             });
-        for k in 0..points.len() {
+        for k in 0..n {
             self.offsets[k + 1] += self.offsets[k];
         }
         self.indices.clear();
-        self.indices.resize(self.offsets[points.len()], 0);
-        fill_rows(&self.offsets, &mut self.indices, |k, row| {
-            let mut slot = 0;
-            grid.for_each_within(&points[k], radius, |j, _| {
-                row[slot] = j;
-                slot += 1;
-            });
-        });
+        self.indices.resize(self.offsets[n], 0);
+        let mut rest = &mut self.indices[..];
+        let mut parts = Vec::with_capacity(self.blocks.len());
+        for buf in &self.blocks {
+            let (part, tail) = rest.split_at_mut(buf.len());
+            parts.push(part);
+            rest = tail;
+        }
+        parts
+            .into_par_iter()
+            .zip(&self.blocks)
+            .for_each(|(part, buf)| part.copy_from_slice(buf));
     }
 
     /// Number of rows (query points).
@@ -248,30 +267,37 @@ impl NeighborList {
 
     /// The transposed index of a symmetric list (the particles' neighbours among themselves,
     /// built from `grid`): `out[t]` for the entry t = (row i, neighbour k) is the slot of i in
-    /// row k. Every row lists its neighbours in the grid's cell order, so a row is sorted by
-    /// the rank of its entries in that order and the slot is found by binary search; `rank` is
-    /// a work buffer. Panics if the list is not symmetric.
+    /// row k. Every row lists its neighbours in the grid's cell order, which a single sweep
+    /// over the rows in that order exploits; `rank` is a work buffer (one cursor per row).
+    /// Sequential, O(pairs). Panics if the row lengths are not those of a symmetric list.
     pub fn transpose_into<const D: usize>(
         &self,
         grid: &CellGrid<D>,
         rank: &mut Vec<u32>,
         out: &mut Vec<u32>,
     ) {
-        rank.resize(self.len(), 0);
-        for (r, &j) in grid.sorted_indices().iter().enumerate() {
-            rank[j as usize] = r as u32;
-        }
-        let rank = &rank[..];
+        // Visiting the rows i in the grid's cell order, the m-th visit to a neighbour k comes
+        // from the m-th entry of row k (its entries are in that order too, and the list is
+        // symmetric): a cursor per row hands out the slots in one sweep over the pairs.
+        let cursor = rank;
+        cursor.clear();
+        cursor.extend(self.offsets[..self.len()].iter().map(|&o| o as u32));
         out.resize(self.pairs(), 0);
-        fill_rows(&self.offsets, out, |i, out| {
-            for (t, &k) in self.row(i).iter().enumerate() {
-                let pos = self
-                    .row(k as usize)
-                    .binary_search_by_key(&rank[i], |&j| rank[j as usize]);
-                out[t] =
-                    (self.offsets[k as usize] + pos.expect("neighbour rows are symmetric")) as u32;
+        assert!(
+            self.pairs() < u32::MAX as usize,
+            "too many pairs for u32 slots"
+        );
+        for &i in grid.sorted_indices() {
+            let i = i as usize;
+            let row = self.offsets[i]..self.offsets[i + 1];
+            for (slot, &k) in out[row.clone()].iter_mut().zip(&self.indices[row]) {
+                *slot = cursor[k as usize];
+                cursor[k as usize] += 1;
             }
-        });
+        }
+        // every row handed out exactly its own slots
+        let symmetric = (0..self.len()).all(|k| cursor[k] as usize == self.offsets[k + 1]);
+        assert!(symmetric, "neighbour rows are not symmetric");
     }
 }
 
