@@ -16,7 +16,7 @@ use wide::{f64x2, f64x4};
 /// Per-neighbour buffers of one row, padded to a multiple of four lanes.
 #[derive(Default)]
 struct Scratch {
-    /// r = x_j − x, then ξ = r/h − c.
+    /// r = x_j − x
     rx: Vec<f64>,
     ry: Vec<f64>,
     /// the weighting factor, then w_j = W(x − x_j)·factor
@@ -86,8 +86,10 @@ fn row<K: Kernel, Wt: Weighting>(
     for k in len..padded {
         (rx[k], ry[k], w[k]) = (0.0, 0.0, 0.0);
     }
-    // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a time
+    // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a
+    // time, with the sums Σw and Σw r of the weighted centroid in four lanes
     let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
+    let (mut sw, mut swx, mut swy) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
     for ((((rx, ry), w), gx), gy) in rx
         .chunks_exact(4)
         .zip(ry.chunks_exact(4))
@@ -97,43 +99,36 @@ fn row<K: Kernel, Wt: Weighting>(
     {
         let (rx, ry, f) = (four(rx), four(ry), four(w));
         let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
-        let sf = sk * f;
-        w.copy_from_slice(&(wk * f).to_array());
+        let (wf, sf) = (wk * f, sk * f);
+        w.copy_from_slice(&wf.to_array());
         gx.copy_from_slice(&(rx * f64x4::splat(-1.0) * sf).to_array());
         gy.copy_from_slice(&(ry * f64x4::splat(-1.0) * sf).to_array());
+        sw += wf;
+        swx += wf * rx;
+        swy += wf * ry;
     }
     // the weighted centroid, as c = (x̄ − x)/h
-    let (mut sw, mut swx, mut swy) = (0.0, 0.0, 0.0);
-    for ((&w, &rx), &ry) in w[..len].iter().zip(&rx[..len]).zip(&ry[..len]) {
-        sw += w;
-        swx += w * rx;
-        swy += w * ry;
-    }
+    let (sw, swx, swy) = (sw.reduce_add(), swx.reduce_add(), swy.reduce_add());
     let (cx, cy) = if sw > 0.0 {
         (swx * inv_h / sw, swy * inv_h / sw)
     } else {
         (0.0, 0.0)
     };
-    // scaled coordinates ξ = r/h − c (padding lanes too: finite, with zero weight)
-    for (a, b) in rx.iter_mut().zip(ry.iter_mut()) {
-        *a = *a * inv_h - cx;
-        *b = *b * inv_h - cy;
-    }
-    let (xi, eta) = (&*rx, &*ry);
-    // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), upper triangles, even and odd
-    // neighbours in the two lanes
+    // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), ξ = r/h − c, upper triangles,
+    // even and odd neighbours in the two lanes (padding lanes: finite ξ, zero weight)
     let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
+    let (ih, cx2, cy2) = (f64x2::splat(inv_h), f64x2::splat(cx), f64x2::splat(cy));
     let mut m = [f64x2::ZERO; 6];
     let mut mx = [f64x2::ZERO; 6];
     let mut my = [f64x2::ZERO; 6];
-    for ((((a, b), w), gx), gy) in xi
+    for ((((rx, ry), w), gx), gy) in rx
         .chunks_exact(2)
-        .zip(eta.chunks_exact(2))
+        .zip(ry.chunks_exact(2))
         .zip(w.chunks_exact(2))
         .zip(gx.chunks_exact(2))
         .zip(gy.chunks_exact(2))
     {
-        let (a, b) = (two(a), two(b));
+        let (a, b) = (two(rx) * ih - cx2, two(ry) * ih - cy2);
         let (w, gx, gy) = (two(w), two(gx), two(gy));
         let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
         for e in 0..6 {
@@ -158,7 +153,7 @@ fn row<K: Kernel, Wt: Weighting>(
     let gamma_x = chol.solve([-ax[0], inv_h - ax[1], -ax[2]]);
     let gamma_y = chol.solve([-ay[0], -ay[1], inv_h - ay[2]]);
     for (k, (n, g)) in n.iter_mut().zip(grad.iter_mut()).enumerate() {
-        let (a, b, w) = (xi[k], eta[k], w[k]);
+        let (a, b, w) = (rx[k] * inv_h - cx, ry[k] * inv_h - cy, w[k]);
         let gp = gamma[0] + gamma[1] * a + gamma[2] * b;
         let gpx = gamma_x[0] + gamma_x[1] * a + gamma_x[2] * b;
         let gpy = gamma_y[0] + gamma_y[1] * a + gamma_y[2] * b;
