@@ -8,9 +8,9 @@
 //! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
 //!    with a singular moment matrix falls back to Shepard functions and is counted
 //!    ([`Simulation::fallback_rows`]);
-//! 4. pressure p_k (eq. 16) and stress σ_k = −p_k I + 2μ d′_k (eq. 14–15), the velocity gradient
-//!    l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted v* = v^{k−½} + ½Δt^k a^{k−1}
-//!    (only when μ > 0);
+//! 4. pressure p_k (eq. 16) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
+//!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
+//!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
 //!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
 //!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses) or the
@@ -225,6 +225,7 @@ impl Simulation {
             mass.push(m.rho0 * wall_volume);
         }
         let kernels = select(&params, !walls.is_empty());
+        let viscous = params.material.mu > 0.0;
         let n = pos.len();
         Self {
             params,
@@ -248,7 +249,8 @@ impl Simulation {
             vol: vec![0.0; n],
             body_weight: vec![0.0; n],
             pressure: vec![0.0; n],
-            stress: vec![T2::zeros(); n],
+            // the stress tensor only where there is viscosity (σ = −p I otherwise)
+            stress: vec![T2::zeros(); if viscous { n } else { 0 }],
             vstar: vec![V2::zeros(); n],
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
