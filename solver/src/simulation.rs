@@ -534,8 +534,15 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
 }
 
 /// Free-slip particle walls move with the tangential part of the Shepard-interpolated fluid
-/// velocity; no-slip ones stay at rest.
+/// velocity; no-slip ones stay at rest. Before the first step their densities are set from the
+/// fluid's initial state by the dummy extrapolation above (the pressure of a fluid at rest
+/// reaches the wall hydrostatically): wall particles are not fluid, so eq. 17 does not give
+/// them a density, and starting them at ρ₀ (p = 0) leaves the floor of a column without support
+/// while continuity catches up.
 fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
+    if sim.steps == 0 {
+        update_dummies::<K>(sim);
+    }
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     for w in nf..sim.pos.len() {

@@ -174,3 +174,52 @@ fn row_sum_mass_gives_free_fall_exactly() {
     );
     assert!(lumped > 1e-3 * 9.81, "lumped: |a − g| = {lumped:e}");
 }
+
+/// Particle walls start from the fluid's hydrostatic state (eq. 17 for the fluid, the
+/// extrapolation of its pressure for the walls): after the first step the floor particles under
+/// a column at rest carry ρ₀gH, to within the column's own compressibility (the fluid densities
+/// differ from ρ₀ by up to ρ₀gH/κγ, which the extrapolation weights by ρ_f).
+#[test]
+fn particle_walls_start_with_the_hydrostatic_pressure() {
+    let text = r#"
+[run]
+end_time = 1.0
+output_interval = 0.1
+[method]
+dx = 0.05
+approximation = "mls_linear"
+walls = "particle"
+[material]
+rho0 = 1000.0
+c0 = 20.0
+[[fluid]]
+shape = "rectangle"
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+surface_level = 1.0
+[[wall]]
+shape = "polyline"
+points = [[0.0, 1.5], [0.0, 0.0], [1.0, 0.0], [1.0, 1.5]]
+fluid = "left"
+slip = "free_slip"
+"#;
+    let mut sim = Scene::from_toml(text).unwrap().build().unwrap();
+    sim.step().unwrap();
+    let m = sim.params.material;
+    let exact = m.rho0 * 9.81 * 1.0;
+    let rho_max = sim.rho[..sim.n_fluid].iter().cloned().fold(0.0, f64::max);
+    let tol = 2.0 * (rho_max / m.rho0 - 1.0) * exact;
+    let p = sim.pressures();
+    let floor: Vec<usize> = (sim.n_fluid..sim.pos.len())
+        .filter(|&w| sim.pos[w].y == 0.0 && sim.pos[w].x > 0.2 && sim.pos[w].x < 0.8)
+        .collect();
+    assert!(floor.len() >= 10);
+    for w in floor {
+        assert!(
+            (p[w] - exact).abs() <= tol,
+            "floor particle at {}: p = {} Pa",
+            sim.pos[w],
+            p[w]
+        );
+    }
+}
