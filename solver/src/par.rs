@@ -8,24 +8,6 @@
 /// Rows per sequential leaf task.
 pub const ROW_BLOCK: usize = 128;
 
-/// Calls `f(k, row_k)` for every row k, where row k is `data[offsets[k]..offsets[k + 1]]`.
-pub fn fill_rows<T: Send, F>(offsets: &[usize], data: &mut [T], f: F)
-where
-    F: Fn(usize, &mut [T]) + Sync,
-{
-    let rows = offsets.len().saturating_sub(1);
-    let _ = try_fill_rows2(
-        offsets,
-        data,
-        &mut [] as &mut [()],
-        rows,
-        &|k, a, _: &mut [()]| {
-            f(k, a);
-            Ok::<(), ()>(())
-        },
-    );
-}
-
 /// Calls `f(k, a_k, b_k)` for every row k over two arrays that share the row layout
 /// (`b` may instead be empty, for callers that need one array). Returns the error of the lowest
 /// failing row, whatever the thread count.

@@ -42,7 +42,6 @@ use crate::walls::{Slip, WallParticles, WallTreatment};
 use rayon::prelude::*;
 
 type V2 = Vector<2>;
-
 type T2 = Tensor<2>;
 
 /// Safety factor of the viscous limit Δt ≤ C_ν h²/ν.

@@ -47,22 +47,23 @@ impl<const D: usize> Approximation<D> for ClassicSph {
     ) -> Result<(), ShapeError> {
         if D == 2 {
             // four neighbours at a time in packed arithmetic, the same operations lane by lane
-            let four = |f: &dyn Fn(usize) -> f64| f64x4::new([f(0), f(1), f(2), f(3)]);
             let mut done = 0;
             for ((js, n), g) in nbrs
                 .chunks_exact(4)
                 .zip(n.chunks_exact_mut(4))
                 .zip(grad.chunks_exact_mut(4))
             {
-                let p = |l: usize, a: usize| x[a] - cloud.positions[js[l] as usize][a];
-                let (rx, ry) = (four(&|l| p(l, 0)), four(&|l| p(l, 1)));
-                let v = four(&|l| cloud.volumes[js[l] as usize]);
+                let j = [js[0], js[1], js[2], js[3]].map(|j| j as usize);
+                let p = j.map(|j| cloud.positions[j]);
+                let rx = f64x4::new(p.map(|p| x[0] - p[0]));
+                let ry = f64x4::new(p.map(|p| x[1] - p[1]));
+                let v = f64x4::new(j.map(|j| cloud.volumes[j]));
                 let (w, s) = kernel.value_radial4(rx * rx + ry * ry);
                 let (nw, gx, gy) = (w * v, rx * s * v, ry * s * v);
                 let (nw, gx, gy) = (nw.to_array(), gx.to_array(), gy.to_array());
                 for l in 0..4 {
                     n[l] = nw[l];
-                    g[l] = Vector::<D>::from_fn(|a, _| if a == 0 { gx[l] } else { gy[l] });
+                    (g[l][0], g[l][1]) = (gx[l], gy[l]);
                 }
                 done += 4;
             }

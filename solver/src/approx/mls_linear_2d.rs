@@ -51,116 +51,104 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
     if len < 3 {
         return Err(singular);
     }
-    SCRATCH.with_borrow_mut(|s| row::<K, Wt>(s, kernel, h, x, cloud, nbrs, n, grad).ok_or(singular))
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn row<K: Kernel, Wt: Weighting>(
-    s: &mut Scratch,
-    kernel: &ScaledKernel<K, 2>,
-    h: f64,
-    x: &Vector<2>,
-    cloud: &Cloud<2>,
-    nbrs: &[u32],
-    n: &mut [f64],
-    grad: &mut [Vector<2>],
-) -> Option<()> {
-    let len = nbrs.len();
-    let padded = len.div_ceil(4) * 4;
-    for v in [&mut s.rx, &mut s.ry, &mut s.w, &mut s.gx, &mut s.gy] {
-        v.resize(padded, 0.0);
-    }
-    let (rx, ry) = (&mut s.rx[..padded], &mut s.ry[..padded]);
-    let (w, gx, gy) = (&mut s.w[..padded], &mut s.gx[..padded], &mut s.gy[..padded]);
-    let inv_h = 1.0 / h;
-    // gather r = x_j − x and the weighting factors; padding lanes get r = 0 and factor 0,
-    // so that they carry w = ∇w = 0
-    for (k, &j) in nbrs.iter().enumerate() {
-        let j = j as usize;
-        let p = cloud.positions[j];
-        rx[k] = p.x - x.x;
-        ry[k] = p.y - x.y;
-        w[k] = Wt::factor(cloud.volumes[j]);
-    }
-    for k in len..padded {
-        (rx[k], ry[k], w[k]) = (0.0, 0.0, 0.0);
-    }
-    // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a
-    // time, with the sums Σw and Σw r of the weighted centroid in four lanes
-    let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
-    let (mut sw, mut swx, mut swy) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
-    for ((((rx, ry), w), gx), gy) in rx
-        .chunks_exact(4)
-        .zip(ry.chunks_exact(4))
-        .zip(w.chunks_exact_mut(4))
-        .zip(gx.chunks_exact_mut(4))
-        .zip(gy.chunks_exact_mut(4))
-    {
-        let (rx, ry, f) = (four(rx), four(ry), four(w));
-        let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
-        let (wf, sf) = (wk * f, sk * f);
-        w.copy_from_slice(&wf.to_array());
-        gx.copy_from_slice(&(rx * f64x4::splat(-1.0) * sf).to_array());
-        gy.copy_from_slice(&(ry * f64x4::splat(-1.0) * sf).to_array());
-        sw += wf;
-        swx += wf * rx;
-        swy += wf * ry;
-    }
-    // the weighted centroid, as c = (x̄ − x)/h
-    let (sw, swx, swy) = (sw.reduce_add(), swx.reduce_add(), swy.reduce_add());
-    let (cx, cy) = if sw > 0.0 {
-        (swx * inv_h / sw, swy * inv_h / sw)
-    } else {
-        (0.0, 0.0)
-    };
-    // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), ξ = r/h − c, upper triangles,
-    // even and odd neighbours in the two lanes (padding lanes: finite ξ, zero weight)
-    let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
-    let (ih, cx2, cy2) = (f64x2::splat(inv_h), f64x2::splat(cx), f64x2::splat(cy));
-    let mut m = [f64x2::ZERO; 6];
-    let mut mx = [f64x2::ZERO; 6];
-    let mut my = [f64x2::ZERO; 6];
-    for ((((rx, ry), w), gx), gy) in rx
-        .chunks_exact(2)
-        .zip(ry.chunks_exact(2))
-        .zip(w.chunks_exact(2))
-        .zip(gx.chunks_exact(2))
-        .zip(gy.chunks_exact(2))
-    {
-        let (a, b) = (two(rx) * ih - cx2, two(ry) * ih - cy2);
-        let (w, gx, gy) = (two(w), two(gx), two(gy));
-        let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
-        for e in 0..6 {
-            m[e] += w * p[e];
-            mx[e] += gx * p[e];
-            my[e] += gy * p[e];
-        }
-    }
-    let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
-    let (m, mx, my) = (fold(m), fold(mx), fold(my));
-    let chol = Ldlt3::new(&m)?;
-    // γ = M⁻¹ p(−c); γₐ = M⁻¹ (∂ₐp/h − ∂ₐM γ) with ∂ₐp = e₁₊ₐ
-    let gamma = chol.solve([1.0, -cx, -cy]);
-    let dmg = |d: &[f64; 6]| {
-        [
-            d[0] * gamma[0] + d[1] * gamma[1] + d[2] * gamma[2],
-            d[1] * gamma[0] + d[3] * gamma[1] + d[4] * gamma[2],
-            d[2] * gamma[0] + d[4] * gamma[1] + d[5] * gamma[2],
-        ]
-    };
-    let (ax, ay) = (dmg(&mx), dmg(&my));
-    let gamma_x = chol.solve([-ax[0], inv_h - ax[1], -ax[2]]);
-    let gamma_y = chol.solve([-ay[0], -ay[1], inv_h - ay[2]]);
-    for (k, (n, g)) in n.iter_mut().zip(grad.iter_mut()).enumerate() {
-        let (a, b, w) = (rx[k] * inv_h - cx, ry[k] * inv_h - cy, w[k]);
-        let gp = gamma[0] + gamma[1] * a + gamma[2] * b;
-        let gpx = gamma_x[0] + gamma_x[1] * a + gamma_x[2] * b;
-        let gpy = gamma_y[0] + gamma_y[1] * a + gamma_y[2] * b;
-        *n = gp * w;
-        *g = Vector::<2>::new(gpx * w + gp * gx[k], gpy * w + gp * gy[k]);
-    }
-    Some(())
+    SCRATCH
+        .with_borrow_mut(|s| {
+            let padded = len.div_ceil(4) * 4;
+            for v in [&mut s.rx, &mut s.ry, &mut s.w, &mut s.gx, &mut s.gy] {
+                v.resize(padded, 0.0);
+            }
+            let (rx, ry) = (&mut s.rx[..padded], &mut s.ry[..padded]);
+            let (w, gx, gy) = (&mut s.w[..padded], &mut s.gx[..padded], &mut s.gy[..padded]);
+            let inv_h = 1.0 / h;
+            // gather r = x_j − x and the weighting factors; padding lanes get r = 0 and factor 0,
+            // so that they carry w = ∇w = 0
+            for (k, &j) in nbrs.iter().enumerate() {
+                let j = j as usize;
+                let p = cloud.positions[j];
+                rx[k] = p.x - x.x;
+                ry[k] = p.y - x.y;
+                w[k] = Wt::factor(cloud.volumes[j]);
+            }
+            for k in len..padded {
+                (rx[k], ry[k], w[k]) = (0.0, 0.0, 0.0);
+            }
+            // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a
+            // time, with the sums Σw and Σw r of the weighted centroid in four lanes
+            let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
+            let (mut sw, mut swx, mut swy) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
+            for ((((rx, ry), w), gx), gy) in rx
+                .chunks_exact(4)
+                .zip(ry.chunks_exact(4))
+                .zip(w.chunks_exact_mut(4))
+                .zip(gx.chunks_exact_mut(4))
+                .zip(gy.chunks_exact_mut(4))
+            {
+                let (rx, ry, f) = (four(rx), four(ry), four(w));
+                let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
+                let (wf, sf) = (wk * f, sk * f);
+                w.copy_from_slice(&wf.to_array());
+                gx.copy_from_slice(&(rx * f64x4::splat(-1.0) * sf).to_array());
+                gy.copy_from_slice(&(ry * f64x4::splat(-1.0) * sf).to_array());
+                sw += wf;
+                swx += wf * rx;
+                swy += wf * ry;
+            }
+            // the weighted centroid, as c = (x̄ − x)/h
+            let (sw, swx, swy) = (sw.reduce_add(), swx.reduce_add(), swy.reduce_add());
+            let (cx, cy) = if sw > 0.0 {
+                (swx * inv_h / sw, swy * inv_h / sw)
+            } else {
+                (0.0, 0.0)
+            };
+            // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), ξ = r/h − c, upper triangles,
+            // even and odd neighbours in the two lanes (padding lanes: finite ξ, zero weight)
+            let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
+            let (ih, cx2, cy2) = (f64x2::splat(inv_h), f64x2::splat(cx), f64x2::splat(cy));
+            let mut m = [f64x2::ZERO; 6];
+            let mut mx = [f64x2::ZERO; 6];
+            let mut my = [f64x2::ZERO; 6];
+            for ((((rx, ry), w), gx), gy) in rx
+                .chunks_exact(2)
+                .zip(ry.chunks_exact(2))
+                .zip(w.chunks_exact(2))
+                .zip(gx.chunks_exact(2))
+                .zip(gy.chunks_exact(2))
+            {
+                let (a, b) = (two(rx) * ih - cx2, two(ry) * ih - cy2);
+                let (w, gx, gy) = (two(w), two(gx), two(gy));
+                let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
+                for e in 0..6 {
+                    m[e] += w * p[e];
+                    mx[e] += gx * p[e];
+                    my[e] += gy * p[e];
+                }
+            }
+            let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
+            let (m, mx, my) = (fold(m), fold(mx), fold(my));
+            let chol = Ldlt3::new(&m)?;
+            // γ = M⁻¹ p(−c); γₐ = M⁻¹ (∂ₐp/h − ∂ₐM γ) with ∂ₐp = e₁₊ₐ
+            let gamma = chol.solve([1.0, -cx, -cy]);
+            let dmg = |d: &[f64; 6]| {
+                [
+                    d[0] * gamma[0] + d[1] * gamma[1] + d[2] * gamma[2],
+                    d[1] * gamma[0] + d[3] * gamma[1] + d[4] * gamma[2],
+                    d[2] * gamma[0] + d[4] * gamma[1] + d[5] * gamma[2],
+                ]
+            };
+            let (ax, ay) = (dmg(&mx), dmg(&my));
+            let gamma_x = chol.solve([-ax[0], inv_h - ax[1], -ax[2]]);
+            let gamma_y = chol.solve([-ay[0], -ay[1], inv_h - ay[2]]);
+            for (k, (n, g)) in n.iter_mut().zip(grad.iter_mut()).enumerate() {
+                let (a, b, w) = (rx[k] * inv_h - cx, ry[k] * inv_h - cy, w[k]);
+                let gp = gamma[0] + gamma[1] * a + gamma[2] * b;
+                let gpx = gamma_x[0] + gamma_x[1] * a + gamma_x[2] * b;
+                let gpy = gamma_y[0] + gamma_y[1] * a + gamma_y[2] * b;
+                *n = gp * w;
+                *g = Vector::<2>::new(gpx * w + gp * gx[k], gpy * w + gp * gy[k]);
+            }
+            Some(())
+        })
+        .ok_or(singular)
 }
 
 /// The LDLᵀ factors of a symmetric 3 × 3 matrix given by its upper triangle
