@@ -109,11 +109,18 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
     });
     let mut last_line = Instant::now();
     let mut last_percent = 0u64;
+    // time spent writing frames, kept apart so that the throughput measures the stepping alone
+    let mut output_seconds = 0.0;
     let result = run(
         &mut sim,
         &schedule,
         true,
-        |s| writer.output(s),
+        |s| {
+            let t = Instant::now();
+            let written = writer.output(s);
+            output_seconds += t.elapsed().as_secs_f64();
+            written
+        },
         |s| {
             let frac = (s.time / end).clamp(0.0, 1.0);
             if let Some(bar) = &bar {
@@ -152,6 +159,7 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         Err(RunError::Output(e)) => ("failed", Some(e.clone())),
     };
     let n = sim.pos.len() as f64;
+    let stepping = (wall - output_seconds).max(1e-9);
     let summary = serde_json::json!({
         "scene": path.display().to_string(),
         "name": scene.name,
@@ -168,7 +176,9 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         "wall_corrections": sim.wall_corrections,
         "cg_iterations": sim.cg_iterations,
         "wall_time_s": wall,
-        "particle_steps_per_second": n * sim.steps as f64 / wall.max(1e-9),
+        "output_time_s": output_seconds,
+        // the stepping alone: wall time less the time spent writing frames
+        "particle_steps_per_second": n * sim.steps as f64 / stepping,
         "frames": writer.frames.len(),
         "final": sim.diagnostics(),
     });
@@ -179,9 +189,9 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
     match message {
         None => {
             eprintln!(
-                "galsph: done, {} steps in {wall:.1} s ({:.2e} particle-steps/s); wrote {}",
+                "galsph: done, {} steps in {wall:.1} s ({:.2e} particle-steps/s, {output_seconds:.1} s of it writing frames); wrote {}",
                 sim.steps,
-                n * sim.steps as f64 / wall.max(1e-9),
+                n * sim.steps as f64 / stepping,
                 out.display()
             );
             Outcome::Done

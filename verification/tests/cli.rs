@@ -175,6 +175,12 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
     assert_eq!(summary["status"], "completed");
     assert_eq!(summary["fluid_particles"], 100);
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    // writing frames is part of the wall time, and kept out of the throughput
+    let (wall, output) = (
+        summary["wall_time_s"].as_f64().unwrap(),
+        summary["output_time_s"].as_f64().unwrap(),
+    );
+    assert!(output > 0.0 && output <= wall);
     // no temporary files are left behind
     for e in std::fs::read_dir(&out).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
