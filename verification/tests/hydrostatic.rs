@@ -48,3 +48,22 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
         .collect();
     insta::assert_json_snapshot!("hydrostatic_quick", summary);
 }
+
+/// The uniform-pressure patch test: away from the walls the domain term alone balances a
+/// uniform pressure, to round-off (measured 2e-15 p/(ρ dx) at side/dx = 20 and 40); next to
+/// dummy walls the residual is small but not zero (≈ 5e-3; the report lists it beside the
+/// particle walls' ≈ 0.12).
+#[test]
+fn uniform_pressure_gives_no_interior_force() {
+    use galsph_verify::cases::uniform_pressure::patch_residual;
+    for res in [20, 40] {
+        let r = patch_residual(
+            res,
+            ApproxKind::MlsLinear,
+            KernelKind::CubicSpline,
+            WallTreatment::Dummy,
+        );
+        assert!(r.interior <= 1e3 * f64::EPSILON, "{r:?}");
+        assert!(r.near_wall.is_finite() && r.near_wall < 0.05, "{r:?}");
+    }
+}

@@ -5,6 +5,7 @@ pub mod cloud;
 pub mod dam_break;
 pub mod elliptical_drop;
 pub mod hydrostatic;
+pub mod uniform_pressure;
 
 /// Monaghan's artificial viscosity α of the stabilised configuration the studies gate on. The
 /// paper's scheme (α = 0) grows particle-scale modes under gravity (a hydrostatic column after

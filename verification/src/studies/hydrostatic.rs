@@ -2,6 +2,7 @@
 //! profile p = ρ₀g(H − z), v = 0, over resolutions, variants, and a long run.
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
+use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
 use crate::report::{
     fit_order, fmt_num, pressure_picture, Curve, Gate, Level, LogLogPlot, Plot, Series,
     StudyReport, Table, XyPlot,
@@ -346,6 +347,20 @@ fn table() -> Table {
     ])
 }
 
+/// The uniform-pressure patch test (one zero-length step each) at the study's resolutions,
+/// both wall treatments, linear MLS with the two kernels of the variants.
+fn patch_tests(cfg: &Config) -> Vec<PatchResidual> {
+    let mut out = Vec::new();
+    for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
+        for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            for &res in &cfg.resolutions {
+                out.push(patch_residual(res, ApproxKind::MlsLinear, kernel, walls));
+            }
+        }
+    }
+    out
+}
+
 /// Runs the study at `level` and assembles its report.
 pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     let start = Instant::now();
@@ -375,6 +390,34 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     body += &format!("\n## Variants at H/dx = 40, t = {} s\n\n", cfg.end_time);
     let mut t = table();
     variants.iter().for_each(|r| row(&mut t, r));
+    body += &t.to_markdown();
+    let patch = patch_tests(&cfg);
+    body += "\n## Uniform-pressure patch test\n\n\
+             The same operators on a closed 1 m box filled at one uniform pressure p = 10⁴ Pa, no \
+             gravity (`verification/src/cases/uniform_pressure.rs`): the exact force is zero, so the largest \
+             acceleration, in units of p/(ρ dx), measures how far the discrete operators are \
+             from the divergence identity ∫∇N_i dV = ∮N_i n dS — in the interior \
+             (Σ_k ∇N_i(x_k) V_k = 0), and next to the walls, where the domain term meets the \
+             wall treatment. A residual that does not fall with dx is a force that grows as 1/dx \
+             at fixed pressure: at the floor of a column (p = ρgH) it is that number times gH/dx.\n\n";
+    let mut t = Table::new([
+        "side/dx",
+        "approximation",
+        "kernel",
+        "walls",
+        "max ‖a‖ / (p/ρdx), within two supports of a wall",
+        "max ‖a‖ / (p/ρdx), interior",
+    ]);
+    for r in &patch {
+        t.row([
+            r.resolution.to_string(),
+            r.approximation.name().into(),
+            r.kernel.name().into(),
+            format!("{:?}", r.walls).to_lowercase(),
+            fmt_num(r.near_wall),
+            fmt_num(r.interior),
+        ]);
+    }
     body += &t.to_markdown();
     if let Some(l) = &long {
         body +=
@@ -488,7 +531,12 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         gates,
         body,
         plots,
-        results: serde_json::json!({"convergence": conv, "variants": variants, "long_run": long}),
+        results: serde_json::json!({
+            "convergence": conv,
+            "variants": variants,
+            "long_run": long,
+            "uniform_pressure": patch,
+        }),
         wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
