@@ -23,16 +23,12 @@ pub(crate) fn shepard<K: Kernel, const D: usize>(
     n: &mut [f64],
     grad: &mut [Vector<D>],
 ) -> Option<Tensor<D>> {
+    super::classic_sph::kernel_estimate(kernel, x, cloud, nbrs, n, grad);
     let mut sum = 0.0;
     let mut dsum = Vector::<D>::zeros();
-    for (s, &j) in nbrs.iter().enumerate() {
-        let j = j as usize;
-        let (w, dw) = kernel.value_gradient(&(x - cloud.positions[j]));
-        let v = cloud.volumes[j];
-        n[s] = v * w;
-        grad[s] = dw * v;
-        sum += v * w;
-        dsum += dw * v;
+    for (&ns, gs) in n.iter().zip(grad.iter()) {
+        sum += ns;
+        dsum += gs;
     }
     if sum <= 0.0 {
         return None;

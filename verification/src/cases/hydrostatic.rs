@@ -57,11 +57,7 @@ impl ColumnCase {
 
     /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
-        let h_over_dx = if self.kernel.support() >= 3.0 {
-            1.0
-        } else {
-            1.3
-        };
+        let h_over_dx = crate::cases::h_over_dx(self.kernel);
         let text = format!(
             r#"
 gravity = [0.0, {ming}]

@@ -11,3 +11,13 @@ pub mod uniform_pressure;
 /// paper's scheme (α = 0) grows particle-scale modes under gravity (a hydrostatic column after
 /// ≈ 1 s) and blows up at wall impacts; the studies show it beside the stabilised runs.
 pub const STABILISER_ALPHA: f64 = 0.1;
+
+/// h/dx of the wall studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
+/// (quintic spline, truncated Gaussian), about the same neighbour count for both.
+pub fn h_over_dx(kernel: galsph::kernel::KernelKind) -> f64 {
+    if kernel.support() >= 3.0 {
+        1.0
+    } else {
+        1.3
+    }
+}

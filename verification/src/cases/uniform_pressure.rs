@@ -36,7 +36,7 @@ pub fn patch_residual(
     walls: WallTreatment,
 ) -> PatchResidual {
     let dx = SIDE / resolution as f64;
-    let h_over_dx = if kernel.support() >= 3.0 { 1.0 } else { 1.3 };
+    let h_over_dx = super::h_over_dx(kernel);
     let text = format!(
         r#"
 gravity = [0.0, 0.0]
