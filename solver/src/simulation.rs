@@ -3,8 +3,9 @@
 //! Per step (positions x^k, densities ρ^k, velocities v^{k−½}, accelerations a^{k−1}):
 //!
 //! 1. neighbours (reused while no particle has moved more than half the skin);
-//! 2. wall state: dummy pressure/velocity extrapolated from the fluid (Adami et al. 2012), or
-//!    the tangential velocity of free-slip particle walls;
+//! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
+//!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
+//!    free-slip particle walls;
 //! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
 //!    with a singular moment matrix falls back to Shepard functions and is counted
 //!    ([`Simulation::fallback_rows`]);
@@ -13,7 +14,8 @@
 //!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
 //!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
-//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33); a_i = f_i / M_i (lumped physical masses) or the
+//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
+//!    (a uniform stress gives no force); a_i = f_i / M_i (lumped physical masses) or the
 //!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
 //!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
 //!    not use, [`crate::physics::add_artificial_viscosity`]);
@@ -424,7 +426,7 @@ fn select(params: &Params, has_walls: bool) -> Kernels {
 trait WallModel {
     /// Wall nodes are quadrature points of the domain integrals (eq. 32 and the body force).
     const QUADRATURE: bool;
-    /// Wall nodes carry the eq. 33 boundary term and evolve their density by continuity.
+    /// Wall nodes carry the eq. 33 boundary term.
     const BOUNDARY_TERM: bool;
 }
 
@@ -532,16 +534,16 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
     sim.dummy_state = state;
 }
 
-/// Free-slip particle walls move with the tangential part of the Shepard-interpolated fluid
-/// velocity; no-slip ones stay at rest. Before the first step their densities are set from the
-/// fluid's initial state by the dummy extrapolation above (the pressure of a fluid at rest
-/// reaches the wall hydrostatically): wall particles are not fluid, so eq. 17 does not give
-/// them a density, and starting them at ρ₀ (p = 0) leaves the floor of a column without support
-/// while continuity catches up.
+/// Particle walls take their pressure (and the density it implies, which sets their volume in
+/// the shape functions) from the fluid each step by the dummy extrapolation above, the paper
+/// leaving open how a wall particle's pressure is found. Free-slip particle walls move with the
+/// tangential part of the Shepard-interpolated fluid velocity; no-slip ones stay at rest.
+///
+/// Evolving wall densities by continuity at the wall nodes instead (tried first) failed the
+/// hydrostatic column within 0.3 s at H/dx = 40: a pressure checkerboard grew where the floor
+/// meets the side walls and at the wall nodes above the free surface.
 fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
-    if sim.steps == 0 {
-        update_dummies::<K>(sim);
-    }
+    update_dummies::<K>(sim);
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     for w in nf..sim.pos.len() {
@@ -572,7 +574,6 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     let h = sim.params.h;
     let radius = sim.kernels.support * h;
     let nf = sim.n_fluid;
-    let n = sim.pos.len();
     let m = sim.params.material;
     let g = sim.params.gravity;
 
@@ -675,24 +676,66 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .for_each(|(i, a)| {
                 let mut f = V2::zeros();
                 let mut weight = 0.0;
+                // particle walls: the divergence residual of node i and the N_i-weighted
+                // stress around it, for the consistency correction below
+                let (mut residual, mut touches_wall) = (V2::zeros(), false);
+                let (mut n_vol, mut p_bar, mut s_bar) = (0.0, 0.0, T2::zeros());
                 let row = nbrs.offsets[i]..nbrs.offsets[i + 1];
                 for (&k, &s) in nbrs.indices[row.clone()].iter().zip(&tr[row]) {
                     let (k, s) = (k as usize, s as usize);
                     if W::BOUNDARY_TERM && k >= nf {
                         // eq. 33: N_i(x_k) σ_k n A_k with n the fluid's outward normal
                         let w = k - nf;
+                        let nda = walls.normals[w] * (sf.n[s] * walls.measure[w]);
                         if VISCOUS {
-                            f -= stress[k] * walls.normals[w] * (sf.n[s] * walls.measure[w]);
+                            f -= stress[k] * nda;
                         } else {
-                            f += walls.normals[w] * pressure[k] * (sf.n[s] * walls.measure[w]);
+                            f += nda * pressure[k];
                         }
-                    } else if VISCOUS {
+                        residual += nda;
+                        touches_wall = true;
+                        continue;
+                    }
+                    if W::BOUNDARY_TERM {
+                        let gv = sf.grad[s] * vol[k];
+                        residual += gv;
+                        let nv = sf.n[s] * vol[k];
+                        n_vol += nv;
+                        if VISCOUS {
+                            s_bar += stress[k] * nv;
+                        } else {
+                            p_bar += pressure[k] * nv;
+                        }
+                    }
+                    if VISCOUS {
                         f -= stress[k] * sf.grad[s] * vol[k];
                     } else {
                         f += sf.grad[s] * pressure[k] * vol[k];
                     }
                     if GRAVITY {
                         weight += sf.n[s] * bw[k];
+                    }
+                }
+                if W::BOUNDARY_TERM && touches_wall && n_vol > 0.0 {
+                    // Consistency of the boundary quadrature with the domain quadrature, a
+                    // correction the paper does not make (the constant case of the variationally
+                    // consistent integration of Chen, Hillman & Rüter 2013, IJNME 95:387). With one
+                    // layer of wall particles, r_i = Σ_k ∇N_i(x_k) V_k + Σ_w N_i(x_w) n_w A_w (n_w
+                    // into the fluid) is not the zero that ∫∇N_i dΩ = ∮ N_i n dΓ demands, and a
+                    // uniform stress σ pushes node i by −σ r_i, of order p/dx (0.12 p/(ρ dx) in
+                    // the uniform-pressure patch test). Shifting the test-function gradient of i
+                    // by a constant times N_i so that r_i vanishes adds σ̄_i r_i, σ̄_i the
+                    // N_i-weighted mean stress around i. Applied only to nodes whose row holds a
+                    // wall node: the interior keeps Σ_i f_i = 0. Nodes one hop further also see
+                    // the walls through their neighbours' rows (the patch residual there stays
+                    // 0.005 p/(ρ dx), like dummy walls); correcting them too zeroes the patch test
+                    // but reaches the free surface next to a wall, where the missing ∮ N_i n dΓ
+                    // of the free surface makes r_i large and the correction wrong, and the
+                    // hydrostatic column failed sooner.
+                    if VISCOUS {
+                        f += (s_bar / n_vol) * residual;
+                    } else {
+                        f -= residual * (p_bar / n_vol);
                     }
                 }
                 if GRAVITY {
@@ -751,10 +794,9 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .zip(acc)
             .for_each(|(v, a)| *v += a * kick);
     }
-    let rows = if W::BOUNDARY_TERM { n } else { nf };
     {
         let (vel, rho) = (&sim.vel, &sim.rho);
-        sim.drho[..rows]
+        sim.drho[..nf]
             .par_iter_mut()
             .zip(&mut sim.vhat[..])
             .with_min_len(ROW_BLOCK)
@@ -770,23 +812,10 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 *d = -rho[i] * div;
                 *vh = v;
             });
-        if W::BOUNDARY_TERM {
-            // wall rows beyond the zip with vhat (fluid only)
-            let (drho, _) = sim.drho.split_at_mut(rows);
-            drho[nf..].par_iter_mut().enumerate().for_each(|(w, d)| {
-                let i = nf + w;
-                let vi = vel[i];
-                let mut div = 0.0;
-                for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
-                    div += (vel[nbrs.indices[slot] as usize] - vi).dot(&sf.grad[slot]);
-                }
-                *d = -rho[i] * div;
-            });
-        }
     }
-    sim.rho[..rows]
+    sim.rho[..nf]
         .par_iter_mut()
-        .zip(&sim.drho[..rows])
+        .zip(&sim.drho[..nf])
         .with_min_len(ROW_BLOCK)
         .for_each(|(r, d)| *r += dt * d);
     sim.pos[..nf]
@@ -812,13 +841,13 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     // checks: the lowest offending index, for any thread count
     let (lo, hi) = sim.params.domain;
     let (pos, vel, rho) = (&sim.pos, &sim.vel, &sim.rho);
-    let bad = first_where(rows, |i| {
-        !(rho[i].is_finite() && rho[i] > 0.0)
-            || (i < nf
-                && !(pos[i].x.is_finite()
-                    && pos[i].y.is_finite()
-                    && vel[i].x.is_finite()
-                    && vel[i].y.is_finite()))
+    let bad = first_where(nf, |i| {
+        !(rho[i].is_finite()
+            && rho[i] > 0.0
+            && pos[i].x.is_finite()
+            && pos[i].y.is_finite()
+            && vel[i].x.is_finite()
+            && vel[i].y.is_finite())
     });
     if let Some(i) = bad {
         return Err(StepError {

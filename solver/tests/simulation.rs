@@ -175,7 +175,7 @@ fn row_sum_mass_gives_free_fall_exactly() {
     assert!(lumped > 1e-3 * 9.81, "lumped: |a − g| = {lumped:e}");
 }
 
-/// Particle walls start from the fluid's hydrostatic state (eq. 17 for the fluid, the
+/// Particle walls take their pressure from the fluid's (eq. 17 for the fluid at rest, the
 /// extrapolation of its pressure for the walls): after the first step the floor particles under
 /// a column at rest carry ρ₀gH, to within the column's own compressibility (the fluid densities
 /// differ from ρ₀ by up to ρ₀gH/κγ, which the extrapolation weights by ρ_f).

@@ -50,20 +50,29 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
 }
 
 /// The uniform-pressure patch test: away from the walls the domain term alone balances a
-/// uniform pressure, to round-off (measured 2e-15 p/(ρ dx) at side/dx = 20 and 40); next to
-/// dummy walls the residual is small but not zero (≈ 5e-3; the report lists it beside the
-/// particle walls' ≈ 0.12).
+/// uniform pressure, to round-off (measured 2e-15 p/(ρ dx) at side/dx = 20 and 40). Next to the
+/// walls the residual is small but not zero: ≈ 5e-3 with dummy walls, and with particle walls,
+/// once the force of the nodes whose rows hold wall nodes is corrected for the boundary
+/// quadrature, 5.6e-3 (cubic spline) and 3.6e-3 (Wendland C2), where the eq. 33 term alone left
+/// 0.12 and 0.15. Gate: particle walls within twice the dummy walls' residual.
 #[test]
 fn uniform_pressure_gives_no_interior_force() {
     use galsph_verify::cases::uniform_pressure::patch_residual;
     for res in [20, 40] {
-        let r = patch_residual(
-            res,
-            ApproxKind::MlsLinear,
-            KernelKind::CubicSpline,
-            WallTreatment::Dummy,
-        );
-        assert!(r.interior <= 1e3 * f64::EPSILON, "{r:?}");
-        assert!(r.near_wall.is_finite() && r.near_wall < 0.05, "{r:?}");
+        for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let run = |walls| patch_residual(res, ApproxKind::MlsLinear, kernel, walls);
+            let (dummy, particle) = (run(WallTreatment::Dummy), run(WallTreatment::Particle));
+            for r in [&dummy, &particle] {
+                assert!(r.interior <= 1e3 * f64::EPSILON, "{r:?}");
+            }
+            assert!(
+                dummy.near_wall.is_finite() && dummy.near_wall < 0.05,
+                "{dummy:?}"
+            );
+            assert!(
+                particle.near_wall <= 2.0 * dummy.near_wall,
+                "{particle:?} against {dummy:?}"
+            );
+        }
     }
 }

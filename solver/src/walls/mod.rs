@@ -3,8 +3,9 @@
 //! - [`WallTreatment::Particle`]: the paper's particle walls (§3.2, eq. 33): one layer of fixed
 //!   wall particles on the wall line, spacing dx, each with a boundary area A_k and the fluid's
 //!   outward normal n_k. They are nodes of the approximation (carrying the wall velocity) and the
-//!   quadrature points of the boundary term Σ_k N_i(x_k) σ_k n_k A_k; their density follows the
-//!   continuity equation at their position, which sets their pressure.
+//!   quadrature points of the boundary term Σ_k N_i(x_k) σ_k n_k A_k. Their pressure is
+//!   extrapolated from the fluid as for dummies, and the force on a fluid node next to them is
+//!   corrected so that a uniform stress gives none (see the force pass in `simulation.rs`).
 //! - [`WallTreatment::Dummy`]: layers of dummy particles filling the wall to one support radius
 //!   (Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057, eq. 27–28), with pressure extrapolated
 //!   from the fluid. They extend the domain quadrature of eq. 32 into the wall.
