@@ -178,13 +178,26 @@ pub fn interpolate(series: &[(f64, f64)], x: f64) -> f64 {
     f64::NAN
 }
 
+/// The relative deviation (sim(t + shift) − exp(t)) / exp(t) at each experimental point with
+/// time t ≤ `t_max`, as (t, deviation).
+pub fn point_deviations(
+    sim: &[(f64, f64)],
+    exp: &[(f64, f64)],
+    t_max: f64,
+    shift: f64,
+) -> Vec<(f64, f64)> {
+    exp.iter()
+        .filter(|p| p.0 <= t_max)
+        .map(|&(t, v)| (t, (interpolate(sim, t + shift) - v) / v))
+        .collect()
+}
+
 /// RMS and max relative deviation of `sim` (shifted by `shift` in time) from `exp` over the
 /// experimental points with time ≤ `t_max`. NaN when the simulation does not cover them.
 pub fn deviation(sim: &[(f64, f64)], exp: &[(f64, f64)], t_max: f64, shift: f64) -> (f64, f64) {
-    let devs: Vec<f64> = exp
-        .iter()
-        .filter(|p| p.0 <= t_max)
-        .map(|&(t, v)| (interpolate(sim, t + shift) - v) / v)
+    let devs: Vec<f64> = point_deviations(sim, exp, t_max, shift)
+        .into_iter()
+        .map(|(_, d)| d)
         .collect();
     if devs.is_empty() || devs.iter().any(|d| d.is_nan()) {
         return (f64::NAN, f64::NAN);

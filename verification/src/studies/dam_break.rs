@@ -2,7 +2,8 @@
 //! residual height H(τ) over resolutions and variants.
 
 use crate::cases::dam_break::{
-    best_shift, deviation, experiment, front, height, interpolate, DamBreakCase, G,
+    best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
+    G,
 };
 use crate::report::{
     fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
@@ -310,6 +311,61 @@ fn table_row(t: &mut Table, r: &DamRun) {
     ]);
 }
 
+/// The front deviation at each experimental point, raw and shifted, for the resolution runs: where
+/// the shifted RMS comes from.
+fn point_table(conv: &[DamRun]) -> String {
+    let exp = experiment("front");
+    let ok: Vec<&DamRun> = conv.iter().filter(|r| r.failure.is_none()).collect();
+    if ok.is_empty() {
+        return String::new();
+    }
+    let mut header = vec!["T".to_string(), "Z (exp.)".to_string()];
+    for r in &ok {
+        let res = r.case.resolution;
+        header.push(format!("a/dx = {res}: raw"));
+        header.push(format!("a/dx = {res}: shifted by {:.3}", r.shift));
+    }
+    let mut t = Table::new(header);
+    type Points = Vec<(f64, f64)>;
+    let columns: Vec<(Points, Points)> = ok
+        .iter()
+        .map(|r| {
+            (
+                point_deviations(&r.front, &exp, FRONT_T_MAX, 0.0),
+                point_deviations(&r.front, &exp, FRONT_T_MAX, r.shift),
+            )
+        })
+        .collect();
+    for (k, &(tt, z)) in exp.iter().filter(|p| p.0 <= FRONT_T_MAX).enumerate() {
+        let mut row = vec![format!("{tt:.2}"), format!("{z:.2}")];
+        for (raw, shifted) in &columns {
+            row.push(format!("{:+.1} %", 100.0 * raw[k].1));
+            row.push(format!("{:+.1} %", 100.0 * shifted[k].1));
+        }
+        t.row(row);
+    }
+    // the shifted RMS over the points after the first, for each run, with the same shift
+    let rest: Vec<String> = ok
+        .iter()
+        .zip(&columns)
+        .map(|(r, (_, shifted))| {
+            let d = &shifted[1..];
+            let rms = (d.iter().map(|p| p.1 * p.1).sum::<f64>() / d.len() as f64).sqrt();
+            format!("{:.1} % at a/dx = {}", 100.0 * rms, r.case.resolution)
+        })
+        .collect();
+    format!(
+        "\n## Front deviation by experimental point\n\n\
+         (sim − exp)/exp at each of Martin & Moyce's front points with T ≤ {FRONT_T_MAX}, raw and after \
+         each run's best shift: which points the shifted RMS comes from. Without the first \
+         point (T = {:.2}), with the same shifts, the shifted RMS would be {} (for reading \
+         only: the gate keeps every point).\n\n{}",
+        exp[0].0,
+        rest.join(", "),
+        t.to_markdown()
+    )
+}
+
 /// Runs the study at `level` and assembles its report.
 pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     let start = Instant::now();
@@ -357,6 +413,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",
     );
     body += &t.to_markdown();
+    body += &point_table(&conv);
 
     let exp_f = experiment("front");
     let exp_h = experiment("height");
