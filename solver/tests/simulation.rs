@@ -106,13 +106,13 @@ fn fluid_at_rest_without_gravity_stays_at_rest() {
     assert!(sim.rho[..sim.n_fluid].iter().all(|&r| r == 1000.0));
 }
 
-fn tank() -> Simulation {
+fn tank(walls: &str) -> Simulation {
     let text = r#"
 [run]
 end_time = 1.0
 output_interval = 0.1
 [method]
-dx = 0.05
+dx = 0.02
 approximation = "mls_linear"
 walls = "dummy"
 artificial_viscosity = 0.1
@@ -127,27 +127,36 @@ max = [0.4, 0.6]
 shape = "polyline"
 points = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]
 fluid = "left"
-"#;
-    Scene::from_toml(text).unwrap().build().unwrap()
+"#
+    .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""));
+    Scene::from_toml(&text).unwrap().build().unwrap()
 }
 
+/// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
+/// 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the
+/// passes do split between threads.
 #[test]
 fn one_and_two_threads_give_bitwise_identical_states() {
-    let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut sim = tank();
-            for _ in 0..100 {
-                sim.step().unwrap();
-            }
-            (sim.pos, sim.vel, sim.rho, sim.time)
-        })
-    };
-    let (a, b) = (run(1), run(2));
-    assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2 && a.3 == b.3);
+    for walls in ["dummy", "particle"] {
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut sim = tank(walls);
+                for _ in 0..100 {
+                    sim.step().unwrap();
+                }
+                (sim.pos, sim.vel, sim.rho, sim.time)
+            })
+        };
+        let (a, b) = (run(1), run(2));
+        assert!(
+            a.0 == b.0 && a.1 == b.1 && a.2 == b.2 && a.3 == b.3,
+            "{walls} walls"
+        );
+    }
 }
 
 /// Row-sum lumping (eq. 31) with the body force of the same quadrature: a drop at rest with
