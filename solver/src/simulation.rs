@@ -15,7 +15,7 @@
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
 //!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
 //!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
-//!    (a uniform stress gives no force); a_i = f_i / M_i (lumped physical masses) or the
+//!    (a uniform pressure gives no force); a_i = f_i / M_i (lumped physical masses) or the
 //!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
 //!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
 //!    not use, [`crate::physics::add_artificial_viscosity`]);
@@ -447,6 +447,26 @@ impl WallModel for ParticleWalls {
     const BOUNDARY_TERM: bool = true;
 }
 
+/// The uniform part of the pressure around a node next to a particle wall, for the boundary
+/// consistency correction of the force pass, from the N_i-weighted mean and the least pressure
+/// of its row: the mean where the pressure varies little against it (deep in the fluid, where
+/// a uniform pressure is what the correction must cancel), tending to the least one, and zero,
+/// where the row reaches a free surface (p → 0 there). There the residual r_i also holds the
+/// free surface's own ∮ N_i n dΓ, which the paper's traction-free surface leaves out on purpose,
+/// and subtracting the mean pressure times it pushed surface particles next to a wall hard
+/// enough to break the wall impact and the Wendland C2 column. The blend,
+/// p_min + (p_min/p̄)(p̄ − p_min), is a limiter, not in the paper: with the mean alone the
+/// column (H/dx = 40, cubic spline) had a 6.6 % L2 pressure error and the Wendland C2 column
+/// and the wall impact blew up; with the least alone all ran but the error was 37 %.
+fn reference_pressure(mean: f64, least: f64) -> f64 {
+    let least = least.max(0.0);
+    if mean > least {
+        least + least / mean * (mean - least)
+    } else {
+        mean.max(0.0)
+    }
+}
+
 /// Rebuilds the neighbour rows (support radius plus skin) and the transposed index when some
 /// particle has moved more than half the skin since the last build.
 fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
@@ -676,10 +696,10 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .for_each(|(i, a)| {
                 let mut f = V2::zeros();
                 let mut weight = 0.0;
-                // particle walls: the divergence residual of node i and the N_i-weighted
-                // stress around it, for the consistency correction below
+                // particle walls: the divergence residual of node i and the N_i-weighted mean
+                // and the least pressure around it, for the consistency correction below
                 let (mut residual, mut touches_wall) = (V2::zeros(), false);
-                let (mut n_vol, mut p_bar, mut s_bar) = (0.0, 0.0, T2::zeros());
+                let (mut n_vol, mut p_bar, mut p_min) = (0.0, 0.0, f64::INFINITY);
                 let row = nbrs.offsets[i]..nbrs.offsets[i + 1];
                 for (&k, &s) in nbrs.indices[row.clone()].iter().zip(&tr[row]) {
                     let (k, s) = (k as usize, s as usize);
@@ -700,12 +720,15 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                         let gv = sf.grad[s] * vol[k];
                         residual += gv;
                         let nv = sf.n[s] * vol[k];
-                        n_vol += nv;
-                        if VISCOUS {
-                            s_bar += stress[k] * nv;
+                        // the mean normal stress −½ tr σ is p up to the viscous part
+                        let p = if VISCOUS {
+                            -0.5 * stress[k].trace()
                         } else {
-                            p_bar += pressure[k] * nv;
-                        }
+                            pressure[k]
+                        };
+                        n_vol += nv;
+                        p_bar += p * nv;
+                        p_min = p_min.min(p);
                     }
                     if VISCOUS {
                         f -= stress[k] * sf.grad[s] * vol[k];
@@ -722,21 +745,16 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                     // consistent integration of Chen, Hillman & Rüter 2013, IJNME 95:387). With one
                     // layer of wall particles, r_i = Σ_k ∇N_i(x_k) V_k + Σ_w N_i(x_w) n_w A_w (n_w
                     // into the fluid) is not the zero that ∫∇N_i dΩ = ∮ N_i n dΓ demands, and a
-                    // uniform stress σ pushes node i by −σ r_i, of order p/dx (0.12 p/(ρ dx) in
+                    // uniform pressure p pushes node i by p r_i, of order p/dx (0.12 p/(ρ dx) in
                     // the uniform-pressure patch test). Shifting the test-function gradient of i
-                    // by a constant times N_i so that r_i vanishes adds σ̄_i r_i, σ̄_i the
-                    // N_i-weighted mean stress around i. Applied only to nodes whose row holds a
-                    // wall node: the interior keeps Σ_i f_i = 0. Nodes one hop further also see
-                    // the walls through their neighbours' rows (the patch residual there stays
-                    // 0.005 p/(ρ dx), like dummy walls); correcting them too zeroes the patch test
-                    // but reaches the free surface next to a wall, where the missing ∮ N_i n dΓ
-                    // of the free surface makes r_i large and the correction wrong, and the
-                    // hydrostatic column failed sooner.
-                    if VISCOUS {
-                        f += (s_bar / n_vol) * residual;
-                    } else {
-                        f -= residual * (p_bar / n_vol);
-                    }
+                    // by a constant times N_i so that r_i vanishes subtracts p_ref r_i, with p_ref
+                    // the uniform part of the pressure around i ([`reference_pressure`]). Applied
+                    // only to nodes whose row holds a wall node: the interior keeps Σ_i f_i = 0.
+                    // Nodes one hop further also see the walls through their neighbours' rows
+                    // (their patch residual stays 0.005 p/(ρ dx), like dummy walls); correcting
+                    // them too zeroes the patch test but reaches further into the free surface
+                    // next to a wall, and the hydrostatic column failed sooner.
+                    f -= residual * reference_pressure(p_bar / n_vol, p_min);
                 }
                 if GRAVITY {
                     f += g * weight;
@@ -955,4 +973,26 @@ fn mass_matrix(sim: &mut Simulation) -> Result<(), StepError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reference_pressure;
+
+    /// The limiter of the particle-wall correction: the mean where the row's pressure is
+    /// uniform, zero where it reaches p = 0 (a free surface) or tension, in between otherwise,
+    /// and never above the mean.
+    #[test]
+    fn reference_pressure_is_the_mean_when_uniform_and_zero_at_a_free_surface() {
+        assert_eq!(reference_pressure(1.0e4, 1.0e4), 1.0e4);
+        assert_eq!(reference_pressure(500.0, 0.0), 0.0);
+        assert_eq!(reference_pressure(500.0, -20.0), 0.0);
+        assert_eq!(reference_pressure(-10.0, -20.0), 0.0);
+        // deep in a column: p varies by ±ρ g h around the mean, the reference stays within
+        // (Δp)²/p̄ of the mean
+        let (mean, least) = (9.8e3, 9.8e3 - 250.0);
+        let r = reference_pressure(mean, least);
+        assert!(least < r && r < mean);
+        assert!((mean - r - 250.0 * 250.0 / mean).abs() <= 1e3 * f64::EPSILON * mean);
+    }
 }

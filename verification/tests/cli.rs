@@ -235,11 +235,22 @@ fn every_example_scene_runs_a_few_steps() {
 }
 
 /// The wall-crossing test: the wall_impact scene throws a block at 2 m/s against a no-slip
-/// dummy-particle wall; no fluid particle may end up behind the wall at any output time.
+/// wall, of dummy particles (the scene's) and of the paper's particle walls; no fluid particle
+/// may end up behind the wall at any output time.
 #[test]
 fn no_particle_crosses_a_wall_on_impact() {
+    for walls in ["dummy", "particle"] {
+        impact_against(walls);
+    }
+}
+
+fn impact_against(walls: &str) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/wall_impact.toml");
-    let scene = galsph::scene::Scene::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""));
+    assert!(text.contains(&format!("walls = \"{walls}\"")));
+    let scene = galsph::scene::Scene::from_toml(&text).unwrap();
     let mut sim = scene.build().unwrap();
     let mut crossings = 0usize;
     let mut closest = f64::INFINITY;
@@ -256,9 +267,15 @@ fn no_particle_crosses_a_wall_on_impact() {
         },
         |_| {},
     )
-    .unwrap_or_else(|e| panic!("impact run failed: {e:?}"));
+    .unwrap_or_else(|e| panic!("impact run against {walls} walls failed: {e:?}"));
     assert!((sim.time - 0.12).abs() < 1e-12);
-    assert_eq!(crossings, 0, "closest approach x = {closest} m");
+    assert_eq!(
+        crossings, 0,
+        "{walls} walls: closest approach x = {closest} m"
+    );
     // the block did reach the wall (within a particle spacing)
-    assert!(closest < 0.01, "closest approach x = {closest} m");
+    assert!(
+        closest < 0.01,
+        "{walls} walls: closest approach x = {closest} m"
+    );
 }
