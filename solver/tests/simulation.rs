@@ -136,7 +136,7 @@ fluid = "left"
 /// 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the
 /// passes do split between threads.
 #[test]
-fn one_and_two_threads_give_bitwise_identical_states() {
+fn one_two_and_three_threads_give_bitwise_identical_states() {
     for walls in ["dummy", "particle"] {
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -151,11 +151,18 @@ fn one_and_two_threads_give_bitwise_identical_states() {
                 (sim.pos, sim.vel, sim.rho, sim.time)
             })
         };
-        let (a, b) = (run(1), run(2));
+        let (a, b, c) = (run(1), run(2), run(3));
         assert!(
-            a.0 == b.0 && a.1 == b.1 && a.2 == b.2 && a.3 == b.3,
-            "{walls} walls"
+            a.0.len() > 4 * galsph::par::ROW_BLOCK,
+            "{} nodes",
+            a.0.len()
         );
+        for o in [b, c] {
+            assert!(
+                a.0 == o.0 && a.1 == o.1 && a.2 == o.2 && a.3 == o.3,
+                "{walls} walls"
+            );
+        }
     }
 }
 
