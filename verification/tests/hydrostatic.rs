@@ -1,6 +1,7 @@
 //! The hydrostatic-column study at its quick resolutions (H/dx = 20, 40) over the first 0.5 s:
 //! the column initialised by eq. 17 between dummy walls must hold the exact profile (the gates
-//! of the study) that long, and a rounded summary is pinned.
+//! of the study) that long, and a rounded summary is pinned; between the paper's particle walls
+//! it must at least hold.
 //!
 //! The runs use the study's stabilised configuration (Monaghan's artificial viscosity α = 0.1).
 //! The full verdict — to 1 s at H/dx = 20, 40, 80 and a 50 000-step long run, beside the
@@ -73,6 +74,32 @@ fn uniform_pressure_gives_no_interior_force() {
                 particle.near_wall <= 2.0 * dummy.near_wall,
                 "{particle:?} against {dummy:?}"
             );
+        }
+    }
+}
+
+/// The paper's particle walls, with the boundary-consistency correction of the force pass, hold
+/// the column too (linear MLS, both kernels, H/dx = 20 and 40, 0.5 s): no blow-up, no
+/// penetration, and the pressure within 15 % (L2) of the exact profile — a stability guard, not
+/// an accuracy claim. Measured: 6.3 % and 3.9 % (cubic spline, H/dx = 20, 40), 6.1 % and 3.5 %
+/// (Wendland C2); dummy walls 0.35 % and 0.14 %. Before the correction every particle-wall column
+/// blew up within 0.4 s.
+#[test]
+fn particle_walls_hold_the_column_for_half_a_second() {
+    let cfg = Config::for_level(Level::Quick);
+    for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+        for &res in &cfg.resolutions {
+            let case =
+                ColumnCase::standard(res, ApproxKind::MlsLinear, kernel, WallTreatment::Particle);
+            let r = run_column(&case, cfg.end_time, None, 10);
+            let m = r.history.last().unwrap();
+            assert!(
+                r.failure.is_none(),
+                "{kernel:?} H/dx = {res}: {:?}",
+                r.failure
+            );
+            assert_eq!(r.max_penetrations, 0, "{kernel:?} H/dx = {res}");
+            assert!(m.l2_pressure <= 0.15, "{kernel:?} H/dx = {res}: {m:?}");
         }
     }
 }
