@@ -181,7 +181,8 @@ pub struct Simulation {
     drho: Vec<f64>,
     vhat: Vec<V2>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
-    /// ones the clearance constraint can concern before the next rebuild.
+    /// ones the clearance constraint can concern before the next rebuild, and with particle
+    /// walls those whose force gets the boundary-consistency correction.
     near_wall: Vec<bool>,
     /// Row-sum masses of the fluid rows and a per-node scratch array (row-sum and consistent
     /// mass treatments).
@@ -502,6 +503,34 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
 /// velocity mirrored about the wall: −ṽ (no-slip) or ṽ with its normal part reversed (free-slip),
 /// ṽ = Σ_f v_f W_wf / Σ_f W_wf.
 fn update_dummies<K: Kernel>(sim: &mut Simulation) {
+    extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
+        Slip::NoSlip => -v,
+        Slip::FreeSlip => v - n * (2.0 * v.dot(&n)),
+    });
+}
+
+/// Particle walls take their pressure (and the density it implies, which sets their volume in
+/// the shape functions) from the fluid each step by the dummy extrapolation above, the paper
+/// leaving open how a wall particle's pressure is found. They lie on the wall line, so their
+/// velocity is the wall's: at rest (no-slip) or the tangential part of ṽ (free-slip).
+///
+/// Evolving wall densities by continuity at the wall nodes instead (tried first) failed the
+/// hydrostatic column within 0.3 s at H/dx = 40: a pressure checkerboard grew where the floor
+/// meets the side walls and at the wall nodes above the free surface.
+fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
+    extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
+        Slip::NoSlip => V2::zeros(),
+        Slip::FreeSlip => v - n * v.dot(&n),
+    });
+}
+
+/// Pressure, density and velocity of every wall node from the fluid around it (the sums of
+/// [`update_dummies`]); `wall_velocity(ṽ, n, slip)` turns the interpolated fluid velocity ṽ
+/// into the node's velocity for its treatment.
+fn extrapolate_to_walls<K: Kernel>(
+    sim: &mut Simulation,
+    wall_velocity: impl Fn(V2, V2, Slip) -> V2 + Sync,
+) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     let m = sim.params.material;
@@ -533,12 +562,7 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
             // free surface that meets the wall) the dummy carries zero pressure, and (below,
             // in the force pass) no ghost weight.
             let p = ((sp + g.dot(&sr)) / sw).max(0.0);
-            let v = sv / sw;
-            let n = walls.normals[w - nf];
-            let vw = match walls.slip[w - nf] {
-                Slip::NoSlip => -v,
-                Slip::FreeSlip => v - n * (2.0 * v.dot(&n)),
-            };
+            let vw = wall_velocity(sv / sw, walls.normals[w - nf], walls.slip[w - nf]);
             // a tension beyond −κ has no density: hold the wall at the most negative one
             let rho = m
                 .density(p)
@@ -552,40 +576,6 @@ fn update_dummies<K: Kernel>(sim: &mut Simulation) {
         sim.vel[w] = v;
     }
     sim.dummy_state = state;
-}
-
-/// Particle walls take their pressure (and the density it implies, which sets their volume in
-/// the shape functions) from the fluid each step by the dummy extrapolation above, the paper
-/// leaving open how a wall particle's pressure is found. Free-slip particle walls move with the
-/// tangential part of the Shepard-interpolated fluid velocity; no-slip ones stay at rest.
-///
-/// Evolving wall densities by continuity at the wall nodes instead (tried first) failed the
-/// hydrostatic column within 0.3 s at H/dx = 40: a pressure checkerboard grew where the floor
-/// meets the side walls and at the wall nodes above the free surface.
-fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
-    update_dummies::<K>(sim);
-    let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
-    let nf = sim.n_fluid;
-    for w in nf..sim.pos.len() {
-        let k = w - nf;
-        sim.vel[w] = match sim.walls.slip[k] {
-            Slip::NoSlip => V2::zeros(),
-            Slip::FreeSlip => {
-                let (mut sw, mut sv) = (0.0, V2::zeros());
-                for &f in sim.nbrs.row(w) {
-                    let f = f as usize;
-                    if f < nf {
-                        let wk = kernel.value(&(sim.pos[w] - sim.pos[f]));
-                        sw += wk;
-                        sv += sim.vel[f] * wk;
-                    }
-                }
-                let n = sim.walls.normals[k];
-                let v = if sw > 0.0 { sv / sw } else { V2::zeros() };
-                v - n * v.dot(&n)
-            }
-        };
-    }
 }
 
 fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
@@ -688,7 +678,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     {
         let (stress, pressure) = (&sim.stress, &sim.pressure);
         let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
-        let (tr, walls) = (&sim.transpose, &sim.walls);
+        let (tr, walls, near_wall) = (&sim.transpose, &sim.walls, &sim.near_wall);
         sim.acc
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
@@ -696,9 +686,11 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .for_each(|(i, a)| {
                 let mut f = V2::zeros();
                 let mut weight = 0.0;
-                // particle walls: the divergence residual of node i and the N_i-weighted mean
-                // and the least pressure around it, for the consistency correction below
-                let (mut residual, mut touches_wall) = (V2::zeros(), false);
+                // particle walls, rows that hold a wall node: the divergence residual of node i
+                // and the N_i-weighted mean and the least pressure around it, for the
+                // consistency correction below
+                let corrected = W::BOUNDARY_TERM && near_wall[i];
+                let mut residual = V2::zeros();
                 let (mut n_vol, mut p_bar, mut p_min) = (0.0, 0.0, f64::INFINITY);
                 let row = nbrs.offsets[i]..nbrs.offsets[i + 1];
                 for (&k, &s) in nbrs.indices[row.clone()].iter().zip(&tr[row]) {
@@ -713,10 +705,9 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                             f += nda * pressure[k];
                         }
                         residual += nda;
-                        touches_wall = true;
                         continue;
                     }
-                    if W::BOUNDARY_TERM {
+                    if corrected {
                         let gv = sf.grad[s] * vol[k];
                         residual += gv;
                         let nv = sf.n[s] * vol[k];
@@ -739,7 +730,7 @@ fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                         weight += sf.n[s] * bw[k];
                     }
                 }
-                if W::BOUNDARY_TERM && touches_wall && n_vol > 0.0 {
+                if corrected && n_vol > 0.0 {
                     // Consistency of the boundary quadrature with the domain quadrature, a
                     // correction the paper does not make (the constant case of the variationally
                     // consistent integration of Chen, Hillman & Rüter 2013, IJNME 95:387). With one
