@@ -1,0 +1,452 @@
+//! The weakly compressible Galerkin scheme of §3.2, one step at a time.
+//!
+//! Per step (positions x^k, densities ρ^k, velocities v^{k−½}, accelerations a^{k−1}):
+//!
+//! 1. neighbours (reused while no particle has moved more than half the skin);
+//! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
+//!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
+//!    free-slip particle walls;
+//! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
+//!    with a singular moment matrix falls back to Shepard functions and is counted
+//!    ([`Simulation::fallback_rows`]);
+//! 4. pressure p_k (eq. 16) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
+//!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
+//!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
+//! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
+//!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
+//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
+//!    (a uniform pressure gives no force); a_i = f_i / M_i (lumped physical masses) or the
+//!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
+//!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
+//!    not use, [`crate::physics::add_artificial_viscosity`]);
+//! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
+//! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
+//!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35); x^{k+1} = x^k + Δt^{k+1} v̂_i with
+//!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36); with walls, a particle that came closer than dx/4 to a
+//!    wall line is put back and its velocity towards the wall removed (a counted safeguard the
+//!    paper does not state, [`Simulation::wall_corrections`]).
+//!
+//! Sums over neighbours use differences (v_j − v_k): equal to the plain sums because
+//! Σ_j ∇N_j = 0, with round-off that does not grow with |v|/h.
+//!
+//! Every pass is a parallel loop over particles that writes only its own particle, so results
+//! are bitwise identical for any number of threads. The variant (kernel, approximation, walls,
+//! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function.
+
+mod step;
+mod wall_state;
+
+use crate::approx::{ApproxKind, Cloud, ShapeFunctions, WeightingKind};
+use crate::kernel::KernelKind;
+use crate::mass::{CgBuffers, MassTreatment};
+use crate::math::{Tensor, Vector};
+use crate::neighbors::NeighborList;
+use crate::physics::Material;
+use crate::walls::{WallParticles, WallTreatment};
+use step::{artificial_viscosity, step};
+use wall_state::{update_dummies, update_particle_walls};
+
+type V2 = Vector<2>;
+type T2 = Tensor<2>;
+
+/// Safety factor of the viscous limit Δt ≤ C_ν h²/ν.
+pub const C_VISCOUS: f64 = 0.125;
+/// Safety factor of the acceleration limit Δt ≤ C_a √(h/|a|).
+pub const C_ACCEL: f64 = 0.25;
+/// Clearance of the wall constraint in units of dx ([`WallParticles::keep_clear`]): fluid
+/// particles start dx/2 from a wall, and one that comes closer than dx/4 is put back there.
+pub const CLEARANCE: f64 = 0.25;
+/// Neighbour-list skin as a fraction of the support radius.
+pub const SKIN: f64 = 0.15;
+
+/// The method variant of a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Variant {
+    pub kernel: KernelKind,
+    pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
+    pub walls: WallTreatment,
+    #[serde(default)]
+    pub mass: MassTreatment,
+}
+
+/// Everything a simulation needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct Params {
+    pub material: Material,
+    /// Gravity (m/s²).
+    pub gravity: V2,
+    /// Lattice spacing dx (m).
+    pub dx: f64,
+    /// Smoothing length h (m).
+    pub h: f64,
+    /// Courant number C_FL of eq. 37, in (0, 1].
+    pub cfl: f64,
+    /// A step whose Δt falls below this (s) stops the run.
+    pub dt_floor: f64,
+    /// Particles outside this box (m) stop the run.
+    pub domain: (V2, V2),
+    /// Monaghan's artificial viscosity α (–), a stabiliser the paper does not use (0 = off):
+    /// a pair force on approaching neighbours, see [`crate::physics::add_artificial_viscosity`].
+    pub artificial_viscosity: f64,
+    pub variant: Variant,
+}
+
+/// The initial fluid particles.
+#[derive(Clone, Debug, Default)]
+pub struct FluidInit {
+    pub positions: Vec<V2>,
+    pub velocities: Vec<V2>,
+    pub densities: Vec<f64>,
+    /// Physical masses M_i (kg per unit depth in 2D).
+    pub masses: Vec<f64>,
+}
+
+/// What went wrong in a step, where, and which scene key to look at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepError {
+    pub step: u64,
+    pub time: f64,
+    /// Index of the offending particle (fluid particles first, then walls), and its position.
+    pub particle: Option<(usize, V2)>,
+    pub what: String,
+    pub hint: &'static str,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "step {} (t = {:.6e} s): {}",
+            self.step, self.time, self.what
+        )?;
+        if let Some((id, x)) = self.particle {
+            write!(f, " at particle {id} ({:.6e}, {:.6e}) m", x.x, x.y)?;
+        }
+        write!(f, "; check {}", self.hint)
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Conserved and monitored quantities (SI, per unit depth in 2D).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Diagnostics {
+    pub time: f64,
+    pub step: u64,
+    /// The last step's Δt (s).
+    pub dt: f64,
+    pub mass: f64,
+    pub momentum: [f64; 2],
+    pub kinetic: f64,
+    pub potential: f64,
+    pub elastic: f64,
+    pub max_speed: f64,
+    pub rho_min: f64,
+    pub rho_max: f64,
+}
+
+type StepFn = fn(&mut Simulation) -> Result<(), StepError>;
+
+/// A running simulation: particle state, work buffers, and the step function of its variant.
+pub struct Simulation {
+    pub params: Params,
+    /// Fluid particles first (`n_fluid` of them), then wall particles.
+    pub pos: Vec<V2>,
+    /// Nodal velocities: v^{k−½} for fluid, the current wall values for walls.
+    pub vel: Vec<V2>,
+    pub rho: Vec<f64>,
+    /// Physical masses (fluid) and nominal masses ρ₀V (walls).
+    pub mass: Vec<f64>,
+    pub n_fluid: usize,
+    walls: WallParticles,
+    /// a^{k−1} of the fluid particles.
+    pub acc: Vec<V2>,
+    pub time: f64,
+    pub steps: u64,
+    /// Δt^k, the step that led to the current state (0 before the first step).
+    pub dt_prev: f64,
+    /// Steps never go past this time (s); set by the run loop to land on output times.
+    pub dt_cap_time: f64,
+    kernels: Kernels,
+    // work buffers, reused every step
+    grid_positions: Vec<V2>,
+    nbrs: NeighborList,
+    transpose: Vec<u32>,
+    /// Work buffer of the transposition (rank of every node in the grid's cell order).
+    rank: Vec<u32>,
+    sf: ShapeFunctions<2>,
+    vol: Vec<f64>,
+    body_weight: Vec<f64>,
+    pressure: Vec<f64>,
+    stress: Vec<T2>,
+    vstar: Vec<V2>,
+    drho: Vec<f64>,
+    vhat: Vec<V2>,
+    /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
+    /// ones the clearance constraint can concern before the next rebuild, and with particle
+    /// walls those whose force gets the boundary-consistency correction.
+    near_wall: Vec<bool>,
+    /// Row-sum masses of the fluid rows and a per-node scratch array (row-sum and consistent
+    /// mass treatments).
+    row_mass: Vec<f64>,
+    node_scratch: Vec<f64>,
+    /// The consistent mass solve: CG buffers, forces, and the previous solution (warm start).
+    cg: CgBuffers,
+    force: Vec<V2>,
+    mass_solution: Vec<V2>,
+    /// (p, ρ, v) of the dummy particles, reused every step.
+    dummy_state: Vec<(f64, f64, V2)>,
+    /// Neighbour-list rebuilds so far.
+    pub rebuilds: u64,
+    /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
+    /// so far. Reported in the run summary.
+    pub fallback_rows: u64,
+    /// Fluid particle moves by the wall clearance constraint so far (particle × step): how
+    /// often the wall treatment alone would have let a particle reach its wall. Reported in the
+    /// run summary and the studies.
+    pub wall_corrections: u64,
+    /// CG iterations of the consistent mass solves so far.
+    pub cg_iterations: u64,
+}
+
+impl Simulation {
+    /// Builds a simulation; the variant's step function is chosen here, once.
+    pub fn new(params: Params, fluid: FluidInit, walls: WallParticles) -> Self {
+        let n_fluid = fluid.positions.len();
+        let mut pos = fluid.positions;
+        let mut vel = fluid.velocities;
+        let mut rho = fluid.densities;
+        let mut mass = fluid.masses;
+        let m = &params.material;
+        let wall_volume = match params.variant.walls {
+            WallTreatment::Dummy => params.dx * params.dx,
+            WallTreatment::Particle => 0.5 * params.dx * params.dx,
+        };
+        for &p in &walls.positions {
+            pos.push(p);
+            vel.push(V2::zeros());
+            rho.push(m.rho0);
+            mass.push(m.rho0 * wall_volume);
+        }
+        let kernels = select(&params, !walls.is_empty());
+        let viscous = params.material.mu > 0.0;
+        let n = pos.len();
+        Self {
+            params,
+            pos,
+            vel,
+            rho,
+            mass,
+            n_fluid,
+            walls,
+            acc: vec![V2::zeros(); n_fluid],
+            time: 0.0,
+            steps: 0,
+            dt_prev: 0.0,
+            dt_cap_time: f64::INFINITY,
+            kernels,
+            grid_positions: Vec::new(),
+            nbrs: NeighborList::default(),
+            transpose: Vec::new(),
+            rank: Vec::new(),
+            sf: ShapeFunctions::default(),
+            vol: vec![0.0; n],
+            body_weight: vec![0.0; n],
+            pressure: vec![0.0; n],
+            // the stress tensor only where there is viscosity (σ = −p I otherwise)
+            stress: vec![T2::zeros(); if viscous { n } else { 0 }],
+            vstar: vec![V2::zeros(); n],
+            drho: vec![0.0; n],
+            vhat: vec![V2::zeros(); n_fluid],
+            near_wall: vec![false; n_fluid],
+            row_mass: Vec::new(),
+            node_scratch: Vec::new(),
+            cg: CgBuffers::default(),
+            force: Vec::new(),
+            mass_solution: vec![V2::zeros(); n_fluid],
+            dummy_state: Vec::new(),
+            rebuilds: 0,
+            fallback_rows: 0,
+            wall_corrections: 0,
+            cg_iterations: 0,
+        }
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        (self.kernels.step)(self)
+    }
+
+    /// Number of wall particles.
+    pub fn n_walls(&self) -> usize {
+        self.pos.len() - self.n_fluid
+    }
+
+    /// Wall particle data (normals, measures, slip).
+    pub fn walls(&self) -> &WallParticles {
+        &self.walls
+    }
+
+    /// Pressure (Pa) of every node at the current state, from eq. 16 (walls: their current
+    /// pressure).
+    pub fn pressures(&self) -> Vec<f64> {
+        (0..self.pos.len())
+            .map(|i| {
+                if i < self.n_fluid || self.params.variant.walls == WallTreatment::Particle {
+                    self.params.material.pressure(self.rho[i])
+                } else {
+                    self.pressure[i]
+                }
+            })
+            .collect()
+    }
+
+    /// Conserved and monitored quantities of the fluid, summed in a fixed order (deterministic
+    /// for any thread count).
+    pub fn diagnostics(&self) -> Diagnostics {
+        let m = &self.params.material;
+        let g = self.params.gravity;
+        let nf = self.n_fluid;
+        let mut d = Diagnostics {
+            time: self.time,
+            step: self.steps,
+            dt: self.dt_prev,
+            rho_min: f64::INFINITY,
+            rho_max: f64::NEG_INFINITY,
+            ..Default::default()
+        };
+        let mut mom = V2::zeros();
+        for i in 0..nf {
+            let (mi, v) = (self.mass[i], self.vel[i]);
+            d.mass += mi;
+            mom += v * mi;
+            d.kinetic += 0.5 * mi * v.norm_squared();
+            d.potential -= mi * g.dot(&self.pos[i]);
+            d.elastic += mi * m.elastic_energy(self.rho[i]);
+            d.max_speed = d.max_speed.max(v.norm());
+            d.rho_min = d.rho_min.min(self.rho[i]);
+            d.rho_max = d.rho_max.max(self.rho[i]);
+        }
+        d.momentum = [mom.x, mom.y];
+        d
+    }
+
+    /// The neighbour rows of the last step (rows over fluid then wall nodes).
+    pub fn neighbours(&self) -> &NeighborList {
+        &self.nbrs
+    }
+
+    /// Shape functions of the last step, aligned with [`Simulation::neighbours`].
+    pub fn shape_functions(&self) -> &ShapeFunctions<2> {
+        &self.sf
+    }
+
+    /// The accelerations a^k of the current state (internal, body and boundary forces over the
+    /// lumped masses), computed by a zero-length step whose effects are undone: for tests of
+    /// the force pass.
+    pub fn accelerations(&mut self) -> Result<Vec<V2>, StepError> {
+        let saved = (
+            self.pos.clone(),
+            self.vel.clone(),
+            self.rho.clone(),
+            self.acc.clone(),
+        );
+        let (t, s, dtp) = (self.time, self.steps, self.dt_prev);
+        let cap = self.dt_cap_time;
+        self.dt_cap_time = self.time; // a zero-length step
+        let result = self.step();
+        let acc = self.acc.clone();
+        (self.pos, self.vel, self.rho, self.acc) = saved;
+        (self.time, self.steps, self.dt_prev, self.dt_cap_time) = (t, s, dtp, cap);
+        result.map(|_| acc)
+    }
+}
+
+/// The shape-function pass of the chosen kernel and approximation.
+type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> usize;
+/// The wall-state update of the chosen kernel and wall treatment.
+type WallFn = fn(&mut Simulation);
+/// A pass that adds pair accelerations to the fluid particles' accelerations.
+type PairFn = fn(&Simulation, &mut [V2]);
+
+/// Monomorphised pieces of a step, chosen once from the runtime variant.
+#[derive(Clone, Copy)]
+struct Kernels {
+    step: StepFn,
+    shape: ShapeFn,
+    walls: WallFn,
+    /// Monaghan's artificial viscosity, when the scene asks for it.
+    artificial_viscosity: Option<PairFn>,
+    support: f64,
+}
+
+/// The one dispatch from the runtime variant to monomorphised code: the shape-function pass per
+/// kernel × approximation, the wall update per kernel × treatment, and the rest of the step per
+/// walls × viscosity × gravity (so a run without walls, viscosity or gravity does not pay for
+/// them, and the number of instantiations stays a sum, not a product).
+fn select(params: &Params, has_walls: bool) -> Kernels {
+    let v = params.variant;
+    let viscous = params.material.mu > 0.0;
+    let gravity = params.gravity != V2::zeros();
+    let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
+        v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute_with_fallback::<K, A>
+    ));
+    let walls: WallFn = match (has_walls, v.walls) {
+        (false, _) => |_| {},
+        (true, WallTreatment::Dummy) => crate::with_kernel!(v.kernel, K => update_dummies::<K>),
+        (true, WallTreatment::Particle) => {
+            crate::with_kernel!(v.kernel, K => update_particle_walls::<K>)
+        }
+    };
+    macro_rules! by_physics {
+        ($W:ty) => {
+            match (viscous, gravity) {
+                (false, false) => step::<$W, false, false>,
+                (false, true) => step::<$W, false, true>,
+                (true, false) => step::<$W, true, false>,
+                (true, true) => step::<$W, true, true>,
+            }
+        };
+    }
+    let step: StepFn = match (has_walls, v.walls) {
+        (false, _) => by_physics!(NoWalls),
+        (true, WallTreatment::Dummy) => by_physics!(DummyWalls),
+        (true, WallTreatment::Particle) => by_physics!(ParticleWalls),
+    };
+    let artificial_viscosity: Option<PairFn> = (params.artificial_viscosity > 0.0)
+        .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
+    Kernels {
+        step,
+        shape,
+        walls,
+        artificial_viscosity,
+        support: v.kernel.support(),
+    }
+}
+
+/// How wall nodes take part in a step: a type per treatment, so that a run without walls, or
+/// with the other treatment, carries no runtime branch for it.
+trait WallModel {
+    /// Wall nodes are quadrature points of the domain integrals (eq. 32 and the body force).
+    const QUADRATURE: bool;
+    /// Wall nodes carry the eq. 33 boundary term.
+    const BOUNDARY_TERM: bool;
+}
+
+struct NoWalls;
+struct DummyWalls;
+struct ParticleWalls;
+
+impl WallModel for NoWalls {
+    const QUADRATURE: bool = false;
+    const BOUNDARY_TERM: bool = false;
+}
+impl WallModel for DummyWalls {
+    const QUADRATURE: bool = true;
+    const BOUNDARY_TERM: bool = false;
+}
+impl WallModel for ParticleWalls {
+    const QUADRATURE: bool = false;
+    const BOUNDARY_TERM: bool = true;
+}
