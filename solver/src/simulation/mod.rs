@@ -8,7 +8,8 @@
 //!    free-slip particle walls;
 //! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
 //!    with a singular moment matrix falls back to Shepard functions and is counted
-//!    ([`Simulation::fallback_rows`]);
+//!    ([`Simulation::fallback_rows`]); classic SPH with lumped masses stores only the kernel
+//!    values of each pair instead (module `shapes`);
 //! 4. pressure p_k (eq. 16) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
 //!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
 //!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
@@ -33,6 +34,7 @@
 //! are bitwise identical for any number of threads. The variant (kernel, approximation, walls,
 //! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function.
 
+mod shapes;
 mod step;
 mod wall_state;
 
@@ -176,6 +178,9 @@ pub struct Simulation {
     /// Work buffer of the transposition (rank of every node in the grid's cell order).
     rank: Vec<u32>,
     sf: ShapeFunctions<2>,
+    /// Kernel values per pair, W and the radial factor of ∇W, when the variant does not store
+    /// shape functions ([`shapes::KernelEstimate`]).
+    radial: Vec<[f64; 2]>,
     vol: Vec<f64>,
     body_weight: Vec<f64>,
     pressure: Vec<f64>,
@@ -229,7 +234,7 @@ impl Simulation {
             rho.push(m.rho0);
             mass.push(m.rho0 * wall_volume);
         }
-        let kernels = select(&params, !walls.is_empty());
+        let kernels = select(&params, !walls.is_empty(), false);
         let viscous = params.material.mu > 0.0;
         let n = pos.len();
         Self {
@@ -251,6 +256,7 @@ impl Simulation {
             transpose: Vec::new(),
             rank: Vec::new(),
             sf: ShapeFunctions::default(),
+            radial: Vec::new(),
             vol: vec![0.0; n],
             body_weight: vec![0.0; n],
             pressure: vec![0.0; n],
@@ -276,6 +282,13 @@ impl Simulation {
     /// Advances one step.
     pub fn step(&mut self) -> Result<(), StepError> {
         (self.kernels.step)(self)
+    }
+
+    /// Makes the step store its shape functions per pair whatever the variant (a test of the
+    /// classic-SPH passes that evaluate the kernel in place, which must give the same bits).
+    #[cfg(test)]
+    pub(crate) fn store_shape_functions(&mut self) {
+        self.kernels = select(&self.params, self.n_walls() > 0, true);
     }
 
     /// Number of wall particles.
@@ -337,7 +350,8 @@ impl Simulation {
         &self.nbrs
     }
 
-    /// Shape functions of the last step, aligned with [`Simulation::neighbours`].
+    /// Shape functions of the last step, aligned with [`Simulation::neighbours`]; empty for
+    /// classic SPH with lumped masses, whose passes form them from the kernel values per pair.
     pub fn shape_functions(&self) -> &ShapeFunctions<2> {
         &self.sf
     }
@@ -378,15 +392,22 @@ struct Kernels {
     walls: WallFn,
     /// Monaghan's artificial viscosity, when the scene asks for it.
     artificial_viscosity: Option<PairFn>,
+    /// The kernel pass of [`shapes::KernelEstimate`].
+    radial: shapes::RadialFn,
     support: f64,
 }
 
 /// The one dispatch from the runtime variant to monomorphised code: the shape-function pass per
 /// kernel × approximation, the wall update per kernel × treatment, and the rest of the step per
-/// walls × viscosity × gravity (so a run without walls, viscosity or gravity does not pay for
-/// them, and the number of instantiations stays a sum, not a product).
-fn select(params: &Params, has_walls: bool) -> Kernels {
+/// walls × shape storage × viscosity × gravity (so a run without walls, viscosity or gravity
+/// does not pay for them, and the number of instantiations stays a sum over the kernels and
+/// approximations, not a product with them). Classic SPH with lumped masses evaluates its
+/// kernel estimate in each pass ([`shapes::KernelEstimate`]) unless `store` asks for stored
+/// rows (the two are bitwise equal; the mass matrices read the stored rows).
+fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
     let v = params.variant;
+    let estimate =
+        !store && v.approximation == ApproxKind::ClassicSph && v.mass == MassTreatment::Lumped;
     let viscous = params.material.mu > 0.0;
     let gravity = params.gravity != V2::zeros();
     let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
@@ -400,12 +421,19 @@ fn select(params: &Params, has_walls: bool) -> Kernels {
         }
     };
     macro_rules! by_physics {
-        ($W:ty) => {
+        ($W:ty, $S:ty) => {
             match (viscous, gravity) {
-                (false, false) => step::<$W, false, false>,
-                (false, true) => step::<$W, false, true>,
-                (true, false) => step::<$W, true, false>,
-                (true, true) => step::<$W, true, true>,
+                (false, false) => step::<$W, $S, false, false>,
+                (false, true) => step::<$W, $S, false, true>,
+                (true, false) => step::<$W, $S, true, false>,
+                (true, true) => step::<$W, $S, true, true>,
+            }
+        };
+        ($W:ty) => {
+            if estimate {
+                by_physics!($W, shapes::KernelEstimate)
+            } else {
+                by_physics!($W, shapes::Stored)
             }
         };
     }
@@ -421,6 +449,7 @@ fn select(params: &Params, has_walls: bool) -> Kernels {
         shape,
         walls,
         artificial_viscosity,
+        radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),
         support: v.kernel.support(),
     }
 }
@@ -450,3 +479,6 @@ impl WallModel for ParticleWalls {
     const QUADRATURE: bool = false;
     const BOUNDARY_TERM: bool = true;
 }
+
+#[cfg(test)]
+mod tests;

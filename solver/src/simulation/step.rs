@@ -1,6 +1,7 @@
 //! One step of the scheme, pass by pass (the data flow is in the module notes of
 //! [`crate::simulation`]).
 
+use super::shapes::{PairShape, ShapeMode, Shapes};
 use super::wall_state::reference_pressure;
 use super::{Simulation, StepError, WallModel, CLEARANCE, C_ACCEL, C_VISCOUS, SKIN, T2, V2};
 use crate::approx::Cloud;
@@ -11,9 +12,10 @@ use crate::par::{first_where, ROW_BLOCK};
 use crate::physics::{add_artificial_viscosity, cauchy_stress, PairNodes};
 use rayon::prelude::*;
 
-/// Rebuilds the neighbour rows (support radius plus skin) and the transposed index when some
-/// particle has moved more than half the skin since the last build.
-fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
+/// Rebuilds the neighbour rows (support radius plus skin), and the transposed index when
+/// `transpose` is set, when some particle has moved more than half the skin since the last
+/// build.
+fn refresh_neighbours(sim: &mut Simulation, radius: f64, transpose: bool) {
     let skin = SKIN * radius;
     let moved = sim.grid_positions.len() == sim.pos.len()
         && sim.pos[..sim.n_fluid]
@@ -27,8 +29,10 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
     let grid = CellGrid::new(&sim.pos, reach);
     sim.nbrs.rebuild(&grid, &sim.pos, reach);
     sim.grid_positions.clone_from(&sim.pos);
-    sim.nbrs
-        .transpose_into(&grid, &mut sim.rank, &mut sim.transpose);
+    if transpose {
+        sim.nbrs
+            .transpose_into(&grid, &mut sim.rank, &mut sim.transpose);
+    }
     if sim.n_walls() > 0 {
         let nf = sim.n_fluid;
         let nbrs = &sim.nbrs;
@@ -41,7 +45,21 @@ fn refresh_neighbours(sim: &mut Simulation, radius: f64) {
     sim.rebuilds += 1;
 }
 
-pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
+/// What the passes read the shape functions from, borrowed field by field from the simulation.
+macro_rules! shapes {
+    ($sim:expr) => {
+        Shapes {
+            nbrs: &$sim.nbrs,
+            sf: &$sim.sf,
+            transpose: &$sim.transpose,
+            positions: &$sim.pos,
+            volumes: &$sim.vol,
+            radial: &$sim.radial,
+        }
+    };
+}
+
+pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
     sim: &mut Simulation,
 ) -> Result<(), StepError> {
     let h = sim.params.h;
@@ -51,7 +69,7 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     let g = sim.params.gravity;
 
     // 1. neighbours
-    refresh_neighbours(sim, radius);
+    refresh_neighbours(sim, radius, S::STORED);
     // 2. walls
     (sim.kernels.walls)(sim);
     // 3. volumes, body-force weights, shape functions
@@ -78,15 +96,19 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 };
             });
     }
-    let cloud = Cloud {
-        positions: &sim.pos,
-        volumes: &sim.vol,
-    };
-    sim.fallback_rows += (sim.kernels.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs) as u64;
+    if S::STORED {
+        let cloud = Cloud {
+            positions: &sim.pos,
+            volumes: &sim.vol,
+        };
+        sim.fallback_rows +=
+            (sim.kernels.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs) as u64;
+    } else {
+        (sim.kernels.radial)(h, &sim.pos, &sim.nbrs, &mut sim.radial);
+    }
 
     // 4. pressure and stress at every node
-    let nbrs = &sim.nbrs;
-    let sf = &sim.sf;
+    let shapes = shapes!(sim);
     if VISCOUS {
         let half_dt = 0.5 * sim.dt_prev;
         let (vel, acc) = (&sim.vel, &sim.acc);
@@ -117,9 +139,9 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 };
                 let mut l = T2::zeros();
                 let vk = vstar[k];
-                for slot in nbrs.offsets[k]..nbrs.offsets[k + 1] {
-                    l += (vstar[nbrs.indices[slot] as usize] - vk) * sf.grad[slot].transpose();
-                }
+                S::own(&shapes, k, |j, pair| {
+                    l += (vstar[j] - vk) * pair.grad().transpose();
+                });
                 *s = cauchy_stress(p, mu, &l);
             });
     } else {
@@ -141,7 +163,7 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     {
         let (stress, pressure) = (&sim.stress, &sim.pressure);
         let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
-        let (tr, walls, near_wall) = (&sim.transpose, &sim.walls, &sim.near_wall);
+        let (walls, near_wall) = (&sim.walls, &sim.near_wall);
         sim.acc
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
@@ -155,25 +177,23 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                 let corrected = W::BOUNDARY_TERM && near_wall[i];
                 let mut residual = V2::zeros();
                 let (mut n_vol, mut p_bar, mut p_min) = (0.0, 0.0, f64::INFINITY);
-                let row = nbrs.offsets[i]..nbrs.offsets[i + 1];
-                for (&k, &s) in nbrs.indices[row.clone()].iter().zip(&tr[row]) {
-                    let (k, s) = (k as usize, s as usize);
+                S::transposed(&shapes, i, |k, pair| {
                     if W::BOUNDARY_TERM && k >= nf {
                         // eq. 33: N_i(x_k) σ_k n A_k with n the fluid's outward normal
                         let w = k - nf;
-                        let nda = walls.normals[w] * (sf.n[s] * walls.measure[w]);
+                        let nda = walls.normals[w] * (pair.n() * walls.measure[w]);
                         if VISCOUS {
                             f -= stress[k] * nda;
                         } else {
                             f += nda * pressure[k];
                         }
                         residual += nda;
-                        continue;
+                        return;
                     }
                     if corrected {
-                        let gv = sf.grad[s] * vol[k];
+                        let gv = pair.grad() * vol[k];
                         residual += gv;
-                        let nv = sf.n[s] * vol[k];
+                        let nv = pair.n() * vol[k];
                         // the mean normal stress −½ tr σ is p up to the viscous part
                         let p = if VISCOUS {
                             -0.5 * stress[k].trace()
@@ -185,14 +205,14 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
                         p_min = p_min.min(p);
                     }
                     if VISCOUS {
-                        f -= stress[k] * sf.grad[s] * vol[k];
+                        f -= stress[k] * pair.grad() * vol[k];
                     } else {
-                        f += sf.grad[s] * pressure[k] * vol[k];
+                        f += pair.grad() * pressure[k] * vol[k];
                     }
                     if GRAVITY {
-                        weight += sf.n[s] * bw[k];
+                        weight += pair.n() * bw[k];
                     }
-                }
+                });
                 if corrected && n_vol > 0.0 {
                     // Consistency of the boundary quadrature with the domain quadrature, a
                     // correction the paper does not make (the constant case of the variationally
@@ -223,7 +243,6 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
         pass(sim, &mut acc);
         sim.acc = acc;
     }
-    let (nbrs, sf) = (&sim.nbrs, &sim.sf);
     // 6. time step
     let (vel, rho, acc) = (&sim.vel, &sim.rho, &sim.acc);
     let (max_signal, max_acc) = (0..nf)
@@ -268,6 +287,7 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
     }
     {
         let (vel, rho) = (&sim.vel, &sim.rho);
+        let shapes = shapes!(sim);
         sim.drho[..nf]
             .par_iter_mut()
             .zip(&mut sim.vhat[..])
@@ -276,11 +296,11 @@ pub(super) fn step<W: WallModel, const VISCOUS: bool, const GRAVITY: bool>(
             .for_each(|(i, (d, vh))| {
                 let vi = vel[i];
                 let (mut div, mut v) = (0.0, V2::zeros());
-                for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
-                    let vj = vel[nbrs.indices[slot] as usize];
-                    div += (vj - vi).dot(&sf.grad[slot]);
-                    v += vj * sf.n[slot];
-                }
+                S::own(&shapes, i, |j, pair| {
+                    let vj = vel[j];
+                    div += (vj - vi).dot(&pair.grad());
+                    v += vj * pair.n();
+                });
                 *d = -rho[i] * div;
                 *vh = v;
             });
