@@ -58,8 +58,11 @@ pub const C_ACCEL: f64 = 0.25;
 /// Clearance of the wall constraint in units of dx ([`WallParticles::keep_clear`]): fluid
 /// particles start dx/2 from a wall, and one that comes closer than dx/4 is put back there.
 pub const CLEARANCE: f64 = 0.25;
-/// Neighbour-list skin as a fraction of the support radius.
-pub const SKIN: f64 = 0.15;
+/// Neighbour-list skin as a fraction of the support radius. A wider skin rebuilds less often
+/// but every per-pair pass carries (1 + skin)² times the pairs in the support; in the step bench
+/// (100k particles, two threads) 0.08 was 10 % faster than 0.15 with linear MLS and 7 % with
+/// classic SPH, and 0.05 slower again (a rebuild costs about one step).
+pub const SKIN: f64 = 0.08;
 
 /// The method variant of a run.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
