@@ -14,6 +14,12 @@ use crate::simulation::{FluidInit, Params, Simulation, Variant};
 use crate::walls::{Side, Slip, Wall, WallParticles, WallShape, WallTreatment};
 use serde::{Deserialize, Serialize};
 
+/// Depth of the dummy-particle layers behind a wall, in support radii: a little past the
+/// support, so that the rows of the dummies next to a corner, which the fluid's forces read
+/// through their shape functions, are filled too. 1.15 was the neighbour skin's factor when the
+/// studies were validated; the layers no longer follow the skin.
+pub const DUMMY_DEPTH: f64 = 1.15;
+
 type V2 = Vector<2>;
 
 /// The defaults of every optional key, in one place.
@@ -793,7 +799,7 @@ impl Scene {
         let wall_particles = match self.method.walls {
             WallTreatment::Particle => WallParticles::on_lines(&walls, dx),
             WallTreatment::Dummy => {
-                let thickness = self.method.kernel.support() * h * (1.0 + crate::simulation::SKIN);
+                let thickness = self.method.kernel.support() * h * DUMMY_DEPTH;
                 WallParticles::dummy_layers(&walls, dx, thickness)
             }
         };

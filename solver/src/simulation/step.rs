@@ -163,7 +163,9 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     {
         let (stress, pressure) = (&sim.stress, &sim.pressure);
         let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
-        let (walls, near_wall) = (&sim.walls, &sim.near_wall);
+        let (walls, near_wall, pos) = (&sim.walls, &sim.near_wall, &sim.pos);
+        // the support, so that what the correction sees does not depend on the skin
+        let support2 = radius * radius;
         sim.acc
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
@@ -172,9 +174,11 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
                 let mut f = V2::zeros();
                 let mut weight = 0.0;
                 // particle walls, rows that hold a wall node: the divergence residual of node i
-                // and the N_i-weighted mean and the least pressure around it, for the
-                // consistency correction below
+                // and the N_i-weighted mean and the least pressure around it (over the
+                // support), for the consistency correction below, made where a wall node lies
+                // within the support of N_i
                 let corrected = W::BOUNDARY_TERM && near_wall[i];
+                let mut touches = false;
                 let mut residual = V2::zeros();
                 let (mut n_vol, mut p_bar, mut p_min) = (0.0, 0.0, f64::INFINITY);
                 S::transposed(&shapes, i, |k, pair| {
@@ -188,9 +192,10 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
                             f += nda * pressure[k];
                         }
                         residual += nda;
+                        touches |= (pos[i] - pos[k]).norm_squared() < support2;
                         return;
                     }
-                    if corrected {
+                    if corrected && (pos[i] - pos[k]).norm_squared() < support2 {
                         let gv = pair.grad() * vol[k];
                         residual += gv;
                         let nv = pair.n() * vol[k];
@@ -213,7 +218,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
                         weight += pair.n() * bw[k];
                     }
                 });
-                if corrected && n_vol > 0.0 {
+                if touches && n_vol > 0.0 {
                     // Consistency of the boundary quadrature with the domain quadrature, a
                     // correction the paper does not make (the constant case of the variationally
                     // consistent integration of Chen, Hillman & Rüter 2013, IJNME 95:387). With one
@@ -223,7 +228,9 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
                     // the uniform-pressure patch test). Shifting the test-function gradient of i
                     // by a constant times N_i so that r_i vanishes subtracts p_ref r_i, with p_ref
                     // the uniform part of the pressure around i ([`reference_pressure`]). Applied
-                    // only to nodes whose row holds a wall node: the interior keeps Σ_i f_i = 0.
+                    // only to nodes with a wall node within their support (|x_i − x_w| < the
+                    // support radius, not the neighbour rows' reach, so that the result does not
+                    // depend on the skin): the interior keeps Σ_i f_i = 0.
                     // Nodes one hop further also see the walls through their neighbours' rows
                     // (their patch residual stays 0.005 p/(ρ dx), like dummy walls); correcting
                     // them too zeroes the patch test but reaches further into the free surface
