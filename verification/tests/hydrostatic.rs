@@ -81,7 +81,7 @@ fn uniform_pressure_gives_no_interior_force() {
 /// The paper's particle walls, with the boundary-consistency correction of the force pass, hold
 /// the column too (linear MLS, both kernels, H/dx = 20 and 40, 0.5 s): no blow-up, no
 /// penetration, and the pressure within 15 % (L2) of the exact profile — a stability guard, not
-/// an accuracy claim. Measured: 6.3 % and 3.9 % (cubic spline, H/dx = 20, 40), 6.1 % and 3.5 %
+/// an accuracy claim. Measured: 5.8 % and 3.6 % (cubic spline, H/dx = 20, 40), 5.8 % and 3.0 %
 /// (Wendland C2); dummy walls 0.35 % and 0.14 %. Before the correction every particle-wall column
 /// blew up within 0.4 s.
 #[test]
