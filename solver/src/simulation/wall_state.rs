@@ -18,7 +18,9 @@ use rayon::prelude::*;
 /// enough to break the wall impact and the Wendland C2 column. The blend,
 /// p_min + (p_min/p̄)(p̄ − p_min), is a limiter, not in the paper: with the mean alone the
 /// column (H/dx = 40, cubic spline) had a 6.6 % L2 pressure error and the Wendland C2 column
-/// and the wall impact blew up; with the least alone all ran but the error was 37 %.
+/// and the wall impact blew up; with the least alone all ran but the error was 37 % (measured
+/// while the correction still covered the neighbour rows' reach; with the blend it was 7.2 %
+/// then, 4.6 % now that it covers the support).
 pub(super) fn reference_pressure(mean: f64, least: f64) -> f64 {
     let least = least.max(0.0);
     if mean > least {
