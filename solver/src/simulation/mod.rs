@@ -14,7 +14,7 @@
 //!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
 //!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
-//!    neighbour index, body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
+//!    neighbour index (classic SPH: from node i's own row, W being even), body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
 //!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
 //!    (a uniform pressure gives no force); a_i = f_i / M_i (lumped physical masses) or the
 //!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,

@@ -159,7 +159,8 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
             });
     }
 
-    // 5. forces on fluid particles, gathered over k ∈ nbr(i) through the transposed index
+    // 5. forces on fluid particles, gathered over k ∈ nbr(i): N_i(x_k) and ∇N_i(x_k) through the
+    //    transposed index, or from node i's own row for the kernel estimate (`shapes`)
     {
         let (stress, pressure) = (&sim.stress, &sim.pressure);
         let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
