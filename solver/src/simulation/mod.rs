@@ -193,7 +193,8 @@ pub struct Simulation {
     vhat: Vec<V2>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
-    /// walls those whose force gets the boundary-consistency correction.
+    /// walls the only ones whose force can get the boundary-consistency correction (it is made
+    /// where a wall node lies within the support).
     near_wall: Vec<bool>,
     /// Row-sum masses of the fluid rows and a per-node scratch array (row-sum and consistent
     /// mass treatments).
