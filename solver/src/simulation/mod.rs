@@ -206,6 +206,8 @@ pub struct Simulation {
     mass_solution: Vec<V2>,
     /// (p, ρ, v) of the dummy particles, reused every step.
     dummy_state: Vec<(f64, f64, V2)>,
+    /// Neighbour-list skin as a fraction of the support radius ([`SKIN`]).
+    skin: f64,
     /// Neighbour-list rebuilds so far.
     pub rebuilds: u64,
     /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
@@ -276,6 +278,7 @@ impl Simulation {
             force: Vec::new(),
             mass_solution: vec![V2::zeros(); n_fluid],
             dummy_state: Vec::new(),
+            skin: SKIN,
             rebuilds: 0,
             fallback_rows: 0,
             wall_corrections: 0,
@@ -293,6 +296,13 @@ impl Simulation {
     #[cfg(test)]
     pub(crate) fn store_shape_functions(&mut self) {
         self.kernels = select(&self.params, self.n_walls() > 0, true);
+    }
+
+    /// Sets the neighbour-list skin (a fraction of the support radius; [`SKIN`] by default), a
+    /// test of the results' independence of it.
+    #[cfg(test)]
+    pub(crate) fn set_skin(&mut self, skin: f64) {
+        self.skin = skin;
     }
 
     /// Number of wall particles.

@@ -3,7 +3,7 @@
 
 use super::shapes::{PairShape, ShapeMode, Shapes};
 use super::wall_state::reference_pressure;
-use super::{Simulation, StepError, WallModel, CLEARANCE, C_ACCEL, C_VISCOUS, SKIN, T2, V2};
+use super::{Simulation, StepError, WallModel, CLEARANCE, C_ACCEL, C_VISCOUS, T2, V2};
 use crate::approx::Cloud;
 use crate::kernel::Kernel;
 use crate::mass::{solve_consistent, MassOperator, MassTreatment};
@@ -16,7 +16,7 @@ use rayon::prelude::*;
 /// `transpose` is set, when some particle has moved more than half the skin since the last
 /// build.
 fn refresh_neighbours(sim: &mut Simulation, radius: f64, transpose: bool) {
-    let skin = SKIN * radius;
+    let skin = sim.skin * radius;
     let moved = sim.grid_positions.len() == sim.pos.len()
         && sim.pos[..sim.n_fluid]
             .par_iter()
