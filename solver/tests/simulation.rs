@@ -106,7 +106,7 @@ fn fluid_at_rest_without_gravity_stays_at_rest() {
     assert!(sim.rho[..sim.n_fluid].iter().all(|&r| r == 1000.0));
 }
 
-fn tank(walls: &str) -> Simulation {
+fn tank(walls: &str, approximation: &str) -> Simulation {
     let text = r#"
 [run]
 end_time = 1.0
@@ -128,23 +128,30 @@ shape = "polyline"
 points = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]
 fluid = "left"
 "#
-    .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""));
+    .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""))
+    .replace("\"mls_linear\"", &format!("\"{approximation}\""));
     Scene::from_toml(&text).unwrap().build().unwrap()
 }
 
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
-/// 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the
-/// passes do split between threads.
+/// linear MLS and classic SPH (whose passes form the kernel estimate from per-pair kernel
+/// values), 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so
+/// that the passes do split between threads.
 #[test]
 fn one_two_and_three_threads_give_bitwise_identical_states() {
-    for walls in ["dummy", "particle"] {
+    for (walls, approximation) in [
+        ("dummy", "mls_linear"),
+        ("particle", "mls_linear"),
+        ("dummy", "classic_sph"),
+        ("particle", "classic_sph"),
+    ] {
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap();
             pool.install(|| {
-                let mut sim = tank(walls);
+                let mut sim = tank(walls, approximation);
                 for _ in 0..100 {
                     sim.step().unwrap();
                 }
@@ -160,7 +167,7 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
         for o in [b, c] {
             assert!(
                 a.0 == o.0 && a.1 == o.1 && a.2 == o.2 && a.3 == o.3,
-                "{walls} walls"
+                "{walls} walls, {approximation}"
             );
         }
     }
