@@ -18,6 +18,16 @@ fn variant(scene: &str, approximation: &str, weighting: &str, walls: &str, mu: f
     Scene::from_toml(&toml::to_string(&v).expect("TOML")).expect("valid scene")
 }
 
+/// The example hydrostatic column, and the example wall impact with its block moved next to the
+/// wall so that it hits within a few hundred steps.
+fn column_and_impact() -> (String, String) {
+    let column = include_str!("../../../scenes/hydrostatic.toml").to_string();
+    let impact = include_str!("../../../scenes/wall_impact.toml")
+        .replace("min = [0.1, 0.4]", "min = [0.02, 0.4]")
+        .replace("max = [0.3, 0.6]", "max = [0.22, 0.6]");
+    (column, impact)
+}
+
 /// Runs `steps` steps with the kernel values per pair and with stored shape functions and
 /// checks that positions, velocities and densities agree bitwise (or that both fail alike).
 fn same_bits(scene: &Scene, steps: usize) {
@@ -39,14 +49,10 @@ fn same_bits(scene: &Scene, steps: usize) {
 
 #[test]
 fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
-    let column = include_str!("../../../scenes/hydrostatic.toml");
-    // the impact scene with the block moved next to the wall, so that it hits within the run
-    let impact = include_str!("../../../scenes/wall_impact.toml")
-        .replace("min = [0.1, 0.4]", "min = [0.02, 0.4]")
-        .replace("max = [0.3, 0.6]", "max = [0.22, 0.6]");
+    let (column, impact) = column_and_impact();
     for walls in ["dummy", "particle"] {
         for mu in [0.0, 1.0e-3] {
-            same_bits(&variant(column, "classic_sph", "kernel", walls, mu), 60);
+            same_bits(&variant(&column, "classic_sph", "kernel", walls, mu), 60);
             same_bits(&variant(&impact, "classic_sph", "kernel", walls, mu), 200);
         }
     }
@@ -57,12 +63,9 @@ fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
 /// is summed. (The dummy layers' depth and the particle-wall correction once followed it.)
 #[test]
 fn the_neighbour_skin_changes_nothing_but_round_off() {
-    let column = include_str!("../../../scenes/hydrostatic.toml");
-    let impact = include_str!("../../../scenes/wall_impact.toml")
-        .replace("min = [0.1, 0.4]", "min = [0.02, 0.4]")
-        .replace("max = [0.3, 0.6]", "max = [0.22, 0.6]");
+    let (column, impact) = column_and_impact();
     for walls in ["dummy", "particle"] {
-        for (scene, steps) in [(column, 100), (impact.as_str(), 300)] {
+        for (scene, steps) in [(&column, 100), (&impact, 300)] {
             let scene = variant(scene, "mls_linear", "volume", walls, 1.0e-3);
             let mut a = scene.build().expect("builds");
             let mut b = scene.build().expect("builds");

@@ -5,7 +5,7 @@
 //!   outward normal n_k. They are nodes of the approximation (carrying the wall velocity) and the
 //!   quadrature points of the boundary term Σ_k N_i(x_k) σ_k n_k A_k. Their pressure is
 //!   extrapolated from the fluid as for dummies, and the force on a fluid node next to them is
-//!   corrected so that a uniform pressure gives none (see the force pass in `simulation.rs`).
+//!   corrected so that a uniform pressure gives none (see the force pass in `simulation/step.rs`).
 //! - [`WallTreatment::Dummy`]: layers of dummy particles filling the wall to one support radius
 //!   (Adami, Hu & Adams 2012, J. Comput. Phys. 231:7057, eq. 27–28), with pressure extrapolated
 //!   from the fluid. They extend the domain quadrature of eq. 32 into the wall.

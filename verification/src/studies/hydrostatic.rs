@@ -401,7 +401,8 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
              wall treatment. A residual that does not fall with dx is a force that grows as 1/dx \
              at fixed pressure: at the floor of a column (p = ρgH) it is that number times gH/dx. \
              The particle walls' force includes the boundary-quadrature correction of the force \
-             pass (`solver/src/simulation.rs`, step 5) on the nodes whose rows hold a wall node; \
+             pass (`solver/src/simulation/step.rs`, step 5) on the nodes with a wall node within their \
+             support; \
              with the eq. 33 term alone the residual next to them was 0.124 (cubic spline) and \
              0.152 (Wendland C2) at every resolution.\n\n";
     let mut t = Table::new([
