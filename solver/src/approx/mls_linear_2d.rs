@@ -85,10 +85,11 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             {
                 let (rx, ry, f) = (four(rx), four(ry), four(w));
                 let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
-                let (wf, sf) = (wk * f, sk * f);
+                // −s·factor: negation is exact, so −r·(s·factor) has the bits of (−r)·(s·factor)
+                let (wf, sf) = (wk * f, -(sk * f));
                 w.copy_from_slice(&wf.to_array());
-                gx.copy_from_slice(&(rx * f64x4::splat(-1.0) * sf).to_array());
-                gy.copy_from_slice(&(ry * f64x4::splat(-1.0) * sf).to_array());
+                gx.copy_from_slice(&(rx * sf).to_array());
+                gy.copy_from_slice(&(ry * sf).to_array());
                 sw += wf;
                 swx += wf * rx;
                 swy += wf * ry;
