@@ -5,6 +5,7 @@ use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
     G,
 };
+use crate::cases::STABILISER_ALPHA;
 use crate::report::{
     fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
 };
@@ -164,12 +165,28 @@ fn primary(res: usize) -> DamBreakCase {
     )
 }
 
-/// (convergence runs, variant runs at a/dx = 40).
-pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
+/// The sound speed and the stabiliser of the sensitivity runs (linear MLS W_V, dummy walls,
+/// a/dx = 40): is the front's deviation set by compressibility or by the artificial viscosity?
+pub const SENSITIVITY: [(f64, f64); 2] = [(30.0, STABILISER_ALPHA), (15.0, 0.02)];
+
+/// The runs of the study.
+pub struct Runs {
+    /// Linear MLS W_V, dummy walls, at each resolution.
+    pub convergence: Vec<DamRun>,
+    /// Other variants at a/dx = 40.
+    pub variants: Vec<DamRun>,
+    /// The primary case at a/dx = 40 with another c₀ or α ([`SENSITIVITY`]).
+    pub sensitivity: Vec<DamRun>,
+}
+
+/// Every run of the study at `cfg` (variants and sensitivity runs only with several
+/// resolutions).
+pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let say = |r: &DamRun| {
         progress(&format!(
-            "a/dx = {} α = {} {} {} {:?}: {} steps, {}",
+            "a/dx = {} c0 = {} α = {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
+            r.case.c0,
             r.case.alpha,
             r.case.approximation.name(),
             r.case.weighting.name(),
@@ -192,7 +209,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
             r
         })
         .collect();
-    let mut variants = Vec::new();
+    let (mut variants, mut sensitivity) = (Vec::new(), Vec::new());
     if cfg.resolutions.len() > 1 {
         // the paper's scheme, without the stabiliser
         let r = run_dam(
@@ -232,8 +249,22 @@ pub fn run_all(cfg: &Config, progress: Progress) -> (Vec<DamRun>, Vec<DamRun>) {
             say(&r);
             variants.push(r);
         }
+        for (c0, alpha) in SENSITIVITY {
+            let case = DamBreakCase {
+                c0,
+                alpha,
+                ..primary(40)
+            };
+            let r = run_dam(&case, cfg.tau_end, cfg.outputs, false);
+            say(&r);
+            sensitivity.push(r);
+        }
     }
-    (conv, variants)
+    Runs {
+        convergence: conv,
+        variants,
+        sensitivity,
+    }
 }
 
 /// Gates: linear MLS (W_V) with dummy walls at a/dx = 40.
@@ -293,6 +324,7 @@ fn table_row(t: &mut Table, r: &DamRun) {
             r.case.weighting.name()
         ),
         format!("{:?}", r.case.walls).to_lowercase(),
+        r.case.c0.to_string(),
         r.case.alpha.to_string(),
         r.particles.to_string(),
         r.steps.to_string(),
@@ -366,16 +398,57 @@ fn point_table(conv: &[DamRun]) -> String {
     )
 }
 
+/// What the sensitivity runs say about the shifted front deviation of the primary run at
+/// a/dx = 40 (empty without them).
+fn sensitivity_text(conv: &[DamRun], sensitivity: &[DamRun]) -> String {
+    let Some(base) = conv.iter().find(|r| r.case.resolution == 40) else {
+        return String::new();
+    };
+    if sensitivity.is_empty() {
+        return String::new();
+    }
+    let describe = |r: &DamRun| {
+        let what = format!("c₀ = {} m/s, α = {}", r.case.c0, r.case.alpha);
+        match &r.failure {
+            Some(_) => format!("{what}: the run failed (see the table)"),
+            None => format!(
+                "{what}: {:.2} % after ΔT = {:.3} ({:.1} % raw)",
+                100.0 * r.front_rms_shifted,
+                r.shift,
+                100.0 * r.front_rms
+            ),
+        }
+    };
+    let lines: Vec<String> = std::iter::once(base)
+        .chain(sensitivity)
+        .map(|r| format!("- {}", describe(r)))
+        .collect();
+    format!(
+        "\n## Sensitivity of the front to c₀ and α\n\n\
+         The primary case at a/dx = 40 (first line) against the same run with a higher sound \
+         speed (density variations scale as 1/c₀², Δt as 1/c₀) and with less of the \
+         stabiliser: the front RMS deviation after the best shift, T ≤ {FRONT_T_MAX}. If the \
+         shifted deviation came from the model's compressibility or its artificial viscosity, \
+         it would move here.\n\n{}\n",
+        lines.join("\n")
+    )
+}
+
 /// Runs the study at `level` and assembles its report.
 pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     let start = Instant::now();
     let cfg = Config::for_level(level);
-    let (conv, variants) = run_all(&cfg, progress);
+    let Runs {
+        convergence: conv,
+        variants,
+        sensitivity,
+    } = run_all(&cfg, progress);
     let gates = gates(&conv);
     let header = [
         "a/dx",
         "variant",
         "walls",
+        "c₀ (m/s)",
         "α",
         "particles",
         "steps",
@@ -393,6 +466,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     let mut t = Table::new(header);
     conv.iter()
         .chain(&variants)
+        .chain(&sensitivity)
         .for_each(|r| table_row(&mut t, r));
     let mut body = String::from(
         "## Setup\n\nColumn a × 2a (a = 0.05715 m, n² = 2) at rest in a tank with a floor 8a long \
@@ -414,6 +488,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     );
     body += &t.to_markdown();
     body += &point_table(&conv);
+    body += &sensitivity_text(&conv, &sensitivity);
 
     let exp_f = experiment("front");
     let exp_h = experiment("height");
@@ -491,7 +566,11 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         gates,
         body,
         plots,
-        results: serde_json::json!({"convergence": conv, "variants": variants}),
+        results: serde_json::json!({
+            "convergence": conv,
+            "variants": variants,
+            "sensitivity": sensitivity
+        }),
         wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
