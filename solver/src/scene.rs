@@ -8,7 +8,7 @@
 use crate::approx::{ApproxKind, WeightingKind};
 use crate::kernel::KernelKind;
 use crate::math::Vector;
-use crate::physics::Material;
+use crate::physics::{Material, NegativePressure};
 use crate::run::Schedule;
 use crate::simulation::{FluidInit, Params, Simulation, Variant};
 use crate::walls::{Side, Slip, Wall, WallParticles, WallShape, WallTreatment};
@@ -142,6 +142,14 @@ pub struct MethodSection {
     /// (default 0, the paper's scheme); 0.1 damps the particle-scale modes of nodal integration.
     #[serde(default)]
     pub artificial_viscosity: f64,
+    /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use
+    /// (default 0, the paper's scheme); Antuono et al. (2010) use 0.1.
+    #[serde(default)]
+    pub density_diffusion: f64,
+    /// "keep" the tension of eq. 16 below ρ₀ (default, the paper's scheme) or "clip" it to
+    /// p = max(p, 0), a stabiliser the paper does not use.
+    #[serde(default)]
+    pub negative_pressure: NegativePressure,
 }
 
 pub use crate::mass::MassTreatment;
@@ -658,6 +666,9 @@ impl Scene {
         if !(m.artificial_viscosity.is_finite() && m.artificial_viscosity >= 0.0) {
             return err("method.artificial_viscosity", "must be ≥ 0");
         }
+        if !(m.density_diffusion.is_finite() && m.density_diffusion >= 0.0) {
+            return err("method.density_diffusion", "must be ≥ 0");
+        }
         positive("method.h_over_dx", m.h_over_dx)?;
         let support = m.h_over_dx * m.kernel.support();
         let need = min_support_dx(m.approximation);
@@ -824,6 +835,8 @@ impl Scene {
             dt_floor: self.run.dt_floor,
             domain,
             artificial_viscosity: self.method.artificial_viscosity,
+            density_diffusion: self.method.density_diffusion,
+            negative_pressure: self.method.negative_pressure,
             variant: self.variant(),
         };
         Ok(Simulation::new(params, fluid, wall_particles))

@@ -116,6 +116,7 @@ dx = 0.02
 approximation = "mls_linear"
 walls = "dummy"
 artificial_viscosity = 0.1
+density_diffusion = 0.1
 [material]
 preset = "water_20c"
 c0 = 20.0
@@ -134,7 +135,7 @@ fluid = "left"
 }
 
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
-/// linear MLS and classic SPH (whose passes form the kernel estimate from per-pair kernel
+/// with both stabilisers (artificial viscosity and density diffusion), linear MLS and classic SPH (whose passes form the kernel estimate from per-pair kernel
 /// values), 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so
 /// that the passes do split between threads.
 #[test]

@@ -87,7 +87,7 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         diagnostics: format!("{DIAGNOSTICS_HEADER}\n"),
     };
     eprintln!(
-        "galsph: {} — {} fluid + {} wall particles, dx = {} m, h = {} m, {}",
+        "galsph: {} — {} fluid + {} wall particles, dx = {:.6e} m, h = {:.6e} m, {}",
         path.display(),
         sim.n_fluid,
         sim.n_walls(),
@@ -166,6 +166,11 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         "status": status,
         "error": message,
         "variant": scene.variant(),
+        "stabilisers": {
+            "artificial_viscosity": scene.method.artificial_viscosity,
+            "density_diffusion": scene.method.density_diffusion,
+            "negative_pressure": scene.method.negative_pressure,
+        },
         "dx_m": sim.params.dx,
         "h_m": sim.params.h,
         "fluid_particles": sim.n_fluid,
@@ -214,11 +219,23 @@ fn write_last_good(writer: &mut Writer, sim: &Simulation, snap: &Snapshot) -> Re
 
 fn variant_line(scene: &Scene) -> String {
     let v = scene.variant();
-    format!(
+    let m = &scene.method;
+    let mut line = format!(
         "{} / {} ({}) / {} walls",
         v.kernel.name(),
         v.approximation.name(),
         v.weighting.name(),
         galsph::scene::scene_name(&v.walls)
-    )
+    );
+    // the stabilisers the paper does not use, where the scene asks for them
+    if m.artificial_viscosity > 0.0 {
+        line += &format!(" / artificial viscosity α = {}", m.artificial_viscosity);
+    }
+    if m.density_diffusion > 0.0 {
+        line += &format!(" / density diffusion δ = {}", m.density_diffusion);
+    }
+    if m.negative_pressure == galsph::physics::NegativePressure::Clip {
+        line += " / tension clipped";
+    }
+    line
 }

@@ -74,6 +74,31 @@ impl Material {
     }
 }
 
+/// What the scheme does with the tension (p < 0) that eq. 16 gives below ρ₀.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativePressure {
+    /// Keep it: eq. 16 as it stands, the paper's scheme.
+    #[default]
+    Keep,
+    /// Clip it: p = max(p, 0) wherever the scheme uses a pressure, a stabiliser the paper does
+    /// not use. Tension between a few particles of a splash pulls them together with nothing to
+    /// balance it (the tensile instability of SPH); a free-surface liquid has no tension to
+    /// carry anyway, so the clip costs a liquid at rest nothing (its pressure is ≥ 0).
+    Clip,
+}
+
+impl NegativePressure {
+    /// The least pressure the scheme uses (Pa): −∞ (kept) or 0 (clipped), so that
+    /// `p.max(floor)` is the pressure for either without a branch.
+    pub fn floor(self) -> f64 {
+        match self {
+            NegativePressure::Keep => f64::NEG_INFINITY,
+            NegativePressure::Clip => 0.0,
+        }
+    }
+}
+
 /// x^e, by repeated multiplication when e is a small whole number (γ = 7 in every scene we
 /// know of: an order of magnitude faster than `powf`, to within a few ulp of it), else `powf`.
 #[inline]

@@ -59,6 +59,18 @@ fn invalid_scenes_name_the_key() {
         ),
         (TANK.replace("dx = 0.05", "dx = \"fine\""), "invalid type"),
         (TANK.replace("dx = 0.05", "dx = -0.05"), "method.dx"),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nnegative_pressure = \"cut\""),
+            "unknown variant `cut`",
+        ),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nartificial_viscosity = -0.1"),
+            "method.artificial_viscosity",
+        ),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\ndensity_diffusion = -0.1"),
+            "method.density_diffusion",
+        ),
         (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
         (
             TANK.replace("dx = 0.05", "dx = 0.05\nh_over_dx = 0.6"),

@@ -43,9 +43,9 @@ use crate::kernel::KernelKind;
 use crate::mass::{CgBuffers, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbors::NeighborList;
-use crate::physics::Material;
+use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
-use step::{artificial_viscosity, step};
+use step::{artificial_viscosity, density_diffusion, step};
 use wall_state::{update_dummies, update_particle_walls};
 
 type V2 = Vector<2>;
@@ -94,6 +94,11 @@ pub struct Params {
     /// Monaghan's artificial viscosity α (–), a stabiliser the paper does not use (0 = off):
     /// a pair force on approaching neighbours, see [`crate::physics::add_artificial_viscosity`].
     pub artificial_viscosity: f64,
+    /// δ of the δ-SPH density diffusion (–), a stabiliser the paper does not use (0 = off):
+    /// see [`crate::physics::add_density_diffusion`].
+    pub density_diffusion: f64,
+    /// Tension kept (the paper's scheme) or clipped to zero.
+    pub negative_pressure: NegativePressure,
     pub variant: Variant,
 }
 
@@ -191,6 +196,8 @@ pub struct Simulation {
     vstar: Vec<V2>,
     drho: Vec<f64>,
     vhat: Vec<V2>,
+    /// ∇ρ at the fluid nodes (density diffusion only).
+    grad_rho: Vec<V2>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
     /// walls the only ones whose force can get the boundary-consistency correction (it is made
@@ -271,6 +278,7 @@ impl Simulation {
             vstar: vec![V2::zeros(); n],
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
+            grad_rho: Vec::new(),
             near_wall: vec![false; n_fluid],
             row_mass: Vec::new(),
             node_scratch: Vec::new(),
@@ -321,7 +329,8 @@ impl Simulation {
         (0..self.pos.len())
             .map(|i| {
                 if i < self.n_fluid || self.params.variant.walls == WallTreatment::Particle {
-                    self.params.material.pressure(self.rho[i])
+                    let floor = self.params.negative_pressure.floor();
+                    self.params.material.pressure(self.rho[i]).max(floor)
                 } else {
                     self.pressure[i]
                 }
@@ -397,6 +406,8 @@ type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) 
 type WallFn = fn(&mut Simulation);
 /// A pass that adds pair accelerations to the fluid particles' accelerations.
 type PairFn = fn(&Simulation, &mut [V2]);
+/// A pass that adds pair density rates to the fluid particles' density rates.
+type DensityFn = fn(&Simulation, &mut [f64]);
 
 /// Monomorphised pieces of a step, chosen once from the runtime variant.
 #[derive(Clone, Copy)]
@@ -406,6 +417,8 @@ struct Kernels {
     walls: WallFn,
     /// Monaghan's artificial viscosity, when the scene asks for it.
     artificial_viscosity: Option<PairFn>,
+    /// δ-SPH density diffusion, when the scene asks for it.
+    density_diffusion: Option<DensityFn>,
     /// The kernel pass of [`shapes::KernelEstimate`].
     radial: shapes::RadialFn,
     support: f64,
@@ -458,11 +471,14 @@ fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
     };
     let artificial_viscosity: Option<PairFn> = (params.artificial_viscosity > 0.0)
         .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
+    let density_diffusion: Option<DensityFn> = (params.density_diffusion > 0.0)
+        .then(|| crate::with_kernel!(v.kernel, K => density_diffusion::<K>));
     Kernels {
         step,
         shape,
         walls,
         artificial_viscosity,
+        density_diffusion,
         radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),
         support: v.kernel.support(),
     }

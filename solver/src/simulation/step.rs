@@ -9,7 +9,9 @@ use crate::kernel::Kernel;
 use crate::mass::{solve_consistent, MassOperator, MassTreatment};
 use crate::neighbors::CellGrid;
 use crate::par::{first_where, ROW_BLOCK};
-use crate::physics::{add_artificial_viscosity, cauchy_stress, PairNodes};
+use crate::physics::{
+    add_artificial_viscosity, add_density_diffusion, cauchy_stress, DiffusionNodes, PairNodes,
+};
 use rayon::prelude::*;
 
 /// Rebuilds the neighbour rows (support radius plus skin), and the transposed index when
@@ -66,6 +68,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     let radius = sim.kernels.support * h;
     let nf = sim.n_fluid;
     let m = sim.params.material;
+    let floor = sim.params.negative_pressure.floor();
     let g = sim.params.gravity;
 
     // 1. neighbours
@@ -133,7 +136,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
             .enumerate()
             .for_each(|(k, s)| {
                 let p = if k < nf || !W::QUADRATURE {
-                    m.pressure(rho[k])
+                    m.pressure(rho[k]).max(floor)
                 } else {
                     wall_p[k]
                 };
@@ -154,7 +157,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
             .enumerate()
             .for_each(|(k, p)| {
                 if k < nf || !W::QUADRATURE {
-                    *p = m.pressure(rho[k]);
+                    *p = m.pressure(rho[k]).max(floor);
                 }
             });
     }
@@ -313,6 +316,23 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
                 *vh = v;
             });
     }
+    if let Some(pass) = sim.kernels.density_diffusion {
+        // ∇ρ at the fluid nodes from this step's shape functions, for the gradient term
+        let (rho, shapes) = (&sim.rho, shapes!(sim));
+        sim.grad_rho.resize(nf, V2::zeros());
+        sim.grad_rho
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, g)| {
+                let (ri, mut sum) = (rho[i], V2::zeros());
+                S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
+                *g = sum;
+            });
+        let mut drho = std::mem::take(&mut sim.drho);
+        pass(sim, &mut drho[..nf]);
+        sim.drho = drho;
+    }
     sim.rho[..nf]
         .par_iter_mut()
         .zip(&sim.drho[..nf])
@@ -389,6 +409,20 @@ pub(super) fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) 
     };
     let p = &sim.params;
     add_artificial_viscosity::<K>(&nodes, &p.material, p.artificial_viscosity, p.h, acc);
+}
+
+/// The δ-SPH density-diffusion pass of kernel K over the current state and the nodal density
+/// gradients of this step.
+pub(super) fn density_diffusion<K: Kernel>(sim: &Simulation, drho: &mut [f64]) {
+    let nodes = DiffusionNodes {
+        positions: &sim.pos,
+        densities: &sim.rho,
+        volumes: &sim.vol,
+        gradients: &sim.grad_rho,
+        neighbours: &sim.nbrs,
+    };
+    let p = &sim.params;
+    add_density_diffusion::<K>(&nodes, p.density_diffusion, p.h, p.material.c0(), drho);
 }
 
 /// Replaces the lumped accelerations f_i / M_i of the force pass by the solution of the chosen

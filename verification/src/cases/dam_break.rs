@@ -4,6 +4,7 @@
 
 use crate::cases::STABILISER_ALPHA;
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::physics::NegativePressure;
 use galsph::scene::{scene_name, Scene};
 use galsph::simulation::Simulation;
 use galsph::walls::WallTreatment;
@@ -37,6 +38,10 @@ pub struct DamBreakCase {
     pub walls: WallTreatment,
     /// Monaghan's artificial viscosity α (0 = the paper's scheme, which blows up at impact).
     pub alpha: f64,
+    /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
+    pub delta: f64,
+    /// Tension kept (the paper's scheme) or clipped.
+    pub negative_pressure: NegativePressure,
 }
 
 pub const G: f64 = 9.81;
@@ -61,6 +66,8 @@ impl DamBreakCase {
             weighting,
             walls,
             alpha: STABILISER_ALPHA,
+            delta: 0.0,
+            negative_pressure: NegativePressure::Keep,
         }
     }
 
@@ -93,6 +100,8 @@ approximation = "{approx}"
 weighting = "{weighting}"
 walls = "{walls}"
 artificial_viscosity = {alpha}
+density_diffusion = {delta}
+negative_pressure = "{tension}"
 [material]
 preset = "water_20c"
 c0 = {c0}
@@ -111,6 +120,8 @@ slip = "free_slip"
             weighting = scene_name(&self.weighting),
             walls = scene_name(&self.walls),
             alpha = self.alpha,
+            delta = self.delta,
+            tension = scene_name(&self.negative_pressure),
             c0 = self.c0,
             h = N2 * a,
             dlo = -2.0 * a,

@@ -26,6 +26,8 @@ pub struct ColumnCase {
     pub walls: WallTreatment,
     /// Monaghan's artificial viscosity α (0 = the paper's scheme).
     pub alpha: f64,
+    /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
+    pub delta: f64,
 }
 
 impl ColumnCase {
@@ -48,6 +50,7 @@ impl ColumnCase {
             kernel,
             walls,
             alpha: STABILISER_ALPHA,
+            delta: 0.0,
         }
     }
 
@@ -71,6 +74,7 @@ kernel = "{kernel}"
 approximation = "{approx}"
 walls = "{walls}"
 artificial_viscosity = {alpha}
+density_diffusion = {delta}
 [material]
 rho0 = {rho0}
 c0 = {c0}
@@ -92,6 +96,7 @@ slip = "free_slip"
             approx = self.approximation.name(),
             walls = scene_name(&self.walls),
             alpha = self.alpha,
+            delta = self.delta,
             rho0 = self.rho0,
             c0 = self.c0,
             w = self.width,

@@ -12,6 +12,10 @@ pub mod uniform_pressure;
 /// ≈ 1 s) and blows up at wall impacts; the studies show it beside the stabilised runs.
 pub const STABILISER_ALPHA: f64 = 0.1;
 
+/// δ of the δ-SPH density diffusion in the studies' variant rows that show its effect (the value
+/// of Antuono et al. 2010). The gated configurations do not use it.
+pub const DIFFUSION_DELTA: f64 = 0.1;
+
 /// h/dx of the wall studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
 /// (quintic spline, truncated Gaussian), about the same neighbour count for both.
 pub fn h_over_dx(kernel: galsph::kernel::KernelKind) -> f64 {

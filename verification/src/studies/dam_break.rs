@@ -5,13 +5,15 @@ use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
     G,
 };
-use crate::cases::STABILISER_ALPHA;
+use crate::cases::{DIFFUSION_DELTA, STABILISER_ALPHA};
 use crate::report::{
     fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
 };
 use crate::studies::Progress;
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::physics::NegativePressure;
 use galsph::run::{run, Schedule};
+use galsph::scene::scene_name;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
 use std::time::Instant;
@@ -184,10 +186,12 @@ pub struct Runs {
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let say = |r: &DamRun| {
         progress(&format!(
-            "a/dx = {} c0 = {} α = {} {} {} {:?}: {} steps, {}",
+            "a/dx = {} c0 = {} α = {} δ = {} tension {:?} {} {} {:?}: {} steps, {}",
             r.case.resolution,
             r.case.c0,
             r.case.alpha,
+            r.case.delta,
+            r.case.negative_pressure,
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
@@ -223,6 +227,35 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         );
         say(&r);
         variants.push(r);
+        // the paper's scheme with δ-SPH density diffusion instead
+        let r = run_dam(
+            &DamBreakCase {
+                alpha: 0.0,
+                delta: DIFFUSION_DELTA,
+                ..primary(40)
+            },
+            cfg.tau_end,
+            cfg.outputs,
+            false,
+        );
+        say(&r);
+        variants.push(r);
+        // ... and with the tension clipped too, without and with the artificial viscosity
+        for alpha in [0.0, STABILISER_ALPHA] {
+            let r = run_dam(
+                &DamBreakCase {
+                    alpha,
+                    delta: DIFFUSION_DELTA,
+                    negative_pressure: NegativePressure::Clip,
+                    ..primary(40)
+                },
+                cfg.tau_end,
+                cfg.outputs,
+                false,
+            );
+            say(&r);
+            variants.push(r);
+        }
         for (approx, w, walls) in [
             (
                 ApproxKind::MlsLinear,
@@ -326,6 +359,8 @@ fn table_row(t: &mut Table, r: &DamRun) {
         format!("{:?}", r.case.walls).to_lowercase(),
         r.case.c0.to_string(),
         r.case.alpha.to_string(),
+        r.case.delta.to_string(),
+        scene_name(&r.case.negative_pressure),
         r.particles.to_string(),
         r.steps.to_string(),
         fmt_num(r.front_rms),
@@ -450,6 +485,8 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "walls",
         "c₀ (m/s)",
         "α",
+        "δ",
+        "tension",
         "particles",
         "steps",
         "front RMS (raw)",
@@ -474,7 +511,10 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), densities from eq. 17, h = 1.3 dx, cubic spline, \
          CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a stabiliser the paper \
          does not use, `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant \
-         row), blows up when the front runs along the floor. *Penetrations*: fluid particles behind a \
+         row), blows up when the front runs along the floor; the next variant rows give it \
+         δ-SPH density diffusion instead (δ = 0.1, `method.density_diffusion`, Antuono et al. \
+         2010), then also clip the tension of eq. 16 to zero (`method.negative_pressure = \
+         \"clip\"`), without and with α = 0.1. *Penetrations*: fluid particles behind a \
          wall line at an output; *wall corrections*: moves by the clearance constraint, a \
          safeguard not in the paper (a fluid particle closer than dx/4 to a wall line is put \
          back there and its velocity into the wall removed), per particle and step.\n\n\
@@ -504,11 +544,13 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     }];
     for r in conv.iter().chain(&variants) {
         let l = format!(
-            "{} {} {:?}, α = {}, a/dx = {}",
+            "{} {} {:?}, α = {}, δ = {}, tension {}, a/dx = {}",
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
             r.case.alpha,
+            r.case.delta,
+            scene_name(&r.case.negative_pressure),
             r.case.resolution
         );
         fcurves.push(Curve {

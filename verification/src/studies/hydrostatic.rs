@@ -3,6 +3,7 @@
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
+use crate::cases::DIFFUSION_DELTA;
 use crate::report::{
     fit_order, fmt_num, pressure_picture, Curve, Gate, Level, LogLogPlot, Plot, Series,
     StudyReport, Table, XyPlot,
@@ -174,9 +175,10 @@ pub fn run_all(
 ) -> (Vec<ColumnRun>, Vec<ColumnRun>, Option<ColumnRun>) {
     let report = |r: &ColumnRun, what: &str| {
         progress(&format!(
-            "{what} H/dx = {} α = {} {} {} {:?}: {} steps, {}",
+            "{what} H/dx = {} α = {} δ = {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
             r.case.alpha,
+            r.case.delta,
             r.case.approximation.name(),
             r.case.kernel.name(),
             r.case.walls,
@@ -211,6 +213,15 @@ pub fn run_all(
         report(&r, "variant (paper, α = 0)");
         r
     }];
+    // the paper's scheme with δ-SPH density diffusion instead
+    let case = ColumnCase {
+        alpha: 0.0,
+        delta: DIFFUSION_DELTA,
+        ..primary(40)
+    };
+    let r = run_column(&case, cfg.end_time, None, 20);
+    report(&r, "variant (α = 0, δ-SPH)");
+    variants.push(r);
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
@@ -308,6 +319,7 @@ fn row(t: &mut Table, r: &ColumnRun) {
         r.case.kernel.name().into(),
         format!("{:?}", r.case.walls).to_lowercase(),
         r.case.alpha.to_string(),
+        r.case.delta.to_string(),
         r.particles.to_string(),
         r.steps.to_string(),
         format!("{:.3}", r.end_time),
@@ -332,6 +344,7 @@ fn table() -> Table {
         "kernel",
         "walls",
         "α",
+        "δ",
         "particles",
         "steps",
         "t end (s)",
@@ -376,7 +389,10 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          stabiliser the paper does not use; `method.artificial_viscosity`): the paper's scheme, \
          α = 0 (first variant row), grows particle-scale velocity modes from the free surface \
          after about a second, earlier at finer resolution; the Galerkin operators with nodal \
-         integration do not see those modes, so only a pair term damps them. Pressure errors are relative to the exact profile (L2) or to \
+         integration do not see those modes, so only a pair term damps them. The second variant \
+         row replaces it by δ-SPH density diffusion (δ = 0.1, `method.density_diffusion`, \
+         Antuono et al. 2010), which damps the density noise instead. Pressure errors are \
+         relative to the exact profile (L2) or to \
          ρ₀gH (L∞); *interior* excludes particles within 2h of the walls and the surface. *Penetrations*: \
          fluid particles behind a wall line at an output; *wall corrections*: moves by the \
          clearance constraint, a safeguard not in the paper (a fluid particle that comes closer \
