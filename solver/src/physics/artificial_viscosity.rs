@@ -82,31 +82,22 @@ pub fn add_artificial_viscosity<K: Kernel>(
 mod tests {
     use super::*;
     use crate::kernel::CubicSpline;
+    use crate::physics::test_patch::{jittered_lattice, Rng, DX};
 
     /// A jittered 12 × 12 patch with random velocities, all nodes fluid.
     fn patch() -> (Vec<V2>, Vec<V2>, Vec<f64>, Vec<f64>, NeighborList, f64) {
-        let (n, dx) = (12, 0.1);
-        let h = 1.3 * dx;
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rnd = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let mut pos = Vec::new();
-        let mut vel = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                pos.push(V2::new(
-                    (i as f64 + 0.3 * rnd()) * dx,
-                    (j as f64 + 0.3 * rnd()) * dx,
-                ));
-                vel.push(V2::new(rnd(), rnd()));
-            }
-        }
-        let rho: Vec<f64> = (0..n * n).map(|_| 1000.0 * (1.0 + 0.01 * rnd())).collect();
-        let mass: Vec<f64> = rho.iter().map(|r| r * dx * dx).collect();
+        let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
+        let pos = jittered_lattice(&mut rng);
+        let vel: Vec<V2> = pos
+            .iter()
+            .map(|_| V2::new(rng.next(), rng.next()))
+            .collect();
+        let rho: Vec<f64> = pos
+            .iter()
+            .map(|_| 1000.0 * (1.0 + 0.01 * rng.next()))
+            .collect();
+        let mass: Vec<f64> = rho.iter().map(|r| r * DX * DX).collect();
+        let h = 1.3 * DX;
         let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
         (pos, vel, rho, mass, nbrs, h)
     }

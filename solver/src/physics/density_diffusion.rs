@@ -84,29 +84,14 @@ pub fn add_density_diffusion<K: Kernel>(
 mod tests {
     use super::*;
     use crate::kernel::CubicSpline;
+    use crate::physics::test_patch::{jittered_lattice, Rng, DX};
 
     /// A jittered 12 × 12 patch of fluid nodes with densities `rho(x)`.
     fn patch(rho: impl Fn(V2) -> f64) -> (Vec<V2>, Vec<f64>, Vec<f64>, NeighborList, f64) {
-        let (n, dx) = (12, 0.1);
-        let h = 1.3 * dx;
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rnd = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let mut pos = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                pos.push(V2::new(
-                    (i as f64 + 0.3 * rnd()) * dx,
-                    (j as f64 + 0.3 * rnd()) * dx,
-                ));
-            }
-        }
+        let pos = jittered_lattice(&mut Rng::new(0x2545_f491_4f6c_dd1d));
         let rho: Vec<f64> = pos.iter().map(|&x| rho(x)).collect();
-        let vol = vec![dx * dx; pos.len()];
+        let vol = vec![DX * DX; pos.len()];
+        let h = 1.3 * DX;
         let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
         (pos, rho, vol, nbrs, h)
     }

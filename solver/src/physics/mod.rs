@@ -11,3 +11,39 @@ pub use artificial_viscosity::{add_artificial_viscosity, PairNodes};
 pub use density_diffusion::{add_density_diffusion, DiffusionNodes};
 pub use eos::{Material, NegativePressure};
 pub use stress::{cauchy_stress, deviatoric_rate};
+
+/// Seeded inputs for the tests of the pair terms.
+#[cfg(test)]
+pub(crate) mod test_patch {
+    use crate::math::Vector;
+
+    /// Lattice spacing of [`jittered_lattice`] (m).
+    pub const DX: f64 = 0.1;
+
+    /// A linear congruential generator, uniform on [−½, ½).
+    pub struct Rng(u64);
+
+    impl Rng {
+        pub fn new(seed: u64) -> Self {
+            Self(seed)
+        }
+        pub fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// A 12 × 12 lattice of spacing [`DX`], each node moved by up to ±15 % of it.
+    pub fn jittered_lattice(rng: &mut Rng) -> Vec<Vector<2>> {
+        let n = 12;
+        (0..n * n)
+            .map(|k| {
+                let (i, j) = ((k % n) as f64, (k / n) as f64);
+                Vector::<2>::new((i + 0.3 * rng.next()) * DX, (j + 0.3 * rng.next()) * DX)
+            })
+            .collect()
+    }
+}

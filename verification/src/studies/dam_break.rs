@@ -215,46 +215,28 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         .collect();
     let (mut variants, mut sensitivity) = (Vec::new(), Vec::new());
     if cfg.resolutions.len() > 1 {
-        // the paper's scheme, without the stabiliser
-        let r = run_dam(
-            &DamBreakCase {
-                alpha: 0.0,
-                ..primary(40)
-            },
-            cfg.tau_end,
-            cfg.outputs,
-            false,
-        );
-        say(&r);
-        variants.push(r);
-        // the paper's scheme with δ-SPH density diffusion instead
-        let r = run_dam(
-            &DamBreakCase {
-                alpha: 0.0,
-                delta: DIFFUSION_DELTA,
-                ..primary(40)
-            },
-            cfg.tau_end,
-            cfg.outputs,
-            false,
-        );
-        say(&r);
-        variants.push(r);
-        // ... and with the tension clipped too, without and with the artificial viscosity
-        for alpha in [0.0, STABILISER_ALPHA] {
-            let r = run_dam(
-                &DamBreakCase {
-                    alpha,
-                    delta: DIFFUSION_DELTA,
-                    negative_pressure: NegativePressure::Clip,
-                    ..primary(40)
-                },
-                cfg.tau_end,
-                cfg.outputs,
-                false,
-            );
+        let at_40 = |case: DamBreakCase| {
+            let r = run_dam(&case, cfg.tau_end, cfg.outputs, false);
             say(&r);
-            variants.push(r);
+            r
+        };
+        let base = primary(40);
+        // the paper's scheme without the stabiliser, with δ-SPH density diffusion instead, with
+        // the tension clipped too, and with all three stabilisers
+        let keep = NegativePressure::Keep;
+        let clip = NegativePressure::Clip;
+        for (alpha, delta, negative_pressure) in [
+            (0.0, 0.0, keep),
+            (0.0, DIFFUSION_DELTA, keep),
+            (0.0, DIFFUSION_DELTA, clip),
+            (STABILISER_ALPHA, DIFFUSION_DELTA, clip),
+        ] {
+            variants.push(at_40(DamBreakCase {
+                alpha,
+                delta,
+                negative_pressure,
+                ..base
+            }));
         }
         for (approx, w, walls) in [
             (
@@ -273,24 +255,10 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 WallTreatment::Particle,
             ),
         ] {
-            let r = run_dam(
-                &DamBreakCase::standard(40, approx, w, walls),
-                cfg.tau_end,
-                cfg.outputs,
-                false,
-            );
-            say(&r);
-            variants.push(r);
+            variants.push(at_40(DamBreakCase::standard(40, approx, w, walls)));
         }
         for (c0, alpha) in SENSITIVITY {
-            let case = DamBreakCase {
-                c0,
-                alpha,
-                ..primary(40)
-            };
-            let r = run_dam(&case, cfg.tau_end, cfg.outputs, false);
-            say(&r);
-            sensitivity.push(r);
+            sensitivity.push(at_40(DamBreakCase { c0, alpha, ..base }));
         }
     }
     Runs {
