@@ -47,6 +47,9 @@ pub struct DamRun {
     /// Z at T = 2.
     pub front_at_t2: f64,
     pub penetrations: usize,
+    /// The least fluid density at any output over ρ₀ (how far spray expands, which a clipped
+    /// tension no longer resists).
+    pub rho_min_ratio: f64,
     /// Four instants, for the pictures.
     #[serde(skip)]
     pub snapshots: Vec<Picture>,
@@ -61,6 +64,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
     let mut sim = case.build();
     let t_end = tau_end / (G / case.a).sqrt();
     let (mut fr, mut he, mut snaps, mut pen) = (Vec::new(), Vec::new(), Vec::new(), 0usize);
+    let mut rho_min = f64::INFINITY;
     let schedule = Schedule {
         end_time: t_end,
         output_interval: t_end / outputs as f64,
@@ -90,6 +94,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
                         .collect(),
                 ));
             }
+            rho_min = s.rho[..s.n_fluid].iter().fold(rho_min, |a, &r| a.min(r));
             count += 1;
             Ok::<(), String>(())
         },
@@ -120,6 +125,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
         height_rms,
         height_max,
         penetrations: pen,
+        rho_min_ratio: rho_min / sim.params.material.rho0,
         snapshots: snaps,
         wall_corrections: sim.wall_corrections,
         wall_seconds: start.elapsed().as_secs_f64(),
@@ -339,6 +345,7 @@ fn table_row(t: &mut Table, r: &DamRun) {
         fmt_num(r.height_max),
         fmt_num(r.front_at_t2),
         r.penetrations.to_string(),
+        format!("{:.3}", r.rho_min_ratio),
         r.wall_corrections.to_string(),
         r.failure
             .clone()
@@ -465,6 +472,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         "height max",
         "Z(T = 2)",
         "penetrations",
+        "ρ min / ρ₀",
         "wall corrections",
         "status",
     ];
@@ -482,7 +490,9 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
          row), blows up when the front runs along the floor; the next variant rows give it \
          δ-SPH density diffusion instead (δ = 0.1, `method.density_diffusion`, Antuono et al. \
          2010), then also clip the tension of eq. 16 to zero (`method.negative_pressure = \
-         \"clip\"`), without and with α = 0.1. *Penetrations*: fluid particles behind a \
+         \"clip\"`), without and with α = 0.1. *ρ min / ρ₀*: the least fluid density at any \
+         output; with the tension clipped nothing resists the expansion of splashed particles, \
+         and it falls further. *Penetrations*: fluid particles behind a \
          wall line at an output; *wall corrections*: moves by the clearance constraint, a \
          safeguard not in the paper (a fluid particle closer than dx/4 to a wall line is put \
          back there and its velocity into the wall removed), per particle and step.\n\n\
