@@ -10,7 +10,8 @@
 //!    with a singular moment matrix falls back to Shepard functions and is counted
 //!    ([`Simulation::fallback_rows`]); classic SPH with lumped masses stores only the kernel
 //!    values of each pair instead (module `shapes`);
-//! 4. pressure p_k (eq. 16) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
+//! 4. pressure p_k (eq. 16; clipped to p ≥ 0 where the scene asks, `method.negative_pressure`,
+//!    here and in the wall extrapolation) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
 //!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
 //!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
@@ -22,7 +23,9 @@
 //!    not use, [`crate::physics::add_artificial_viscosity`]);
 //! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
 //! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
-//!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35); x^{k+1} = x^k + Δt^{k+1} v̂_i with
+//!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35), plus, when the scene asks for it, the
+//!    δ-SPH density diffusion at ρ^k (a term the paper does not use,
+//!    [`crate::physics::add_density_diffusion`]); x^{k+1} = x^k + Δt^{k+1} v̂_i with
 //!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36); with walls, a particle that came closer than dx/4 to a
 //!    wall line is put back and its velocity towards the wall removed (a counted safeguard the
 //!    paper does not state, [`Simulation::wall_corrections`]).
