@@ -135,9 +135,10 @@ fluid = "left"
 }
 
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
-/// with both stabilisers (artificial viscosity and density diffusion), linear MLS and classic SPH (whose passes form the kernel estimate from per-pair kernel
-/// values), 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so
-/// that the passes do split between threads.
+/// with both pair stabilisers (artificial viscosity and density diffusion), linear MLS and
+/// classic SPH (whose passes form the kernel estimate from per-pair kernel values), 600 fluid
+/// particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the passes do
+/// split between threads.
 #[test]
 fn one_two_and_three_threads_give_bitwise_identical_states() {
     for (walls, approximation) in [

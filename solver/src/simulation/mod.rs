@@ -10,13 +10,13 @@
 //!    with a singular moment matrix falls back to Shepard functions and is counted
 //!    ([`Simulation::fallback_rows`]); classic SPH with lumped masses stores only the kernel
 //!    values of each pair instead (module `shapes`);
-//! 4. pressure p_k (eq. 16; clipped to p ≥ 0 where the scene asks, `method.negative_pressure`,
-//!    here and in the wall extrapolation) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
-//!    velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
+//! 4. pressure p_k (eq. 16; clipped to p ≥ 0 where the scene asks, [`Params::pressure`], here
+//!    and in the wall extrapolation) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k
+//!    (eq. 14–15) with the velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
 //!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
-//!    neighbour index (classic SPH: from node i's own row, W being even), body force Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary
-//!    term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
+//!    neighbour index (classic SPH: from node i's own row, W being even), body force
+//!    Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
 //!    (a uniform pressure gives no force); a_i = f_i / M_i (lumped physical masses) or the
 //!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
 //!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
@@ -103,6 +103,18 @@ pub struct Params {
     /// Tension kept (the paper's scheme) or clipped to zero.
     pub negative_pressure: NegativePressure,
     pub variant: Variant,
+}
+
+impl Params {
+    /// The pressure (Pa) the scheme uses at density ρ (kg/m³): eq. 16, clipped at zero where
+    /// the scene asks (`negative_pressure`). Every pass that turns a density into a pressure
+    /// goes through here.
+    #[inline]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        self.material
+            .pressure(rho)
+            .max(self.negative_pressure.floor())
+    }
 }
 
 /// The initial fluid particles.
@@ -332,8 +344,7 @@ impl Simulation {
         (0..self.pos.len())
             .map(|i| {
                 if i < self.n_fluid || self.params.variant.walls == WallTreatment::Particle {
-                    let floor = self.params.negative_pressure.floor();
-                    self.params.material.pressure(self.rho[i]).max(floor)
+                    self.params.pressure(self.rho[i])
                 } else {
                     self.pressure[i]
                 }

@@ -68,7 +68,6 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     let radius = sim.kernels.support * h;
     let nf = sim.n_fluid;
     let m = sim.params.material;
-    let floor = sim.params.negative_pressure.floor();
     let g = sim.params.gravity;
 
     // 1. neighbours
@@ -128,7 +127,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
             });
     }
     if VISCOUS {
-        let (rho, vstar, wall_p) = (&sim.rho, &sim.vstar, &sim.pressure);
+        let (params, rho, vstar, wall_p) = (&sim.params, &sim.rho, &sim.vstar, &sim.pressure);
         let mu = m.mu;
         sim.stress
             .par_iter_mut()
@@ -136,7 +135,7 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
             .enumerate()
             .for_each(|(k, s)| {
                 let p = if k < nf || !W::QUADRATURE {
-                    m.pressure(rho[k]).max(floor)
+                    params.pressure(rho[k])
                 } else {
                     wall_p[k]
                 };
@@ -150,14 +149,14 @@ pub(super) fn step<W: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     } else {
         // σ = −p I: the force pass needs only p, one number per node instead of a tensor
         // (dummy walls keep the extrapolated pressure they already hold)
-        let rho = &sim.rho;
+        let (params, rho) = (&sim.params, &sim.rho);
         sim.pressure
             .par_iter_mut()
             .with_min_len(ROW_BLOCK)
             .enumerate()
             .for_each(|(k, p)| {
                 if k < nf || !W::QUADRATURE {
-                    *p = m.pressure(rho[k]).max(floor);
+                    *p = params.pressure(rho[k]);
                 }
             });
     }

@@ -66,7 +66,7 @@ fn extrapolate_to_walls<K: Kernel>(
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     let m = sim.params.material;
-    let floor = sim.params.negative_pressure.floor();
+    let params = &sim.params;
     let g = sim.params.gravity;
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
@@ -84,7 +84,7 @@ fn extrapolate_to_walls<K: Kernel>(
                 let r = pos[w] - pos[f];
                 let wk = kernel.value(&r);
                 sw += wk;
-                sp += m.pressure(rho_f[f]).max(floor) * wk;
+                sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
             }
