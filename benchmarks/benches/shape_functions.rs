@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use galsph::approx::{Linear, Mls, Quadratic, VolumeWeight};
 use galsph::kernel::CubicSpline;
-use galsph::{Approximation, Cloud, Kernel, NeighborList, ShapeFunctions};
+use galsph::{Approximation, Cloud, Kernel, NeighbourList, ShapeFunctions};
 use galsph_bench::{jittered_cloud, pool};
 use std::hint::black_box;
 
@@ -32,7 +32,9 @@ fn neighbours(c: &mut Criterion) {
             g.bench_with_input(
                 BenchmarkId::new(format!("cell_list/{threads}t"), n),
                 &n,
-                |b, _| b.iter(|| p.install(|| black_box(NeighborList::of_particles(&pts, radius)))),
+                |b, _| {
+                    b.iter(|| p.install(|| black_box(NeighbourList::of_particles(&pts, radius))))
+                },
             );
         }
         if n == SIZES[0] {
@@ -60,7 +62,7 @@ fn shape_pass<A: Approximation<2>>(c: &mut Criterion, name: &str, support_dx: f6
         let (pts, vols, dx) = jittered_cloud(n);
         let radius = support_dx * dx;
         let h = radius / CubicSpline::SUPPORT;
-        let nbrs = NeighborList::of_particles(&pts, radius);
+        let nbrs = NeighbourList::of_particles(&pts, radius);
         let cloud = Cloud {
             positions: &pts,
             volumes: &vols,

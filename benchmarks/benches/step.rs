@@ -3,13 +3,14 @@
 //! thread and all threads. Throughput is particle-steps per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use galsph::approx::ApproxKind;
 use galsph_bench::{pool, rotating_drop};
 
 fn step(c: &mut Criterion) {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
-    for approx in ["classic_sph", "mls_linear"] {
-        let mut g = c.benchmark_group(format!("step/{approx}"));
+    for approx in [ApproxKind::ClassicSph, ApproxKind::MlsLinear] {
+        let mut g = c.benchmark_group(format!("step/{}", approx.name()));
         g.sample_size(10);
         for n in [10_000, 100_000] {
             for &t in &threads {

@@ -1,5 +1,9 @@
 //! Shared setup for the criterion benches: seeded inputs built outside the timed closures.
 
+use galsph::approx::ApproxKind;
+use galsph::scene::{
+    FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
+};
 use galsph::Vector;
 use galsph_verify::cases::cloud::{unit_square, Placement};
 
@@ -30,32 +34,29 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
 /// A 2D drop of about `particles` particles in rigid rotation (1 rad/s), no gravity, no walls:
 /// a flow that moves the particles (so neighbour lists are rebuilt as in a real run) without
 /// ever becoming violent, for timing whole steps.
-pub fn rotating_drop(particles: usize, approximation: &str) -> galsph::simulation::Simulation {
+pub fn rotating_drop(
+    particles: usize,
+    approximation: ApproxKind,
+) -> galsph::simulation::Simulation {
     let radius = 1.0;
     let dx = (std::f64::consts::PI * radius * radius / particles as f64).sqrt();
-    let text = format!(
-        r#"
-gravity = [0.0, 0.0]
-[run]
-end_time = 1.0
-output_interval = 1.0
-[method]
-dx = {dx}
-h_over_dx = 1.3
-approximation = "{approximation}"
-[material]
-rho0 = 1000.0
-c0 = 20.0
-mu = 0.0
-[[fluid]]
-shape = "circle"
-centre = [0.0, 0.0]
-radius = {radius}
-initial_density = "reference"
-velocity_gradient = [[0.0, -1.0], [1.0, 0.0]]
-"#
-    );
-    galsph::scene::Scene::from_toml(&text)
-        .and_then(|s| s.build())
-        .expect("bench scene is valid")
+    let method = MethodSection {
+        h_over_dx: 1.3,
+        approximation,
+        ..MethodSection::new(dx)
+    };
+    let drop = FluidRegion {
+        initial_density: Some(InitialDensity::Reference),
+        velocity_gradient: [[0.0, -1.0], [1.0, 0.0]],
+        ..FluidRegion::circle([0.0, 0.0], radius)
+    };
+    Scene::new(
+        RunSection::new(1.0, 1.0),
+        method,
+        MaterialSection::new(1000.0, 20.0, 0.0),
+    )
+    .with_gravity([0.0, 0.0])
+    .with_fluid(drop)
+    .build()
+    .expect("bench scene is valid")
 }

@@ -25,7 +25,7 @@
 //! number of threads.
 
 use crate::math::Vector;
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -62,7 +62,7 @@ pub const CG_MAX_ITERATIONS: usize = 500;
 
 /// The shape functions and quadrature of one step, as the mass matrix reads them.
 pub struct MassOperator<'a> {
-    pub neighbours: &'a NeighborList,
+    pub neighbours: &'a NeighbourList,
     /// `transpose[t]` for the entry t = (row i, neighbour k): the slot of i in row k.
     pub transpose: &'a [u32],
     /// N_j(x_k) per pair, aligned with `neighbours`.
@@ -250,12 +250,12 @@ mod tests {
     use super::*;
     use crate::approx::{Cloud, Linear, Mls, ShapeFunctions, VolumeWeight};
     use crate::kernel::CubicSpline;
-    use crate::neighbors::CellGrid;
+    use crate::neighbours::CellGrid;
     use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
 
     /// A jittered 14 × 14 patch with MLS linear shape functions and its transposed index.
-    fn patch() -> (NeighborList, Vec<u32>, ShapeFunctions<2>, Vec<f64>) {
+    fn patch() -> (NeighbourList, Vec<u32>, ShapeFunctions<2>, Vec<f64>) {
         let (n, dx) = (14, 0.1);
         let mut rng = Pcg64::seed_from_u64(7);
         let pos: Vec<V2> = (0..n * n)
@@ -269,7 +269,7 @@ mod tests {
         let vol = vec![dx * dx; pos.len()];
         let h = 1.3 * dx;
         let grid = CellGrid::new(&pos, 2.0 * h);
-        let nbrs = NeighborList::query(&grid, &pos, 2.0 * h);
+        let nbrs = NeighbourList::query(&grid, &pos, 2.0 * h);
         let cloud = Cloud {
             positions: &pos,
             volumes: &vol,

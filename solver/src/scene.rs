@@ -10,7 +10,7 @@ use crate::kernel::KernelKind;
 use crate::math::Vector;
 use crate::physics::{Material, NegativePressure};
 use crate::run::Schedule;
-use crate::simulation::{FluidInit, Params, Simulation, Variant};
+use crate::simulation::{FluidInit, Params, Safeguards, Simulation, Variant};
 use crate::walls::{Side, Slip, Wall, WallParticles, WallShape, WallTreatment};
 use serde::{Deserialize, Serialize};
 
@@ -67,7 +67,7 @@ pub mod defaults {
 }
 
 /// A whole scene file.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Free text shown in outputs.
@@ -85,10 +85,14 @@ pub struct Scene {
     /// Walls, `[[wall]]` tables.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallSpec>,
+    /// `[safeguards]`: the safeguards the paper does not have, each `true` (on, the default) or
+    /// `false` (see `galsph::simulation::safeguards`).
+    #[serde(default)]
+    pub safeguards: Safeguards,
 }
 
 /// `[run]`: time span and outputs.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
     /// End time (s), > 0.
@@ -107,7 +111,7 @@ pub struct RunSection {
 }
 
 /// An axis-aligned box (m).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     pub min: [f64; 2],
@@ -115,7 +119,7 @@ pub struct BoxSpec {
 }
 
 /// `[method]`: the discretisation and the variant.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MethodSection {
     /// Particle spacing (m), > 0.
@@ -155,7 +159,7 @@ pub struct MethodSection {
 pub use crate::mass::MassTreatment;
 
 /// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSection {
     /// "water_10c", "water_15c", "water_20c", "water_25c" or "water_30c": ρ₀, μ and the
@@ -177,7 +181,7 @@ pub struct MaterialSection {
 
 /// A `[[fluid]]` region. Keys by shape: rectangle `min`, `max`; circle `centre`, `radius`;
 /// ellipse `centre`, `semi_axes`; polygon `points`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidRegion {
     pub shape: RegionShape,
@@ -220,7 +224,7 @@ pub enum InitialDensity {
 /// A `[[wall]]`. Keys by shape: polyline `points` and `fluid` = "left"/"right" (side of travel);
 /// arc `centre`, `radius`, `start_deg`, `end_deg`, `fluid` = "inside"/"outside"; circle
 /// `centre`, `radius`, `fluid` = "inside"/"outside".
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
     pub shape: WallKind,
@@ -240,6 +244,190 @@ pub enum WallKind {
     Polyline,
     Arc,
     Circle,
+}
+
+/// Typed construction of scenes in code (the cases of the verification crate, tests, benches):
+/// the required values as arguments, every optional key at the default a scene file gets when
+/// it leaves the key out (tested against the parser), and struct-update syntax for the rest,
+/// e.g. `MethodSection { kernel, ..MethodSection::new(dx) }`.
+impl Scene {
+    /// A scene with the three required sections, gravity at its default, and no fluid, walls
+    /// or name yet.
+    pub fn new(run: RunSection, method: MethodSection, material: MaterialSection) -> Self {
+        Self {
+            name: None,
+            run,
+            method,
+            material,
+            gravity: defaults::GRAVITY,
+            fluids: Vec::new(),
+            walls: Vec::new(),
+            safeguards: Safeguards::default(),
+        }
+    }
+
+    /// The same scene with gravity g (m/s²).
+    pub fn with_gravity(mut self, g: [f64; 2]) -> Self {
+        self.gravity = g;
+        self
+    }
+
+    /// The same scene with one more `[[fluid]]` region.
+    pub fn with_fluid(mut self, region: FluidRegion) -> Self {
+        self.fluids.push(region);
+        self
+    }
+
+    /// The same scene with one more `[[wall]]`.
+    pub fn with_wall(mut self, wall: WallSpec) -> Self {
+        self.walls.push(wall);
+        self
+    }
+}
+
+impl RunSection {
+    /// End time and output interval (s); CFL, Δt floor and domain at their defaults.
+    pub fn new(end_time: f64, output_interval: f64) -> Self {
+        Self {
+            end_time,
+            output_interval,
+            cfl: defaults::CFL,
+            dt_floor: defaults::DT_FLOOR,
+            domain: None,
+        }
+    }
+}
+
+impl MethodSection {
+    /// Particle spacing dx (m); every other key at its default (the paper's scheme).
+    pub fn new(dx: f64) -> Self {
+        Self {
+            dx,
+            h_over_dx: defaults::H_OVER_DX,
+            kernel: defaults::KERNEL,
+            approximation: defaults::APPROXIMATION,
+            weighting: defaults::WEIGHTING,
+            mass: MassTreatment::default(),
+            walls: defaults::WALLS,
+            artificial_viscosity: 0.0,
+            density_diffusion: 0.0,
+            negative_pressure: NegativePressure::default(),
+        }
+    }
+}
+
+impl MaterialSection {
+    /// Explicit ρ₀ (kg/m³), sound speed c₀ (m/s) and viscosity μ (Pa·s), γ at its default.
+    pub fn new(rho0: f64, c0: f64, mu: f64) -> Self {
+        Self {
+            rho0: Some(rho0),
+            c0: Some(c0),
+            mu: Some(mu),
+            gamma: defaults::GAMMA,
+            ..Self::default()
+        }
+    }
+
+    /// A water preset ("water_20c", …) with its sound speed replaced by c₀ (m/s).
+    pub fn preset(name: &str, c0: f64) -> Self {
+        Self {
+            preset: Some(name.into()),
+            c0: Some(c0),
+            gamma: defaults::GAMMA,
+            ..Self::default()
+        }
+    }
+}
+
+impl FluidRegion {
+    fn of_shape(shape: RegionShape) -> Self {
+        Self {
+            shape,
+            min: None,
+            max: None,
+            centre: None,
+            radius: None,
+            semi_axes: None,
+            points: None,
+            velocity: [0.0; 2],
+            velocity_gradient: [[0.0; 2]; 2],
+            surface_level: None,
+            initial_density: None,
+        }
+    }
+
+    /// A rectangle from `min` to `max` (m), at rest.
+    pub fn rectangle(min: [f64; 2], max: [f64; 2]) -> Self {
+        Self {
+            min: Some(min),
+            max: Some(max),
+            ..Self::of_shape(RegionShape::Rectangle)
+        }
+    }
+
+    /// A circle (m), at rest.
+    pub fn circle(centre: [f64; 2], radius: f64) -> Self {
+        Self {
+            centre: Some(centre),
+            radius: Some(radius),
+            ..Self::of_shape(RegionShape::Circle)
+        }
+    }
+
+    /// An ellipse with semi-axes along x and y (m), at rest.
+    pub fn ellipse(centre: [f64; 2], semi_axes: [f64; 2]) -> Self {
+        Self {
+            centre: Some(centre),
+            semi_axes: Some(semi_axes),
+            ..Self::of_shape(RegionShape::Ellipse)
+        }
+    }
+
+    /// A polygon through `points` (m), at rest.
+    pub fn polygon(points: Vec<[f64; 2]>) -> Self {
+        Self {
+            points: Some(points),
+            ..Self::of_shape(RegionShape::Polygon)
+        }
+    }
+}
+
+impl WallSpec {
+    fn of_shape(shape: WallKind, fluid: Side) -> Self {
+        Self {
+            shape,
+            points: None,
+            centre: None,
+            radius: None,
+            start_deg: None,
+            end_deg: None,
+            fluid,
+            slip: Slip::default(),
+        }
+    }
+
+    /// A polyline through `points` (m) with the fluid on side `fluid` of travel.
+    pub fn polyline(points: Vec<[f64; 2]>, fluid: Side) -> Self {
+        Self {
+            points: Some(points),
+            ..Self::of_shape(WallKind::Polyline, fluid)
+        }
+    }
+
+    /// A full circle (m) with the fluid inside or outside.
+    pub fn circle(centre: [f64; 2], radius: f64, fluid: Side) -> Self {
+        Self {
+            centre: Some(centre),
+            radius: Some(radius),
+            ..Self::of_shape(WallKind::Circle, fluid)
+        }
+    }
+
+    /// The same wall with slip condition `slip`.
+    pub fn with_slip(mut self, slip: Slip) -> Self {
+        self.slip = slip;
+        self
+    }
 }
 
 /// How a scene file spells an enum value (`WallTreatment::Dummy` → `dummy`): serde's own
@@ -837,6 +1025,7 @@ impl Scene {
             artificial_viscosity: self.method.artificial_viscosity,
             density_diffusion: self.method.density_diffusion,
             negative_pressure: self.method.negative_pressure,
+            safeguards: self.safeguards,
             variant: self.variant(),
         };
         Ok(Simulation::new(params, fluid, wall_particles))

@@ -1,39 +1,47 @@
 //! The Galerkin step: conservation of linear momentum by the MLS internal forces, rest states,
 //! and bitwise determinism across thread counts.
 
-use galsph::scene::Scene;
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::mass::MassTreatment;
+use galsph::scene::{
+    FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
+};
 use galsph::simulation::Simulation;
+use galsph::walls::{Side, Slip, WallTreatment};
 use galsph::Vector;
 
-fn drop_scene(approximation: &str, weighting: &str) -> String {
-    let h_over_dx = if approximation == "mls_quadratic" {
-        1.6
-    } else {
-        1.3
+/// A viscous elliptical patch without gravity or walls, moving with a uniform velocity plus a
+/// linear field.
+fn drop_scene(approximation: ApproxKind, weighting: WeightingKind) -> Scene {
+    let method = MethodSection {
+        h_over_dx: if approximation == ApproxKind::MlsQuadratic {
+            1.6
+        } else {
+            1.3
+        },
+        approximation,
+        weighting,
+        ..MethodSection::new(0.1)
     };
-    format!(
-        r#"
-gravity = [0.0, 0.0]
-[run]
-end_time = 1.0
-output_interval = 0.1
-[method]
-dx = 0.1
-h_over_dx = {h_over_dx}
-approximation = "{approximation}"
-weighting = "{weighting}"
-[material]
-rho0 = 1000.0
-c0 = 100.0
-mu = 0.05
-[[fluid]]
-shape = "ellipse"
-centre = [0.1, -0.2]
-semi_axes = [1.0, 0.7]
-velocity = [0.3, -0.2]
-velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]
-"#
+    Scene::new(
+        RunSection::new(1.0, 0.1),
+        method,
+        MaterialSection::new(1000.0, 100.0, 0.05),
     )
+    .with_gravity([0.0, 0.0])
+    .with_fluid(FluidRegion {
+        velocity: [0.3, -0.2],
+        velocity_gradient: [[-2.0, 1.0], [0.5, 2.0]],
+        ..FluidRegion::ellipse([0.1, -0.2], [1.0, 0.7])
+    })
+}
+
+/// The same patch at rest.
+fn drop_at_rest() -> Scene {
+    let mut s = drop_scene(ApproxKind::MlsLinear, WeightingKind::Volume);
+    s.fluids[0].velocity = [0.0; 2];
+    s.fluids[0].velocity_gradient = [[0.0; 2]; 2];
+    s
 }
 
 /// Σ_i M_i a_i = Σ_k σ_k V_k Σ_i ∇N_i(x_k) = 0 because Σ_i ∇N_i = 0 (eq. 32): the MLS
@@ -41,16 +49,15 @@ velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]
 /// density field is perturbed so that the pressure is far from uniform.
 #[test]
 fn mls_internal_forces_conserve_linear_momentum() {
+    use ApproxKind::*;
+    use WeightingKind::*;
     for (approx, weighting) in [
-        ("mls_linear", "kernel"),
-        ("mls_linear", "volume"),
-        ("mls_quadratic", "volume"),
-        ("corrected_sph", "volume"),
+        (MlsLinear, Kernel),
+        (MlsLinear, Volume),
+        (MlsQuadratic, Volume),
+        (CorrectedSph, Volume),
     ] {
-        let mut sim = Scene::from_toml(&drop_scene(approx, weighting))
-            .unwrap()
-            .build()
-            .unwrap();
+        let mut sim = drop_scene(approx, weighting).build().unwrap();
         for i in 0..sim.n_fluid {
             let x = sim.pos[i];
             sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
@@ -64,7 +71,7 @@ fn mls_internal_forces_conserve_linear_momentum() {
         let tol = 64.0 * f64::EPSILON * scale * (sim.n_fluid as f64).sqrt();
         assert!(
             total.norm() < tol,
-            "{approx}/{weighting}: Σ f = {total} (scale {scale})"
+            "{approx:?}/{weighting:?}: Σ f = {total} (scale {scale})"
         );
         assert!(scale > 0.0);
     }
@@ -73,9 +80,9 @@ fn mls_internal_forces_conserve_linear_momentum() {
 /// Over steps, with the artificial-viscosity pair term on as well (its pair forces cancel).
 #[test]
 fn momentum_stays_constant_over_steps() {
-    let text = drop_scene("mls_linear", "volume")
-        .replace("[material]", "artificial_viscosity = 0.1\n[material]");
-    let mut sim = Scene::from_toml(&text).unwrap().build().unwrap();
+    let mut scene = drop_scene(ApproxKind::MlsLinear, WeightingKind::Volume);
+    scene.method.artificial_viscosity = 0.1;
+    let mut sim = scene.build().unwrap();
     let p0 = sim.diagnostics().momentum;
     let scale: f64 = (0..sim.n_fluid)
         .map(|i| sim.mass[i] * sim.vel[i].norm())
@@ -93,10 +100,7 @@ fn momentum_stays_constant_over_steps() {
 
 #[test]
 fn fluid_at_rest_without_gravity_stays_at_rest() {
-    let text = drop_scene("mls_linear", "volume")
-        .replace("velocity = [0.3, -0.2]", "")
-        .replace("velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]", "");
-    let mut sim = Scene::from_toml(&text).unwrap().build().unwrap();
+    let mut sim = drop_at_rest().build().unwrap();
     let x0 = sim.pos.clone();
     for _ in 0..100 {
         sim.step().unwrap();
@@ -106,32 +110,26 @@ fn fluid_at_rest_without_gravity_stays_at_rest() {
     assert!(sim.rho[..sim.n_fluid].iter().all(|&r| r == 1000.0));
 }
 
-fn tank(walls: &str, approximation: &str) -> Simulation {
-    let text = r#"
-[run]
-end_time = 1.0
-output_interval = 0.1
-[method]
-dx = 0.02
-approximation = "mls_linear"
-walls = "dummy"
-artificial_viscosity = 0.1
-density_diffusion = 0.1
-[material]
-preset = "water_20c"
-c0 = 20.0
-[[fluid]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [0.4, 0.6]
-[[wall]]
-shape = "polyline"
-points = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]
-fluid = "left"
-"#
-    .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""))
-    .replace("\"mls_linear\"", &format!("\"{approximation}\""));
-    Scene::from_toml(&text).unwrap().build().unwrap()
+fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
+    let method = MethodSection {
+        approximation,
+        walls,
+        artificial_viscosity: 0.1,
+        density_diffusion: 0.1,
+        ..MethodSection::new(0.02)
+    };
+    Scene::new(
+        RunSection::new(1.0, 0.1),
+        method,
+        MaterialSection::preset("water_20c", 20.0),
+    )
+    .with_fluid(FluidRegion::rectangle([0.0, 0.0], [0.4, 0.6]))
+    .with_wall(WallSpec::polyline(
+        vec![[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]],
+        Side::Left,
+    ))
+    .build()
+    .unwrap()
 }
 
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
@@ -141,11 +139,13 @@ fluid = "left"
 /// split between threads.
 #[test]
 fn one_two_and_three_threads_give_bitwise_identical_states() {
+    use ApproxKind::{ClassicSph, MlsLinear};
+    use WallTreatment::{Dummy, Particle};
     for (walls, approximation) in [
-        ("dummy", "mls_linear"),
-        ("particle", "mls_linear"),
-        ("dummy", "classic_sph"),
-        ("particle", "classic_sph"),
+        (Dummy, MlsLinear),
+        (Particle, MlsLinear),
+        (Dummy, ClassicSph),
+        (Particle, ClassicSph),
     ] {
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -169,7 +169,7 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
         for o in [b, c] {
             assert!(
                 a.0 == o.0 && a.1 == o.1 && a.2 == o.2 && a.3 == o.3,
-                "{walls} walls, {approximation}"
+                "{walls:?} walls, {approximation:?}"
             );
         }
     }
@@ -180,19 +180,18 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
 /// while the lumped physical masses leave the surface rows off g.
 #[test]
 fn row_sum_mass_gives_free_fall_exactly() {
-    let text = drop_scene("mls_linear", "volume")
-        .replace("gravity = [0.0, 0.0]", "gravity = [0.0, -9.81]")
-        .replace("velocity = [0.3, -0.2]", "initial_density = \"reference\"")
-        .replace("velocity_gradient = [[-2.0, 1.0], [0.5, 2.0]]", "");
-    let worst = |mass: &str| {
-        let t = text.replace("[material]", &format!("mass = \"{mass}\"\n[material]"));
-        let mut sim = Scene::from_toml(&t).unwrap().build().unwrap();
+    let mut scene = drop_at_rest().with_gravity([0.0, -9.81]);
+    scene.fluids[0].initial_density = Some(InitialDensity::Reference);
+    let worst = |mass: MassTreatment| {
+        let mut scene = scene.clone();
+        scene.method.mass = mass;
+        let mut sim = scene.build().unwrap();
         let acc = sim.accelerations().unwrap();
         acc.iter()
             .map(|a| (a - Vector::<2>::new(0.0, -9.81)).norm())
             .fold(0.0, f64::max)
     };
-    let (row_sum, lumped) = (worst("row_sum"), worst("lumped"));
+    let (row_sum, lumped) = (worst(MassTreatment::RowSum), worst(MassTreatment::Lumped));
     assert!(
         row_sum <= 64.0 * f64::EPSILON * 9.81,
         "row-sum: |a − g| = {row_sum:e}"
@@ -206,29 +205,28 @@ fn row_sum_mass_gives_free_fall_exactly() {
 /// differ from ρ₀ by up to ρ₀gH/κγ, which the extrapolation weights by ρ_f).
 #[test]
 fn particle_walls_start_with_the_hydrostatic_pressure() {
-    let text = r#"
-[run]
-end_time = 1.0
-output_interval = 0.1
-[method]
-dx = 0.05
-approximation = "mls_linear"
-walls = "particle"
-[material]
-rho0 = 1000.0
-c0 = 20.0
-[[fluid]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-surface_level = 1.0
-[[wall]]
-shape = "polyline"
-points = [[0.0, 1.5], [0.0, 0.0], [1.0, 0.0], [1.0, 1.5]]
-fluid = "left"
-slip = "free_slip"
-"#;
-    let mut sim = Scene::from_toml(text).unwrap().build().unwrap();
+    let method = MethodSection {
+        walls: WallTreatment::Particle,
+        ..MethodSection::new(0.05)
+    };
+    let mut sim = Scene::new(
+        RunSection::new(1.0, 0.1),
+        method,
+        MaterialSection::new(1000.0, 20.0, 0.0),
+    )
+    .with_fluid(FluidRegion {
+        surface_level: Some(1.0),
+        ..FluidRegion::rectangle([0.0, 0.0], [1.0, 1.0])
+    })
+    .with_wall(
+        WallSpec::polyline(
+            vec![[0.0, 1.5], [0.0, 0.0], [1.0, 0.0], [1.0, 1.5]],
+            Side::Left,
+        )
+        .with_slip(Slip::FreeSlip),
+    )
+    .build()
+    .unwrap();
     sim.step().unwrap();
     let m = sim.params.material;
     let exact = m.rho0 * 9.81 * 1.0;

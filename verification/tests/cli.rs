@@ -2,6 +2,7 @@
 //! one line naming the key and exit status 2 (no panic, no backtrace); a valid run writes its
 //! frames, the ParaView index, diagnostics and summary; every example scene runs a few steps.
 
+use galsph::walls::WallTreatment;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -269,18 +270,16 @@ fn the_mould_slug_runs_through_inside_its_walls() {
 /// may end up behind the wall at any output time.
 #[test]
 fn no_particle_crosses_a_wall_on_impact() {
-    for walls in ["dummy", "particle"] {
+    for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         impact_against(walls);
     }
 }
 
-fn impact_against(walls: &str) {
+fn impact_against(walls: WallTreatment) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/wall_impact.toml");
-    let text = std::fs::read_to_string(path)
-        .unwrap()
-        .replace("walls = \"dummy\"", &format!("walls = \"{walls}\""));
-    assert!(text.contains(&format!("walls = \"{walls}\"")));
-    let scene = galsph::scene::Scene::from_toml(&text).unwrap();
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut scene = galsph::scene::Scene::from_toml(&text).unwrap();
+    scene.method.walls = walls;
     let mut sim = scene.build().unwrap();
     let mut crossings = 0usize;
     let mut closest = f64::INFINITY;
@@ -297,15 +296,15 @@ fn impact_against(walls: &str) {
         },
         |_| {},
     )
-    .unwrap_or_else(|e| panic!("impact run against {walls} walls failed: {e:?}"));
+    .unwrap_or_else(|e| panic!("impact run against {walls:?} walls failed: {e:?}"));
     assert!((sim.time - 0.12).abs() < 1e-12);
     assert_eq!(
         crossings, 0,
-        "{walls} walls: closest approach x = {closest} m"
+        "{walls:?} walls: closest approach x = {closest} m"
     );
     // the block did reach the wall (within a particle spacing)
     assert!(
         closest < 0.01,
-        "{walls} walls: closest approach x = {closest} m"
+        "{walls:?} walls: closest approach x = {closest} m"
     );
 }

@@ -19,7 +19,7 @@ fn dam_break_at_a_over_dx_20_runs_through_and_its_summary_is_pinned() {
         WallTreatment::Dummy,
     );
     let r = run_dam(&case, 2.4, 60, false);
-    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert!(r.run.completed(), "{:?}", r.run.failure);
     assert_eq!(r.penetrations, 0, "particles behind a wall");
     // every simulation leads the (not instantly released) experimental column
     assert!(r.shift < 0.0, "best shift {}", r.shift);

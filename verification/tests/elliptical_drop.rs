@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 #[test]
 fn elliptical_drop_gates_pass_and_summary_is_stable() {
-    let runs = run_all(&Config::for_level(Level::Quick), &|_| {});
+    let runs = run_all(&Config::for_level(Level::Quick), &|_| {}).runs;
     let failing = failing_gates(&gates(&runs));
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     let summary: BTreeMap<String, BTreeMap<&str, f64>> = runs
@@ -24,7 +24,7 @@ fn elliptical_drop_gates_pass_and_summary_is_stable() {
                 "rms_position_error_dx",
                 round_sig(m.rms_position_error_dx, 2),
             );
-            v.insert("steps", r.steps as f64);
+            v.insert("steps", r.run.steps as f64);
             (key, v)
         })
         .collect();

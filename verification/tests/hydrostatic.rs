@@ -43,7 +43,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
                 "bottom_pressure_ratio",
                 round_sig(m.bottom_pressure_ratio, 3),
             );
-            v.insert("steps", r.steps as f64);
+            v.insert("steps", r.run.steps as f64);
             (format!("H/dx {}", r.case.resolution), v)
         })
         .collect();
@@ -61,7 +61,7 @@ fn uniform_pressure_gives_no_interior_force() {
     use galsph_verify::cases::uniform_pressure::patch_residual;
     for res in [20, 40] {
         for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
-            let run = |walls| patch_residual(res, ApproxKind::MlsLinear, kernel, walls);
+            let run = |walls| patch_residual(res, ApproxKind::MlsLinear, kernel, walls, true);
             let (dummy, particle) = (run(WallTreatment::Dummy), run(WallTreatment::Particle));
             for r in [&dummy, &particle] {
                 assert!(r.interior <= 1e3 * f64::EPSILON, "{r:?}");
@@ -94,9 +94,9 @@ fn particle_walls_hold_the_column_for_half_a_second() {
             let r = run_column(&case, cfg.end_time, None, 10);
             let m = r.history.last().unwrap();
             assert!(
-                r.failure.is_none(),
+                r.run.completed(),
                 "{kernel:?} H/dx = {res}: {:?}",
-                r.failure
+                r.run.failure
             );
             assert_eq!(r.max_penetrations, 0, "{kernel:?} H/dx = {res}");
             assert!(m.l2_pressure <= 0.15, "{kernel:?} H/dx = {res}: {m:?}");

@@ -6,21 +6,21 @@
 //! - [`Mls`] with a [`Linear`] or [`Quadratic`] basis and weighting [`KernelWeight`] (W, eq. 8,
 //!   classic MLS) or [`VolumeWeight`] (W_V, eq. 7, MLSRKPM): eq. 10 with the full derivative.
 //!
-//! Values are stored row by row beside the [`NeighborList`] they were computed for: entry s of
+//! Values are stored row by row beside the [`NeighbourList`] they were computed for: entry s of
 //! [`ShapeFunctions::n`] and [`ShapeFunctions::grad`] belongs to the pair (k, `indices[s]`).
 
-mod bonet_lok1999;
 mod classic_sph;
+mod corrected_sph;
 mod mls;
 mod mls_linear_2d;
 
-pub use bonet_lok1999::CorrectedSph;
 pub use classic_sph::ClassicSph;
+pub use corrected_sph::CorrectedSph;
 pub use mls::{Basis, KernelWeight, Linear, Mls, Quadratic, VolumeWeight, Weighting};
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::par::try_fill_rows2;
 
 /// The particles that carry the nodal values: positions (m) and tributary volumes V_j (m^D).
@@ -85,12 +85,12 @@ pub trait Approximation<const D: usize>: Copy + Default + Send + Sync + 'static 
     ) -> f64;
 }
 
-/// Shape-function values and gradients for every (point, neighbour) pair of a [`NeighborList`].
+/// Shape-function values and gradients for every (point, neighbour) pair of a [`NeighbourList`].
 #[derive(Clone, Debug, Default)]
 pub struct ShapeFunctions<const D: usize> {
-    /// N_j(x_k), aligned with `NeighborList::indices`.
+    /// N_j(x_k), aligned with `NeighbourList::indices`.
     pub n: Vec<f64>,
-    /// ∇N_j(x_k) (1/m), aligned with `NeighborList::indices`.
+    /// ∇N_j(x_k) (1/m), aligned with `NeighbourList::indices`.
     pub grad: Vec<Vector<D>>,
 }
 
@@ -100,7 +100,7 @@ impl<const D: usize> ShapeFunctions<D> {
         h: f64,
         points: &[Vector<D>],
         cloud: &Cloud<D>,
-        nbrs: &NeighborList,
+        nbrs: &NeighbourList,
     ) -> Result<Self, ShapeError> {
         let mut out = Self::default();
         out.recompute::<K, A>(h, points, cloud, nbrs)?;
@@ -108,7 +108,7 @@ impl<const D: usize> ShapeFunctions<D> {
     }
 
     /// Sizes the storage for the pairs of `nbrs` (one row per point), keeping allocations.
-    fn prepare(&mut self, points: &[Vector<D>], nbrs: &NeighborList) {
+    fn prepare(&mut self, points: &[Vector<D>], nbrs: &NeighbourList) {
         assert_eq!(
             points.len(),
             nbrs.len(),
@@ -125,7 +125,7 @@ impl<const D: usize> ShapeFunctions<D> {
         h: f64,
         points: &[Vector<D>],
         cloud: &Cloud<D>,
-        nbrs: &NeighborList,
+        nbrs: &NeighbourList,
     ) -> Result<(), ShapeError> {
         self.prepare(points, nbrs);
         let kernel = ScaledKernel::<K, D>::new(h);
@@ -151,7 +151,7 @@ impl<const D: usize> ShapeFunctions<D> {
         h: f64,
         points: &[Vector<D>],
         cloud: &Cloud<D>,
-        nbrs: &NeighborList,
+        nbrs: &NeighbourList,
     ) -> usize {
         use std::sync::atomic::{AtomicUsize, Ordering};
         self.prepare(points, nbrs);
@@ -165,7 +165,7 @@ impl<const D: usize> ShapeFunctions<D> {
             &|k, n, g| {
                 if A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k).is_err() {
                     fallbacks.fetch_add(1, Ordering::Relaxed);
-                    bonet_lok1999::shepard(&kernel, &points[k], cloud, nbrs.row(k), n, g);
+                    corrected_sph::shepard(&kernel, &points[k], cloud, nbrs.row(k), n, g);
                 }
                 Ok::<(), ()>(())
             },

@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -43,7 +43,7 @@ fn check_linear_reproduction<K: Kernel, A: Approximation<D>, const D: usize>(
     values_degree: usize,
 ) {
     let radius = K::SUPPORT * setup.h;
-    let nbrs = NeighborList::of_particles(&setup.positions, radius);
+    let nbrs = NeighbourList::of_particles(&setup.positions, radius);
     let cloud = Cloud {
         positions: &setup.positions,
         volumes: &setup.volumes,
@@ -123,7 +123,7 @@ fn quadratic_mls_reproduces_quadratic_monomials_in_3d() {
     let s = jittered::<3>(7, 2.0, 8);
     type A = Mls<Quadratic, VolumeWeight>;
     let radius = CubicSpline::SUPPORT * s.h;
-    let nbrs = NeighborList::of_particles(&s.positions, radius);
+    let nbrs = NeighbourList::of_particles(&s.positions, radius);
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
@@ -159,7 +159,7 @@ fn lone_particle_gives_singular_error_not_nan() {
         positions: &positions,
         volumes: &volumes,
     };
-    let nbrs = NeighborList::of_particles(&positions, 2.0);
+    let nbrs = NeighbourList::of_particles(&positions, 2.0);
     let err = ShapeFunctions::compute::<CubicSpline, Mls<Linear, KernelWeight>>(
         1.0, &positions, &cloud, &nbrs,
     )
@@ -194,7 +194,7 @@ fn collinear_neighbours_give_singular_error() {
         positions: &positions,
         volumes: &volumes,
     };
-    let nbrs = NeighborList::of_particles(&positions, 2.0);
+    let nbrs = NeighbourList::of_particles(&positions, 2.0);
     let err = ShapeFunctions::compute::<CubicSpline, Mls<Linear, VolumeWeight>>(
         1.0, &positions, &cloud, &nbrs,
     )
@@ -205,7 +205,7 @@ fn collinear_neighbours_give_singular_error() {
 #[test]
 fn shape_functions_do_not_depend_on_thread_count() {
     let s = jittered::<2>(60, 1.5, 9);
-    let nbrs = NeighborList::of_particles(&s.positions, 2.0 * s.h);
+    let nbrs = NeighbourList::of_particles(&s.positions, 2.0 * s.h);
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
@@ -237,7 +237,7 @@ fn shape_functions_do_not_depend_on_thread_count() {
 fn check_fast_linear_row<K: Kernel, Wt: super::mls::Weighting>(h_over_dx: f64) {
     let s = jittered::<2>(24, h_over_dx, 5);
     // the solver's rows include the neighbour-list skin: candidates beyond the support
-    let nbrs = NeighborList::of_particles(&s.positions, 1.15 * K::SUPPORT * s.h);
+    let nbrs = NeighbourList::of_particles(&s.positions, 1.15 * K::SUPPORT * s.h);
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
@@ -290,7 +290,7 @@ fn fast_linear_row_matches_the_generic_mls_row() {
 fn packed_classic_rows_equal_the_kernel_estimate_bitwise() {
     // rows of every length mod 4 (the packed loop's remainder), skin candidates included
     let s = jittered::<2>(20, 1.3, 3);
-    let nbrs = NeighborList::of_particles(&s.positions, 1.15 * 2.0 * s.h);
+    let nbrs = NeighbourList::of_particles(&s.positions, 1.15 * 2.0 * s.h);
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,

@@ -6,16 +6,16 @@
 //! truncated Gaussian. Normalisation σ_D makes ∫W dV = 1 in D = 2 and D = 3.
 
 mod cubic_spline;
-mod gaussian;
 mod quintic_spline;
 mod real;
+mod truncated_gaussian;
 mod wendland_c2;
 mod wendland_c4;
 
 pub use cubic_spline::CubicSpline;
-pub use gaussian::TruncatedGaussian;
 pub use quintic_spline::QuinticSpline;
 pub use real::Real;
+pub use truncated_gaussian::TruncatedGaussian;
 pub use wendland_c2::WendlandC2;
 pub use wendland_c4::WendlandC4;
 

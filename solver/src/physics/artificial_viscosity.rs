@@ -19,7 +19,7 @@
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use crate::physics::Material;
 use rayon::prelude::*;
@@ -32,7 +32,7 @@ pub struct PairNodes<'a> {
     pub velocities: &'a [V2],
     pub densities: &'a [f64],
     pub masses: &'a [f64],
-    pub neighbours: &'a NeighborList,
+    pub neighbours: &'a NeighbourList,
 }
 
 /// Adds the artificial-viscosity acceleration to `acc[i]` for every i < `acc.len()` (the fluid
@@ -85,7 +85,7 @@ mod tests {
     use crate::physics::test_patch::{jittered_lattice, Rng, DX};
 
     /// A jittered 12 × 12 patch with random velocities, all nodes fluid.
-    fn patch() -> (Vec<V2>, Vec<V2>, Vec<f64>, Vec<f64>, NeighborList, f64) {
+    fn patch() -> (Vec<V2>, Vec<V2>, Vec<f64>, Vec<f64>, NeighbourList, f64) {
         let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
         let pos = jittered_lattice(&mut rng);
         let vel: Vec<V2> = pos
@@ -98,7 +98,7 @@ mod tests {
             .collect();
         let mass: Vec<f64> = rho.iter().map(|r| r * DX * DX).collect();
         let h = 1.3 * DX;
-        let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
+        let nbrs = NeighbourList::of_particles(&pos, 2.0 * h);
         (pos, vel, rho, mass, nbrs, h)
     }
 

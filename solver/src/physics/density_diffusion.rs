@@ -22,7 +22,7 @@
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
 
@@ -36,7 +36,7 @@ pub struct DiffusionNodes<'a> {
     pub volumes: &'a [f64],
     /// ∇ρ at every fluid node (kg/m⁴).
     pub gradients: &'a [V2],
-    pub neighbours: &'a NeighborList,
+    pub neighbours: &'a NeighbourList,
 }
 
 /// Adds δ h c₀ Σ_j ψ_ij·∇_i W_ij V_j to `drho[i]` (kg/m³/s) for every fluid particle
@@ -87,12 +87,12 @@ mod tests {
     use crate::physics::test_patch::{jittered_lattice, Rng, DX};
 
     /// A jittered 12 × 12 patch of fluid nodes with densities `rho(x)`.
-    fn patch(rho: impl Fn(V2) -> f64) -> (Vec<V2>, Vec<f64>, Vec<f64>, NeighborList, f64) {
+    fn patch(rho: impl Fn(V2) -> f64) -> (Vec<V2>, Vec<f64>, Vec<f64>, NeighbourList, f64) {
         let pos = jittered_lattice(&mut Rng::new(0x2545_f491_4f6c_dd1d));
         let rho: Vec<f64> = pos.iter().map(|&x| rho(x)).collect();
         let vol = vec![DX * DX; pos.len()];
         let h = 1.3 * DX;
-        let nbrs = NeighborList::of_particles(&pos, 2.0 * h);
+        let nbrs = NeighbourList::of_particles(&pos, 2.0 * h);
         (pos, rho, vol, nbrs, h)
     }
 
@@ -101,7 +101,7 @@ mod tests {
         rho: &[f64],
         vol: &[f64],
         grad: &[V2],
-        nbrs: &NeighborList,
+        nbrs: &NeighbourList,
         h: f64,
     ) -> Vec<f64> {
         let nodes = DiffusionNodes {

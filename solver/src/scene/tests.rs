@@ -182,3 +182,43 @@ fn scene_names_are_the_serde_spellings() {
         WallTreatment::Particle
     );
 }
+
+/// The typed builders give the scene a file gets when it leaves every optional key out: the
+/// tank above, built in code, equals the parsed one, and survives a round trip through TOML.
+#[test]
+fn builders_give_the_defaults_of_the_file_format() {
+    let built = Scene::new(
+        RunSection::new(0.1, 0.01),
+        MethodSection::new(0.05),
+        MaterialSection {
+            rho0: Some(1000.0),
+            c0: Some(20.0),
+            gamma: defaults::GAMMA,
+            ..MaterialSection::default()
+        },
+    )
+    .with_fluid(FluidRegion::rectangle([0.0, 0.0], [0.5, 0.5]))
+    .with_wall(WallSpec::polyline(
+        vec![[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+        Side::Left,
+    ));
+    assert_eq!(built, Scene::from_toml(TANK).unwrap());
+    let text = toml::to_string(&built).expect("serialises");
+    assert_eq!(Scene::from_toml(&text).unwrap(), built);
+}
+
+/// `[safeguards]` switches parse, default to on, and an unknown one is refused by name.
+#[test]
+fn safeguards_are_switched_by_their_keys() {
+    let on = Scene::from_toml(TANK).unwrap();
+    assert_eq!(on.safeguards, Safeguards::default());
+    let off = Scene::from_toml(&format!(
+        "{TANK}\n[safeguards]\nwall_clearance = false\nwall_tension_floor = false\n"
+    ))
+    .unwrap();
+    assert!(!off.safeguards.wall_clearance && !off.safeguards.wall_tension_floor);
+    assert!(off.safeguards.shepard_fallback && off.safeguards.particle_wall_correction);
+    assert_eq!(off.build().unwrap().params.safeguards, off.safeguards);
+    let e = error_of(&format!("{TANK}\n[safeguards]\nclearance = false\n"));
+    assert!(e.reason.contains("unknown field `clearance`"), "{e}");
+}

@@ -1,55 +1,62 @@
 //! The weakly compressible Galerkin scheme of §3.2, one step at a time.
 //!
-//! Per step (positions x^k, densities ρ^k, velocities v^{k−½}, accelerations a^{k−1}):
+//! A step ([`step`]) is the list of its passes ([`passes`], one file each, in this order):
 //!
-//! 1. neighbours (reused while no particle has moved more than half the skin);
+//! 1. neighbours, reused while no particle has moved more than half the skin
+//!    ([`passes::neighbours`]);
 //! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
 //!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
-//!    free-slip particle walls;
-//! 3. volumes V = M/ρ and shape functions N_j(x_k), ∇N_j(x_k) at every node (eq. 1–10); a row
-//!    with a singular moment matrix falls back to Shepard functions and is counted
-//!    ([`Simulation::fallback_rows`]); classic SPH with lumped masses stores only the kernel
-//!    values of each pair instead (module `shapes`);
-//! 4. pressure p_k (eq. 16; clipped to p ≥ 0 where the scene asks, [`Params::pressure`], here
-//!    and in the wall extrapolation) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k
-//!    (eq. 14–15) with the velocity gradient l_k = Σ_j (v*_j − v*_k) ⊗ ∇N_j(x_k) taken with the predicted
-//!    v* = v^{k−½} + ½Δt^k a^{k−1} (an inviscid run keeps p only: σ = −p I);
+//!    free-slip particle walls ([`passes::wall_state`]);
+//! 3. volumes V = M/ρ, body-force weights and shape functions N_j(x_k), ∇N_j(x_k) at every node
+//!    (eq. 1–10, [`passes::shape_functions`]); classic SPH with lumped masses stores only the
+//!    kernel values of each pair instead ([`shapes`]);
+//! 4. pressure p_k (eq. 16) and, when μ > 0, stress σ_k = −p_k I + 2μ d′_k (eq. 14–15) with the
+//!    velocity gradient at the predicted velocities ([`passes::stress`]);
 //! 5. internal forces f_i = −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32) gathered through the transposed
-//!    neighbour index (classic SPH: from node i's own row, W being even), body force
-//!    Σ_k N_i(x_k) ρ_k g V_k and, for particle walls, the boundary term Σ_k N_i(x_k) σ_k n_k A_k (eq. 33) with a consistency correction next to the walls
-//!    (a uniform pressure gives no force); a_i = f_i / M_i (lumped physical masses) or the
-//!    solution of the row-sum or consistent mass matrix (eq. 30–31, [`crate::mass`]), plus,
-//!    when the scene asks for it, Monaghan's artificial viscosity (a pair term the paper does
-//!    not use, [`crate::physics::add_artificial_viscosity`]);
-//! 6. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|));
-//! 7. v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34); ρ^{k+1} = ρ^k + Δt^{k+1} D_i with
-//!    D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29, 35), plus, when the scene asks for it, the
-//!    δ-SPH density diffusion at ρ^k (a term the paper does not use,
-//!    [`crate::physics::add_density_diffusion`]); x^{k+1} = x^k + Δt^{k+1} v̂_i with
-//!    v̂_i = Σ_j v_j N_j(x_i) (eq. 36); with walls, a particle that came closer than dx/4 to a
-//!    wall line is put back and its velocity towards the wall removed (a counted safeguard the
-//!    paper does not state, [`Simulation::wall_corrections`]).
+//!    neighbour index, with the body force and, for particle walls, the boundary term of eq. 33
+//!    ([`passes::internal_force`], [`passes::body_and_boundary`]); a_i = f_i / M_i;
+//! 6. the row-sum or consistent mass matrix instead of M_i (eq. 30–31,
+//!    [`passes::mass_treatment`]);
+//! 7. artificial viscosity, when the scene asks for it ([`passes::stabilisers`]);
+//! 8. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|))
+//!    ([`passes::time_step`]);
+//! 9. the kick v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34, [`passes::leapfrog`]);
+//! 10. the continuity rate D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i) (eq. 29) and the interpolated
+//!     velocity v̂_i = Σ_j v_j N_j(x_i) (eq. 36) ([`passes::velocity_gradient`]);
+//! 11. δ-SPH density diffusion, when the scene asks for it ([`passes::stabilisers`]);
+//! 12. the drift ρ^{k+1} = ρ^k + Δt^{k+1} D_i, x^{k+1} = x^k + Δt^{k+1} v̂_i (eq. 35–36,
+//!     [`passes::leapfrog`]);
+//! 13. with walls, the wall clearance constraint (a safeguard, [`safeguards`]);
+//! 14. state checks ([`passes::state_checks`]).
 //!
-//! Sums over neighbours use differences (v_j − v_k): equal to the plain sums because
-//! Σ_j ∇N_j = 0, with round-off that does not grow with |v|/h.
+//! The safeguards that are not in the paper (Shepard fallback, weightless dry dummies, the wall
+//! tension floor, the particle-wall consistency correction, the wall clearance) are listed in
+//! one table in [`safeguards`], each with its `[safeguards]` scene key; the stabilisers in
+//! [`passes::stabilisers`].
 //!
 //! Every pass is a parallel loop over particles that writes only its own particle, so results
 //! are bitwise identical for any number of threads. The variant (kernel, approximation, walls,
-//! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function.
+//! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function
+//! ([`StepPasses`]).
 
-mod shapes;
-mod step;
-mod wall_state;
+pub mod passes;
+pub mod safeguards;
+pub mod shapes;
+pub mod step;
 
 use crate::approx::{ApproxKind, Cloud, ShapeFunctions, WeightingKind};
 use crate::kernel::KernelKind;
 use crate::mass::{CgBuffers, MassTreatment};
 use crate::math::{Tensor, Vector};
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
-use step::{artificial_viscosity, density_diffusion, step};
-use wall_state::{update_dummies, update_particle_walls};
+pub use passes::leapfrog::{drift, kick};
+use passes::stabilisers::{artificial_viscosity, density_diffusion};
+pub use passes::time_step::stable_time_step;
+use passes::wall_state::{update_dummies, update_particle_walls};
+pub use safeguards::Safeguards;
+use step::step;
 
 type V2 = Vector<2>;
 type T2 = Tensor<2>;
@@ -102,6 +109,8 @@ pub struct Params {
     pub density_diffusion: f64,
     /// Tension kept (the paper's scheme) or clipped to zero.
     pub negative_pressure: NegativePressure,
+    /// The safeguards the paper does not have, each switchable ([`safeguards`]).
+    pub safeguards: Safeguards,
     pub variant: Variant,
 }
 
@@ -193,10 +202,10 @@ pub struct Simulation {
     pub dt_prev: f64,
     /// Steps never go past this time (s); set by the run loop to land on output times.
     pub dt_cap_time: f64,
-    kernels: Kernels,
+    passes: StepPasses,
     // work buffers, reused every step
     grid_positions: Vec<V2>,
-    nbrs: NeighborList,
+    nbrs: NeighbourList,
     transpose: Vec<u32>,
     /// Work buffer of the transposition (rank of every node in the grid's cell order).
     rank: Vec<u32>,
@@ -262,7 +271,7 @@ impl Simulation {
             rho.push(m.rho0);
             mass.push(m.rho0 * wall_volume);
         }
-        let kernels = select(&params, !walls.is_empty(), false);
+        let passes = select(&params, !walls.is_empty(), false);
         let viscous = params.material.mu > 0.0;
         let n = pos.len();
         Self {
@@ -278,9 +287,9 @@ impl Simulation {
             steps: 0,
             dt_prev: 0.0,
             dt_cap_time: f64::INFINITY,
-            kernels,
+            passes,
             grid_positions: Vec::new(),
-            nbrs: NeighborList::default(),
+            nbrs: NeighbourList::default(),
             transpose: Vec::new(),
             rank: Vec::new(),
             sf: ShapeFunctions::default(),
@@ -311,14 +320,14 @@ impl Simulation {
 
     /// Advances one step.
     pub fn step(&mut self) -> Result<(), StepError> {
-        (self.kernels.step)(self)
+        (self.passes.step)(self)
     }
 
     /// Makes the step store its shape functions per pair whatever the variant (a test of the
     /// classic-SPH passes that evaluate the kernel in place, which must give the same bits).
     #[cfg(test)]
     pub(crate) fn store_shape_functions(&mut self) {
-        self.kernels = select(&self.params, self.n_walls() > 0, true);
+        self.passes = select(&self.params, self.n_walls() > 0, true);
     }
 
     /// Sets the neighbour-list skin (a fraction of the support radius; [`SKIN`] by default), a
@@ -383,7 +392,7 @@ impl Simulation {
     }
 
     /// The neighbour rows of the last step (rows over fluid then wall nodes).
-    pub fn neighbours(&self) -> &NeighborList {
+    pub fn neighbours(&self) -> &NeighbourList {
         &self.nbrs
     }
 
@@ -415,7 +424,7 @@ impl Simulation {
 }
 
 /// The shape-function pass of the chosen kernel and approximation.
-type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighborList) -> usize;
+type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
 /// A pass that adds pair accelerations to the fluid particles' accelerations.
@@ -423,12 +432,14 @@ type PairFn = fn(&Simulation, &mut [V2]);
 /// A pass that adds pair density rates to the fluid particles' density rates.
 type DensityFn = fn(&Simulation, &mut [f64]);
 
-/// Monomorphised pieces of a step, chosen once from the runtime variant.
+/// The step function of the run's variant and the passes it calls through a pointer (each
+/// monomorphised per kernel, approximation or wall treatment), chosen once from the runtime
+/// variant. (Function pointers of the step, not smoothing kernels.)
 #[derive(Clone, Copy)]
-struct Kernels {
+struct StepPasses {
     step: StepFn,
     shape: ShapeFn,
-    walls: WallFn,
+    wall_state: WallFn,
     /// Monaghan's artificial viscosity, when the scene asks for it.
     artificial_viscosity: Option<PairFn>,
     /// δ-SPH density diffusion, when the scene asks for it.
@@ -445,7 +456,7 @@ struct Kernels {
 /// approximations, not a product with them). Classic SPH with lumped masses evaluates its
 /// kernel estimate in each pass ([`shapes::KernelEstimate`]) unless `store` asks for stored
 /// rows (the two are bitwise equal; the mass matrices read the stored rows).
-fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
+fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
     let v = params.variant;
     let estimate =
         !store && v.approximation == ApproxKind::ClassicSph && v.mass == MassTreatment::Lumped;
@@ -454,7 +465,7 @@ fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
     let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
         v.approximation, v.weighting, A => ShapeFunctions::<2>::recompute_with_fallback::<K, A>
     ));
-    let walls: WallFn = match (has_walls, v.walls) {
+    let wall_state: WallFn = match (has_walls, v.walls) {
         (false, _) => |_| {},
         (true, WallTreatment::Dummy) => crate::with_kernel!(v.kernel, K => update_dummies::<K>),
         (true, WallTreatment::Particle) => {
@@ -462,19 +473,19 @@ fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
         }
     };
     macro_rules! by_physics {
-        ($W:ty, $S:ty) => {
+        ($B:ty, $S:ty) => {
             match (viscous, gravity) {
-                (false, false) => step::<$W, $S, false, false>,
-                (false, true) => step::<$W, $S, false, true>,
-                (true, false) => step::<$W, $S, true, false>,
-                (true, true) => step::<$W, $S, true, true>,
+                (false, false) => step::<$B, $S, false, false>,
+                (false, true) => step::<$B, $S, false, true>,
+                (true, false) => step::<$B, $S, true, false>,
+                (true, true) => step::<$B, $S, true, true>,
             }
         };
-        ($W:ty) => {
+        ($B:ty) => {
             if estimate {
-                by_physics!($W, shapes::KernelEstimate)
+                by_physics!($B, shapes::KernelEstimate)
             } else {
-                by_physics!($W, shapes::Stored)
+                by_physics!($B, shapes::Stored)
             }
         };
     }
@@ -487,10 +498,10 @@ fn select(params: &Params, has_walls: bool, store: bool) -> Kernels {
         .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
     let density_diffusion: Option<DensityFn> = (params.density_diffusion > 0.0)
         .then(|| crate::with_kernel!(v.kernel, K => density_diffusion::<K>));
-    Kernels {
+    StepPasses {
         step,
         shape,
-        walls,
+        wall_state,
         artificial_viscosity,
         density_diffusion,
         radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),

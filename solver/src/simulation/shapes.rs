@@ -19,20 +19,20 @@
 use super::V2;
 use crate::approx::ShapeFunctions;
 use crate::kernel::{Kernel, ScaledKernel};
-use crate::neighbors::NeighborList;
+use crate::neighbours::NeighbourList;
 use crate::par::try_fill_rows2;
 use wide::f64x4;
 
 /// Fills `radial[s]` = (W, s) with ∇W(x_k − x_j) = (x_k − x_j)·s for every pair s = (k, j) of
 /// the neighbour rows (the kernel of the [`KernelEstimate`] passes, chosen once per kernel).
-pub(super) type RadialFn = fn(f64, &[V2], &NeighborList, &mut Vec<[f64; 2]>);
+pub(super) type RadialFn = fn(f64, &[V2], &NeighbourList, &mut Vec<[f64; 2]>);
 
 /// The [`RadialFn`] of kernel K: four pairs at a time in packed arithmetic, the operations of
 /// the kernel estimate lane by lane.
 pub(super) fn radial_rows<K: Kernel>(
     h: f64,
     positions: &[V2],
-    nbrs: &NeighborList,
+    nbrs: &NeighbourList,
     radial: &mut Vec<[f64; 2]>,
 ) {
     let kernel = ScaledKernel::<K, 2>::new(h);
@@ -68,7 +68,7 @@ pub(super) fn radial_rows<K: Kernel>(
 
 /// What the passes of a step read shape functions from (borrowed for one pass).
 pub(super) struct Shapes<'a> {
-    pub nbrs: &'a NeighborList,
+    pub nbrs: &'a NeighbourList,
     /// The stored rows ([`Stored`] only).
     pub sf: &'a ShapeFunctions<2>,
     /// The transposed neighbour index ([`Stored`] only).

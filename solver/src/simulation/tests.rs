@@ -2,29 +2,34 @@
 //! kernel values give the bits of the stored shape functions they replace, and the neighbour
 //! skin changes nothing but round-off.
 
-use crate::scene::Scene;
+use crate::approx::{ApproxKind, WeightingKind};
+use crate::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene};
+use crate::walls::WallTreatment;
 
 /// `scene` with the given approximation and weighting, wall treatment and viscosity μ (Pa·s).
-fn variant(scene: &str, approximation: &str, weighting: &str, walls: &str, mu: f64) -> Scene {
-    let mut v: toml::Table = scene.parse().expect("scene is TOML");
-    let method = v["method"].as_table_mut().expect("[method]");
-    method.insert("approximation".into(), approximation.into());
-    method.insert("weighting".into(), weighting.into());
-    method.insert("walls".into(), walls.into());
-    v["material"]
-        .as_table_mut()
-        .expect("[material]")
-        .insert("mu".into(), mu.into());
-    Scene::from_toml(&toml::to_string(&v).expect("TOML")).expect("valid scene")
+fn variant(
+    scene: &Scene,
+    approximation: ApproxKind,
+    weighting: WeightingKind,
+    walls: WallTreatment,
+    mu: f64,
+) -> Scene {
+    let mut s = scene.clone();
+    s.method.approximation = approximation;
+    s.method.weighting = weighting;
+    s.method.walls = walls;
+    s.material.mu = Some(mu);
+    s
 }
 
 /// The example hydrostatic column, and the example wall impact with its block moved next to the
 /// wall so that it hits within a few hundred steps.
-fn column_and_impact() -> (String, String) {
-    let column = include_str!("../../../scenes/hydrostatic.toml").to_string();
-    let impact = include_str!("../../../scenes/wall_impact.toml")
-        .replace("min = [0.1, 0.4]", "min = [0.02, 0.4]")
-        .replace("max = [0.3, 0.6]", "max = [0.22, 0.6]");
+fn column_and_impact() -> (Scene, Scene) {
+    let column = Scene::from_toml(include_str!("../../../scenes/hydrostatic.toml")).unwrap();
+    let mut impact = Scene::from_toml(include_str!("../../../scenes/wall_impact.toml")).unwrap();
+    let block = &mut impact.fluids[0];
+    assert_eq!((block.min, block.max), (Some([0.1, 0.4]), Some([0.3, 0.6])));
+    (block.min, block.max) = (Some([0.02, 0.4]), Some([0.22, 0.6]));
     (column, impact)
 }
 
@@ -50,10 +55,17 @@ fn same_bits(scene: &Scene, steps: usize) {
 #[test]
 fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
     let (column, impact) = column_and_impact();
-    for walls in ["dummy", "particle"] {
+    use ApproxKind::ClassicSph;
+    for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for mu in [0.0, 1.0e-3] {
-            same_bits(&variant(&column, "classic_sph", "kernel", walls, mu), 60);
-            same_bits(&variant(&impact, "classic_sph", "kernel", walls, mu), 200);
+            same_bits(
+                &variant(&column, ClassicSph, WeightingKind::Kernel, walls, mu),
+                60,
+            );
+            same_bits(
+                &variant(&impact, ClassicSph, WeightingKind::Kernel, walls, mu),
+                200,
+            );
         }
     }
 }
@@ -64,9 +76,15 @@ fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
 #[test]
 fn the_neighbour_skin_changes_nothing_but_round_off() {
     let (column, impact) = column_and_impact();
-    for walls in ["dummy", "particle"] {
+    for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for (scene, steps) in [(&column, 100), (&impact, 300)] {
-            let scene = variant(scene, "mls_linear", "volume", walls, 1.0e-3);
+            let scene = variant(
+                scene,
+                ApproxKind::MlsLinear,
+                WeightingKind::Volume,
+                walls,
+                1.0e-3,
+            );
             let mut a = scene.build().expect("builds");
             let mut b = scene.build().expect("builds");
             b.set_skin(0.25);
@@ -93,11 +111,73 @@ fn the_neighbour_skin_changes_nothing_but_round_off() {
             // (measured: ≤ 4e-14 dx and 2e-15 ρ₀; a correction that followed the skin moved
             // the particle-wall column by 8e-3 dx and the impact by 1.5e-8 dx)
             let tol = 1e3 * f64::EPSILON * steps as f64;
-            assert!(dpos <= tol * dx, "{walls}: positions differ by {dpos:e} m");
+            assert!(
+                dpos <= tol * dx,
+                "{walls:?}: positions differ by {dpos:e} m"
+            );
             assert!(
                 drho <= tol * a.params.material.rho0,
-                "{walls}: densities differ by {drho:e} kg/m³"
+                "{walls:?}: densities differ by {drho:e} kg/m³"
             );
         }
+    }
+}
+
+/// The internal force of eq. 32 with a uniform pressure vanishes in the interior: for every
+/// approximation that reproduces constants, Σ_k ∇N_i(x_k) V_k = 0 away from the surface, so
+/// a_i = p Σ_k ∇N_i(x_k) V_k / M_i is round-off there. A free-floating square at uniform
+/// density ρ > ρ₀ (no gravity, no walls), one zero-length step, the largest |a_i| over the
+/// nodes more than two support radii inside, in units of p/(ρ dx); each term of the sum is of
+/// that size and a row has about 30 of them, so 1e3·ε bounds the round-off.
+#[test]
+fn a_uniform_pressure_gives_no_internal_force_in_the_interior() {
+    let (side, dx) = (1.0, 0.025);
+    for approximation in [
+        ApproxKind::MlsLinear,
+        ApproxKind::CorrectedSph,
+        ApproxKind::MlsQuadratic,
+    ] {
+        let method = MethodSection {
+            approximation,
+            h_over_dx: if approximation == ApproxKind::MlsQuadratic {
+                1.6
+            } else {
+                1.3
+            },
+            ..MethodSection::new(dx)
+        };
+        let scene = Scene::new(
+            RunSection::new(1.0, 1.0),
+            method,
+            MaterialSection::new(1000.0, 30.0, 0.0),
+        )
+        .with_gravity([0.0, 0.0])
+        .with_fluid(FluidRegion::rectangle([0.0, 0.0], [side, side]));
+        let mut sim = scene.build().expect("builds");
+        let p = 1.0e4;
+        let rho = sim.params.material.density(p).expect("p > −κ");
+        sim.rho.iter_mut().for_each(|r| *r = rho);
+        let acc = sim.accelerations().expect("a zero-length step");
+        let reach = 2.0 * sim.params.variant.kernel.support() * sim.params.h;
+        let (mut interior, mut surface) = (0.0f64, 0.0f64);
+        for (a, x) in acc.iter().zip(&sim.pos[..sim.n_fluid]) {
+            let gap = x.x.min(x.y).min(side - x.x).min(side - x.y);
+            let r = a.norm() / (p / (rho * dx));
+            if gap > reach {
+                interior = interior.max(r);
+            } else {
+                surface = surface.max(r);
+            }
+        }
+        assert!(
+            interior <= 1e3 * f64::EPSILON,
+            "{approximation:?}: interior residual {interior:e} p/(ρ dx)"
+        );
+        // the free surface, where Σ_k ∇N_i(x_k) V_k = ∮ N_i n dΓ ≠ 0, does feel it: the test
+        // looks at the right nodes
+        assert!(
+            surface > 1e-3,
+            "{approximation:?}: surface residual {surface:e}"
+        );
     }
 }

@@ -5,9 +5,11 @@
 use crate::cases::STABILISER_ALPHA;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::physics::NegativePressure;
-use galsph::scene::{scene_name, Scene};
+use galsph::scene::{
+    BoxSpec, FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
+};
 use galsph::simulation::Simulation;
-use galsph::walls::WallTreatment;
+use galsph::walls::{Side, Slip, WallTreatment};
 
 /// Martin & Moyce's tables, embedded at compile time.
 const DATA: &str = include_str!("../../../references/dam_break/martin_moyce_1952_n2.csv");
@@ -87,49 +89,30 @@ impl DamBreakCase {
 
     pub fn build(&self) -> Simulation {
         let (a, l, top) = (self.a, self.floor * self.a, 3.0 * self.a);
-        let text = format!(
-            r#"
-[run]
-end_time = 1.0
-output_interval = 1.0
-domain = {{ min = [{dlo}, {dlo}], max = [{dhx}, {dhy}] }}
-[method]
-dx = {dx}
-h_over_dx = 1.3
-approximation = "{approx}"
-weighting = "{weighting}"
-walls = "{walls}"
-artificial_viscosity = {alpha}
-density_diffusion = {delta}
-negative_pressure = "{tension}"
-[material]
-preset = "water_20c"
-c0 = {c0}
-[[fluid]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [{a}, {h}]
-[[wall]]
-shape = "polyline"
-points = [[0.0, {top}], [0.0, 0.0], [{l}, 0.0], [{l}, {top}]]
-fluid = "left"
-slip = "free_slip"
-"#,
-            dx = self.dx(),
-            approx = self.approximation.name(),
-            weighting = scene_name(&self.weighting),
-            walls = scene_name(&self.walls),
-            alpha = self.alpha,
-            delta = self.delta,
-            tension = scene_name(&self.negative_pressure),
-            c0 = self.c0,
-            h = N2 * a,
-            dlo = -2.0 * a,
-            dhx = l + 2.0 * a,
-            dhy = 20.0 * a,
-        );
-        Scene::from_toml(&text)
-            .and_then(|s| s.build())
+        let run = RunSection {
+            domain: Some(BoxSpec {
+                min: [-2.0 * a, -2.0 * a],
+                max: [l + 2.0 * a, 20.0 * a],
+            }),
+            ..RunSection::new(1.0, 1.0)
+        };
+        let method = MethodSection {
+            h_over_dx: 1.3,
+            approximation: self.approximation,
+            weighting: self.weighting,
+            walls: self.walls,
+            artificial_viscosity: self.alpha,
+            density_diffusion: self.delta,
+            negative_pressure: self.negative_pressure,
+            ..MethodSection::new(self.dx())
+        };
+        Scene::new(run, method, MaterialSection::preset("water_20c", self.c0))
+            .with_fluid(FluidRegion::rectangle([0.0, 0.0], [a, N2 * a]))
+            .with_wall(
+                WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [l, 0.0], [l, top]], Side::Left)
+                    .with_slip(Slip::FreeSlip),
+            )
+            .build()
             .expect("the dam-break scene is valid")
     }
 }

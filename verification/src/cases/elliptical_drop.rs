@@ -5,7 +5,9 @@
 
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
-use galsph::scene::{scene_name, Scene};
+use galsph::scene::{
+    BoxSpec, FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
+};
 use galsph::simulation::Simulation;
 use galsph::Vector;
 
@@ -52,45 +54,30 @@ impl DropCase {
 
     /// The simulation at t = 0.
     pub fn build(&self, end_time: f64) -> Simulation {
-        let text = format!(
-            r#"
-gravity = [0.0, 0.0]
-[run]
-end_time = {end_time}
-output_interval = {end_time}
-domain = {{ min = [{lo}, {lo}], max = [{hi}, {hi}] }}
-[method]
-dx = {dx}
-h_over_dx = {hdx}
-approximation = "{approx}"
-weighting = "{weighting}"
-mass = "{mass}"
-[material]
-rho0 = {rho0}
-c0 = {c0}
-mu = 0.0
-[[fluid]]
-shape = "circle"
-centre = [0.0, 0.0]
-radius = {r}
-initial_density = "reference"
-velocity_gradient = [[{ma}, 0.0], [0.0, {a}]]
-"#,
-            dx = self.dx,
-            hdx = self.h_over_dx,
-            approx = self.approximation.name(),
-            weighting = scene_name(&self.weighting),
-            mass = self.mass.name(),
-            rho0 = self.rho0,
-            c0 = self.c0,
-            r = self.radius,
-            lo = -10.0 * self.radius,
-            hi = 10.0 * self.radius,
-            a = self.a0,
-            ma = -self.a0,
-        );
-        let mut sim = Scene::from_toml(&text)
-            .and_then(|s| s.build())
+        let (lo, hi) = (-10.0 * self.radius, 10.0 * self.radius);
+        let run = RunSection {
+            domain: Some(BoxSpec {
+                min: [lo, lo],
+                max: [hi, hi],
+            }),
+            ..RunSection::new(end_time, end_time)
+        };
+        let method = MethodSection {
+            h_over_dx: self.h_over_dx,
+            approximation: self.approximation,
+            weighting: self.weighting,
+            mass: self.mass,
+            ..MethodSection::new(self.dx)
+        };
+        let drop = FluidRegion {
+            initial_density: Some(InitialDensity::Reference),
+            velocity_gradient: [[-self.a0, 0.0], [0.0, self.a0]],
+            ..FluidRegion::circle([0.0, 0.0], self.radius)
+        };
+        let mut sim = Scene::new(run, method, MaterialSection::new(self.rho0, self.c0, 0.0))
+            .with_gravity([0.0, 0.0])
+            .with_fluid(drop)
+            .build()
             .expect("the drop scene is valid");
         if self.exact_initial_pressure {
             let m = sim.params.material;

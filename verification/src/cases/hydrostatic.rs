@@ -4,9 +4,9 @@
 use crate::cases::STABILISER_ALPHA;
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::scene::{scene_name, Scene};
+use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
 use galsph::simulation::Simulation;
-use galsph::walls::WallTreatment;
+use galsph::walls::{Side, Slip, WallTreatment};
 
 /// Parameters of the case (SI).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -60,52 +60,32 @@ impl ColumnCase {
 
     /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
-        let h_over_dx = crate::cases::h_over_dx(self.kernel);
-        let text = format!(
-            r#"
-gravity = [0.0, {ming}]
-[run]
-end_time = 1.0
-output_interval = 1.0
-[method]
-dx = {dx}
-h_over_dx = {h_over_dx}
-kernel = "{kernel}"
-approximation = "{approx}"
-walls = "{walls}"
-artificial_viscosity = {alpha}
-density_diffusion = {delta}
-[material]
-rho0 = {rho0}
-c0 = {c0}
-mu = 0.0
-[[fluid]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [{w}, {d}]
-surface_level = {d}
-[[wall]]
-shape = "polyline"
-points = [[0.0, {top}], [0.0, 0.0], [{w}, 0.0], [{w}, {top}]]
-fluid = "left"
-slip = "free_slip"
-"#,
-            ming = -self.g,
-            dx = self.dx(),
-            kernel = self.kernel.name(),
-            approx = self.approximation.name(),
-            walls = scene_name(&self.walls),
-            alpha = self.alpha,
-            delta = self.delta,
-            rho0 = self.rho0,
-            c0 = self.c0,
-            w = self.width,
-            d = self.depth,
-            top = 1.5 * self.depth,
-        );
-        Scene::from_toml(&text)
-            .and_then(|s| s.build())
-            .expect("the column scene is valid")
+        let method = MethodSection {
+            h_over_dx: crate::cases::h_over_dx(self.kernel),
+            kernel: self.kernel,
+            approximation: self.approximation,
+            walls: self.walls,
+            artificial_viscosity: self.alpha,
+            density_diffusion: self.delta,
+            ..MethodSection::new(self.dx())
+        };
+        let (w, d, top) = (self.width, self.depth, 1.5 * self.depth);
+        Scene::new(
+            RunSection::new(1.0, 1.0),
+            method,
+            MaterialSection::new(self.rho0, self.c0, 0.0),
+        )
+        .with_gravity([0.0, -self.g])
+        .with_fluid(FluidRegion {
+            surface_level: Some(d),
+            ..FluidRegion::rectangle([0.0, 0.0], [w, d])
+        })
+        .with_wall(
+            WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [w, 0.0], [w, top]], Side::Left)
+                .with_slip(Slip::FreeSlip),
+        )
+        .build()
+        .expect("the column scene is valid")
     }
 }
 

@@ -8,8 +8,10 @@
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::scene::{scene_name, Scene};
-use galsph::walls::WallTreatment;
+use galsph::scene::{
+    FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
+};
+use galsph::walls::{Side, Slip, WallTreatment};
 
 /// The box side (m) and the uniform pressure (Pa).
 pub const SIDE: f64 = 1.0;
@@ -24,53 +26,49 @@ pub struct PatchResidual {
     pub approximation: ApproxKind,
     pub kernel: KernelKind,
     pub walls: WallTreatment,
+    /// The particle-wall consistency correction (`safeguards.particle_wall_correction`) was on.
+    pub correction: bool,
     pub near_wall: f64,
     pub interior: f64,
 }
 
-/// Runs the patch test at side/dx = `resolution`.
+/// Runs the patch test at side/dx = `resolution`, with the particle-wall consistency correction
+/// on or off (`correction`; it acts only with particle walls).
 pub fn patch_residual(
     resolution: usize,
     approximation: ApproxKind,
     kernel: KernelKind,
     walls: WallTreatment,
+    correction: bool,
 ) -> PatchResidual {
     let dx = SIDE / resolution as f64;
-    let h_over_dx = super::h_over_dx(kernel);
-    let text = format!(
-        r#"
-gravity = [0.0, 0.0]
-[run]
-end_time = 1.0
-output_interval = 1.0
-[method]
-dx = {dx}
-h_over_dx = {h_over_dx}
-kernel = "{kernel}"
-approximation = "{approx}"
-walls = "{walls}"
-[material]
-rho0 = 1000.0
-c0 = 31.32
-[[fluid]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [{s}, {s}]
-initial_density = "reference"
-[[wall]]
-shape = "polyline"
-points = [[0.0, {s}], [0.0, 0.0], [{s}, 0.0], [{s}, {s}], [0.0, {s}]]
-fluid = "left"
-slip = "free_slip"
-"#,
-        kernel = kernel.name(),
-        approx = approximation.name(),
-        walls = scene_name(&walls),
-        s = SIDE,
+    let method = MethodSection {
+        h_over_dx: super::h_over_dx(kernel),
+        kernel,
+        approximation,
+        walls,
+        ..MethodSection::new(dx)
+    };
+    let s = SIDE;
+    let mut scene = Scene::new(
+        RunSection::new(1.0, 1.0),
+        method,
+        MaterialSection::new(1000.0, 31.32, 0.0),
+    )
+    .with_gravity([0.0, 0.0])
+    .with_fluid(FluidRegion {
+        initial_density: Some(InitialDensity::Reference),
+        ..FluidRegion::rectangle([0.0, 0.0], [s, s])
+    })
+    .with_wall(
+        WallSpec::polyline(
+            vec![[0.0, s], [0.0, 0.0], [s, 0.0], [s, s], [0.0, s]],
+            Side::Left,
+        )
+        .with_slip(Slip::FreeSlip),
     );
-    let mut sim = Scene::from_toml(&text)
-        .and_then(|s| s.build())
-        .expect("the patch-test scene is valid");
+    scene.safeguards.particle_wall_correction = correction;
+    let mut sim = scene.build().expect("the patch-test scene is valid");
     let rho = sim.params.material.density(PRESSURE).expect("p > −κ");
     sim.rho.iter_mut().for_each(|r| *r = rho);
     let acc = sim.accelerations().expect("one zero-length step");
@@ -91,6 +89,7 @@ slip = "free_slip"
         approximation,
         kernel,
         walls,
+        correction,
         near_wall,
         interior,
     }

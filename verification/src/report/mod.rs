@@ -7,7 +7,7 @@ mod table;
 mod write;
 
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
-pub use table::Table;
+pub use table::{col, table_of, Column, Table};
 pub use write::{write_atomic, write_index, write_study};
 
 use serde::Serialize;
@@ -114,6 +114,23 @@ pub fn fmt_num(x: f64) -> String {
     } else {
         format!("{x:.2e}")
     }
+}
+
+/// The largest of `values`, NaN if any is NaN (a failed run must not pass a gate by being left
+/// out), −∞ for none.
+pub fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(f64::NEG_INFINITY, |a, b| {
+        if a.is_nan() || b.is_nan() {
+            f64::NAN
+        } else {
+            a.max(b)
+        }
+    })
+}
+
+/// The least of `values`, NaN if any is NaN, +∞ for none.
+pub fn least(values: impl IntoIterator<Item = f64>) -> f64 {
+    -worst(values.into_iter().map(|v| -v))
 }
 
 /// Rounds to `sig` significant digits, for snapshot summaries.

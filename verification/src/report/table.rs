@@ -30,3 +30,42 @@ impl Table {
         out
     }
 }
+
+/// A table column: its header and the function that fills its cell for a row, kept together so
+/// that a header and its value cannot drift apart.
+pub struct Column<R> {
+    pub header: &'static str,
+    pub value: fn(&R) -> String,
+}
+
+/// Shorthand for a [`Column`].
+pub const fn col<R>(header: &'static str, value: fn(&R) -> String) -> Column<R> {
+    Column { header, value }
+}
+
+/// The table of `rows` with `columns`.
+pub fn table_of<'a, R: 'a>(columns: &[Column<R>], rows: impl IntoIterator<Item = &'a R>) -> Table {
+    let mut t = Table::new(columns.iter().map(|c| c.header));
+    for r in rows {
+        t.row(columns.iter().map(|c| (c.value)(r)));
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_fill_their_own_cells() {
+        let cols = [
+            col("n", |r: &(u32, &str)| r.0.to_string()),
+            col("name", |r: &(u32, &str)| r.1.to_string()),
+        ];
+        let t = table_of(&cols, &[(1, "a"), (2, "b")]);
+        assert_eq!(
+            t.to_markdown(),
+            "| n | name |\n|---|---|\n| 1 | a |\n| 2 | b |\n"
+        );
+    }
+}

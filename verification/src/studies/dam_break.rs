@@ -7,16 +7,15 @@ use crate::cases::dam_break::{
 };
 use crate::cases::{DIFFUSION_DELTA, STABILISER_ALPHA};
 use crate::report::{
-    fmt_num, pressure_picture, Curve, Gate, Level, Plot, StudyReport, Table, XyPlot,
+    col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
 };
-use crate::studies::Progress;
+use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::physics::NegativePressure;
-use galsph::run::{run, Schedule};
 use galsph::scene::scene_name;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
-use std::time::Instant;
 
 /// Front comparisons cover T ≤ 2.5, height comparisons τ ≤ 2.4 (the issue's ranges).
 pub const FRONT_T_MAX: f64 = 2.5;
@@ -31,10 +30,8 @@ pub type Picture = (f64, Vec<(f64, f64, f64)>);
 #[derive(Clone, Debug, Serialize)]
 pub struct DamRun {
     pub case: DamBreakCase,
-    pub particles: usize,
-    pub steps: u64,
-    pub end_time: f64,
-    pub failure: Option<String>,
+    #[serde(flatten)]
+    pub run: RunRecord,
     /// (T, Z) and (τ, H) at every output.
     pub front: Vec<(f64, f64)>,
     pub height: Vec<(f64, f64)>,
@@ -53,29 +50,18 @@ pub struct DamRun {
     /// Four instants, for the pictures.
     #[serde(skip)]
     pub snapshots: Vec<Picture>,
-    /// Particle moves by the wall clearance constraint (particle × step).
-    pub wall_corrections: u64,
-    pub wall_seconds: f64,
 }
 
 /// Runs `case` until τ = `tau_end`, recording front and height `outputs` times.
 pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool) -> DamRun {
-    let start = Instant::now();
-    let mut sim = case.build();
     let t_end = tau_end / (G / case.a).sqrt();
     let (mut fr, mut he, mut snaps, mut pen) = (Vec::new(), Vec::new(), Vec::new(), 0usize);
     let mut rho_min = f64::INFINITY;
-    let schedule = Schedule {
-        end_time: t_end,
-        output_interval: t_end / outputs as f64,
-        max_steps: None,
-    };
     let l = case.floor * case.a;
     let mut count = 0usize;
-    let result = run(
-        &mut sim,
-        &schedule,
-        false,
+    let (run, sim) = run_case(
+        || case.build(),
+        &schedule(t_end, outputs, None),
         |s| {
             fr.push((case.front_time(s.time), front(case, s)));
             he.push((case.height_time(s.time), height(case, s)));
@@ -96,21 +82,15 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
             }
             rho_min = s.rho[..s.n_fluid].iter().fold(rho_min, |a, &r| a.min(r));
             count += 1;
-            Ok::<(), String>(())
         },
-        |_| {},
     );
-    let failure = result.err().map(|e| e.describe());
     let (front_rms, front_max) = deviation(&fr, &experiment("front"), FRONT_T_MAX, 0.0);
     let (shift, front_rms_shifted) =
         best_shift(&fr, &experiment("front"), FRONT_T_MAX, SHIFT_LIMIT);
     let (height_rms, height_max) = deviation(&he, &experiment("height"), HEIGHT_T_MAX, 0.0);
     DamRun {
         case: *case,
-        particles: sim.n_fluid,
-        steps: sim.steps,
-        end_time: sim.time,
-        failure,
+        run,
         front_at_t2: if fr.last().is_some_and(|p| p.0 >= 2.0) {
             interpolate(&fr, 2.0)
         } else {
@@ -127,8 +107,6 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
         penetrations: pen,
         rho_min_ratio: rho_min / sim.params.material.rho0,
         snapshots: snaps,
-        wall_corrections: sim.wall_corrections,
-        wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
 
@@ -178,6 +156,7 @@ fn primary(res: usize) -> DamBreakCase {
 pub const SENSITIVITY: [(f64, f64); 2] = [(30.0, STABILISER_ALPHA), (15.0, 0.02)];
 
 /// The runs of the study.
+#[derive(Clone, Debug, Serialize)]
 pub struct Runs {
     /// Linear MLS W_V, dummy walls, at each resolution.
     pub convergence: Vec<DamRun>,
@@ -201,8 +180,8 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
-            r.steps,
-            r.failure.clone().unwrap_or_else(|| "ok".into())
+            r.run.steps,
+            r.run.failure.clone().unwrap_or_else(|| "ok".into())
         ))
     };
     let conv: Vec<DamRun> = cfg
@@ -280,7 +259,7 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
     let get = |f: &dyn Fn(&DamRun) -> f64| {
         r40.map_or(
             f64::NAN,
-            |r| if r.failure.is_some() { f64::NAN } else { f(r) },
+            |r| if r.run.completed() { f(r) } else { f64::NAN },
         )
     };
     let z2: Vec<f64> = conv.iter().map(|r| r.front_at_t2).collect();
@@ -322,42 +301,44 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
     ]
 }
 
-fn table_row(t: &mut Table, r: &DamRun) {
-    t.row([
-        r.case.resolution.to_string(),
-        format!(
-            "{} {}",
-            r.case.approximation.name(),
-            r.case.weighting.name()
-        ),
-        format!("{:?}", r.case.walls).to_lowercase(),
-        r.case.c0.to_string(),
-        r.case.alpha.to_string(),
-        r.case.delta.to_string(),
-        scene_name(&r.case.negative_pressure),
-        r.particles.to_string(),
-        r.steps.to_string(),
-        fmt_num(r.front_rms),
-        fmt_num(r.front_max),
-        format!("{:.3}", r.shift),
-        fmt_num(r.front_rms_shifted),
-        fmt_num(r.height_rms),
-        fmt_num(r.height_max),
-        fmt_num(r.front_at_t2),
-        r.penetrations.to_string(),
-        format!("{:.3}", r.rho_min_ratio),
-        r.wall_corrections.to_string(),
-        r.failure
-            .clone()
-            .map_or("ok".into(), |f| format!("failed: {f}")),
-    ]);
+/// The columns of the run tables.
+fn run_columns() -> Vec<Column<DamRun>> {
+    vec![
+        col("a/dx", |r| r.case.resolution.to_string()),
+        col("variant", |r| {
+            format!(
+                "{} {}",
+                r.case.approximation.name(),
+                r.case.weighting.name()
+            )
+        }),
+        col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
+        col("c₀ (m/s)", |r| r.case.c0.to_string()),
+        col("α", |r| r.case.alpha.to_string()),
+        col("δ", |r| r.case.delta.to_string()),
+        col("tension", |r| scene_name(&r.case.negative_pressure)),
+        col("particles", |r| r.run.particles.to_string()),
+        col("steps", |r| r.run.steps.to_string()),
+        col("front RMS (raw)", |r| fmt_num(r.front_rms)),
+        col("front max (raw)", |r| fmt_num(r.front_max)),
+        col("best ΔT", |r| format!("{:.3}", r.shift)),
+        col("front RMS (shifted)", |r| fmt_num(r.front_rms_shifted)),
+        col("height RMS", |r| fmt_num(r.height_rms)),
+        col("height max", |r| fmt_num(r.height_max)),
+        col("Z(T = 2)", |r| fmt_num(r.front_at_t2)),
+        col("penetrations", |r| r.penetrations.to_string()),
+        col("ρ min / ρ₀", |r| format!("{:.3}", r.rho_min_ratio)),
+        col("wall corrections", |r| r.run.wall_corrections.to_string()),
+        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("status", |r| r.run.status()),
+    ]
 }
 
 /// The front deviation at each experimental point, raw and shifted, for the resolution runs: where
 /// the shifted RMS comes from.
 fn point_table(conv: &[DamRun]) -> String {
     let exp = experiment("front");
-    let ok: Vec<&DamRun> = conv.iter().filter(|r| r.failure.is_none()).collect();
+    let ok: Vec<&DamRun> = conv.iter().filter(|r| r.run.completed()).collect();
     if ok.is_empty() {
         return String::new();
     }
@@ -419,7 +400,7 @@ fn sensitivity_text(conv: &[DamRun], sensitivity: &[DamRun]) -> String {
     }
     let describe = |r: &DamRun| {
         let what = format!("c₀ = {} m/s, α = {}", r.case.c0, r.case.alpha);
-        match &r.failure {
+        match &r.run.failure {
             Some(_) => format!("{what}: the run failed (see the table)"),
             None => format!(
                 "{what}: {:.2} % after ΔT = {:.3} ({:.1} % raw)",
@@ -444,70 +425,95 @@ fn sensitivity_text(conv: &[DamRun], sensitivity: &[DamRun]) -> String {
     )
 }
 
-/// Runs the study at `level` and assembles its report.
-pub fn run_study(level: Level, progress: Progress) -> StudyReport {
-    let start = Instant::now();
-    let cfg = Config::for_level(level);
-    let Runs {
-        convergence: conv,
-        variants,
-        sensitivity,
-    } = run_all(&cfg, progress);
-    let gates = gates(&conv);
-    let header = [
-        "a/dx",
-        "variant",
-        "walls",
-        "c₀ (m/s)",
-        "α",
-        "δ",
-        "tension",
-        "particles",
-        "steps",
-        "front RMS (raw)",
-        "front max (raw)",
-        "best ΔT",
-        "front RMS (shifted)",
-        "height RMS",
-        "height max",
-        "Z(T = 2)",
-        "penetrations",
-        "ρ min / ρ₀",
-        "wall corrections",
-        "status",
-    ];
-    let mut t = Table::new(header);
-    conv.iter()
-        .chain(&variants)
-        .chain(&sensitivity)
-        .for_each(|r| table_row(&mut t, r));
-    let mut body = String::from(
-        "## Setup\n\nColumn a × 2a (a = 0.05715 m, n² = 2) at rest in a tank with a floor 8a long \
-         (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from references/water/), Tait γ = 7, \
-         c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s), densities from eq. 17, h = 1.3 dx, cubic spline, \
-         CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a stabiliser the paper \
-         does not use, `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant \
-         row), blows up when the front runs along the floor; the next variant rows give it \
-         δ-SPH density diffusion instead (δ = 0.1, `method.density_diffusion`, Antuono et al. \
-         2010), then also clip the tension of eq. 16 to zero (`method.negative_pressure = \
-         \"clip\"`), without and with α = 0.1. *ρ min / ρ₀*: the least fluid density at any \
-         output; with the tension clipped nothing resists the expansion of splashed particles, \
-         and it falls further. *Penetrations*: fluid particles behind a \
-         wall line at an output; *wall corrections*: moves by the clearance constraint, a \
-         safeguard not in the paper (a fluid particle closer than dx/4 to a wall line is put \
-         back there and its velocity into the wall removed), per particle and step.\n\n\
+/// The study (`galsph report dam_break`).
+pub struct DamBreak;
+
+impl Study for DamBreak {
+    const NAME: &'static str = "dam_break";
+    const ABOUT: &'static str = "dam break against the Martin & Moyce (1952) experiment";
+    const TITLE: &'static str = "Dam break against Martin & Moyce (1952)";
+    const SUMMARY: &'static str = "The collapse of a water column (n² = 2): surge front and \
+        residual height against the experiment, raw and after the best time shift, over \
+        resolutions and variants.";
+    type Config = Config;
+    type Runs = Runs;
+
+    fn config(level: Level) -> Config {
+        Config::for_level(level)
+    }
+
+    fn run_all(cfg: &Config, progress: Progress) -> Runs {
+        run_all(cfg, progress)
+    }
+
+    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(&runs.convergence)
+    }
+
+    fn body(_: &Config, runs: &Runs) -> String {
+        body(runs)
+    }
+
+    fn plots(_: &Config, runs: &Runs) -> Vec<Plot> {
+        plots(runs)
+    }
+}
+
+/// The report's sections.
+fn body(runs: &Runs) -> String {
+    let (conv, variants, sensitivity) = (&runs.convergence, &runs.variants, &runs.sensitivity);
+    let t = table_of(
+        &run_columns(),
+        conv.iter().chain(variants).chain(sensitivity),
+    );
+    let case = primary(40);
+    let mut body = format!(
+        "## Setup\n\nColumn a × {n2}a (a = {a} m, n² = {n2}) at rest in a tank with a floor \
+         {floor}a long (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from \
+         references/water/), Tait γ = {gamma}, c₀ = {c0} m/s (> 10√(g n² a) = {c_min} m/s), \
+         densities from eq. 17, h = 1.3 dx, cubic spline, CFL {cfl}. **The runs use Monaghan's \
+         artificial viscosity α = {alpha}** (a stabiliser the paper does not use, \
+         `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant row), blows \
+         up when the front runs along the floor; the next variant rows give it δ-SPH density \
+         diffusion instead (δ = {delta}, `method.density_diffusion`, Antuono et al. 2010), then \
+         also clip the tension of eq. 16 to zero (`method.negative_pressure = \"clip\"`), \
+         without and with α = {alpha}. *ρ min / ρ₀*: the least fluid density at any output; \
+         with the tension clipped nothing resists the expansion of splashed particles, and it \
+         falls further. *Penetrations*: fluid particles behind a wall line at an output; *wall \
+         corrections*: moves by the clearance constraint, a safeguard not in the paper \
+         (`safeguards.wall_clearance`: a fluid particle closer than {clearance} dx to a wall \
+         line is put back there and its velocity into the wall removed), per particle and \
+         step; *fallback rows*: shape-function rows replaced by Shepard functions \
+         (`safeguards.shepard_fallback`), per point and step.\n\n\
          Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
          that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
          left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \
-         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−0.4, 0.4].\n\n\
+         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−{SHIFT_LIMIT}, \
+         {SHIFT_LIMIT}].\n\n\
          For scale (the issue's measurement of PySPH 1.0b2's classic WCSPH on its own dam break): \
          front RMS 13.7 % raw for T ≤ 2.5 (max 18.8 %), 2.5 % after ΔT = −0.255; height RMS \
          10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",
+        n2 = crate::cases::dam_break::N2,
+        a = case.a,
+        floor = case.floor,
+        gamma = galsph::scene::defaults::GAMMA,
+        c0 = case.c0,
+        c_min = fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
+        cfl = galsph::scene::defaults::CFL,
+        alpha = case.alpha,
+        delta = DIFFUSION_DELTA,
+        clearance = galsph::simulation::CLEARANCE,
     );
     body += &t.to_markdown();
-    body += &point_table(&conv);
-    body += &sensitivity_text(&conv, &sensitivity);
+    body += &point_table(conv);
+    body += &sensitivity_text(conv, sensitivity);
 
+    body
+}
+
+/// Front and height against the experiment, and snapshots of the run that kept them.
+fn plots(runs: &Runs) -> Vec<Plot> {
+    let (conv, variants) = (&runs.convergence, &runs.variants);
     let exp_f = experiment("front");
     let exp_h = experiment("height");
     let mut fcurves = vec![Curve {
@@ -520,7 +526,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         points: exp_h.clone(),
         dots: true,
     }];
-    for r in conv.iter().chain(&variants) {
+    for r in conv.iter().chain(variants) {
         let l = format!(
             "{} {} {:?}, α = {}, δ = {}, tension {}, a/dx = {}",
             r.case.approximation.name(),
@@ -574,23 +580,5 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             )));
         }
     }
-    StudyReport {
-        name: "dam_break",
-        title: "Dam break against Martin & Moyce (1952)",
-        summary: "The collapse of a water column (n² = 2): surge front and residual height \
-                  against the experiment, raw and after the best time shift, over resolutions \
-                  and variants."
-            .into(),
-        level,
-        parameters: serde_json::to_value(&cfg).unwrap(),
-        gates,
-        body,
-        plots,
-        results: serde_json::json!({
-            "convergence": conv,
-            "variants": variants,
-            "sensitivity": sensitivity
-        }),
-        wall_seconds: start.elapsed().as_secs_f64(),
-    }
+    plots
 }

@@ -3,15 +3,16 @@
 
 use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
 use crate::report::{
-    fit_order, fmt_num, Curve, Gate, Level, LogLogPlot, Plot, Series, StudyReport, Table, XyPlot,
+    col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, Plot, Series,
+    XyPlot,
 };
-use crate::studies::Progress;
+use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
-use galsph::run::{run, Schedule};
+use galsph::simulation::Diagnostics;
 use galsph::Vector;
 use serde::Serialize;
-use std::time::Instant;
 
 /// The time at which the drop is judged (s).
 pub const END_TIME: f64 = 0.0076;
@@ -20,10 +21,8 @@ pub const END_TIME: f64 = 0.0076;
 #[derive(Clone, Debug, Serialize)]
 pub struct DropRun {
     pub case: DropCase,
-    pub particles: usize,
-    pub steps: u64,
-    /// None when the run reached END_TIME.
-    pub failure: Option<String>,
+    #[serde(flatten)]
+    pub run: RunRecord,
     pub metrics: Option<DropMetrics>,
     /// |P(t) − P(0)| / Σ M|v₀|.
     pub momentum_drift: f64,
@@ -34,60 +33,45 @@ pub struct DropRun {
     /// Particle positions at a few times, for the pictures (finest runs only).
     #[serde(skip)]
     pub pictures: Vec<(f64, Vec<Vector<2>>)>,
-    pub wall_seconds: f64,
 }
 
 /// Runs one case to `end_time`, recording diagnostics every `end_time / 20`.
 pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun {
-    let start = Instant::now();
-    let mut sim = case.build(end_time);
-    let x0: Vec<Vector<2>> = sim.pos[..sim.n_fluid].to_vec();
-    let d0 = sim.diagnostics();
-    let p_scale: f64 = (0..sim.n_fluid)
-        .map(|i| sim.mass[i] * sim.vel[i].norm())
-        .sum();
-    let e0 = d0.kinetic + d0.elastic;
     let mut kinetic = Vec::new();
     let mut pictures = Vec::new();
     let mut drift: (f64, f64) = (0.0, 0.0);
-    let schedule = Schedule {
-        end_time,
-        output_interval: end_time / 20.0,
-        max_steps: None,
-    };
-    let result = run(
-        &mut sim,
-        &schedule,
-        false,
+    // the initial positions, diagnostics and momentum scale, taken at the first output (t = 0)
+    let mut start: Option<(Vec<Vector<2>>, Diagnostics, f64)> = None;
+    let (run, sim) = run_case(
+        || case.build(end_time),
+        &schedule(end_time, 20, None),
         |s| {
+            let (_, d0, p_scale) = start.get_or_insert_with(|| {
+                let p_scale = (0..s.n_fluid).map(|i| s.mass[i] * s.vel[i].norm()).sum();
+                (s.pos[..s.n_fluid].to_vec(), s.diagnostics(), p_scale)
+            });
             let d = s.diagnostics();
             kinetic.push((d.time, d.kinetic));
             let dp = ((d.momentum[0] - d0.momentum[0]).powi(2)
                 + (d.momentum[1] - d0.momentum[1]).powi(2))
             .sqrt();
-            drift.0 = drift.0.max(dp / p_scale);
-            drift.1 = (d.kinetic + d.elastic) / e0 - 1.0;
+            drift.0 = drift.0.max(dp / *p_scale);
+            drift.1 = (d.kinetic + d.elastic) / (d0.kinetic + d0.elastic) - 1.0;
             let frame = kinetic.len() - 1;
             if keep_pictures && frame % 10 == 0 {
                 pictures.push((d.time, s.pos[..s.n_fluid].to_vec()));
             }
-            Ok::<(), String>(())
         },
-        |_| {},
     );
-    let failure = result.err().map(|e| e.describe());
-    let metrics = failure.is_none().then(|| measure(case, &x0, &sim));
+    let x0 = start.map(|s| s.0).unwrap_or_default();
     DropRun {
         case: *case,
-        particles: sim.n_fluid,
-        steps: sim.steps,
-        failure,
-        metrics,
+        metrics: run.completed().then(|| measure(case, &x0, &sim)),
+        run,
         momentum_drift: drift.0,
         energy_drift: drift.1,
         kinetic,
         pictures,
-        wall_seconds: start.elapsed().as_secs_f64(),
     }
 }
 
@@ -139,9 +123,29 @@ impl Config {
     }
 }
 
+/// The study's runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Runs {
+    /// Every variant at every resolution to [`END_TIME`].
+    pub runs: Vec<DropRun>,
+    /// The linear-MLS (W_V) run at dx = [`PROBE_DX`] continued past [`END_TIME`], when the
+    /// level has one.
+    pub probe: Option<DropRun>,
+}
+
+/// The spacing of the gated runs and the stability probe (m).
+pub const PROBE_DX: f64 = 0.025;
+
+fn describe(r: &DropRun) -> String {
+    match &r.run.failure {
+        None => format!("{} steps, {:.1} s", r.run.steps, r.run.wall_seconds),
+        Some(f) => format!("FAILED: {f}"),
+    }
+}
+
 /// All runs of the study: every variant at every resolution from p = 0, and linear MLS (W_V)
-/// also from the exact initial pressure.
-pub fn run_all(cfg: &Config, progress: Progress) -> Vec<DropRun> {
+/// also from the exact initial pressure; the mass treatments; the stability probe.
+pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let mut out = Vec::new();
     let finest = *cfg.dxs.last().unwrap();
     for &(approx, weighting) in &cfg.variants {
@@ -161,10 +165,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Vec<DropRun> {
                     approx.name(),
                     weighting.name(),
                     if exact_p { "exact" } else { "zero" },
-                    match &r.failure {
-                        None => format!("{} steps, {:.1} s", r.steps, r.wall_seconds),
-                        Some(f) => format!("FAILED: {f}"),
-                    }
+                    describe(&r)
                 ));
                 out.push(r);
             }
@@ -178,15 +179,22 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Vec<DropRun> {
             progress(&format!(
                 "mls_linear W_V, {} mass, dx = {dx}: {}",
                 mass.name(),
-                match &r.failure {
-                    None => format!("{} steps, {:.1} s", r.steps, r.wall_seconds),
-                    Some(f) => format!("FAILED: {f}"),
-                }
+                describe(&r)
             ));
             out.push(r);
         }
     }
-    out
+    // stability probe: continue the primary run past the judged time
+    let probe = (cfg.probe_end_time > END_TIME).then(|| {
+        let case = DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume);
+        let r = run_drop(&case, cfg.probe_end_time, false);
+        progress(&format!(
+            "stability probe to t = {} s: {:?}",
+            cfg.probe_end_time, r.run.failure
+        ));
+        r
+    });
+    Runs { runs: out, probe }
 }
 
 fn is_primary(r: &DropRun) -> bool {
@@ -203,18 +211,12 @@ pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
     let metric = |dx: f64, f: &dyn Fn(&DropMetrics) -> f64| {
         at(dx).and_then(|r| r.metrics.as_ref()).map_or(f64::NAN, f)
     };
-    let fine: Vec<f64> = primary
-        .iter()
-        .filter(|r| r.case.dx <= 0.025 + 1e-12)
-        .map(|r| r.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments))
-        .collect();
-    let worst_fine = fine.iter().copied().fold(f64::NEG_INFINITY, |a, b| {
-        if a.is_nan() || b.is_nan() {
-            f64::NAN
-        } else {
-            a.max(b)
-        }
-    });
+    let worst_fine = worst(
+        primary
+            .iter()
+            .filter(|r| r.case.dx <= PROBE_DX + 1e-12)
+            .map(|r| r.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments)),
+    );
     vec![
         Gate::at_most(
             "mls_linear W_V: semi-major axis b from the second moments, relative error at t = 0.0076 s, worst over dx ≤ 0.025 m",
@@ -223,17 +225,17 @@ pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
         ),
         Gate::at_most(
             "mls_linear W_V, dx = 0.025 m: semi-major axis b from the extreme particles, relative error",
-            metric(0.025, &|m| m.rel_err_b_extreme),
+            metric(PROBE_DX, &|m| m.rel_err_b_extreme),
             5e-3,
         ),
         Gate::at_most(
             "mls_linear W_V, dx = 0.025 m: rms particle position error (units of dx)",
-            metric(0.025, &|m| m.rms_position_error_dx),
+            metric(PROBE_DX, &|m| m.rms_position_error_dx),
             0.25,
         ),
         Gate::at_most(
             "mls_linear W_V, dx = 0.025 m: momentum drift |ΔP| / Σ M|v|",
-            at(0.025).map_or(f64::NAN, |r| if r.failure.is_some() { f64::NAN } else { r.momentum_drift }),
+            at(PROBE_DX).map_or(f64::NAN, |r| if r.run.completed() { r.momentum_drift } else { f64::NAN }),
             1e-12,
         ),
     ]
@@ -256,60 +258,89 @@ fn label(r: &DropRun) -> String {
     )
 }
 
-/// Runs the study at `level` and assembles its report.
-pub fn run_study(level: Level, progress: Progress) -> StudyReport {
-    let start = Instant::now();
-    let cfg = Config::for_level(level);
-    let runs = run_all(&cfg, progress);
-    let gates = gates(&runs);
+/// A metric of a completed run for a table ("—" for a failed one).
+fn metric(r: &DropRun, f: fn(&DropMetrics) -> f64) -> String {
+    r.metrics
+        .as_ref()
+        .map_or("—".to_string(), |m| fmt_num(f(m)))
+}
 
-    // stability probe: continue the primary run past the judged time
-    let probe = (cfg.probe_end_time > END_TIME).then(|| {
-        let case = DropCase::monaghan(0.025, ApproxKind::MlsLinear, WeightingKind::Volume);
-        let r = run_drop(&case, cfg.probe_end_time, false);
-        progress(&format!(
-            "stability probe to t = {} s: {:?}",
-            cfg.probe_end_time, r.failure
-        ));
-        r
-    });
+/// The columns of the run table.
+fn run_columns() -> Vec<Column<DropRun>> {
+    vec![
+        col("variant", label),
+        col("dx (m)", |r| fmt_num(r.case.dx)),
+        col("particles", |r| r.run.particles.to_string()),
+        col("steps", |r| r.run.steps.to_string()),
+        col("b err (moments)", |r| metric(r, |m| m.rel_err_b_moments)),
+        col("b err (extreme)", |r| metric(r, |m| m.rel_err_b_extreme)),
+        col("a err (moments)", |r| metric(r, |m| m.rel_err_a_moments)),
+        col("rms pos. err / dx", |r| {
+            metric(r, |m| m.rms_position_error_dx)
+        }),
+        col("max pos. err / dx", |r| {
+            metric(r, |m| m.max_position_error_dx)
+        }),
+        col("momentum drift", |r| fmt_num(r.momentum_drift)),
+        col("(K+E) drift", |r| fmt_num(r.energy_drift)),
+        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("status", |r| r.run.status()),
+    ]
+}
 
-    let mut table = Table::new([
-        "variant",
-        "dx (m)",
-        "particles",
-        "steps",
-        "b err (moments)",
-        "b err (extreme)",
-        "a err (moments)",
-        "rms pos. err / dx",
-        "max pos. err / dx",
-        "momentum drift",
-        "(K+E) drift",
-        "status",
-    ]);
-    for r in &runs {
-        let m = r.metrics.as_ref();
-        let f = |g: &dyn Fn(&DropMetrics) -> f64| m.map_or("—".to_string(), |m| fmt_num(g(m)));
-        table.row([
-            label(r),
-            fmt_num(r.case.dx),
-            r.particles.to_string(),
-            r.steps.to_string(),
-            f(&|m| m.rel_err_b_moments),
-            f(&|m| m.rel_err_b_extreme),
-            f(&|m| m.rel_err_a_moments),
-            f(&|m| m.rms_position_error_dx),
-            f(&|m| m.max_position_error_dx),
-            fmt_num(r.momentum_drift),
-            fmt_num(r.energy_drift),
-            r.failure
-                .clone()
-                .map_or("ok".into(), |e| format!("failed: {e}")),
-        ]);
+/// The study (`galsph report elliptical_drop`).
+pub struct EllipticalDrop;
+
+impl Study for EllipticalDrop {
+    const NAME: &'static str = "elliptical_drop";
+    const ABOUT: &'static str = "Monaghan's elliptical drop against its exact solution";
+    const TITLE: &'static str =
+        "Elliptical drop (Monaghan 1994): free surface against an exact solution";
+    const SUMMARY: &'static str = "A circular drop stretched by v = (−A₀x, A₀y) stays an \
+        ellipse; the particle semi-axes, the particle positions and the conserved quantities \
+        are compared with the exact affine solution over resolutions and approximation \
+        variants.";
+    type Config = Config;
+    type Runs = Runs;
+
+    fn config(level: Level) -> Config {
+        Config::for_level(level)
     }
 
-    // convergence of the axis error per variant
+    fn run_all(cfg: &Config, progress: Progress) -> Runs {
+        run_all(cfg, progress)
+    }
+
+    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(&runs.runs)
+    }
+
+    fn body(cfg: &Config, runs: &Runs) -> String {
+        body(cfg, runs)
+    }
+
+    fn plots(_: &Config, runs: &Runs) -> Vec<Plot> {
+        plots(&runs.runs)
+    }
+
+    fn parameters(cfg: &Config) -> serde_json::Value {
+        serde_json::json!({"config": cfg, "end_time_s": END_TIME})
+    }
+
+    fn results(cfg: &Config, runs: &Runs) -> serde_json::Value {
+        let (_, orders) = convergence(&runs.runs);
+        serde_json::json!({
+            "runs": runs.runs,
+            "orders_b_moments": orders,
+            "stability_probe": runs.probe.as_ref().map(|p| serde_json::json!({
+                "end_time_s": cfg.probe_end_time, "failure": p.run.failure, "steps": p.run.steps})),
+        })
+    }
+}
+
+/// The convergence of the axis error per variant: a series per variant and, for those with at
+/// least three resolutions, the observed order and its r².
+fn convergence(runs: &[DropRun]) -> (Vec<Series>, Vec<serde_json::Value>) {
     let mut series = Vec::new();
     let mut orders = Vec::new();
     let mut labels: Vec<String> = runs.iter().map(label).collect();
@@ -332,6 +363,12 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             fit: order.is_finite().then_some((order, c)),
         });
     }
+    (series, orders)
+}
+
+/// The convergence plot, the particles over the exact ellipse, the kinetic energy.
+fn plots(runs: &[DropRun]) -> Vec<Plot> {
+    let (series, _) = convergence(runs);
     let mut plots = vec![Plot::LogLog(LogLogPlot {
         stem: "axis_error".into(),
         title: "elliptical drop: error of b (second moments) at t = 0.0076 s".into(),
@@ -389,28 +426,49 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         equal_aspect: false,
     }));
 
+    plots
+}
+
+/// The report's sections.
+fn body(cfg: &Config, all: &Runs) -> String {
+    let (runs, probe) = (&all.runs, all.probe.as_ref());
+    let table = table_of(&run_columns(), runs);
     let mut body = String::new();
-    body += "## Setup\n\nR = 1 m, A₀ = 100 s⁻¹, ρ₀ = 1000 kg/m³, c₀ = 1400 m/s, inviscid (μ = 0), \
-        no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, h = 1.3 dx \
-        (1.6 dx for quadratic MLS), cubic spline, CFL 0.2. The initial pressure is zero \
-        (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait density of \
-        that pressure and masses ρ dx². The exact solution is integrated by RK4 (20 000 steps; \
-        a·b = R² holds to 1e-12, b(0.0076 s) = 1.9445 m as Monaghan gives). Masses are lumped \
-        (the paper's choice) unless marked: *row_sum mass* is eq. 31's row-sum lumping, \
-        *consistent mass* the full eq. 30 matrix solved by CG, which with nodal integration is \
-        nearly singular (particle-scale fields barely show in N_j(x_k)), so the solve stalls \
-        and the run stops (see `galsph::mass`).\n\n\
+    let case = DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume);
+    let (_, b_end, _) = exact_axes(case.radius, case.a0, END_TIME, 20_000);
+    body += &format!(
+        "## Setup\n\nR = {r} m, A₀ = {a0} s⁻¹, ρ₀ = {rho0} kg/m³, c₀ = {c0} m/s, inviscid \
+        (μ = 0), no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, \
+        h = {hdx} dx (1.6 dx for quadratic MLS), cubic spline, CFL {cfl}. The initial pressure \
+        is zero (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait \
+        density of that pressure and masses ρ dx². The exact solution is integrated by RK4 \
+        (20 000 steps; a·b = R² holds to 1e-12, b({END_TIME} s) = {b_end:.4} m as Monaghan \
+        gives). Masses are lumped (the paper's choice) unless marked: *row_sum mass* is eq. \
+        31's row-sum lumping, *consistent mass* the full eq. 30 matrix solved by CG, which with \
+        nodal integration is nearly singular (particle-scale fields barely show in N_j(x_k)), \
+        so the solve stalls and the run stops (see `galsph::mass`). *fallback rows*: \
+        shape-function rows with a singular moment matrix replaced by Shepard functions \
+        (`safeguards.shepard_fallback`), per point and step.\n\n\
         **Measures.** The semi-axes from the second moments are R·√(⟨y²⟩/⟨y₀²⟩): the exact \
         affine flow of the same particles gives exactly b, so the lattice's own moment error \
         (⟨y₀²⟩ ≠ R²/4) drops out. From the extreme particles: R·max|y|/max|y₀| (raw max|y| is \
-        short of b by about dx/2, 1.25 % at dx = 0.025 m; both raw values are in metrics.json). \
-        Position errors compare every particle with its exact position ((a/R)x₀, (b/R)y₀).\n\n";
-    if let Some(p) = &probe {
+        short of b by about dx/2, (dx/2)/R = {short:.2} % at dx = {PROBE_DX} m; both raw values are in \
+        metrics.json). Position errors compare every particle with its exact position \
+        ((a/R)x₀, (b/R)y₀).\n\n",
+        r = case.radius,
+        a0 = case.a0,
+        rho0 = case.rho0,
+        c0 = case.c0,
+        hdx = case.h_over_dx,
+        cfl = galsph::scene::defaults::CFL,
+        short = 100.0 * 0.5 * PROBE_DX / case.radius,
+    );
+    if let Some(p) = probe {
         body += &format!(
             "## Stability beyond t = 0.0076 s\n\nThe linear-MLS (W_V) run at dx = 0.025 m continued \
              to t = {} s: {}.\n\n",
             cfg.probe_end_time,
-            match &p.failure {
+            match &p.run.failure {
                 None => "it stayed stable to the end".to_string(),
                 Some(f) => format!("it stopped — {f}"),
             }
@@ -419,24 +477,5 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
     body += "## Runs\n\n";
     body += &table.to_markdown();
 
-    StudyReport {
-        name: "elliptical_drop",
-        title: "Elliptical drop (Monaghan 1994): free surface against an exact solution",
-        summary: "A circular drop stretched by v = (−A₀x, A₀y) stays an ellipse; the particle \
-                  semi-axes, the particle positions and the conserved quantities are compared \
-                  with the exact affine solution over resolutions and approximation variants."
-            .into(),
-        level,
-        parameters: serde_json::json!({"config": cfg, "end_time_s": END_TIME}),
-        gates,
-        body,
-        plots,
-        results: serde_json::json!({
-            "runs": runs,
-            "orders_b_moments": orders,
-            "stability_probe": probe.as_ref().map(|p| serde_json::json!({
-                "end_time_s": cfg.probe_end_time, "failure": p.failure, "steps": p.steps})),
-        }),
-        wall_seconds: start.elapsed().as_secs_f64(),
-    }
+    body
 }

@@ -5,25 +5,22 @@ use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
 use crate::cases::DIFFUSION_DELTA;
 use crate::report::{
-    fit_order, fmt_num, pressure_picture, Curve, Gate, Level, LogLogPlot, Plot, Series,
-    StudyReport, Table, XyPlot,
+    col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
+    LogLogPlot, Plot, Series, XyPlot,
 };
-use crate::studies::Progress;
+use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::run::{run, Schedule};
 use galsph::walls::WallTreatment;
 use serde::Serialize;
-use std::time::Instant;
 
 /// One run of the column.
 #[derive(Clone, Debug, Serialize)]
 pub struct ColumnRun {
     pub case: ColumnCase,
-    pub particles: usize,
-    pub steps: u64,
-    pub end_time: f64,
-    pub failure: Option<String>,
+    #[serde(flatten)]
+    pub run: RunRecord,
     /// Metrics at every output; the last is the end state (or the last before a failure).
     pub history: Vec<ColumnMetrics>,
     /// Max penetrations seen at any output.
@@ -41,9 +38,43 @@ pub struct ColumnRun {
     /// (x, y, p) of the fluid particles at the end, for the particle picture.
     #[serde(skip)]
     pub final_state: Vec<(f64, f64, f64)>,
-    /// Particle moves by the wall clearance constraint (particle × step).
-    pub wall_corrections: u64,
-    pub wall_seconds: f64,
+}
+
+/// Least-squares slope of ln(KE) against t over the outputs of the second half of the run.
+fn kinetic_growth_rate(history: &[ColumnMetrics], t_end: f64) -> f64 {
+    let half: Vec<&ColumnMetrics> = history
+        .iter()
+        .filter(|m| m.time >= 0.5 * t_end && m.kinetic_per_mass_over_gh > 0.0)
+        .collect();
+    if half.len() < 3 {
+        return f64::NAN;
+    }
+    let n = half.len() as f64;
+    let mt = half.iter().map(|m| m.time).sum::<f64>() / n;
+    let ml = half
+        .iter()
+        .map(|m| m.kinetic_per_mass_over_gh.ln())
+        .sum::<f64>()
+        / n;
+    let sxy: f64 = half
+        .iter()
+        .map(|m| (m.time - mt) * (m.kinetic_per_mass_over_gh.ln() - ml))
+        .sum();
+    let sxx: f64 = half.iter().map(|m| (m.time - mt).powi(2)).sum();
+    sxy / sxx
+}
+
+/// Mean KE over the last quarter of the run over its mean over the third quarter.
+fn kinetic_quarter_ratio(history: &[ColumnMetrics], t_end: f64) -> f64 {
+    let mean_ke = |a: f64, b: f64| {
+        let w: Vec<f64> = history
+            .iter()
+            .filter(|m| m.time >= a * t_end && m.time <= b * t_end)
+            .map(|m| m.kinetic_per_mass_over_gh)
+            .collect();
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    mean_ke(0.75, 1.0) / mean_ke(0.5, 0.75)
 }
 
 /// Runs `case` to `end_time` or `max_steps`, measuring `outputs` times.
@@ -53,81 +84,36 @@ pub fn run_column(
     max_steps: Option<u64>,
     outputs: usize,
 ) -> ColumnRun {
-    let start = Instant::now();
-    let mut sim = case.build();
-    let top0 = sim.pos[..sim.n_fluid]
-        .iter()
-        .map(|p| p.y)
-        .fold(f64::NEG_INFINITY, f64::max);
     let mut history = Vec::new();
-    let schedule = Schedule {
-        end_time,
-        output_interval: end_time / outputs as f64,
-        max_steps,
-    };
-    let result = run(
-        &mut sim,
-        &schedule,
-        false,
+    let mut top0 = None;
+    let (run, sim) = run_case(
+        || case.build(),
+        &schedule(end_time, outputs, max_steps),
         |s| {
-            history.push(measure(case, s, top0));
-            Ok::<(), String>(())
+            let top = *top0.get_or_insert_with(|| {
+                s.pos[..s.n_fluid]
+                    .iter()
+                    .map(|p| p.y)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            });
+            history.push(measure(case, s, top));
         },
-        |_| {},
     );
-    let failure = result.err().map(|e| e.describe());
-    if failure.is_none() && history.last().is_some_and(|m| m.time < sim.time) {
-        history.push(measure(case, &sim, top0));
+    // a run cut short by its step cap ends between outputs: measure its end state too
+    if run.completed() && history.last().is_some_and(|m| m.time < sim.time) {
+        history.push(measure(case, &sim, top0.unwrap_or(f64::NAN)));
     }
     let p = sim.pressures();
-    let profile = (0..sim.n_fluid).map(|i| (sim.pos[i].y, p[i])).collect();
-    let final_state = (0..sim.n_fluid)
-        .map(|i| (sim.pos[i].x, sim.pos[i].y, p[i]))
-        .collect();
-    let half: Vec<&ColumnMetrics> = history
-        .iter()
-        .filter(|m| m.time >= 0.5 * sim.time && m.kinetic_per_mass_over_gh > 0.0)
-        .collect();
-    let kinetic_growth_rate = if half.len() >= 3 {
-        let n = half.len() as f64;
-        let mt = half.iter().map(|m| m.time).sum::<f64>() / n;
-        let ml = half
-            .iter()
-            .map(|m| m.kinetic_per_mass_over_gh.ln())
-            .sum::<f64>()
-            / n;
-        let sxy: f64 = half
-            .iter()
-            .map(|m| (m.time - mt) * (m.kinetic_per_mass_over_gh.ln() - ml))
-            .sum();
-        let sxx: f64 = half.iter().map(|m| (m.time - mt).powi(2)).sum();
-        sxy / sxx
-    } else {
-        f64::NAN
-    };
-    let mean_ke = |a: f64, b: f64| {
-        let w: Vec<f64> = history
-            .iter()
-            .filter(|m| m.time >= a * sim.time && m.time <= b * sim.time)
-            .map(|m| m.kinetic_per_mass_over_gh)
-            .collect();
-        w.iter().sum::<f64>() / w.len() as f64
-    };
-    let kinetic_quarter_ratio = mean_ke(0.75, 1.0) / mean_ke(0.5, 0.75);
+    let fluid = 0..sim.n_fluid;
     ColumnRun {
         case: *case,
-        particles: sim.n_fluid,
-        steps: sim.steps,
-        end_time: sim.time,
-        failure,
         max_penetrations: history.iter().map(|m| m.penetrations).max().unwrap_or(0),
+        kinetic_growth_rate: kinetic_growth_rate(&history, sim.time),
+        kinetic_quarter_ratio: kinetic_quarter_ratio(&history, sim.time),
         history,
-        kinetic_growth_rate,
-        kinetic_quarter_ratio,
-        profile,
-        final_state,
-        wall_corrections: sim.wall_corrections,
-        wall_seconds: start.elapsed().as_secs_f64(),
+        profile: fluid.clone().map(|i| (sim.pos[i].y, p[i])).collect(),
+        final_state: fluid.map(|i| (sim.pos[i].x, sim.pos[i].y, p[i])).collect(),
+        run,
     }
 }
 
@@ -168,11 +154,24 @@ impl Config {
     }
 }
 
-/// The study's runs: (convergence runs, variant runs at H/dx = 40, long run).
-pub fn run_all(
-    cfg: &Config,
-    progress: Progress,
-) -> (Vec<ColumnRun>, Vec<ColumnRun>, Option<ColumnRun>) {
+/// The study's runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Runs {
+    /// Dummy walls, linear MLS, cubic spline, at every resolution of the configuration.
+    pub convergence: Vec<ColumnRun>,
+    /// Stabiliser, approximation, kernel and wall variants at H/dx = 40.
+    pub variants: Vec<ColumnRun>,
+    /// The long run, when the level has one.
+    pub long_run: Option<ColumnRun>,
+    /// The uniform-pressure patch tests.
+    pub uniform_pressure: Vec<PatchResidual>,
+}
+
+/// The resolution of the variant runs.
+pub const VARIANT_RESOLUTION: usize = 40;
+
+/// Runs every case of the study.
+pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let report = |r: &ColumnRun, what: &str| {
         progress(&format!(
             "{what} H/dx = {} α = {} δ = {} {} {} {:?}: {} steps, {}",
@@ -182,8 +181,8 @@ pub fn run_all(
             r.case.approximation.name(),
             r.case.kernel.name(),
             r.case.walls,
-            r.steps,
-            r.failure.clone().unwrap_or_else(|| "ok".into())
+            r.run.steps,
+            r.run.failure.clone().unwrap_or_else(|| "ok".into())
         ))
     };
     let primary = |res| {
@@ -194,49 +193,38 @@ pub fn run_all(
             WallTreatment::Dummy,
         )
     };
-    let conv: Vec<ColumnRun> = cfg
+    let run = |case: &ColumnCase, what: &str| {
+        let r = run_column(case, cfg.end_time, None, 20);
+        report(&r, what);
+        r
+    };
+    let convergence: Vec<ColumnRun> = cfg
         .resolutions
         .iter()
-        .map(|&res| {
-            let r = run_column(&primary(res), cfg.end_time, None, 20);
-            report(&r, "convergence");
-            r
-        })
+        .map(|&res| run(&primary(res), "convergence"))
         .collect();
-    // the paper's scheme, without the stabiliser
-    let mut variants = vec![{
-        let case = ColumnCase {
-            alpha: 0.0,
-            ..primary(40)
-        };
-        let r = run_column(&case, cfg.end_time, None, 20);
-        report(&r, "variant (paper, α = 0)");
-        r
-    }];
-    // the paper's scheme with δ-SPH density diffusion instead
-    let case = ColumnCase {
-        alpha: 0.0,
-        delta: DIFFUSION_DELTA,
-        ..primary(40)
-    };
-    let r = run_column(&case, cfg.end_time, None, 20);
-    report(&r, "variant (α = 0, δ-SPH)");
-    variants.push(r);
+    let base = primary(VARIANT_RESOLUTION);
+    // the paper's scheme, without the stabiliser, then with δ-SPH density diffusion instead
+    let mut variants = vec![
+        run(&ColumnCase { alpha: 0.0, ..base }, "variant (paper, α = 0)"),
+        run(
+            &ColumnCase {
+                alpha: 0.0,
+                delta: DIFFUSION_DELTA,
+                ..base
+            },
+            "variant (α = 0, δ-SPH)",
+        ),
+    ];
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
-                let r = run_column(
-                    &ColumnCase::standard(40, approx, kernel, walls),
-                    cfg.end_time,
-                    None,
-                    20,
-                );
-                report(&r, "variant");
-                variants.push(r);
+                let case = ColumnCase::standard(VARIANT_RESOLUTION, approx, kernel, walls);
+                variants.push(run(&case, "variant"));
             }
         }
     }
-    let long = (cfg.long_steps > 0).then(|| {
+    let long_run = (cfg.long_steps > 0).then(|| {
         // measured every 0.05 s (the step count ends the run long before t = 1000 s), so the
         // kinetic-energy trend is fitted through the sloshing, not aliased by it
         let r = run_column(
@@ -248,7 +236,12 @@ pub fn run_all(
         report(&r, "long run");
         r
     });
-    (conv, variants, long)
+    Runs {
+        convergence,
+        variants,
+        long_run,
+        uniform_pressure: patch_tests(cfg),
+    }
 }
 
 fn last(r: &ColumnRun) -> ColumnMetrics {
@@ -258,7 +251,7 @@ fn last(r: &ColumnRun) -> ColumnMetrics {
 /// Gates: dummy walls, linear MLS, α = [`crate::cases::STABILISER_ALPHA`].
 pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
     let at = |res: usize| conv.iter().find(|r| r.case.resolution == res);
-    let ok = |r: &ColumnRun| r.failure.is_none();
+    let ok = |r: &ColumnRun| r.run.completed();
     let l2_40 = at(40)
         .filter(|r| ok(r))
         .map_or(f64::NAN, |r| last(r).l2_pressure);
@@ -294,16 +287,16 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
     if let Some(l) = long {
         g.push(Gate::at_least(
             "long run (H/dx = 40) completes its steps",
-            l.steps as f64,
+            l.run.steps as f64,
             50_000.0,
         ));
         g.push(Gate::at_most(
             "long run: kinetic energy does not grow over the second half (mean over the last \
              quarter / mean over the third)",
-            if l.failure.is_some() {
-                f64::NAN
-            } else {
+            if l.run.completed() {
                 l.kinetic_quarter_ratio
+            } else {
+                f64::NAN
             },
             1.0,
         ));
@@ -311,136 +304,218 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
     g
 }
 
-fn row(t: &mut Table, r: &ColumnRun) {
-    let m = last(r);
-    t.row([
-        r.case.resolution.to_string(),
-        r.case.approximation.name().into(),
-        r.case.kernel.name().into(),
-        format!("{:?}", r.case.walls).to_lowercase(),
-        r.case.alpha.to_string(),
-        r.case.delta.to_string(),
-        r.particles.to_string(),
-        r.steps.to_string(),
-        format!("{:.3}", r.end_time),
-        fmt_num(m.l2_pressure),
-        fmt_num(m.linf_pressure),
-        fmt_num(m.l2_pressure_interior),
-        fmt_num(m.kinetic_per_mass_over_gh),
-        fmt_num(m.surface_drift),
-        fmt_num(m.bottom_pressure_ratio),
-        r.max_penetrations.to_string(),
-        r.wall_corrections.to_string(),
-        r.failure
-            .clone()
-            .map_or("ok".into(), |f| format!("failed: {f}")),
-    ]);
+/// The columns of the run tables.
+fn run_columns() -> Vec<Column<ColumnRun>> {
+    vec![
+        col("H/dx", |r| r.case.resolution.to_string()),
+        col("approximation", |r| r.case.approximation.name().into()),
+        col("kernel", |r| r.case.kernel.name().into()),
+        col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
+        col("α", |r| r.case.alpha.to_string()),
+        col("δ", |r| r.case.delta.to_string()),
+        col("particles", |r| r.run.particles.to_string()),
+        col("steps", |r| r.run.steps.to_string()),
+        col("t end (s)", |r| format!("{:.3}", r.run.end_time)),
+        col("L2 p err", |r| fmt_num(last(r).l2_pressure)),
+        col("L∞ p err / ρgH", |r| fmt_num(last(r).linf_pressure)),
+        col("L2 p err interior", |r| {
+            fmt_num(last(r).l2_pressure_interior)
+        }),
+        col("KE/(M g H)", |r| fmt_num(last(r).kinetic_per_mass_over_gh)),
+        col("surface drift / H", |r| fmt_num(last(r).surface_drift)),
+        col("bottom p / (W/L)", |r| {
+            fmt_num(last(r).bottom_pressure_ratio)
+        }),
+        col("penetrations", |r| r.max_penetrations.to_string()),
+        col("wall corrections", |r| r.run.wall_corrections.to_string()),
+        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("status", |r| r.run.status()),
+    ]
 }
 
-fn table() -> Table {
-    Table::new([
-        "H/dx",
-        "approximation",
-        "kernel",
-        "walls",
-        "α",
-        "δ",
-        "particles",
-        "steps",
-        "t end (s)",
-        "L2 p err",
-        "L∞ p err / ρgH",
-        "L2 p err interior",
-        "KE/(M g H)",
-        "surface drift / H",
-        "bottom p / (W/L)",
-        "penetrations",
-        "wall corrections",
-        "status",
-    ])
+/// The columns of the patch-test table.
+fn patch_columns() -> Vec<Column<PatchResidual>> {
+    vec![
+        col("side/dx", |r| r.resolution.to_string()),
+        col("approximation", |r| r.approximation.name().into()),
+        col("kernel", |r| r.kernel.name().into()),
+        col("walls", |r| format!("{:?}", r.walls).to_lowercase()),
+        col("particle-wall correction", |r| {
+            if r.walls == WallTreatment::Particle {
+                if r.correction { "on" } else { "off" }.into()
+            } else {
+                "—".into()
+            }
+        }),
+        col(
+            "max ‖a‖ / (p/ρdx), within two supports of a wall",
+            |r| fmt_num(r.near_wall),
+        ),
+        col("max ‖a‖ / (p/ρdx), interior", |r| fmt_num(r.interior)),
+    ]
 }
 
 /// The uniform-pressure patch test (one zero-length step each) at the study's resolutions,
-/// both wall treatments, linear MLS with the two kernels of the variants.
+/// both wall treatments, linear MLS with the two kernels of the variants; then the particle
+/// walls again with their consistency correction switched off.
 fn patch_tests(cfg: &Config) -> Vec<PatchResidual> {
+    let kernels = [KernelKind::CubicSpline, KernelKind::WendlandC2];
     let mut out = Vec::new();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
-        for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+        for kernel in kernels {
             for &res in &cfg.resolutions {
-                out.push(patch_residual(res, ApproxKind::MlsLinear, kernel, walls));
+                out.push(patch_residual(
+                    res,
+                    ApproxKind::MlsLinear,
+                    kernel,
+                    walls,
+                    true,
+                ));
             }
+        }
+    }
+    for kernel in kernels {
+        for &res in &cfg.resolutions {
+            let walls = WallTreatment::Particle;
+            out.push(patch_residual(
+                res,
+                ApproxKind::MlsLinear,
+                kernel,
+                walls,
+                false,
+            ));
         }
     }
     out
 }
 
-/// Runs the study at `level` and assembles its report.
-pub fn run_study(level: Level, progress: Progress) -> StudyReport {
-    let start = Instant::now();
-    let cfg = Config::for_level(level);
-    let (conv, variants, long) = run_all(&cfg, progress);
-    let gates = gates(&conv, long.as_ref());
+/// The range "lo … hi" of the near-wall residuals of the particle walls without the correction.
+fn uncorrected_range(patch: &[PatchResidual]) -> String {
+    let r: Vec<f64> = patch
+        .iter()
+        .filter(|r| !r.correction)
+        .map(|r| r.near_wall)
+        .collect();
+    format!(
+        "{} … {}",
+        fmt_num(least(r.iter().copied())),
+        fmt_num(worst(r.iter().copied()))
+    )
+}
 
-    let mut body = String::from(
-        "## Setup\n\nH = 1 m of water in an open tank 1 m wide (walls to 1.5 m), ρ₀ = 1000 kg/m³, \
-         g = 9.81 m/s², Tait γ = 7, c₀ = 10√(gH) = 31.3 m/s, inviscid, free-slip walls, \
-         densities from eq. 17, at rest, gravity on from t = 0; h = 1.3 dx (cubic spline, \
-         Wendland C2), CFL 0.2. **The runs use Monaghan's artificial viscosity α = 0.1** (a \
-         stabiliser the paper does not use; `method.artificial_viscosity`): the paper's scheme, \
-         α = 0 (first variant row), grows particle-scale velocity modes from the free surface \
-         after about a second, earlier at finer resolution; the Galerkin operators with nodal \
-         integration do not see those modes, so only a pair term damps them. The second variant \
-         row replaces it by δ-SPH density diffusion (δ = 0.1, `method.density_diffusion`, \
-         Antuono et al. 2010), which damps the density noise instead. Pressure errors are \
-         relative to the exact profile (L2) or to \
-         ρ₀gH (L∞); *interior* excludes particles within 2h of the walls and the surface. *Penetrations*: \
+/// The primary case at the variants' resolution, whose parameters the setup text states.
+fn reference_case() -> ColumnCase {
+    ColumnCase::standard(
+        VARIANT_RESOLUTION,
+        ApproxKind::MlsLinear,
+        KernelKind::CubicSpline,
+        WallTreatment::Dummy,
+    )
+}
+
+/// The study (`galsph report hydrostatic`).
+pub struct Hydrostatic;
+
+impl Study for Hydrostatic {
+    const NAME: &'static str = "hydrostatic";
+    const ABOUT: &'static str = "water column at rest in a tank against p = ρ₀g(H − z)";
+    const TITLE: &'static str =
+        "Hydrostatic column (eq. 17): walls and gravity against the exact profile";
+    const SUMMARY: &'static str = "A water column at rest in an open tank must stay at rest \
+        with p = ρ₀g(H − z): pressure error over resolutions and variants, kinetic energy, \
+        surface drift, bottom pressure, wall penetrations, and a long run.";
+    type Config = Config;
+    type Runs = Runs;
+
+    fn config(level: Level) -> Config {
+        Config::for_level(level)
+    }
+
+    fn run_all(cfg: &Config, progress: Progress) -> Runs {
+        run_all(cfg, progress)
+    }
+
+    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(&runs.convergence, runs.long_run.as_ref())
+    }
+
+    fn body(cfg: &Config, runs: &Runs) -> String {
+        body(cfg, runs)
+    }
+
+    fn plots(_: &Config, runs: &Runs) -> Vec<Plot> {
+        plots(runs)
+    }
+}
+
+/// The report's sections.
+fn body(cfg: &Config, runs: &Runs) -> String {
+    let (conv, variants, long, patch) = (
+        &runs.convergence,
+        &runs.variants,
+        runs.long_run.as_ref(),
+        &runs.uniform_pressure,
+    );
+    let case = reference_case();
+    let mut body = format!(
+        "## Setup\n\nH = {depth} m of water in an open tank {width} m wide (walls to {top} m), \
+         ρ₀ = {rho0} kg/m³, g = {g} m/s², Tait γ = {gamma}, c₀ = {c0} m/s (10√(gH)), inviscid, \
+         free-slip walls, densities from eq. 17, at rest, gravity on from t = 0; h = {hdx} dx \
+         (cubic spline, Wendland C2), CFL {cfl}. **The runs use Monaghan's artificial viscosity \
+         α = {alpha}** (a stabiliser the paper does not use; `method.artificial_viscosity`): the \
+         paper's scheme, α = 0 (first variant row), grows particle-scale velocity modes from the \
+         free surface after about a second, earlier at finer resolution; the Galerkin operators \
+         with nodal integration do not see those modes, so only a pair term damps them. The \
+         second variant row replaces it by δ-SPH density diffusion (δ = {delta}, \
+         `method.density_diffusion`, Antuono et al. 2010), which damps the density noise \
+         instead. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
+         *interior* excludes particles within 2h of the walls and the surface. *Penetrations*: \
          fluid particles behind a wall line at an output; *wall corrections*: moves by the \
-         clearance constraint, a safeguard not in the paper (a fluid particle that comes closer \
-         than dx/4 to a wall line is put back there and its velocity into the wall removed), \
-         counted per particle and step, so the penetration gate is read together with it.\n\n",
+         clearance constraint, a safeguard not in the paper (`safeguards.wall_clearance`: a \
+         fluid particle that comes closer than {clearance} dx to a wall line is put back there \
+         and its velocity into the wall removed), counted per particle and step, so the \
+         penetration gate is read together with it; *fallback rows*: shape-function rows with \
+         a singular moment matrix replaced by Shepard functions (`safeguards.shepard_fallback`), \
+         per point and step.\n\n",
+        depth = case.depth,
+        width = case.width,
+        top = 1.5 * case.depth,
+        rho0 = case.rho0,
+        g = case.g,
+        gamma = galsph::scene::defaults::GAMMA,
+        c0 = fmt_num(case.c0),
+        hdx = crate::cases::h_over_dx(case.kernel),
+        cfl = galsph::scene::defaults::CFL,
+        alpha = case.alpha,
+        delta = DIFFUSION_DELTA,
+        clearance = galsph::simulation::CLEARANCE,
     );
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
-    let mut t = table();
-    conv.iter().for_each(|r| row(&mut t, r));
-    body += &t.to_markdown();
-    body += &format!("\n## Variants at H/dx = 40, t = {} s\n\n", cfg.end_time);
-    let mut t = table();
-    variants.iter().for_each(|r| row(&mut t, r));
-    body += &t.to_markdown();
-    let patch = patch_tests(&cfg);
-    body += "\n## Uniform-pressure patch test\n\n\
-             The same operators on a closed 1 m box filled at one uniform pressure p = 10⁴ Pa, no \
-             gravity (`verification/src/cases/uniform_pressure.rs`): the exact force is zero, so the largest \
-             acceleration, in units of p/(ρ dx), measures how far the discrete operators are \
-             from the divergence identity ∫∇N_i dV = ∮N_i n dS — in the interior \
-             (Σ_k ∇N_i(x_k) V_k = 0), and next to the walls, where the domain term meets the \
-             wall treatment. A residual that does not fall with dx is a force that grows as 1/dx \
-             at fixed pressure: at the floor of a column (p = ρgH) it is that number times gH/dx. \
-             The particle walls' force includes the boundary-quadrature correction of the force \
-             pass (`solver/src/simulation/step.rs`, step 5) on the nodes with a wall node within their \
-             support; \
-             with the eq. 33 term alone the residual next to them was 0.124 (cubic spline) and \
-             0.152 (Wendland C2) at every resolution.\n\n";
-    let mut t = Table::new([
-        "side/dx",
-        "approximation",
-        "kernel",
-        "walls",
-        "max ‖a‖ / (p/ρdx), within two supports of a wall",
-        "max ‖a‖ / (p/ρdx), interior",
-    ]);
-    for r in &patch {
-        t.row([
-            r.resolution.to_string(),
-            r.approximation.name().into(),
-            r.kernel.name().into(),
-            format!("{:?}", r.walls).to_lowercase(),
-            fmt_num(r.near_wall),
-            fmt_num(r.interior),
-        ]);
-    }
-    body += &t.to_markdown();
-    if let Some(l) = &long {
+    body += &table_of(&run_columns(), conv).to_markdown();
+    body += &format!(
+        "\n## Variants at H/dx = {VARIANT_RESOLUTION}, t = {} s\n\n",
+        cfg.end_time
+    );
+    body += &table_of(&run_columns(), variants).to_markdown();
+    body += &format!(
+        "\n## Uniform-pressure patch test\n\n\
+         The same operators on a closed {side} m box filled at one uniform pressure p = {p:e} Pa, \
+         no gravity (`verification/src/cases/uniform_pressure.rs`): the exact force is zero, so \
+         the largest acceleration, in units of p/(ρ dx), measures how far the discrete \
+         operators are from the divergence identity ∫∇N_i dV = ∮N_i n dS — in the interior \
+         (Σ_k ∇N_i(x_k) V_k = 0), and next to the walls, where the domain term meets the wall \
+         treatment. A residual that does not fall with dx is a force that grows as 1/dx at \
+         fixed pressure: at the floor of a column (p = ρgH) it is that number times gH/dx. The \
+         particle walls' force includes the boundary-quadrature correction of the force pass \
+         (`solver/src/simulation/safeguards.rs`, `safeguards.particle_wall_correction`) on the \
+         nodes with a wall node within their support; the last rows switch it off, leaving the \
+         eq. 33 term alone: {uncorrected} next to the walls.\n\n",
+        side = crate::cases::uniform_pressure::SIDE,
+        p = crate::cases::uniform_pressure::PRESSURE,
+        uncorrected = uncorrected_range(patch),
+    );
+    body += &table_of(&patch_columns(), patch).to_markdown();
+    if let Some(l) = long {
         body +=
             &format!(
             "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; {}. Kinetic energy \
@@ -449,9 +524,10 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
              sloshing minima fall; sampled every 0.05 s).\n",
             l.case.resolution,
             cfg.long_steps,
-            l.steps,
-            l.end_time,
-            l.failure
+            l.run.steps,
+            l.run.end_time,
+            l.run
+                .failure
                 .clone()
                 .map_or("completed".into(), |f| format!("stopped: {f}")),
             fmt_num(l.kinetic_quarter_ratio),
@@ -459,6 +535,13 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         );
     }
 
+    body
+}
+
+/// The convergence plot, the pressure profile and picture at H/dx = 40, the kinetic energy.
+fn plots(runs: &Runs) -> Vec<Plot> {
+    let (conv, long) = (&runs.convergence, runs.long_run.as_ref());
+    let case = reference_case();
     let mut plots = Vec::new();
     let dx: Vec<f64> = conv.iter().map(|r| r.case.dx()).collect();
     let e: Vec<f64> = conv.iter().map(|r| last(r).l2_pressure).collect();
@@ -479,7 +562,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             stem: "pressure_profile".into(),
             title: format!(
                 "pressure against height, H/dx = 40, t = {:.2} s",
-                r.end_time
+                r.run.end_time
             ),
             x_label: "z (m)".into(),
             y_label: "p (Pa)".into(),
@@ -491,7 +574,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
                 },
                 Curve {
                     label: "exact ρ₀g(H − z)".into(),
-                    points: vec![(0.0, 1000.0 * 9.81), (1.0, 0.0)],
+                    points: vec![(0.0, case.rho0 * case.g * case.depth), (case.depth, 0.0)],
                     dots: false,
                 },
             ],
@@ -502,7 +585,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             "particles".into(),
             format!(
                 "particles coloured by pressure, H/dx = 40, t = {:.2} s",
-                r.end_time
+                r.run.end_time
             ),
             &r.final_state,
         )));
@@ -519,7 +602,7 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
             dots: false,
         })
         .collect();
-    if let Some(l) = &long {
+    if let Some(l) = long {
         ke_curves.push(Curve {
             label: "long run, H/dx = 40".into(),
             points: l
@@ -540,24 +623,5 @@ pub fn run_study(level: Level, progress: Progress) -> StudyReport {
         equal_aspect: false,
     }));
 
-    StudyReport {
-        name: "hydrostatic",
-        title: "Hydrostatic column (eq. 17): walls and gravity against the exact profile",
-        summary: "A water column at rest in an open tank must stay at rest with p = ρ₀g(H − z): \
-                  pressure error over resolutions and variants, kinetic energy, surface drift, \
-                  bottom pressure, wall penetrations, and a long run."
-            .into(),
-        level,
-        parameters: serde_json::to_value(&cfg).unwrap(),
-        gates,
-        body,
-        plots,
-        results: serde_json::json!({
-            "convergence": conv,
-            "variants": variants,
-            "long_run": long,
-            "uniform_pressure": patch,
-        }),
-        wall_seconds: start.elapsed().as_secs_f64(),
-    }
+    plots
 }

@@ -7,15 +7,15 @@
 
 use crate::cases::cloud::{unit_square, unit_square_nodes, Placement};
 use crate::report::{
-    fit_order, fmt_num, Gate, Level, LogLogPlot, Plot, Series, StudyReport, Table,
+    col, fit_order, fmt_num, least, table_of, worst, Column, Gate, Level, LogLogPlot, Plot, Series,
 };
+use crate::studies::{Progress, Study};
 use galsph::{
     with_approx, with_kernel, ApproxKind, Approximation, CellGrid, Cloud, Kernel, KernelKind,
-    NeighborList, ScaledKernel, ShapeFunctions, Vector, WeightingKind,
+    NeighbourList, ScaledKernel, ShapeFunctions, Vector, WeightingKind,
 };
 use serde::Serialize;
 use std::f64::consts::PI;
-use std::time::Instant;
 
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]
@@ -125,22 +125,6 @@ impl VariantResult {
     }
 }
 
-/// Largest value, NaN if any value is NaN (a failed run must not hide).
-pub fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
-    values.into_iter().fold(f64::NEG_INFINITY, |a, b| {
-        if a.is_nan() || b.is_nan() {
-            f64::NAN
-        } else {
-            a.max(b)
-        }
-    })
-}
-
-/// Smallest value, NaN if any value is NaN.
-pub fn least(values: impl IntoIterator<Item = f64>) -> f64 {
-    -worst(values.into_iter().map(|v| -v))
-}
-
 fn field(x: &Vector<2>) -> (f64, Vector<2>) {
     let (sx, cx) = (2.0 * PI * x.x).sin_cos();
     let (sy, cy) = (2.0 * PI * x.y).sin_cos();
@@ -190,7 +174,7 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
         // number-density volumes V_j = 1 / Σ_k W(x_j − x_k), as a fluid's M/ρ would give
         Placement::Jittered { .. } => {
             let kernel = ScaledKernel::<K, 2>::new(h);
-            let own = NeighborList::query(&grid, &particles, radius);
+            let own = NeighbourList::query(&grid, &particles, radius);
             (0..particles.len())
                 .map(|j| {
                     let s: f64 = own
@@ -205,7 +189,7 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
     };
     let mut eval = particles.clone();
     eval.extend(unit_square_nodes(n));
-    let nbrs = NeighborList::query(&grid, &eval, radius);
+    let nbrs = NeighbourList::query(&grid, &eval, radius);
     let cloud = Cloud {
         positions: &particles,
         volumes: &volumes,
@@ -448,60 +432,71 @@ pub fn gates(results: &[VariantResult]) -> Vec<Gate> {
     g
 }
 
-fn variant_table(results: &[VariantResult], placement: &str) -> String {
-    let mut t = Table::new([
-        "approximation",
-        "kernel",
-        "h/dx",
-        "‖û−u‖ finest",
-        "order (r²)",
-        "‖∇û−∇u‖ finest",
-        "order (r²)",
-        "order interior",
-        "repro. values",
-        "repro. gradients",
-        "(plain form)",
-        "worst κ",
-        "Σ round-off units",
-    ]);
-    for r in results.iter().filter(|r| r.placement == placement) {
-        let last = r.resolutions.last().unwrap();
-        let failed = r.resolutions.iter().find_map(|a| a.failure.clone());
-        if let Some(f) = failed {
-            t.row([
-                r.label(),
-                r.kernel.name().into(),
-                fmt_num(r.h_over_dx),
-                format!("failed: {f}"),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-                "".into(),
-            ]);
-            continue;
-        }
-        t.row([
-            r.label(),
-            r.kernel.name().into(),
-            fmt_num(r.h_over_dx),
-            fmt_num(last.value_l2),
-            format!("{:.2} ({:.3})", r.value_order, r.value_r2),
-            fmt_num(last.grad_l2),
-            format!("{:.2} ({:.3})", r.grad_order, r.grad_r2),
-            format!("{:.2}", r.grad_order_interior),
-            fmt_num(r.worst(|a| a.repro_value)),
-            fmt_num(r.worst(|a| a.repro_grad)),
-            fmt_num(r.worst(|a| a.repro_grad_plain)),
-            fmt_num(r.worst(|a| a.cond_max)),
-            fmt_num(r.worst(|a| a.roundoff_ratio)),
-        ]);
+/// The failure of a variant at any resolution.
+fn failure(r: &VariantResult) -> Option<String> {
+    r.resolutions.iter().find_map(|a| a.failure.clone())
+}
+
+/// `cell(r)`, or an empty cell for a variant that failed.
+fn unless_failed(r: &VariantResult, cell: impl Fn(&VariantResult) -> String) -> String {
+    if failure(r).is_some() {
+        String::new()
+    } else {
+        cell(r)
     }
-    t.to_markdown()
+}
+
+fn finest(r: &VariantResult) -> &AtResolution {
+    r.resolutions.last().unwrap()
+}
+
+/// The columns of the variant tables; a failed variant shows its failure in the first error
+/// column and leaves the rest empty.
+fn variant_columns() -> Vec<Column<VariantResult>> {
+    vec![
+        col("approximation", |r| r.label()),
+        col("kernel", |r| r.kernel.name().into()),
+        col("h/dx", |r| fmt_num(r.h_over_dx)),
+        col("‖û−u‖ finest", |r| match failure(r) {
+            Some(f) => format!("failed: {f}"),
+            None => fmt_num(finest(r).value_l2),
+        }),
+        col("order (r²)", |r| {
+            unless_failed(r, |r| format!("{:.2} ({:.3})", r.value_order, r.value_r2))
+        }),
+        col("‖∇û−∇u‖ finest", |r| {
+            unless_failed(r, |r| fmt_num(finest(r).grad_l2))
+        }),
+        col("order (r²)", |r| {
+            unless_failed(r, |r| format!("{:.2} ({:.3})", r.grad_order, r.grad_r2))
+        }),
+        col("order interior", |r| {
+            unless_failed(r, |r| format!("{:.2}", r.grad_order_interior))
+        }),
+        col("repro. values", |r| {
+            unless_failed(r, |r| fmt_num(r.worst(|a| a.repro_value)))
+        }),
+        col("repro. gradients", |r| {
+            unless_failed(r, |r| fmt_num(r.worst(|a| a.repro_grad)))
+        }),
+        col("(plain form)", |r| {
+            unless_failed(r, |r| fmt_num(r.worst(|a| a.repro_grad_plain)))
+        }),
+        col("worst κ", |r| {
+            unless_failed(r, |r| fmt_num(r.worst(|a| a.cond_max)))
+        }),
+        col("Σ round-off units", |r| {
+            unless_failed(r, |r| fmt_num(r.worst(|a| a.roundoff_ratio)))
+        }),
+    ]
+}
+
+fn variant_table(results: &[VariantResult], placement: &str) -> String {
+    table_of(
+        &variant_columns(),
+        results.iter().filter(|r| r.placement == placement),
+    )
+    .to_markdown()
 }
 
 fn convergence_plot(
@@ -552,19 +547,55 @@ fn convergence_plot(
     }
 }
 
-/// Runs the study at `level` and assembles its report.
-pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
-    let start = Instant::now();
-    let cfg = Config::for_level(level);
-    let results = run_all(&cfg, progress);
-    let gates = gates(&results);
+/// The study (`galsph report mls_consistency`).
+pub struct MlsConsistency;
+
+impl Study for MlsConsistency {
+    const NAME: &'static str = "mls_consistency";
+    const ABOUT: &'static str =
+        "reproducing conditions and convergence of every shape-function variant";
+    const TITLE: &'static str =
+        "MLS consistency: reproducing conditions and convergence of the shape functions";
+    const SUMMARY: &'static str =
+        "Every approximation (classic SPH, corrected SPH, MLS linear and quadratic) × \
+                  weighting (W, eq. 8; W_V, eq. 7) × kernel, on regular and jittered particle \
+                  clouds in the unit square: polynomial reproduction to round-off, partition of \
+                  unity, and observed convergence orders of values and gradients of a smooth \
+                  field.";
+    type Config = Config;
+    type Runs = Vec<VariantResult>;
+
+    fn config(level: Level) -> Config {
+        Config::for_level(level)
+    }
+
+    fn run_all(cfg: &Config, progress: Progress) -> Vec<VariantResult> {
+        run_all(cfg, progress)
+    }
+
+    fn gates(_: &Config, results: &Vec<VariantResult>) -> Vec<Gate> {
+        gates(results)
+    }
+
+    fn body(cfg: &Config, results: &Vec<VariantResult>) -> String {
+        body(cfg, results)
+    }
+
+    fn plots(cfg: &Config, results: &Vec<VariantResult>) -> Vec<Plot> {
+        plots(cfg, results)
+    }
+}
+
+/// The convergence plots of every approximation with the plot kernel, and of linear MLS by
+/// kernel.
+fn plots(cfg: &Config, results: &[VariantResult]) -> Vec<Plot> {
     let pk = cfg.plot_kernel;
     let mut plots = Vec::new();
     for placement in ["regular", "jittered"] {
         for gradient in [false, true] {
             let what = if gradient { "gradient" } else { "value" };
             plots.push(Plot::LogLog(convergence_plot(
-                &results,
+                results,
                 placement,
                 Some(pk),
                 None,
@@ -575,7 +606,7 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
         }
     }
     plots.push(Plot::LogLog(convergence_plot(
-        &results,
+        results,
         "jittered",
         None,
         Some(ApproxKind::MlsLinear),
@@ -584,6 +615,11 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
         "gradient error, jittered cloud, mls_linear W, by kernel".into(),
     )));
 
+    plots
+}
+
+/// The report's sections.
+fn body(cfg: &Config, results: &[VariantResult]) -> String {
     let sph_jittered: Vec<&VariantResult> = results
         .iter()
         .filter(|r| r.placement == "jittered" && r.approx == ApproxKind::ClassicSph)
@@ -607,8 +643,8 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
         (terms of size |u|/h cancel), which is round-off, not inconsistency.\n\
         - **Basis centre**: the MLS basis is centred at the weighted centroid of each point's \
         neighbours (the shape functions do not depend on the centre for a complete basis); this \
-        keeps κ(M) small at the edge of the cloud, where centring at x itself gives a 20× \
-        larger round-off in the reproducing conditions.\n\
+        keeps κ(M) small at the edge of the cloud, where centring at x itself gives a larger \
+        round-off in the reproducing conditions.\n\
         - **Round-off**: max over points of max(|Σ N_j − 1|, h·|Σ ∇N_j|) / (ε · n_k · κ_k), with n_k \
         the neighbour count and κ_k the 2-norm condition number of the matrix solved at the point \
         (the MLS moment matrix M, the Bonet–Lok correction matrix). A backward-stable solve leaves \
@@ -627,25 +663,12 @@ pub fn run(level: Level, progress: &dyn Fn(&str)) -> StudyReport {
         sph_orders.join(", ")
     );
     body += "## Regular cloud\n\n";
-    body += &variant_table(&results, "regular");
-    body += "\n## Jittered cloud (±30 % of dx)\n\n";
-    body += &variant_table(&results, "jittered");
+    body += &variant_table(results, "regular");
+    body += &format!(
+        "\n## Jittered cloud (±{:.0} % of dx)\n\n",
+        100.0 * cfg.jitter
+    );
+    body += &variant_table(results, "jittered");
 
-    StudyReport {
-        name: "mls_consistency",
-        title: "MLS consistency: reproducing conditions and convergence of the shape functions",
-        summary: "Every approximation (classic SPH, corrected SPH, MLS linear and quadratic) × \
-                  weighting (W, eq. 8; W_V, eq. 7) × kernel, on regular and jittered particle \
-                  clouds in the unit square: polynomial reproduction to round-off, partition of \
-                  unity, and observed convergence orders of values and gradients of a smooth \
-                  field."
-            .into(),
-        level,
-        parameters: serde_json::to_value(&cfg).unwrap(),
-        gates,
-        body,
-        plots,
-        results: serde_json::to_value(&results).unwrap(),
-        wall_seconds: start.elapsed().as_secs_f64(),
-    }
+    body
 }

@@ -4,11 +4,68 @@ pub mod dam_break;
 pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
+pub mod runner;
 
-use crate::report::{Level, StudyReport};
+use crate::report::{Gate, Level, Plot, StudyReport};
+use serde::Serialize;
+use std::time::Instant;
 
 /// Receives one line per finished unit of work of a study.
 pub type Progress<'a> = &'a dyn Fn(&str);
+
+/// A study: its configuration per level, its runs of its cases (through [`runner`]), its gates
+/// and its report sections. Assembling and timing the report is the same for every study
+/// ([`run_study`]); adding a study means writing a case and an implementation of this trait.
+pub trait Study {
+    /// The name on the command line and the report folder.
+    const NAME: &'static str;
+    /// One line for `galsph list`.
+    const ABOUT: &'static str;
+    /// The report's title.
+    const TITLE: &'static str;
+    /// One paragraph: what the study checks and how.
+    const SUMMARY: &'static str;
+    type Config: Serialize;
+    type Runs: Serialize;
+    /// The configuration at `level`.
+    fn config(level: Level) -> Self::Config;
+    /// Every run of the study.
+    fn run_all(cfg: &Self::Config, progress: Progress) -> Self::Runs;
+    /// The pass/fail criteria.
+    fn gates(cfg: &Self::Config, runs: &Self::Runs) -> Vec<Gate>;
+    /// The markdown sections after the gate table: setup, tables, discussion, with every number
+    /// taken from the configuration and the runs.
+    fn body(cfg: &Self::Config, runs: &Self::Runs) -> String;
+    /// The plots, appended to the report.
+    fn plots(cfg: &Self::Config, runs: &Self::Runs) -> Vec<Plot>;
+    /// The parameters in metrics.json.
+    fn parameters(cfg: &Self::Config) -> serde_json::Value {
+        serde_json::to_value(cfg).expect("the configuration serialises")
+    }
+    /// The results in metrics.json.
+    fn results(_cfg: &Self::Config, runs: &Self::Runs) -> serde_json::Value {
+        serde_json::to_value(runs).expect("the runs serialise")
+    }
+}
+
+/// Runs study `S` at `level` and assembles its report.
+pub fn run_study<S: Study>(level: Level, progress: Progress) -> StudyReport {
+    let start = Instant::now();
+    let cfg = S::config(level);
+    let runs = S::run_all(&cfg, progress);
+    StudyReport {
+        name: S::NAME,
+        title: S::TITLE,
+        summary: S::SUMMARY.into(),
+        level,
+        parameters: S::parameters(&cfg),
+        gates: S::gates(&cfg, &runs),
+        body: S::body(&cfg, &runs),
+        plots: S::plots(&cfg, &runs),
+        results: S::results(&cfg, &runs),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}
 
 /// A study: its name on the command line and the function that runs it. `progress` receives
 /// one line per finished unit of work.
@@ -18,28 +75,23 @@ pub struct StudyDef {
     pub run: fn(Level, Progress) -> StudyReport,
 }
 
+impl StudyDef {
+    /// The entry of study `S`.
+    pub const fn of<S: Study>() -> Self {
+        Self {
+            name: S::NAME,
+            about: S::ABOUT,
+            run: run_study::<S>,
+        }
+    }
+}
+
 /// Every study, in report order.
 pub const STUDIES: &[StudyDef] = &[
-    StudyDef {
-        name: "mls_consistency",
-        about: "reproducing conditions and convergence of every shape-function variant",
-        run: mls_consistency::run,
-    },
-    StudyDef {
-        name: "hydrostatic",
-        about: "water column at rest in a tank against p = ρ₀g(H − z)",
-        run: hydrostatic::run_study,
-    },
-    StudyDef {
-        name: "elliptical_drop",
-        about: "Monaghan's elliptical drop against its exact solution",
-        run: elliptical_drop::run_study,
-    },
-    StudyDef {
-        name: "dam_break",
-        about: "dam break against the Martin & Moyce (1952) experiment",
-        run: dam_break::run_study,
-    },
+    StudyDef::of::<mls_consistency::MlsConsistency>(),
+    StudyDef::of::<hydrostatic::Hydrostatic>(),
+    StudyDef::of::<elliptical_drop::EllipticalDrop>(),
+    StudyDef::of::<dam_break::DamBreak>(),
 ];
 
 /// The study called `name`.

@@ -1,40 +1,18 @@
 //! The state of the wall nodes each step, taken from the fluid around them (Adami, Hu & Adams
-//! 2012 for both treatments), and the reference pressure of the particle-wall boundary
-//! correction of the force pass.
+//! 2012 for both treatments; the paper leaves open how a wall particle's pressure is found).
 
-use super::{Simulation, V2};
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::par::ROW_BLOCK;
+use crate::simulation::safeguards::wall_pressure;
+use crate::simulation::{Simulation, V2};
 use crate::walls::Slip;
 use rayon::prelude::*;
-
-/// The uniform part of the pressure around a node next to a particle wall, for the boundary
-/// consistency correction of the force pass, from the N_i-weighted mean and the least pressure
-/// of its row: the mean where the pressure varies little against it (deep in the fluid, where
-/// a uniform pressure is what the correction must cancel), tending to the least one, and zero,
-/// where the row reaches a free surface (p → 0 there). There the residual r_i also holds the
-/// free surface's own ∮ N_i n dΓ, which the paper's traction-free surface leaves out on purpose,
-/// and subtracting the mean pressure times it pushed surface particles next to a wall hard
-/// enough to break the wall impact and the Wendland C2 column. The blend,
-/// p_min + (p_min/p̄)(p̄ − p_min), is a limiter, not in the paper: with the mean alone the
-/// column (H/dx = 40, cubic spline) had a 6.6 % L2 pressure error and the Wendland C2 column
-/// and the wall impact blew up; with the least alone all ran but the error was 37 % (measured
-/// while the correction still covered the neighbour rows' reach; with the blend it was 7.2 %
-/// then, 4.6 % now that it covers the support).
-pub(super) fn reference_pressure(mean: f64, least: f64) -> f64 {
-    let least = least.max(0.0);
-    if mean > least {
-        least + least / mean * (mean - least)
-    } else {
-        mean.max(0.0)
-    }
-}
 
 /// Dummy-particle state from the fluid, Adami, Hu & Adams (2012) eq. 27:
 /// p_w = [Σ_f p_f W_wf + g·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f W_wf, ρ_w from the inverse of eq. 16;
 /// velocity mirrored about the wall: −ṽ (no-slip) or ṽ with its normal part reversed (free-slip),
 /// ṽ = Σ_f v_f W_wf / Σ_f W_wf.
-pub(super) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
+pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
     extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
         Slip::NoSlip => -v,
         Slip::FreeSlip => v - n * (2.0 * v.dot(&n)),
@@ -49,7 +27,7 @@ pub(super) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
 /// Evolving wall densities by continuity at the wall nodes instead (tried first) failed the
 /// hydrostatic column within 0.3 s at H/dx = 40: a pressure checkerboard grew where the floor
 /// meets the side walls and at the wall nodes above the free surface.
-pub(super) fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
+pub(in crate::simulation) fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
     extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
         Slip::NoSlip => V2::zeros(),
         Slip::FreeSlip => v - n * v.dot(&n),
@@ -68,6 +46,7 @@ fn extrapolate_to_walls<K: Kernel>(
     let m = sim.params.material;
     let params = &sim.params;
     let g = sim.params.gravity;
+    let tension_floor = sim.params.safeguards.wall_tension_floor;
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
     let mut state = std::mem::take(&mut sim.dummy_state);
@@ -91,12 +70,11 @@ fn extrapolate_to_walls<K: Kernel>(
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros());
             }
-            // A wall does not pull on the fluid: where the extrapolation gives tension (above a
-            // free surface that meets the wall) the dummy carries zero pressure, and (below,
-            // in the force pass) no ghost weight.
-            let p = ((sp + g.dot(&sr)) / sw).max(0.0);
+            // the wall tension floor (a safeguard): a wall does not pull on the fluid
+            let p = wall_pressure((sp + g.dot(&sr)) / sw, tension_floor);
             let vw = wall_velocity(sv / sw, walls.normals[w - nf], walls.slip[w - nf]);
-            // a tension beyond −κ has no density: hold the wall at the most negative one
+            // a tension beyond −κ (possible with the tension floor off) has no density: hold the
+            // wall at the most negative one
             let rho = m
                 .density(p)
                 .unwrap_or_else(|| m.density(-0.999 * m.kappa).unwrap());
@@ -109,26 +87,4 @@ fn extrapolate_to_walls<K: Kernel>(
         sim.vel[w] = v;
     }
     sim.dummy_state = state;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::reference_pressure;
-
-    /// The limiter of the particle-wall correction: the mean where the row's pressure is
-    /// uniform, zero where it reaches p = 0 (a free surface) or tension, in between otherwise,
-    /// and never above the mean.
-    #[test]
-    fn reference_pressure_is_the_mean_when_uniform_and_zero_at_a_free_surface() {
-        assert_eq!(reference_pressure(1.0e4, 1.0e4), 1.0e4);
-        assert_eq!(reference_pressure(500.0, 0.0), 0.0);
-        assert_eq!(reference_pressure(500.0, -20.0), 0.0);
-        assert_eq!(reference_pressure(-10.0, -20.0), 0.0);
-        // deep in a column: p varies by ±ρ g h around the mean, the reference stays within
-        // (Δp)²/p̄ of the mean
-        let (mean, least) = (9.8e3, 9.8e3 - 250.0);
-        let r = reference_pressure(mean, least);
-        assert!(least < r && r < mean);
-        assert!((mean - r - 250.0 * 250.0 / mean).abs() <= 1e3 * f64::EPSILON * mean);
-    }
 }

@@ -2,7 +2,7 @@
 //!
 //! Particles are binned into square (cubic) cells of side ≥ the search radius and sorted by cell
 //! (a counting sort), so that the particles of one cell are contiguous in memory. A query for a
-//! point visits the 3^D cells around it. The result is a [`NeighborList`] in compressed-row form:
+//! point visits the 3^D cells around it. The result is a [`NeighbourList`] in compressed-row form:
 //! for every query point k, the indices j of all particles with |x_k − x_j| < radius, in cell
 //! order (deterministic, independent of the number of threads).
 
@@ -166,23 +166,23 @@ impl<const D: usize> CellGrid<D> {
 
 /// For every query point k, the particles j with |x_k − x_j| < radius, in compressed rows.
 #[derive(Clone, Debug, Default)]
-pub struct NeighborList {
+pub struct NeighbourList {
     /// Row k is `indices[offsets[k]..offsets[k + 1]]`.
     pub offsets: Vec<usize>,
     /// Neighbour particle indices.
     pub indices: Vec<u32>,
-    /// Work buffers of [`NeighborList::rebuild`]: the rows of each block of [`ROW_BLOCK`]
+    /// Work buffers of [`NeighbourList::rebuild`]: the rows of each block of [`ROW_BLOCK`]
     /// points, kept between rebuilds.
     blocks: Vec<Vec<u32>>,
 }
 
-impl PartialEq for NeighborList {
+impl PartialEq for NeighbourList {
     fn eq(&self, other: &Self) -> bool {
         self.offsets == other.offsets && self.indices == other.indices
     }
 }
 
-impl NeighborList {
+impl NeighbourList {
     /// Neighbours of every point of `points` among the particles binned in `grid`.
     pub fn query<const D: usize>(grid: &CellGrid<D>, points: &[Vector<D>], radius: f64) -> Self {
         let mut list = Self::default();

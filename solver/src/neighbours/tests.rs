@@ -22,7 +22,7 @@ fn brute_force<const D: usize>(
 
 fn assert_matches<const D: usize>(points: &[Vector<D>], particles: &[Vector<D>], r: f64) {
     let grid = CellGrid::new(particles, r);
-    let list = NeighborList::query(&grid, points, r);
+    let list = NeighbourList::query(&grid, points, r);
     let expected = brute_force(points, particles, r);
     assert_eq!(list.len(), points.len());
     for (k, want) in expected.iter().enumerate() {
@@ -87,16 +87,16 @@ fn clustered_cloud_matches_brute_force() {
 #[test]
 fn empty_and_single_particle_sets() {
     let empty: Vec<Vector<2>> = Vec::new();
-    let list = NeighborList::of_particles(&empty, 1.0);
+    let list = NeighbourList::of_particles(&empty, 1.0);
     assert!(list.is_empty());
     assert_eq!(list.pairs(), 0);
     // queries against an empty cloud find nothing
     let grid = CellGrid::new(&empty, 1.0);
-    let list = NeighborList::query(&grid, &[Vector::<2>::zeros()], 1.0);
+    let list = NeighbourList::query(&grid, &[Vector::<2>::zeros()], 1.0);
     assert_eq!(list.row(0), &[] as &[u32]);
 
     let one = vec![Vector::<2>::new(3.0, -2.0)];
-    let list = NeighborList::of_particles(&one, 0.5);
+    let list = NeighbourList::of_particles(&one, 0.5);
     assert_eq!(list.row(0), &[0]);
 }
 
@@ -114,8 +114,8 @@ fn neighbour_rows_do_not_depend_on_thread_count() {
         .num_threads(2)
         .build()
         .unwrap();
-    let a = one.install(|| NeighborList::of_particles(&pts, 0.02));
-    let b = two.install(|| NeighborList::of_particles(&pts, 0.02));
+    let a = one.install(|| NeighbourList::of_particles(&pts, 0.02));
+    let b = two.install(|| NeighbourList::of_particles(&pts, 0.02));
     assert_eq!(a, b);
 }
 
@@ -127,7 +127,7 @@ fn transposed_index_points_each_pair_at_its_mirror() {
         p.apply(|c| *c += rng.gen_range(-0.3..0.3) * 0.05);
     }
     let grid = CellGrid::new(&pts, 0.14);
-    let list = NeighborList::query(&grid, &pts, 0.14);
+    let list = NeighbourList::query(&grid, &pts, 0.14);
     let (mut rank, mut tr) = (Vec::new(), Vec::new());
     list.transpose_into(&grid, &mut rank, &mut tr);
     for i in 0..list.len() {

@@ -1,0 +1,48 @@
+//! The passes of one step, one file each, in the order [`super::step`] runs them:
+//!
+//! | pass | computes | paper |
+//! |---|---|---|
+//! | [`neighbours`] | neighbour rows (support + skin), rebuilt when a particle has moved half the skin | |
+//! | [`wall_state`] | pressure, density and velocity of the wall nodes from the fluid (Adami et al. 2012) | §3.2 |
+//! | [`shape_functions`] | volumes V = M/ρ, body-force weights ρV, shape functions N_j(x_k), ∇N_j(x_k) | eq. 1–10 |
+//! | [`stress`] | pressure p_k and, with viscosity, σ_k = −p_k I + 2μ d′_k | eq. 14–16 |
+//! | [`internal_force`] | f_i = −Σ_k σ_k ∇N_i(x_k) V_k with the body force and the boundary term of [`body_and_boundary`], a_i = f_i / M_i | eq. 32–33 |
+//! | [`mass_treatment`] | the row-sum or consistent mass matrix instead of M_i | eq. 30–31 |
+//! | [`stabilisers`] | artificial viscosity (after the forces) and δ-SPH density diffusion (after continuity), when a scene asks | not in the paper |
+//! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
+//! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
+//! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
+//! | [`state_checks`] | non-finite or non-positive state, particles out of the domain | |
+//!
+//! The safeguards that are not in the paper are listed in [`super::safeguards`].
+//!
+//! Every pass is a parallel loop over particles that writes only its own particle, so results
+//! are bitwise identical for any number of threads.
+
+/// What the passes read the shape functions from, borrowed field by field from the simulation
+/// (so that a pass can write another field while it reads them).
+macro_rules! shapes {
+    ($sim:expr) => {
+        $crate::simulation::shapes::Shapes {
+            nbrs: &$sim.nbrs,
+            sf: &$sim.sf,
+            transpose: &$sim.transpose,
+            positions: &$sim.pos,
+            volumes: &$sim.vol,
+            radial: &$sim.radial,
+        }
+    };
+}
+
+pub mod body_and_boundary;
+pub mod internal_force;
+pub mod leapfrog;
+pub mod mass_treatment;
+pub mod neighbours;
+pub mod shape_functions;
+pub mod stabilisers;
+pub mod state_checks;
+pub mod stress;
+pub mod time_step;
+pub mod velocity_gradient;
+pub mod wall_state;

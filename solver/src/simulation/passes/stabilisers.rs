@@ -1,0 +1,76 @@
+//! The stabilisers the paper does not use, each a pass of its own that a scene switches on in
+//! `[method]` and that costs nothing when off (the pass is chosen once, in
+//! [`crate::simulation::Simulation::new`]):
+//!
+//! | stabiliser | what it adds | scene key | default |
+//! |---|---|---|---|
+//! | Monaghan's artificial viscosity | a pair force on approaching neighbours, after the mass treatment ([`crate::physics::add_artificial_viscosity`]) | `method.artificial_viscosity` (α) | 0 (off) |
+//! | δ-SPH density diffusion | a diffusive term in the continuity rate, with the gradient term of Antuono et al. 2010 ([`crate::physics::add_density_diffusion`]) | `method.density_diffusion` (δ) | 0 (off) |
+//! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) |
+
+use crate::kernel::Kernel;
+use crate::par::ROW_BLOCK;
+use crate::physics::{add_artificial_viscosity, add_density_diffusion, DiffusionNodes, PairNodes};
+use crate::simulation::shapes::{PairShape, ShapeMode};
+use crate::simulation::{Simulation, V2};
+use rayon::prelude::*;
+
+/// Adds the artificial viscosity to the accelerations, when the scene asks for it.
+pub(in crate::simulation) fn apply_artificial_viscosity(sim: &mut Simulation) {
+    if let Some(pass) = sim.passes.artificial_viscosity {
+        let mut acc = std::mem::take(&mut sim.acc);
+        pass(sim, &mut acc);
+        sim.acc = acc;
+    }
+}
+
+/// Adds the density diffusion to the continuity rates, when the scene asks for it, with the
+/// nodal ∇ρ from this step's shape functions (exact for a linear ρ under MLS).
+pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Simulation) {
+    let Some(pass) = sim.passes.density_diffusion else {
+        return;
+    };
+    let nf = sim.n_fluid;
+    let (rho, shapes) = (&sim.rho, shapes!(sim));
+    sim.grad_rho.resize(nf, V2::zeros());
+    sim.grad_rho
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, g)| {
+            let (ri, mut sum) = (rho[i], V2::zeros());
+            S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
+            *g = sum;
+        });
+    let mut drho = std::mem::take(&mut sim.drho);
+    pass(sim, &mut drho[..nf]);
+    sim.drho = drho;
+}
+
+/// The artificial-viscosity pass of kernel K over the current state (v^{k−½} for fluid, the
+/// wall values for wall nodes).
+pub(in crate::simulation) fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
+    let nodes = PairNodes {
+        positions: &sim.pos,
+        velocities: &sim.vel,
+        densities: &sim.rho,
+        masses: &sim.mass,
+        neighbours: &sim.nbrs,
+    };
+    let p = &sim.params;
+    add_artificial_viscosity::<K>(&nodes, &p.material, p.artificial_viscosity, p.h, acc);
+}
+
+/// The δ-SPH density-diffusion pass of kernel K over the current state and the nodal density
+/// gradients of this step.
+pub(in crate::simulation) fn density_diffusion<K: Kernel>(sim: &Simulation, drho: &mut [f64]) {
+    let nodes = DiffusionNodes {
+        positions: &sim.pos,
+        densities: &sim.rho,
+        volumes: &sim.vol,
+        gradients: &sim.grad_rho,
+        neighbours: &sim.nbrs,
+    };
+    let p = &sim.params;
+    add_density_diffusion::<K>(&nodes, p.density_diffusion, p.h, p.material.c0(), drho);
+}

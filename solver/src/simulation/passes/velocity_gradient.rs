@@ -1,0 +1,51 @@
+//! The velocity gradient l_k = Σ_j (v_j − v_k) ⊗ ∇N_j(x_k), the continuity rate of eq. 29,
+//! D_i = −ρ_i Σ_j (v_j − v_i)·∇N_j(x_i), and the interpolated velocity of eq. 36,
+//! v̂_i = Σ_j v_j N_j(x_i).
+//!
+//! Sums over neighbours use differences (v_j − v_k): equal to the plain sums because
+//! Σ_j ∇N_j = 0, with round-off that does not grow with |v|/h.
+
+use crate::par::ROW_BLOCK;
+use crate::simulation::shapes::{PairShape, ShapeMode, Shapes};
+use crate::simulation::{Simulation, T2, V2};
+use rayon::prelude::*;
+
+/// l_k = Σ_j (v_j − v_k) ⊗ ∇N_j(x_k) over the row of node k.
+#[inline(always)]
+pub(in crate::simulation) fn velocity_gradient<S: ShapeMode>(
+    shapes: &Shapes<'_>,
+    v: &[V2],
+    k: usize,
+) -> T2 {
+    let mut l = T2::zeros();
+    let vk = v[k];
+    S::own(shapes, k, |j, pair| {
+        l += (v[j] - vk) * pair.grad().transpose();
+    });
+    l
+}
+
+/// D_i (eq. 29) and v̂_i (eq. 36) of every fluid node from the velocities v^{k+½}.
+pub(in crate::simulation) fn continuity_and_interpolated_velocity<S: ShapeMode>(
+    sim: &mut Simulation,
+) {
+    let nf = sim.n_fluid;
+    let (vel, rho) = (&sim.vel, &sim.rho);
+    let shapes = shapes!(sim);
+    sim.drho[..nf]
+        .par_iter_mut()
+        .zip(&mut sim.vhat[..])
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, (d, vh))| {
+            let vi = vel[i];
+            let (mut div, mut v) = (0.0, V2::zeros());
+            S::own(&shapes, i, |j, pair| {
+                let vj = vel[j];
+                div += (vj - vi).dot(&pair.grad());
+                v += vj * pair.n();
+            });
+            *d = -rho[i] * div;
+            *vh = v;
+        });
+}
