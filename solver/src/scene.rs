@@ -77,7 +77,7 @@ pub struct Scene {
     pub method: MethodSection,
     pub material: MaterialSection,
     /// Gravity (m/s²).
-    #[serde(default = "defaults::gravity")]
+    #[serde(default = "defaults::gravity", deserialize_with = "exact::pair")]
     pub gravity: [f64; 2],
     /// Fluid regions, `[[fluid]]` tables.
     #[serde(default, rename = "fluid")]
@@ -114,7 +114,9 @@ pub struct RunSection {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
+    #[serde(deserialize_with = "exact::pair")]
     pub min: [f64; 2],
+    #[serde(deserialize_with = "exact::pair")]
     pub max: [f64; 2],
 }
 
@@ -185,17 +187,22 @@ pub struct MaterialSection {
 #[serde(deny_unknown_fields)]
 pub struct FluidRegion {
     pub shape: RegionShape,
+    #[serde(default, deserialize_with = "exact::opt_pair")]
     pub min: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "exact::opt_pair")]
     pub max: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "exact::opt_pair")]
     pub centre: Option<[f64; 2]>,
     pub radius: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt_pair")]
     pub semi_axes: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "exact::opt_pairs")]
     pub points: Option<Vec<[f64; 2]>>,
     /// Initial velocity v₀ (m/s); the velocity is v = v₀ + G·x.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::pair")]
     pub velocity: [f64; 2],
     /// Initial velocity gradient G (1/s), rows: [[∂vx/∂x, ∂vx/∂y], [∂vy/∂x, ∂vy/∂y]].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::matrix")]
     pub velocity_gradient: [[f64; 2]; 2],
     /// Height of the free surface (m) for the hydrostatic initial density of eq. 17; default:
     /// the top of the region. Ignored without gravity.
@@ -228,7 +235,9 @@ pub enum InitialDensity {
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
     pub shape: WallKind,
+    #[serde(default, deserialize_with = "exact::opt_pairs")]
     pub points: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "exact::opt_pair")]
     pub centre: Option<[f64; 2]>,
     pub radius: Option<f64>,
     pub start_deg: Option<f64>,
@@ -244,6 +253,40 @@ pub enum WallKind {
     Polyline,
     Arc,
     Circle,
+}
+
+/// Fixed-length arrays read strictly: a 2D point, vector or 2×2 matrix with any other number of
+/// entries is refused (serde's arrays would ignore extra entries, so `gravity = [0, -9.81, 0]`
+/// would silently lose its third component).
+mod exact {
+    use serde::de::{Deserializer, Error};
+    use serde::Deserialize;
+
+    fn two<E: Error>(v: Vec<f64>) -> Result<[f64; 2], E> {
+        let n = v.len();
+        <[f64; 2]>::try_from(v).map_err(|_| E::invalid_length(n, &"exactly 2 numbers"))
+    }
+
+    pub fn pair<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        two(Vec::<f64>::deserialize(d)?)
+    }
+
+    pub fn opt_pair<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?.map(two).transpose()
+    }
+
+    pub fn opt_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+        Option::<Vec<Vec<f64>>>::deserialize(d)?
+            .map(|v| v.into_iter().map(two).collect())
+            .transpose()
+    }
+
+    pub fn matrix<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; 2]; 2], D::Error> {
+        let rows = Vec::<Vec<f64>>::deserialize(d)?;
+        let n = rows.len();
+        let rows: Vec<[f64; 2]> = rows.into_iter().map(two).collect::<Result<_, _>>()?;
+        <[[f64; 2]; 2]>::try_from(rows).map_err(|_| D::Error::invalid_length(n, &"2 rows"))
+    }
 }
 
 /// Typed construction of scenes in code (the cases of the verification crate, tests, benches):
@@ -698,9 +741,57 @@ impl FluidRegion {
             if p.len() < 3 {
                 return err(format!("{key}.points"), "a polygon needs at least 3 points");
             }
+            if let Some((a, b)) = self_intersection(p) {
+                return err(
+                    format!("{key}.points"),
+                    format!(
+                        "the polygon intersects itself (edges {a} and {b}); give its outline in \
+                         order, without crossings"
+                    ),
+                );
+            }
         }
         Ok(())
     }
+}
+
+/// The first pair of edges (by index; edge k runs from point k to point k + 1, the last back to
+/// the first) of a closed polygon that touch or cross without being neighbours, if any; also
+/// a zero-length edge (repeated point) meets its neighbours.
+fn self_intersection(points: &[[f64; 2]]) -> Option<(usize, usize)> {
+    let n = points.len();
+    let p = |i: usize| V2::new(points[i % n][0], points[i % n][1]);
+    let cross = |o: V2, a: V2, b: V2| (a - o).perp(&(b - o));
+    let on_segment = |a: V2, b: V2, q: V2| {
+        q.x >= a.x.min(b.x) && q.x <= a.x.max(b.x) && q.y >= a.y.min(b.y) && q.y <= a.y.max(b.y)
+    };
+    let meet = |a: V2, b: V2, c: V2, d: V2| {
+        let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+        let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+            && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+        {
+            return true;
+        }
+        (d1 == 0.0 && on_segment(c, d, a))
+            || (d2 == 0.0 && on_segment(c, d, b))
+            || (d3 == 0.0 && on_segment(a, b, c))
+            || (d4 == 0.0 && on_segment(a, b, d))
+    };
+    for i in 0..n {
+        if p(i) == p(i + 1) {
+            return Some((i, (i + 1) % n));
+        }
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue; // the first and last edges share the first point
+            }
+            if meet(p(i), p(i + 1), p(j), p(j + 1)) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
 }
 
 fn shape_name(s: RegionShape) -> &'static str {
@@ -810,6 +901,27 @@ impl WallSpec {
     }
 }
 
+/// The most lattice sites a scene may ask one region or wall to visit when its particles are
+/// built (a guard against coordinates in the wrong unit, not a limit of the solver's).
+pub const MAX_SITES: f64 = 5e7;
+
+/// Lattice sites the build visits for a fluid region at spacing `dx` (its bounding box).
+fn region_sites(region: &FluidRegion, dx: f64) -> f64 {
+    let (lo, hi) = region.bounding_box();
+    ((hi.x - lo.x) / dx + 3.0) * ((hi.y - lo.y) / dx + 3.0)
+}
+
+/// Lattice sites the build visits for a wall (its bounding box grown by the dummy layers), or
+/// the particles a particle wall puts on it, whichever is more.
+fn wall_sites(wall: &Wall, dx: f64, thickness: f64) -> f64 {
+    let (lo, hi) = wall.shape.bounding_box();
+    let (w, h) = (
+        (hi.x - lo.x + 2.0 * thickness) / dx,
+        (hi.y - lo.y + 2.0 * thickness) / dx,
+    );
+    (w * h).max(2.0 * (w + h))
+}
+
 /// The smallest support radius (in units of dx) each approximation needs for non-singular rows
 /// at a free surface or corner.
 pub fn min_support_dx(approx: ApproxKind) -> f64 {
@@ -824,12 +936,29 @@ impl Scene {
     /// Parses TOML text. The error is one line naming the line of the file and the key.
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
         toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+            let start = e.span().map_or(0, |s| s.start.min(text.len()));
+            let start = (0..=start)
+                .rev()
+                .find(|&i| text.is_char_boundary(i))
                 .unwrap_or(0);
+            let line = text[..start].lines().count().max(1);
+            // the key (or table header) on that line, when there is one
+            let line_text = text[..start]
+                .rfind('\n')
+                .map_or(&text[..], |i| &text[i + 1..]);
+            let line_text = line_text.lines().next().unwrap_or("").trim();
+            let name = match line_text.split_once('=') {
+                Some((k, _)) => k.trim(),
+                None if line_text.starts_with('[') => line_text,
+                None => "",
+            };
+            let name: String = name.chars().take(60).collect();
             SceneError {
-                key: format!("line {line}"),
+                key: if name.is_empty() {
+                    format!("line {line}")
+                } else {
+                    format!("line {line} ({name})")
+                },
                 reason: e.message().replace('\n', " ").trim().to_string(),
             }
         })
@@ -935,10 +1064,10 @@ impl Scene {
                 (lo.y / dx).floor() as i64 - 1,
                 (hi.y / dx).ceil() as i64 + 1,
             );
-            if (i1 - i0).saturating_mul(j1 - j0) > 50_000_000 {
+            if !(region_sites(region, dx) <= MAX_SITES) {
                 return err(
                     "method.dx",
-                    format!("fluid[{r}] would need more than 5e7 particles"),
+                    format!("fluid[{r}] would need more than {MAX_SITES:e} particles"),
                 );
             }
             let surface = region.surface_level.unwrap_or(hi.y);
@@ -995,12 +1124,22 @@ impl Scene {
                 );
             }
         }
+        let thickness = self.method.kernel.support() * h * DUMMY_DEPTH;
+        for (w, wall) in walls.iter().enumerate() {
+            let sites = wall_sites(wall, dx, thickness);
+            if !(sites <= MAX_SITES) {
+                return err(
+                    format!("wall[{w}]"),
+                    format!(
+                        "spans {sites:.3e} lattice sites at dx = {dx} m, more than {MAX_SITES:e} \
+                         (coordinates in metres?)"
+                    ),
+                );
+            }
+        }
         let wall_particles = match self.method.walls {
             WallTreatment::Particle => WallParticles::on_lines(&walls, dx),
-            WallTreatment::Dummy => {
-                let thickness = self.method.kernel.support() * h * DUMMY_DEPTH;
-                WallParticles::dummy_layers(&walls, dx, thickness)
-            }
+            WallTreatment::Dummy => WallParticles::dummy_layers(&walls, dx, thickness),
         };
         let domain = match self.run.domain {
             Some(d) => (v2(d.min), v2(d.max)),
@@ -1014,6 +1153,19 @@ impl Scene {
                 (lo - margin, hi + margin)
             }
         };
+        if let Some(i) = fluid.positions.iter().position(|p| {
+            !(p.x >= domain.0.x && p.x <= domain.1.x && p.y >= domain.0.y && p.y <= domain.1.y)
+        }) {
+            let p = fluid.positions[i];
+            return err(
+                "run.domain",
+                format!(
+                    "does not contain the fluid: the particle at ({:.4}, {:.4}) m lies outside \
+                     [{}, {}] × [{}, {}] m",
+                    p.x, p.y, domain.0.x, domain.1.x, domain.0.y, domain.1.y
+                ),
+            );
+        }
         let params = Params {
             material,
             gravity: g,

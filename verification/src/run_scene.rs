@@ -180,6 +180,10 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         "shepard_fallback_rows": sim.fallback_rows,
         "wall_corrections": sim.wall_corrections,
         "cg_iterations": sim.cg_iterations,
+        // the safeguards switched on, and every count of the step (what each safeguard did,
+        // the wall penetrations counted before any correction)
+        "safeguards": scene.safeguards.active(),
+        "counts": sim.counters(),
         "wall_time_s": wall,
         "output_time_s": output_seconds,
         // the stepping alone: wall time less the time spent writing frames

@@ -127,6 +127,42 @@ fn invalid_scenes_name_the_key() {
             TANK.replace("[1.0, 0.0], [1.0, 1.0]]", "[1.0, 0.0], [inf, 1.0]]"),
             "wall[0]",
         ),
+        // fixed-length arrays with another length are refused, naming the key's line
+        (
+            format!("gravity = [0.0, -9.81, 0.0]\n{TANK}"),
+            "line 1 (gravity): invalid length 3, expected exactly 2 numbers",
+        ),
+        (
+            TANK.replace("min = [0.0, 0.0]", "min = [0.0]"),
+            "(min): invalid length 1",
+        ),
+        (
+            TANK.replace(
+                "max = [0.5, 0.5]",
+                "max = [0.5, 0.5]\nvelocity_gradient = [[1.0, 0.0]]",
+            ),
+            "(velocity_gradient): invalid length 1, expected 2 rows",
+        ),
+        (
+            TANK.replace("[1.0, 0.0], [1.0, 1.0]]", "[1.0, 0.0, 2.0], [1.0, 1.0]]"),
+            "(points): invalid length 3",
+        ),
+        // a bow tie is not a region
+        (
+            TANK.replace(
+                "shape = \"rectangle\"\nmin = [0.0, 0.0]\nmax = [0.5, 0.5]",
+                "shape = \"polygon\"\npoints = [[0.1, 0.1], [0.5, 0.5], [0.5, 0.1], [0.1, 0.5]]",
+            ),
+            "fluid[0].points: the polygon intersects itself (edges 0 and 2)",
+        ),
+        // a domain that does not hold the fluid is refused before the run
+        (
+            TANK.replace(
+                "output_interval = 0.01",
+                "output_interval = 0.01\ndomain = { min = [0.0, 0.0], max = [0.3, 2.0] }",
+            ),
+            "run.domain: does not contain the fluid",
+        ),
     ];
     for (text, expect) in cases {
         let e = error_of(&text);
@@ -221,4 +257,31 @@ fn safeguards_are_switched_by_their_keys() {
     assert_eq!(off.build().unwrap().params.safeguards, off.safeguards);
     let e = error_of(&format!("{TANK}\n[safeguards]\nclearance = false\n"));
     assert!(e.reason.contains("unknown field `clearance`"), "{e}");
+}
+
+/// A simple polygon is accepted, with its vertices in either order, and a repeated point is a
+/// self-intersection.
+#[test]
+fn polygon_regions_must_be_simple() {
+    let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    assert_eq!(self_intersection(&square), None);
+    let mut reversed = square;
+    reversed.reverse();
+    assert_eq!(self_intersection(&reversed), None);
+    let l_shape = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ];
+    assert_eq!(self_intersection(&l_shape), None);
+    assert_eq!(
+        self_intersection(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]),
+        Some((0, 2))
+    );
+    assert!(self_intersection(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).is_some());
+    // a vertex touching a non-adjacent edge
+    assert!(self_intersection(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).is_some());
 }

@@ -26,7 +26,8 @@
 //! 11. δ-SPH density diffusion, when the scene asks for it ([`passes::stabilisers`]);
 //! 12. the drift ρ^{k+1} = ρ^k + Δt^{k+1} D_i, x^{k+1} = x^k + Δt^{k+1} v̂_i (eq. 35–36,
 //!     [`passes::leapfrog`]);
-//! 13. with walls, the wall clearance constraint (a safeguard, [`safeguards`]);
+//! 13. with walls, the fluid particles behind a wall line counted, then the wall clearance
+//!     constraint (a safeguard, [`safeguards`]);
 //! 14. state checks ([`passes::state_checks`]).
 //!
 //! The safeguards that are not in the paper (Shepard fallback, weightless dry dummies, the wall
@@ -163,6 +164,30 @@ impl std::fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// What the step counted over a run: neighbour rebuilds, solver iterations, and how often each
+/// safeguard acted ([`safeguards`]), with the wall penetrations counted before any correction.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Counters {
+    pub rebuilds: u64,
+    pub cg_iterations: u64,
+    /// Rows (point × step) that fell back to Shepard functions.
+    pub fallback_rows: u64,
+    /// Fluid particle moves by the wall clearance constraint (particle × step).
+    pub wall_corrections: u64,
+    /// Fluid particles behind a wall line before any correction (particle × step).
+    pub penetrations: u64,
+    /// The most fluid particles behind a wall line in one step.
+    pub max_penetrations: u64,
+    /// Wall nodes without fluid in their support, given p = 0, ρ₀, v = 0 (node × step).
+    pub empty_wall_nodes: u64,
+    /// Wall nodes whose extrapolated tension was clamped to 0 (node × step).
+    pub wall_tension_clamps: u64,
+    /// Dummy nodes without pressure given no body weight (node × step).
+    pub weightless_dummies: u64,
+    /// Fluid nodes whose particle-wall correction met tension (node × step).
+    pub reference_pressure_clamps: u64,
+}
+
 /// Conserved and monitored quantities (SI, per unit depth in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Diagnostics {
@@ -235,8 +260,8 @@ pub struct Simulation {
     cg: CgBuffers,
     force: Vec<V2>,
     mass_solution: Vec<V2>,
-    /// (p, ρ, v) of the dummy particles, reused every step.
-    dummy_state: Vec<(f64, f64, V2)>,
+    /// (p, ρ, v, what the extrapolation did) of the wall nodes, reused every step.
+    dummy_state: Vec<(f64, f64, V2, passes::wall_state::Extrapolation)>,
     /// Neighbour-list skin as a fraction of the support radius ([`SKIN`]).
     skin: f64,
     /// Neighbour-list rebuilds so far.
@@ -250,6 +275,22 @@ pub struct Simulation {
     pub wall_corrections: u64,
     /// CG iterations of the consistent mass solves so far.
     pub cg_iterations: u64,
+    /// Fluid particles behind a wall line at the end of a step, counted before the clearance
+    /// constraint (particle × step, so far).
+    pub penetrations: u64,
+    /// The most fluid particles behind a wall line at the end of any one step.
+    pub max_penetrations: u64,
+    /// Wall nodes without a fluid node in their support, which get p = 0, ρ₀ and v = 0
+    /// (node × step).
+    pub empty_wall_nodes: u64,
+    /// Wall nodes whose extrapolated tension the wall tension floor clamped to p = 0
+    /// (node × step).
+    pub wall_tension_clamps: u64,
+    /// Dummy nodes without pressure given no body weight (node × step).
+    pub weightless_dummies: u64,
+    /// Fluid nodes whose particle-wall correction met tension in its support, so that its
+    /// reference pressure was clamped towards zero (node × step).
+    pub reference_pressure_clamps: u64,
 }
 
 impl Simulation {
@@ -315,6 +356,12 @@ impl Simulation {
             fallback_rows: 0,
             wall_corrections: 0,
             cg_iterations: 0,
+            penetrations: 0,
+            max_penetrations: 0,
+            empty_wall_nodes: 0,
+            wall_tension_clamps: 0,
+            weightless_dummies: 0,
+            reference_pressure_clamps: 0,
         }
     }
 
@@ -335,6 +382,22 @@ impl Simulation {
     #[cfg(test)]
     pub(crate) fn set_skin(&mut self, skin: f64) {
         self.skin = skin;
+    }
+
+    /// The counts of the run so far.
+    pub fn counters(&self) -> Counters {
+        Counters {
+            rebuilds: self.rebuilds,
+            cg_iterations: self.cg_iterations,
+            fallback_rows: self.fallback_rows,
+            wall_corrections: self.wall_corrections,
+            penetrations: self.penetrations,
+            max_penetrations: self.max_penetrations,
+            empty_wall_nodes: self.empty_wall_nodes,
+            wall_tension_clamps: self.wall_tension_clamps,
+            weightless_dummies: self.weightless_dummies,
+            reference_pressure_clamps: self.reference_pressure_clamps,
+        }
     }
 
     /// Number of wall particles.

@@ -184,6 +184,12 @@ impl WallConsistency {
         self.p_min = self.p_min.min(p);
     }
 
+    /// The support met tension or no pressure, so [`reference_pressure`] clamped towards zero.
+    #[inline(always)]
+    pub(super) fn meets_tension(&self) -> bool {
+        self.p_min < 0.0 || self.p_bar <= 0.0
+    }
+
     /// The force to subtract from node i, when the node needs the correction.
     #[inline(always)]
     pub(super) fn correction(&self) -> Option<V2> {

@@ -11,6 +11,7 @@ use super::passes::state_checks::check_state;
 use super::passes::stress::{predicted_velocities, pressures, viscous_stress};
 use super::passes::time_step::next_time_step;
 use super::passes::velocity_gradient::continuity_and_interpolated_velocity;
+use super::passes::wall_penetrations::count_penetrations;
 use super::safeguards::wall_clearance;
 use super::shapes::ShapeMode;
 use super::{Simulation, StepError, WallModel};
@@ -41,6 +42,7 @@ pub(super) fn step<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     apply_density_diffusion::<S>(sim); // not in the paper
     drift_densities_and_positions(sim, dt); // eq. 35–36
     if B::QUADRATURE || B::BOUNDARY_TERM {
+        count_penetrations(sim, radius); // before any correction
         wall_clearance(sim, radius); // a safeguard
     }
     advance_clock(sim, dt);

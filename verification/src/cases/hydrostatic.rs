@@ -93,6 +93,7 @@ impl ColumnCase {
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct ColumnMetrics {
     pub time: f64,
+    pub step: u64,
     pub l2_pressure: f64,
     pub linf_pressure: f64,
     /// The same over particles more than 2h from the walls and the initial surface.
@@ -149,6 +150,7 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
     let weight_per_width = mass * case.g / case.width;
     ColumnMetrics {
         time: sim.time,
+        step: sim.steps,
         l2_pressure: (e2 / n2).sqrt(),
         linf_pressure: emax / scale,
         l2_pressure_interior: (ei2 / ni2.max(f64::MIN_POSITIVE)).sqrt(),

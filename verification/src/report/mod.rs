@@ -142,7 +142,23 @@ pub fn round_sig(x: f64, sig: i32) -> f64 {
     (x * scale).round() / scale
 }
 
-/// Least-squares fit of log(error) against log(dx): returns (order, intercept, r²).
+/// How many of the (dx, error) pairs [`fit_order`] uses: those with a finite, positive error.
+/// A table whose fit used fewer points than it was given says so ([`fit_note`]).
+pub fn fit_points(err: &[f64]) -> usize {
+    err.iter().filter(|e| **e > 0.0 && e.is_finite()).count()
+}
+
+/// "" when a fit used all `given` points, otherwise " (k of n points)".
+pub fn fit_note(used: usize, given: usize) -> String {
+    if used < given {
+        format!(" ({used} of {given} points)")
+    } else {
+        String::new()
+    }
+}
+
+/// Least-squares fit of log(error) against log(dx): returns (order, intercept, r²). Errors that
+/// are not finite and positive are left out; [`fit_points`] counts the rest.
 pub fn fit_order(dx: &[f64], err: &[f64]) -> (f64, f64, f64) {
     let pts: Vec<(f64, f64)> = dx
         .iter()
@@ -187,6 +203,14 @@ mod tests {
         assert!(!Gate::at_most("x", f64::NAN, 1.0).pass);
         assert!(!Gate::at_least("x", f64::NAN, 1.0).pass);
         assert!(Gate::at_least("x", 2.0, 1.0).pass);
+    }
+
+    #[test]
+    fn fits_say_how_many_points_they_used() {
+        let err = [1e-2, f64::NAN, 2.5e-3, 0.0];
+        assert_eq!(fit_points(&err), 2);
+        assert_eq!(fit_note(2, 4), " (2 of 4 points)");
+        assert_eq!(fit_note(4, 4), "");
     }
 
     #[test]

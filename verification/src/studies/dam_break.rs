@@ -20,8 +20,13 @@ use serde::Serialize;
 /// Front comparisons cover T ≤ 2.5, height comparisons τ ≤ 2.4 (the issue's ranges).
 pub const FRONT_T_MAX: f64 = 2.5;
 pub const HEIGHT_T_MAX: f64 = 2.4;
-/// Largest time shift searched (|ΔT| ≤ 0.4).
+/// Largest time shift a run may need to match the experiment (|ΔT| ≤ 0.4, the gate).
 pub const SHIFT_LIMIT: f64 = 0.4;
+/// Largest time shift searched: wider than the gate's limit, so that the gate can fail.
+pub const SHIFT_SEARCH: f64 = 1.0;
+/// Wall clearance moves per particle-step a gated run may need: the constraint is a safeguard
+/// for the odd particle, not the wall itself (a choice, not a derived figure).
+pub const CLEARANCE_ACTIVITY_LIMIT: f64 = 1e-3;
 
 /// Particles (x, y, p) at front time T, for a picture.
 pub type Picture = (f64, Vec<(f64, f64, f64)>);
@@ -86,7 +91,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
     );
     let (front_rms, front_max) = deviation(&fr, &experiment("front"), FRONT_T_MAX, 0.0);
     let (shift, front_rms_shifted) =
-        best_shift(&fr, &experiment("front"), FRONT_T_MAX, SHIFT_LIMIT);
+        best_shift(&fr, &experiment("front"), FRONT_T_MAX, SHIFT_SEARCH);
     let (height_rms, height_max) = deviation(&he, &experiment("height"), HEIGHT_T_MAX, 0.0);
     DamRun {
         case: *case,
@@ -118,25 +123,31 @@ pub struct Config {
     /// τ at the end of every run (covers T = √2·τ for the front).
     pub tau_end: f64,
     pub outputs: usize,
+    /// Whether the variant and sensitivity runs at a/dx = 40 are made.
+    pub variants: bool,
 }
 
 impl Config {
     pub fn for_level(level: Level) -> Self {
         match level {
+            // three resolutions up to the gated a/dx = 40, so that every gate is evaluated
             Level::Quick => Self {
-                resolutions: vec![20],
+                resolutions: vec![10, 20, 40],
                 tau_end: 2.4,
                 outputs: 60,
+                variants: false,
             },
             Level::Default => Self {
                 resolutions: vec![20, 40, 80],
                 tau_end: 2.4,
                 outputs: 120,
+                variants: true,
             },
             Level::Full => Self {
                 resolutions: vec![20, 40, 80, 160],
                 tau_end: 2.4,
                 outputs: 120,
+                variants: true,
             },
         }
     }
@@ -166,8 +177,7 @@ pub struct Runs {
     pub sensitivity: Vec<DamRun>,
 }
 
-/// Every run of the study at `cfg` (variants and sensitivity runs only with several
-/// resolutions).
+/// Every run of the study at `cfg` (variants and sensitivity runs where the level asks).
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let say = |r: &DamRun| {
         progress(&format!(
@@ -188,18 +198,13 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         .resolutions
         .iter()
         .map(|&res| {
-            let r = run_dam(
-                &primary(res),
-                cfg.tau_end,
-                cfg.outputs,
-                res == 40 || cfg.resolutions.len() == 1,
-            );
+            let r = run_dam(&primary(res), cfg.tau_end, cfg.outputs, res == 40);
             say(&r);
             r
         })
         .collect();
     let (mut variants, mut sensitivity) = (Vec::new(), Vec::new());
-    if cfg.resolutions.len() > 1 {
+    if cfg.variants {
         let at_40 = |case: DamBreakCase| {
             let r = run_dam(&case, cfg.tau_end, cfg.outputs, false);
             say(&r);
@@ -267,6 +272,10 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
         && z2
             .windows(3)
             .all(|w| (w[2] - w[1]).abs() < (w[1] - w[0]).abs());
+    let (r_lo, r_mid, r_hi) = match conv {
+        [.., a, b, c] => (a.case.resolution, b.case.resolution, c.case.resolution),
+        _ => (0, 0, 0),
+    };
     vec![
         Gate::at_most(
             "a/dx = 40: front RMS relative deviation, raw, T ≤ 2.5",
@@ -279,7 +288,7 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
             0.025,
         ),
         Gate::at_most(
-            "a/dx = 40: |best shift ΔT|",
+            "a/dx = 40: |best shift ΔT| (searched in [−1, 1])",
             get(&|r| r.shift.abs()),
             SHIFT_LIMIT,
         ),
@@ -289,12 +298,25 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
             0.108,
         ),
         Gate::at_most(
-            "a/dx = 40: wall penetrations (clearance constraint on)",
-            get(&|r| r.penetrations as f64),
+            "a/dx = 40: fluid particles behind a wall, counted every step before any correction \
+             (particle × step)",
+            get(&|r| r.run.counters.penetrations as f64),
+            0.0,
+        ),
+        Gate::at_most(
+            "a/dx = 40: wall clearance moves per particle-step",
+            get(&|r| r.run.wall_corrections_per_particle_step()),
+            CLEARANCE_ACTIVITY_LIMIT,
+        ),
+        Gate::at_most(
+            "a/dx = 40: Shepard fallback rows",
+            get(&|r| r.run.counters.fallback_rows as f64),
             0.0,
         ),
         Gate::at_least(
-            "front at T = 2 self-converges: |Z80 − Z40| < |Z40 − Z20| (1 = yes)",
+            format!(
+                "front at T = 2 self-converges: |Z{r_hi} − Z{r_mid}| < |Z{r_mid} − Z{r_lo}| (1 = yes)"
+            ),
             f64::from(u8::from(self_converges)),
             1.0,
         ),
@@ -326,10 +348,20 @@ fn run_columns() -> Vec<Column<DamRun>> {
         col("height RMS", |r| fmt_num(r.height_rms)),
         col("height max", |r| fmt_num(r.height_max)),
         col("Z(T = 2)", |r| fmt_num(r.front_at_t2)),
-        col("penetrations", |r| r.penetrations.to_string()),
+        col("behind a wall (outputs)", |r| r.penetrations.to_string()),
+        col("behind a wall before correction (particle × step)", |r| {
+            r.run.counters.penetrations.to_string()
+        }),
         col("ρ min / ρ₀", |r| format!("{:.3}", r.rho_min_ratio)),
-        col("wall corrections", |r| r.run.wall_corrections.to_string()),
-        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("wall corrections", |r| {
+            r.run.counters.wall_corrections.to_string()
+        }),
+        col("corrections per particle-step", |r| {
+            fmt_num(r.run.wall_corrections_per_particle_step())
+        }),
+        col("fallback rows", |r| {
+            r.run.counters.fallback_rows.to_string()
+        }),
         col("status", |r| r.run.status()),
     ]
 }
@@ -479,7 +511,9 @@ fn body(runs: &Runs) -> String {
          also clip the tension of eq. 16 to zero (`method.negative_pressure = \"clip\"`), \
          without and with α = {alpha}. *ρ min / ρ₀*: the least fluid density at any output; \
          with the tension clipped nothing resists the expansion of splashed particles, and it \
-         falls further. *Penetrations*: fluid particles behind a wall line at an output; *wall \
+         falls further. *Behind a wall (outputs)*: fluid particles behind a wall line at an output, after \
+         the clearance constraint; *behind a wall before correction*: the same counted every \
+         step before the constraint acts (particle × step), which the gate reads; *wall \
          corrections*: moves by the clearance constraint, a safeguard not in the paper \
          (`safeguards.wall_clearance`: a fluid particle closer than {clearance} dx to a wall \
          line is put back there and its velocity into the wall removed), per particle and \
@@ -488,8 +522,9 @@ fn body(runs: &Runs) -> String {
          Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
          that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
          left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \
-         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−{SHIFT_LIMIT}, \
-         {SHIFT_LIMIT}].\n\n\
+         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−{SHIFT_SEARCH}, \
+         {SHIFT_SEARCH}] (step 0.001), gated at |ΔT| ≤ {SHIFT_LIMIT}; the clearance \
+         constraint's activity is gated at {CLEARANCE_ACTIVITY_LIMIT:e} moves per particle-step.\n\n\
          For scale (the issue's measurement of PySPH 1.0b2's classic WCSPH on its own dam break): \
          front RMS 13.7 % raw for T ≤ 2.5 (max 18.8 %), 2.5 % after ΔT = −0.255; height RMS \
          10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",

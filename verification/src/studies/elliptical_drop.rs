@@ -283,7 +283,9 @@ fn run_columns() -> Vec<Column<DropRun>> {
         }),
         col("momentum drift", |r| fmt_num(r.momentum_drift)),
         col("(K+E) drift", |r| fmt_num(r.energy_drift)),
-        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("fallback rows", |r| {
+            r.run.counters.fallback_rows.to_string()
+        }),
         col("status", |r| r.run.status()),
     ]
 }
@@ -354,8 +356,11 @@ fn convergence(runs: &[DropRun]) -> (Vec<Series>, Vec<serde_json::Value>) {
         let dx: Vec<f64> = pts.iter().map(|p| p.0).collect();
         let e: Vec<f64> = pts.iter().map(|p| p.1).collect();
         let (order, c, r2) = fit_order(&dx, &e);
+        // the runs of the variant that failed have no error: the fit says over how many it is
+        let given = runs.iter().filter(|r| &label(r) == l).count();
         if pts.len() >= 3 {
-            orders.push(serde_json::json!({"variant": l, "order": order, "r2": r2}));
+            orders.push(serde_json::json!({
+                "variant": l, "order": order, "r2": r2, "points": pts.len(), "runs": given}));
         }
         series.push(Series {
             label: l.clone(),
@@ -476,6 +481,24 @@ fn body(cfg: &Config, all: &Runs) -> String {
     }
     body += "## Runs\n\n";
     body += &table.to_markdown();
+    let (_, orders) = convergence(runs);
+    if !orders.is_empty() {
+        body += "\n## Observed orders of the b error (second moments)\n\n\
+                 Least-squares slope of log error against log dx over the runs of each variant \
+                 that completed (at least three).\n\n| variant | order | r² | fit over |\n\
+                 |---|---|---|---|\n";
+        for o in &orders {
+            let num = |k: &str| o[k].as_f64().unwrap_or(f64::NAN);
+            body += &format!(
+                "| {} | {:.2} | {:.3} | {} of {} runs |\n",
+                o["variant"].as_str().unwrap_or(""),
+                num("order"),
+                num("r2"),
+                o["points"],
+                o["runs"]
+            );
+        }
+    }
 
     body
 }

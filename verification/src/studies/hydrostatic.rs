@@ -32,12 +32,36 @@ pub struct ColumnRun {
     /// quarter: above 1 means growing. Means over many sloshing periods, so unlike the log fit
     /// of the instantaneous energy it is not swayed by where the oscillation's minima fall.
     pub kinetic_quarter_ratio: f64,
+    /// (KE/(M g H), |Δ surface drift| / H) at the end of every [`DRIFT_WINDOW`] steps.
+    pub drift_per_window: Vec<(f64, f64)>,
     /// (z, p_simulated) of the fluid particles at the end, for plots.
     #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
     /// (x, y, p) of the fluid particles at the end, for the particle picture.
     #[serde(skip)]
     pub final_state: Vec<(f64, f64, f64)>,
+}
+
+/// Steps per window of the long run's drift measures.
+pub const DRIFT_WINDOW: u64 = 10_000;
+
+/// The long run's state at the end of every [`DRIFT_WINDOW`] steps: (KE/(M g H), the change of
+/// the surface drift over the window / H) per window, from the outputs (the last output at or
+/// before each window's end; the run's start for the first).
+pub fn drift_per_window(history: &[ColumnMetrics]) -> Vec<(f64, f64)> {
+    let Some(last) = history.last() else {
+        return Vec::new();
+    };
+    let at = |step: u64| history.iter().rfind(|m| m.step <= step);
+    (1..=last.step / DRIFT_WINDOW)
+        .filter_map(|k| {
+            let (a, b) = (at((k - 1) * DRIFT_WINDOW)?, at(k * DRIFT_WINDOW)?);
+            Some((
+                b.kinetic_per_mass_over_gh,
+                (b.surface_drift - a.surface_drift).abs(),
+            ))
+        })
+        .collect()
 }
 
 /// Least-squares slope of ln(KE) against t over the outputs of the second half of the run.
@@ -110,6 +134,7 @@ pub fn run_column(
         max_penetrations: history.iter().map(|m| m.penetrations).max().unwrap_or(0),
         kinetic_growth_rate: kinetic_growth_rate(&history, sim.time),
         kinetic_quarter_ratio: kinetic_quarter_ratio(&history, sim.time),
+        drift_per_window: drift_per_window(&history),
         history,
         profile: fluid.clone().map(|i| (sim.pos[i].y, p[i])).collect(),
         final_state: fluid.map(|i| (sim.pos[i].x, sim.pos[i].y, p[i])).collect(),
@@ -258,6 +283,9 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
     let decreasing = conv
         .windows(2)
         .all(|w| ok(&w[0]) && ok(&w[1]) && last(&w[1]).l2_pressure < last(&w[0]).l2_pressure);
+    // a failed run counts as NaN, so that a gate over all runs cannot pass by leaving it out
+    let over_runs =
+        |f: fn(&ColumnRun) -> f64| worst(conv.iter().map(|r| if ok(r) { f(r) } else { f64::NAN }));
     let mut g = vec![
         Gate::at_most(
             "dummy walls, mls_linear, H/dx = 40: relative L2 pressure error at the end",
@@ -277,18 +305,43 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
             1e-4,
         ),
         Gate::at_most(
-            "dummy walls, mls_linear: wall penetrations, all resolutions (clearance constraint on)",
-            conv.iter()
-                .map(|r| r.max_penetrations as f64)
-                .fold(0.0, f64::max),
+            "dummy walls, mls_linear: fluid particles behind a wall, counted every step before \
+             any correction (particle × step), all resolutions",
+            over_runs(|r| r.run.counters.penetrations as f64),
+            0.0,
+        ),
+        // a column at rest never comes near its walls: the constraint must not act at all
+        Gate::at_most(
+            "dummy walls, mls_linear: wall clearance moves per particle-step, all resolutions",
+            over_runs(|r| r.run.wall_corrections_per_particle_step()),
+            0.0,
+        ),
+        Gate::at_most(
+            "dummy walls, mls_linear: Shepard fallback rows, all resolutions",
+            over_runs(|r| r.run.counters.fallback_rows as f64),
             0.0,
         ),
     ];
     if let Some(l) = long {
-        g.push(Gate::at_least(
-            "long run (H/dx = 40) completes its steps",
-            l.run.steps as f64,
-            50_000.0,
+        let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
+            l.drift_per_window.clone()
+        } else {
+            vec![(f64::NAN, f64::NAN)]
+        };
+        // the short runs' figure for the kinetic energy; a quarter of a particle spacing for
+        // the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
+        let quarter_dx = 0.25 / l.case.resolution as f64;
+        g.push(Gate::at_most(
+            "long run (H/dx = 40): kinetic energy per unit mass / (g·H) at the end of every \
+             10 000 steps, worst",
+            worst(windows.iter().map(|w| w.0)),
+            1e-4,
+        ));
+        g.push(Gate::at_most(
+            "long run (H/dx = 40): change of the surface height over every 10 000 steps / H, \
+             worst (limit dx/4)",
+            worst(windows.iter().map(|w| w.1)),
+            quarter_dx,
         ));
         g.push(Gate::at_most(
             "long run: kinetic energy does not grow over the second half (mean over the last \
@@ -326,9 +379,18 @@ fn run_columns() -> Vec<Column<ColumnRun>> {
         col("bottom p / (W/L)", |r| {
             fmt_num(last(r).bottom_pressure_ratio)
         }),
-        col("penetrations", |r| r.max_penetrations.to_string()),
-        col("wall corrections", |r| r.run.wall_corrections.to_string()),
-        col("fallback rows", |r| r.run.fallback_rows.to_string()),
+        col("behind a wall (outputs)", |r| {
+            r.max_penetrations.to_string()
+        }),
+        col("behind a wall before correction (particle × step)", |r| {
+            r.run.counters.penetrations.to_string()
+        }),
+        col("wall corrections", |r| {
+            r.run.counters.wall_corrections.to_string()
+        }),
+        col("fallback rows", |r| {
+            r.run.counters.fallback_rows.to_string()
+        }),
         col("status", |r| r.run.status()),
     ]
 }
@@ -469,8 +531,10 @@ fn body(cfg: &Config, runs: &Runs) -> String {
          second variant row replaces it by δ-SPH density diffusion (δ = {delta}, \
          `method.density_diffusion`, Antuono et al. 2010), which damps the density noise \
          instead. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
-         *interior* excludes particles within 2h of the walls and the surface. *Penetrations*: \
-         fluid particles behind a wall line at an output; *wall corrections*: moves by the \
+         *interior* excludes particles within 2h of the walls and the surface. *Behind a wall (outputs)*: the most \
+         fluid particles behind a wall line at an output, after the clearance constraint; \
+         *behind a wall before correction*: the same counted every step before the constraint \
+         acts (particle × step), which the gate reads; *wall corrections*: moves by the \
          clearance constraint, a safeguard not in the paper (`safeguards.wall_clearance`: a \
          fluid particle that comes closer than {clearance} dx to a wall line is put back there \
          and its velocity into the wall removed), counted per particle and step, so the \
@@ -533,6 +597,26 @@ fn body(cfg: &Config, runs: &Runs) -> String {
             fmt_num(l.kinetic_quarter_ratio),
             fmt_num(l.kinetic_growth_rate),
         );
+        let windows: Vec<(usize, (f64, f64))> =
+            l.drift_per_window.iter().copied().enumerate().collect();
+        let cols = [
+            col("steps", |w: &(usize, (f64, f64))| {
+                format!(
+                    "{} … {}",
+                    w.0 as u64 * DRIFT_WINDOW,
+                    (w.0 as u64 + 1) * DRIFT_WINDOW
+                )
+            }),
+            col("KE/(M g H) at the end", |w: &(usize, (f64, f64))| {
+                fmt_num(w.1 .0)
+            }),
+            col(
+                "|Δ surface| / H over the window",
+                |w: &(usize, (f64, f64))| fmt_num(w.1 .1),
+            ),
+        ];
+        body += "\nPer 10 000 steps (the gates):\n\n";
+        body += &table_of(&cols, &windows).to_markdown();
     }
 
     body

@@ -7,7 +7,8 @@
 
 use crate::cases::cloud::{unit_square, unit_square_nodes, Placement};
 use crate::report::{
-    col, fit_order, fmt_num, least, table_of, worst, Column, Gate, Level, LogLogPlot, Plot, Series,
+    col, fit_note, fit_order, fit_points, fmt_num, least, table_of, worst, Column, Gate, Level,
+    LogLogPlot, Plot, Series,
 };
 use crate::studies::{Progress, Study};
 use galsph::{
@@ -110,6 +111,8 @@ pub struct VariantResult {
     pub grad_order: f64,
     pub grad_r2: f64,
     pub grad_order_interior: f64,
+    /// Resolutions the value and gradient fits used (those with a finite, positive error).
+    pub fit_points: [usize; 2],
 }
 
 impl VariantResult {
@@ -327,6 +330,7 @@ fn run_variant(
     let gi: Vec<f64> = resolutions.iter().map(|r| r.grad_l2_interior).collect();
     let (value_order, _, value_r2) = fit_order(&dx, &v);
     let (grad_order, _, grad_r2) = fit_order(&dx, &g);
+    let fit_points = [fit_points(&v), fit_points(&g)];
     let (grad_order_interior, _, _) = fit_order(&dx, &gi);
     let any_failed = resolutions.iter().any(|r| r.failure.is_some());
     let nan_if = |x: f64| if any_failed { f64::NAN } else { x };
@@ -346,6 +350,7 @@ fn run_variant(
         grad_order: nan_if(grad_order),
         grad_r2,
         grad_order_interior: nan_if(grad_order_interior),
+        fit_points,
     }
 }
 
@@ -462,13 +467,19 @@ fn variant_columns() -> Vec<Column<VariantResult>> {
             None => fmt_num(finest(r).value_l2),
         }),
         col("order (r²)", |r| {
-            unless_failed(r, |r| format!("{:.2} ({:.3})", r.value_order, r.value_r2))
+            unless_failed(r, |r| {
+                let note = fit_note(r.fit_points[0], r.resolutions.len());
+                format!("{:.2} ({:.3}){note}", r.value_order, r.value_r2)
+            })
         }),
         col("‖∇û−∇u‖ finest", |r| {
             unless_failed(r, |r| fmt_num(finest(r).grad_l2))
         }),
         col("order (r²)", |r| {
-            unless_failed(r, |r| format!("{:.2} ({:.3})", r.grad_order, r.grad_r2))
+            unless_failed(r, |r| {
+                let note = fit_note(r.fit_points[1], r.resolutions.len());
+                format!("{:.2} ({:.3}){note}", r.grad_order, r.grad_r2)
+            })
         }),
         col("order interior", |r| {
             unless_failed(r, |r| format!("{:.2}", r.grad_order_interior))

@@ -1,11 +1,12 @@
 //! The one runner every study uses for a case at one resolution: build the simulation, run it
 //! on a schedule through [`galsph::run::run`], hand every output state to the case's observer,
-//! catch a failure, time it, and collect the counters every run reports (Shepard fallback rows,
-//! wall clearance moves, neighbour rebuilds, CG iterations). A study adds only what its case
+//! catch a failure, time it, and collect the counters every run reports (neighbour rebuilds, CG
+//! iterations, and how often each safeguard acted, with the wall penetrations counted before any
+//! correction: [`galsph::simulation::Counters`]). A study adds only what its case
 //! measures.
 
 use galsph::run::{run, Schedule};
-use galsph::simulation::Simulation;
+use galsph::simulation::{Counters, Simulation};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -19,14 +20,10 @@ pub struct RunRecord {
     pub end_time: f64,
     /// None when the run reached its end; otherwise the step error, one line.
     pub failure: Option<String>,
-    /// Rows (point × step) that fell back to Shepard functions (a safeguard).
-    pub fallback_rows: u64,
-    /// Particle moves by the wall clearance constraint (particle × step, a safeguard).
-    pub wall_corrections: u64,
-    /// Neighbour-list rebuilds.
-    pub rebuilds: u64,
-    /// CG iterations of the consistent mass solves.
-    pub cg_iterations: u64,
+    /// Rebuilds, CG iterations, and how often each safeguard acted, with the wall
+    /// penetrations counted before any correction.
+    #[serde(flatten)]
+    pub counters: Counters,
     /// Wall-clock time of build and run (s).
     pub wall_seconds: f64,
 }
@@ -47,7 +44,7 @@ impl RunRecord {
     pub fn wall_corrections_per_particle_step(&self) -> f64 {
         let n = self.particles as f64 * self.steps as f64;
         if n > 0.0 {
-            self.wall_corrections as f64 / n
+            self.counters.wall_corrections as f64 / n
         } else {
             0.0
         }
@@ -79,10 +76,7 @@ pub fn run_case(
         steps: sim.steps,
         end_time: sim.time,
         failure: result.err().map(|e| e.describe()),
-        fallback_rows: sim.fallback_rows,
-        wall_corrections: sim.wall_corrections,
-        rebuilds: sim.rebuilds,
-        cg_iterations: sim.cg_iterations,
+        counters: sim.counters(),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     (record, sim)

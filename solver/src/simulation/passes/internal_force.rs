@@ -37,11 +37,12 @@ pub(in crate::simulation) fn accelerations<
     let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
     let (walls, near_wall, pos) = (&sim.walls, &sim.near_wall, &sim.pos);
     let support2 = radius * radius;
-    sim.acc
+    sim.reference_pressure_clamps += sim
+        .acc
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, a)| {
+        .map(|(i, a)| {
             let mut f = V2::zeros();
             let mut weight = 0.0;
             // particle walls, rows that hold a wall node: the sums of the consistency
@@ -80,12 +81,16 @@ pub(in crate::simulation) fn accelerations<
                     weight += pair.n() * bw[k];
                 }
             });
+            let mut clamped = false;
             if let Some(c) = wc.correction() {
                 f -= c;
+                clamped = wc.meets_tension();
             }
             if GRAVITY {
                 f += body_force(g, weight);
             }
             *a = f / mass[i];
-        });
+            u64::from(clamped)
+        })
+        .sum::<u64>();
 }

@@ -12,6 +12,7 @@
 //! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
 //! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
 //! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
+//! | [`wall_penetrations`] | fluid particles behind a wall line, counted before any correction | |
 //! | [`state_checks`] | non-finite or non-positive state, particles out of the domain | |
 //!
 //! The safeguards that are not in the paper are listed in [`super::safeguards`].
@@ -45,4 +46,5 @@ pub mod state_checks;
 pub mod stress;
 pub mod time_step;
 pub mod velocity_gradient;
+pub mod wall_penetrations;
 pub mod wall_state;

@@ -17,12 +17,13 @@ pub(in crate::simulation) fn volumes_and_weights<B: WallModel>(sim: &mut Simulat
     let dx2 = sim.params.dx * sim.params.dx;
     let dry_weightless = sim.params.safeguards.dry_dummies_weightless;
     let (mass, rho, pressure) = (&sim.mass, &sim.rho, &sim.pressure);
-    sim.vol
+    sim.weightless_dummies += sim
+        .vol
         .par_iter_mut()
         .zip(&mut sim.body_weight)
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, (v, bw))| {
+        .map(|(i, (v, bw))| {
             *v = if i < nf || B::BOUNDARY_TERM {
                 mass[i] / rho[i]
             } else {
@@ -35,7 +36,9 @@ pub(in crate::simulation) fn volumes_and_weights<B: WallModel>(sim: &mut Simulat
             } else {
                 0.0
             };
-        });
+            u64::from(i >= nf && B::QUADRATURE && *bw == 0.0 && rho[i] * *v != 0.0)
+        })
+        .sum::<u64>();
 }
 
 /// The shape functions of every node at the current positions and volumes (eq. 1–10). A row

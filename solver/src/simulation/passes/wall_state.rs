@@ -8,6 +8,17 @@ use crate::simulation::{Simulation, V2};
 use crate::walls::Slip;
 use rayon::prelude::*;
 
+/// What the extrapolation did at a wall node, for the counts of the run summary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extrapolation {
+    /// The value extrapolated from the fluid.
+    Plain,
+    /// No fluid node in the support: p = 0, ρ = ρ₀, v = 0.
+    NoFluid,
+    /// The extrapolated tension was clamped to p = 0 (the wall tension floor).
+    TensionClamped,
+}
+
 /// Dummy-particle state from the fluid, Adami, Hu & Adams (2012) eq. 27:
 /// p_w = [Σ_f p_f W_wf + g·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f W_wf, ρ_w from the inverse of eq. 16;
 /// velocity mirrored about the wall: −ṽ (no-slip) or ṽ with its normal part reversed (free-slip),
@@ -68,23 +79,34 @@ fn extrapolate_to_walls<K: Kernel>(
                 sv += vel_f[f] * wk;
             }
             if sw <= 0.0 {
-                return (0.0, m.rho0, V2::zeros());
+                return (0.0, m.rho0, V2::zeros(), Extrapolation::NoFluid);
             }
             // the wall tension floor (a safeguard): a wall does not pull on the fluid
-            let p = wall_pressure((sp + g.dot(&sr)) / sw, tension_floor);
+            let extrapolated = (sp + g.dot(&sr)) / sw;
+            let p = wall_pressure(extrapolated, tension_floor);
+            let what = if p != extrapolated {
+                Extrapolation::TensionClamped
+            } else {
+                Extrapolation::Plain
+            };
             let vw = wall_velocity(sv / sw, walls.normals[w - nf], walls.slip[w - nf]);
             // a tension beyond −κ (possible with the tension floor off) has no density: hold the
             // wall at the most negative one
             let rho = m
                 .density(p)
                 .unwrap_or_else(|| m.density(-0.999 * m.kappa).unwrap());
-            (p, rho, vw)
+            (p, rho, vw, what)
         })
         .collect_into_vec(&mut state);
-    for (w, &(p, rho, v)) in (nf..sim.pos.len()).zip(&state) {
+    for (w, &(p, rho, v, what)) in (nf..sim.pos.len()).zip(&state) {
         sim.pressure[w] = p;
         sim.rho[w] = rho;
         sim.vel[w] = v;
+        match what {
+            Extrapolation::Plain => {}
+            Extrapolation::NoFluid => sim.empty_wall_nodes += 1,
+            Extrapolation::TensionClamped => sim.wall_tension_clamps += 1,
+        }
     }
     sim.dummy_state = state;
 }
