@@ -80,13 +80,37 @@ pub fn run<E>(
     sim: &mut Simulation,
     schedule: &Schedule,
     keep_last_good: bool,
-    mut on_output: impl FnMut(&Simulation) -> Result<(), E>,
+    on_output: impl FnMut(&Simulation) -> Result<(), E>,
     mut on_step: impl FnMut(&Simulation),
+) -> Result<(), RunError<E>> {
+    run_resumable(sim, schedule, None, keep_last_good, on_output, |s, _| {
+        on_step(s);
+        Ok(())
+    })
+}
+
+/// [`run`] that can continue an interrupted run: with `resume = Some(next_output)` (the value
+/// `on_step` was given when the checkpoint was taken) the state at the start is not output
+/// again and the output times continue the interrupted run's sequence exactly. `on_step(sim,
+/// next_output)` is called after every step and its output, and may fail (a checkpoint that
+/// cannot be written stops the run).
+pub fn run_resumable<E>(
+    sim: &mut Simulation,
+    schedule: &Schedule,
+    resume: Option<f64>,
+    keep_last_good: bool,
+    mut on_output: impl FnMut(&Simulation) -> Result<(), E>,
+    mut on_step: impl FnMut(&Simulation, f64) -> Result<(), E>,
 ) -> Result<(), RunError<E>> {
     let end = schedule.end_time;
     let tol = 1e-12 * end.max(f64::MIN_POSITIVE);
-    on_output(sim).map_err(RunError::Output)?;
-    let mut next = (sim.time + schedule.output_interval).min(end);
+    let mut next = match resume {
+        Some(next) => next,
+        None => {
+            on_output(sim).map_err(RunError::Output)?;
+            (sim.time + schedule.output_interval).min(end)
+        }
+    };
     let mut last_good = keep_last_good.then(|| Box::new(Snapshot::default()));
     let start_steps = sim.steps;
     while sim.time < end - tol {
@@ -103,11 +127,11 @@ pub fn run<E>(
         if let Err(error) = sim.step() {
             return Err(RunError::Step { error, last_good });
         }
-        on_step(sim);
         if sim.time >= next - tol {
             on_output(sim).map_err(RunError::Output)?;
             next = (next + schedule.output_interval).min(end);
         }
+        on_step(sim, next).map_err(RunError::Output)?;
     }
     Ok(())
 }

@@ -943,9 +943,7 @@ impl Scene {
                 .unwrap_or(0);
             let line = text[..start].lines().count().max(1);
             // the key (or table header) on that line, when there is one
-            let line_text = text[..start]
-                .rfind('\n')
-                .map_or(&text[..], |i| &text[i + 1..]);
+            let line_text = text[..start].rfind('\n').map_or(text, |i| &text[i + 1..]);
             let line_text = line_text.lines().next().unwrap_or("").trim();
             let name = match line_text.split_once('=') {
                 Some((k, _)) => k.trim(),
@@ -1056,20 +1054,21 @@ impl Scene {
         let mut taken = std::collections::HashSet::new();
         for (r, region) in self.fluids.iter().enumerate() {
             let (lo, hi) = region.bounding_box();
-            let (i0, i1) = (
-                (lo.x / dx).floor() as i64 - 1,
-                (hi.x / dx).ceil() as i64 + 1,
-            );
-            let (j0, j1) = (
-                (lo.y / dx).floor() as i64 - 1,
-                (hi.y / dx).ceil() as i64 + 1,
-            );
-            if !(region_sites(region, dx) <= MAX_SITES) {
+            if region_sites(region, dx).is_nan() || region_sites(region, dx) > MAX_SITES {
                 return err(
                     "method.dx",
                     format!("fluid[{r}] would need more than {MAX_SITES:e} particles"),
                 );
             }
+            // lattice indices of the bounding box (saturating: coordinates may be huge)
+            let (i0, i1) = (
+                ((lo.x / dx).floor() as i64).saturating_sub(1),
+                ((hi.x / dx).ceil() as i64).saturating_add(1),
+            );
+            let (j0, j1) = (
+                ((lo.y / dx).floor() as i64).saturating_sub(1),
+                ((hi.y / dx).ceil() as i64).saturating_add(1),
+            );
             let surface = region.surface_level.unwrap_or(hi.y);
             let hydrostatic = match region.initial_density {
                 Some(InitialDensity::Reference) => false,
@@ -1127,7 +1126,7 @@ impl Scene {
         let thickness = self.method.kernel.support() * h * DUMMY_DEPTH;
         for (w, wall) in walls.iter().enumerate() {
             let sites = wall_sites(wall, dx, thickness);
-            if !(sites <= MAX_SITES) {
+            if sites.is_nan() || sites > MAX_SITES {
                 return err(
                     format!("wall[{w}]"),
                     format!(

@@ -6,6 +6,7 @@
 //! function serves `cargo test` (at [`report::Level::Quick`]) and `galsph report`.
 
 pub mod cases;
+pub mod cli;
 pub mod output;
 pub mod report;
 pub mod run_scene;

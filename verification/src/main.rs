@@ -1,62 +1,12 @@
 //! The `galsph` command line: `galsph report [STUDY…]` regenerates the verification reports.
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
+use galsph_verify::cli::{Cli, Command};
 use galsph_verify::report::{write_index, write_study, Level};
-use galsph_verify::run_scene::{run_scene, Outcome};
+use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
 use galsph_verify::studies::{find, STUDIES};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
-
-#[derive(Parser)]
-#[command(
-    name = "galsph",
-    version,
-    about = "Galerkin SPH with MLS shape functions: runs, studies and reports"
-)]
-struct Cli {
-    /// Worker threads (default: all cores). Results are bitwise identical for any count.
-    #[arg(long, global = true)]
-    threads: Option<usize>,
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Run verification studies and write reports/<study>/ (README.md, plots, metrics.json)
-    /// and the index reports/README.md.
-    Report {
-        /// Studies to run (default: all). `galsph list` names them.
-        studies: Vec<String>,
-        /// Add the heavier resolutions.
-        #[arg(long, conflicts_with = "quick")]
-        full: bool,
-        /// Only the quick resolutions that `cargo test` uses.
-        #[arg(long)]
-        quick: bool,
-        /// Output folder.
-        #[arg(long, default_value = "reports")]
-        out: PathBuf,
-        /// Exit with status 1 when a gate fails (the report is written either way).
-        #[arg(long)]
-        strict: bool,
-    },
-    /// Run a scene file and write VTK frames (a ParaView .pvd time series), diagnostics.csv and
-    /// summary.json into the output folder.
-    Run {
-        /// The scene (TOML; see scenes/ for examples).
-        scene: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Also write CSV frames (id, x, y, vx, vy, rho, p, mass).
-        #[arg(long)]
-        csv: bool,
-    },
-    /// List the studies.
-    List,
-}
 
 /// A user-facing failure: one line on stderr and exit status 2.
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
@@ -78,14 +28,33 @@ fn main() -> ExitCode {
         }
     }
     match cli.command {
-        Command::Run { scene, out, csv } => match run_scene(&scene, &out, csv) {
-            Outcome::Done => ExitCode::SUCCESS,
-            Outcome::BadInput(e) => fail(e),
-            Outcome::Failed(e) => {
-                eprintln!("galsph: error: {e}");
-                ExitCode::from(1)
+        Command::Run {
+            scene,
+            out,
+            csv,
+            checkpoint_every,
+            resume,
+        } => {
+            let options = RunOptions {
+                csv,
+                checkpoint_every,
+            };
+            let outcome = match (resume, scene) {
+                (Some(dir), scene) => {
+                    galsph_verify::run_scene::resume(&dir, scene.as_deref(), &options)
+                }
+                (None, Some(scene)) => run_scene(&scene, &out, &options),
+                (None, None) => return fail("give a scene file, or --resume DIR"),
+            };
+            match outcome {
+                Outcome::Done => ExitCode::SUCCESS,
+                Outcome::BadInput(e) => fail(e),
+                Outcome::Failed(e) => {
+                    eprintln!("galsph: error: {e}");
+                    ExitCode::from(1)
+                }
             }
-        },
+        }
         Command::List => {
             for s in STUDIES {
                 println!("{:<20} {}", s.name, s.about);

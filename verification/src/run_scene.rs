@@ -1,14 +1,17 @@
 //! `galsph run SCENE.toml --out DIR`: builds the scene, runs it through the shared run loop and
 //! writes frames, diagnostics and a summary as it goes.
 
+use crate::cli::CheckpointEvery;
 use crate::output::frames_data;
 use crate::output::{
     diagnostics_row, frame_csv, frame_vtu, pvd_index, write_text, DIAGNOSTICS_HEADER,
 };
-use galsph::run::{run, RunError, Snapshot};
+use galsph::run::{run_resumable, RunError, Snapshot};
 use galsph::scene::Scene;
-use galsph::simulation::Simulation;
+use galsph::simulation::{Checkpoint, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -25,13 +28,55 @@ pub enum Outcome {
 
 /// Reads and validates a scene file: one-line errors naming the file, the key and the reason.
 pub fn load_scene(path: &Path) -> Result<(Scene, Simulation), String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read scene {}: {e}", path.display()))?;
-    let scene = Scene::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let sim = scene
-        .build()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = read_scene(path)?;
+    scene_from_text(&text, &path.display().to_string())
+}
+
+fn read_scene(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read scene {}: {e}", path.display()))
+}
+
+fn scene_from_text(text: &str, name: &str) -> Result<(Scene, Simulation), String> {
+    let scene = Scene::from_toml(text).map_err(|e| format!("{name}: {e}"))?;
+    let sim = scene.build().map_err(|e| format!("{name}: {e}"))?;
     Ok((scene, sim))
+}
+
+/// What `galsph run` does besides running: CSV frames, checkpoints.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct RunOptions {
+    pub csv: bool,
+    pub checkpoint_every: Option<CheckpointEvery>,
+}
+
+/// The file `--checkpoint-every` writes into the output folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+
+/// A checkpoint of a `galsph run`: the simulation's state, the scene it was built from, where
+/// the run loop and the writers were.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunCheckpoint {
+    /// The galsph version that wrote it; another version's checkpoint is refused.
+    galsph_version: String,
+    /// The scene file and its text.
+    scene_path: String,
+    scene_text: String,
+    options: RunOptions,
+    /// The run loop's next output time and the next checkpoint time (bit patterns).
+    next_output: u64,
+    next_checkpoint: u64,
+    /// Frames written so far (time bits, file name) and rows of diagnostics.csv.
+    frames: Vec<(u64, String)>,
+    diagnostics_rows: usize,
+    state: Checkpoint,
+}
+
+/// Where a resumed run continues from.
+struct ResumeFrom {
+    next_output: f64,
+    next_checkpoint: f64,
+    frames: Vec<(f64, String)>,
+    diagnostics: String,
 }
 
 struct Writer {
@@ -39,6 +84,7 @@ struct Writer {
     csv: bool,
     frames: Vec<(f64, String)>,
     diagnostics: String,
+    diagnostics_rows: usize,
 }
 
 impl Writer {
@@ -66,26 +112,145 @@ impl Writer {
         self.frame(sim, &frames_data(sim), &name, sim.time)?;
         self.diagnostics += &diagnostics_row(&sim.diagnostics());
         self.diagnostics.push('\n');
+        self.diagnostics_rows += 1;
         write_text(&self.out.join("diagnostics.csv"), &self.diagnostics)
     }
 }
 
+/// Continues the run whose checkpoint is in `dir` (`galsph run --resume DIR [SCENE]`), writing
+/// into `dir`: the frames and diagnostics rows written after the checkpoint are replaced, so
+/// the folder ends as an uninterrupted run would have left it.
+pub fn resume(dir: &Path, scene: Option<&Path>, _options: &RunOptions) -> Outcome {
+    match load_checkpoint(dir, scene) {
+        Ok((text, path, c, sim, from)) => execute(&text, &path, sim, dir, &c.options, Some(from)),
+        Err(e) => Outcome::BadInput(e),
+    }
+}
+
+fn load_checkpoint(
+    dir: &Path,
+    scene: Option<&Path>,
+) -> Result<(String, String, RunCheckpoint, Simulation, ResumeFrom), String> {
+    let file = dir.join(CHECKPOINT_FILE);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    let c: RunCheckpoint = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a galsph checkpoint ({e})", file.display()))?;
+    let version = env!("CARGO_PKG_VERSION");
+    if c.galsph_version != version {
+        return Err(format!(
+            "{}: written by galsph {}, this is galsph {version}; rerun the scene",
+            file.display(),
+            c.galsph_version
+        ));
+    }
+    if let Some(path) = scene {
+        if read_scene(path)? != c.scene_text {
+            return Err(format!(
+                "{}: the checkpoint was written for another scene ({}), not {}",
+                file.display(),
+                c.scene_path,
+                path.display()
+            ));
+        }
+    }
+    let (_, mut sim) = scene_from_text(&c.scene_text, &c.scene_path)?;
+    sim.restore(&c.state)
+        .map_err(|e| format!("{}: {e}", file.display()))?;
+    let csv_path = dir.join("diagnostics.csv");
+    let old = std::fs::read_to_string(&csv_path)
+        .map_err(|e| format!("cannot read {}: {e}", csv_path.display()))?;
+    let mut lines = old.lines();
+    if lines.next() != Some(DIAGNOSTICS_HEADER) {
+        return Err(format!("{}: not galsph diagnostics", csv_path.display()));
+    }
+    let rows: Vec<&str> = lines.take(c.diagnostics_rows).collect();
+    if rows.len() != c.diagnostics_rows {
+        return Err(format!(
+            "{}: holds {} rows, the checkpoint counts {}",
+            csv_path.display(),
+            rows.len(),
+            c.diagnostics_rows
+        ));
+    }
+    let mut diagnostics = format!("{DIAGNOSTICS_HEADER}\n");
+    for r in rows {
+        diagnostics += r;
+        diagnostics.push('\n');
+    }
+    let from = ResumeFrom {
+        next_output: f64::from_bits(c.next_output),
+        next_checkpoint: f64::from_bits(c.next_checkpoint),
+        frames: c
+            .frames
+            .iter()
+            .map(|(t, f)| (f64::from_bits(*t), f.clone()))
+            .collect(),
+        diagnostics,
+    };
+    Ok((c.scene_text.clone(), c.scene_path.clone(), c, sim, from))
+}
+
 /// Runs the scene at `path`, writing into `out`.
-pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
-    let (scene, mut sim) = match load_scene(path) {
-        Ok(s) => s,
+pub fn run_scene(path: &Path, out: &Path, options: &RunOptions) -> Outcome {
+    let text = match read_scene(path) {
+        Ok(t) => t,
+        Err(e) => return Outcome::BadInput(e),
+    };
+    let sim = match scene_from_text(&text, &path.display().to_string()) {
+        Ok((_, sim)) => sim,
         Err(e) => return Outcome::BadInput(e),
     };
     if let Err(e) = std::fs::create_dir_all(out) {
         return Outcome::BadInput(format!("cannot create {}: {e}", out.display()));
     }
+    execute(&text, &path.display().to_string(), sim, out, options, None)
+}
+
+/// The run itself, fresh or resumed.
+fn execute(
+    scene_text: &str,
+    scene_path: &str,
+    mut sim: Simulation,
+    out: &Path,
+    options: &RunOptions,
+    from: Option<ResumeFrom>,
+) -> Outcome {
+    let scene = Scene::from_toml(scene_text).expect("validated before");
+    let path = Path::new(scene_path);
+    let csv = options.csv;
     let schedule = scene.schedule();
-    let mut writer = Writer {
+    let (resume_at, mut next_checkpoint, frames, diagnostics) = match from {
+        Some(f) => (
+            Some(f.next_output),
+            f.next_checkpoint,
+            f.frames,
+            f.diagnostics,
+        ),
+        None => {
+            let first = match options.checkpoint_every {
+                Some(CheckpointEvery::Seconds(t)) => t,
+                _ => f64::INFINITY,
+            };
+            (None, first, Vec::new(), format!("{DIAGNOSTICS_HEADER}\n"))
+        }
+    };
+    let diagnostics_rows = diagnostics.lines().count() - 1;
+    let writer = RefCell::new(Writer {
         out: out.to_path_buf(),
         csv,
-        frames: Vec::new(),
-        diagnostics: format!("{DIAGNOSTICS_HEADER}\n"),
-    };
+        frames,
+        diagnostics,
+        diagnostics_rows,
+    });
+    if let Some(next) = resume_at {
+        eprintln!(
+            "galsph: resuming {} at step {}, t = {:.6e} s (next output at {next:.6e} s)",
+            path.display(),
+            sim.steps,
+            sim.time
+        );
+    }
     eprintln!(
         "galsph: {} — {} fluid + {} wall particles, dx = {:.6e} m, h = {:.6e} m, {}",
         path.display(),
@@ -111,37 +276,74 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
     let mut last_percent = 0u64;
     // time spent writing frames, kept apart so that the throughput measures the stepping alone
     let mut output_seconds = 0.0;
-    let result = run(
+    let mut progress = |s: &Simulation| {
+        let frac = (s.time / end).clamp(0.0, 1.0);
+        if let Some(bar) = &bar {
+            if s.steps.is_multiple_of(10) {
+                bar.set_position((frac * 1000.0) as u64);
+                bar.set_message(format!("{:.4e} s, step {}", s.time, s.steps));
+            }
+        } else {
+            let percent = (frac * 100.0) as u64;
+            if percent >= last_percent + 10 || last_line.elapsed().as_secs() >= 30 {
+                eprintln!(
+                    "galsph: t = {:.4e} s ({percent}%), step {}, dt = {:.3e} s, {:.0} s elapsed",
+                    s.time,
+                    s.steps,
+                    s.dt_prev,
+                    start.elapsed().as_secs_f64()
+                );
+                last_percent = percent - percent % 10;
+                last_line = Instant::now();
+            }
+        }
+    };
+    let checkpoint = |s: &Simulation, next_output: f64, next_checkpoint: f64| {
+        let w = writer.borrow();
+        let c = RunCheckpoint {
+            galsph_version: env!("CARGO_PKG_VERSION").into(),
+            scene_path: scene_path.into(),
+            scene_text: scene_text.into(),
+            options: *options,
+            next_output: next_output.to_bits(),
+            next_checkpoint: next_checkpoint.to_bits(),
+            frames: w
+                .frames
+                .iter()
+                .map(|(t, f)| (t.to_bits(), f.clone()))
+                .collect(),
+            diagnostics_rows: w.diagnostics_rows,
+            state: s.checkpoint(),
+        };
+        let text = serde_json::to_string(&c).map_err(|e| format!("checkpoint: {e}"))?;
+        write_text(&out.join(CHECKPOINT_FILE), &text)
+    };
+    let result = run_resumable(
         &mut sim,
         &schedule,
+        resume_at,
         true,
         |s| {
             let t = Instant::now();
-            let written = writer.output(s);
+            let written = writer.borrow_mut().output(s);
             output_seconds += t.elapsed().as_secs_f64();
             written
         },
-        |s| {
-            let frac = (s.time / end).clamp(0.0, 1.0);
-            if let Some(bar) = &bar {
-                if s.steps % 10 == 0 {
-                    bar.set_position((frac * 1000.0) as u64);
-                    bar.set_message(format!("{:.4e} s, step {}", s.time, s.steps));
+        |s, next_output| {
+            progress(s);
+            match options.checkpoint_every {
+                Some(CheckpointEvery::Steps(n)) if s.steps.is_multiple_of(n) => {
+                    checkpoint(s, next_output, next_checkpoint)?
                 }
-            } else {
-                let percent = (frac * 100.0) as u64;
-                if percent >= last_percent + 10 || last_line.elapsed().as_secs() >= 30 {
-                    eprintln!(
-                        "galsph: t = {:.4e} s ({percent}%), step {}, dt = {:.3e} s, {:.0} s elapsed",
-                        s.time,
-                        s.steps,
-                        s.dt_prev,
-                        start.elapsed().as_secs_f64()
-                    );
-                    last_percent = percent - percent % 10;
-                    last_line = Instant::now();
+                Some(CheckpointEvery::Seconds(dt)) if s.time >= next_checkpoint => {
+                    while next_checkpoint <= s.time {
+                        next_checkpoint += dt;
+                    }
+                    checkpoint(s, next_output, next_checkpoint)?
                 }
+                _ => {}
             }
+            Ok(())
         },
     );
     if let Some(bar) = &bar {
@@ -152,7 +354,7 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         Ok(()) => ("completed", None),
         Err(RunError::Step { error, last_good }) => {
             if let Some(snap) = last_good {
-                let _ = write_last_good(&mut writer, &sim, snap);
+                let _ = write_last_good(&mut writer.borrow_mut(), &sim, snap);
             }
             ("failed", Some(error.to_string()))
         }
@@ -161,7 +363,7 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
     let n = sim.pos.len() as f64;
     let stepping = (wall - output_seconds).max(1e-9);
     let summary = serde_json::json!({
-        "scene": path.display().to_string(),
+        "scene": scene_path,
         "name": scene.name,
         "status": status,
         "error": message,
@@ -188,12 +390,30 @@ pub fn run_scene(path: &Path, out: &Path, csv: bool) -> Outcome {
         "output_time_s": output_seconds,
         // the stepping alone: wall time less the time spent writing frames
         "particle_steps_per_second": n * sim.steps as f64 / stepping,
-        "frames": writer.frames.len(),
+        "frames": writer.borrow().frames.len(),
         "final": sim.diagnostics(),
     });
     let summary_text = serde_json::to_string_pretty(&summary).unwrap();
     if let Err(e) = write_text(&out.join("summary.json"), &summary_text) {
         return Outcome::Failed(e);
+    }
+    // what the safeguards did, so that a run that leaned on them says so
+    let k = sim.counters();
+    let acted: Vec<String> = [
+        ("behind a wall before correction", k.penetrations),
+        ("wall clearance moves", k.wall_corrections),
+        ("Shepard fallback rows", k.fallback_rows),
+        ("wall tension clamps", k.wall_tension_clamps),
+        ("wall nodes without fluid", k.empty_wall_nodes),
+        ("weightless dummies", k.weightless_dummies),
+        ("reference-pressure clamps", k.reference_pressure_clamps),
+    ]
+    .iter()
+    .filter(|(_, n)| *n > 0)
+    .map(|(what, n)| format!("{what} {n}"))
+    .collect();
+    if !acted.is_empty() {
+        eprintln!("galsph: counts (node × step): {}", acted.join(", "));
     }
     match message {
         None => {

@@ -1,33 +1,44 @@
-//! The dam-break case at a/dx = 20 to τ = 2.4 (stabilised, α = 0.1): the run completes, leaves
-//! no particle behind a wall and leads the experiment; the rounded deviations are pinned so
-//! that a change in behaviour shows. The gates (at a/dx = 40, with self-convergence over 20, 40,
-//! 80) are judged in `galsph report dam_break` (reports/dam_break/README.md).
+//! The dam-break study at its quick level (a/dx = 10, 20, 40 to τ = 2.4, stabilised with
+//! α = 0.1): every gate of the study is evaluated (none is NaN), its verdicts are pinned, and
+//! the run that the gates judge completes with the wall treatment holding the fluid before
+//! any correction. The full verdict, with variants and a/dx = 80, is `galsph report dam_break`
+//! (reports/dam_break/README.md).
 
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::walls::WallTreatment;
-use galsph_verify::cases::dam_break::DamBreakCase;
-use galsph_verify::report::round_sig;
-use galsph_verify::studies::dam_break::run_dam;
+use galsph_verify::report::{verdicts, Level};
+use galsph_verify::studies::dam_break::{gates, run_all, Config};
 use std::collections::BTreeMap;
 
 #[test]
-fn dam_break_at_a_over_dx_20_runs_through_and_its_summary_is_pinned() {
-    let case = DamBreakCase::standard(
-        20,
-        ApproxKind::MlsLinear,
-        WeightingKind::Volume,
-        WallTreatment::Dummy,
-    );
-    let r = run_dam(&case, 2.4, 60, false);
-    assert!(r.run.completed(), "{:?}", r.run.failure);
-    assert_eq!(r.penetrations, 0, "particles behind a wall");
-    // every simulation leads the (not instantly released) experimental column
-    assert!(r.shift < 0.0, "best shift {}", r.shift);
-    let mut m = BTreeMap::new();
-    m.insert("front_rms", round_sig(r.front_rms, 2));
-    m.insert("front_rms_shifted", round_sig(r.front_rms_shifted, 2));
-    m.insert("shift", (r.shift * 100.0).round() / 100.0);
-    m.insert("height_rms", round_sig(r.height_rms, 2));
-    m.insert("penetrations", r.penetrations as f64);
-    insta::assert_json_snapshot!("dam_break_a20", m);
+fn dam_break_gates_are_evaluated_at_the_quick_level_and_their_verdicts_are_pinned() {
+    let cfg = Config::for_level(Level::Quick);
+    let runs = run_all(&cfg, &|_| {});
+    let g = gates(&runs.convergence);
+    for gate in &g {
+        assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
+    }
+    for r in &runs.convergence {
+        let res = r.case.resolution;
+        assert!(r.run.completed(), "a/dx = {res}: {:?}", r.run.failure);
+        // the resolved runs lead the (not instantly released) experimental column; at
+        // a/dx = 10 (200 particles) the front is slow enough to need a small positive shift
+        // (measured +0.012)
+        if res >= 20 {
+            assert!(r.shift < 0.0, "a/dx = {res}: best shift {}", r.shift);
+        }
+        assert_eq!(
+            r.run.counters.penetrations, 0,
+            "a/dx = {res}: behind a wall"
+        );
+        assert_eq!(r.run.counters.fallback_rows, 0, "a/dx = {res}");
+    }
+    // particles a × 2a at (i + ½)dx: 2 (a/dx)², exactly
+    let particles: BTreeMap<String, usize> = runs
+        .convergence
+        .iter()
+        .map(|r| (format!("a/dx {}", r.case.resolution), r.run.particles))
+        .collect();
+    for r in &runs.convergence {
+        assert_eq!(r.run.particles, 2 * r.case.resolution * r.case.resolution);
+    }
+    insta::assert_json_snapshot!("dam_break_quick_verdicts", (verdicts(&g), particles));
 }

@@ -1,32 +1,41 @@
 //! The elliptical-drop study at its quick resolutions: the gates (linear MLS, W_V, dx = 0.025 m)
-//! must pass, and a rounded summary is pinned.
+//! must pass and their verdicts are pinned; the step counts lie within what the Courant limit
+//! allows.
 
-use galsph_verify::report::{failing_gates, round_sig, Level};
-use galsph_verify::studies::elliptical_drop::{gates, run_all, Config};
+use galsph_verify::cases::elliptical_drop::exact_axes;
+use galsph_verify::report::{failing_gates, verdicts, Level};
+use galsph_verify::studies::elliptical_drop::{gates, run_all, Config, END_TIME};
 use std::collections::BTreeMap;
 
 #[test]
-fn elliptical_drop_gates_pass_and_summary_is_stable() {
+fn elliptical_drop_gates_pass_and_verdicts_are_stable() {
     let runs = run_all(&Config::for_level(Level::Quick), &|_| {}).runs;
-    let failing = failing_gates(&gates(&runs));
+    let g = gates(&runs);
+    let failing = failing_gates(&g);
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
-    let summary: BTreeMap<String, BTreeMap<&str, f64>> = runs
-        .iter()
-        .map(|r| {
-            let m = r.metrics.expect("run completed");
-            let key = format!(
-                "dx {} exact_p0 {}",
-                r.case.dx, r.case.exact_initial_pressure
-            );
-            let mut v = BTreeMap::new();
-            v.insert("rel_err_b_moments", round_sig(m.rel_err_b_moments, 2));
-            v.insert(
-                "rms_position_error_dx",
-                round_sig(m.rms_position_error_dx, 2),
-            );
-            v.insert("steps", r.run.steps as f64);
-            (key, v)
-        })
-        .collect();
-    insta::assert_json_snapshot!("elliptical_drop_quick", summary);
+    let mut particles = BTreeMap::new();
+    for r in &runs {
+        let key = format!(
+            "dx {} exact_p0 {}",
+            r.case.dx, r.case.exact_initial_pressure
+        );
+        assert!(r.run.completed(), "{key}: {:?}", r.run.failure);
+        assert_eq!(r.run.counters.fallback_rows, 0, "{key}");
+        // Δt = CFL·h / max(c + |v|): c stays within 1 % of c₀ (|Δρ|/ρ₀ ≈ (A₀R/c₀)² ≈ 5e-3 and
+        // c ∝ ρ³), |v| grows from A₀R to A₀b(t), so the step count lies between
+        // T c₀/(CFL h) and T (1.01 c₀ + A₀ b(T))/(CFL h), give or take the step that lands on
+        // the end time
+        let h = r.case.h_over_dx * r.case.dx;
+        let (_, b_end, _) = exact_axes(r.case.radius, r.case.a0, END_TIME, 20_000);
+        let cfl = galsph::scene::defaults::CFL;
+        let lower = END_TIME * r.case.c0 / (cfl * h);
+        let upper = END_TIME * (1.01 * r.case.c0 + r.case.a0 * b_end) / (cfl * h) + 2.0;
+        let steps = r.run.steps as f64;
+        assert!(
+            lower.floor() <= steps && steps <= upper,
+            "{key}: {steps} steps, expected {lower:.0} … {upper:.0}"
+        );
+        particles.insert(key, r.run.particles);
+    }
+    insta::assert_json_snapshot!("elliptical_drop_quick_verdicts", (verdicts(&g), particles));
 }

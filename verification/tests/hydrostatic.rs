@@ -11,7 +11,7 @@ use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use galsph_verify::cases::hydrostatic::ColumnCase;
-use galsph_verify::report::{failing_gates, round_sig, Level};
+use galsph_verify::report::{failing_gates, verdicts, Level};
 use galsph_verify::studies::hydrostatic::{gates, run_column, Config};
 use std::collections::BTreeMap;
 
@@ -31,44 +31,71 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
             run_column(&case, cfg.end_time, None, 10)
         })
         .collect();
-    let failing = failing_gates(&gates(&conv, None));
+    let g = gates(&conv, None);
+    let failing = failing_gates(&g);
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
-    let summary: BTreeMap<String, BTreeMap<&str, f64>> = conv
+    for r in &conv {
+        let m = r.history.last().unwrap();
+        let res = r.case.resolution;
+        // At rest |v| ≈ 0, so Δt is the Courant limit CFL·h / max c: at least T c₀/(CFL h)
+        // steps, and at most that times c(ρ_floor)/c₀ = (ρ_floor/ρ₀)^{(γ−1)/2}, with
+        // ρ_floor/ρ₀ = (1 + ρ₀gH/κ)^{1/γ} (eq. 17) — 1.029 for this column (ρ₀gH/κ = 0.070).
+        let h = r.case.dx() * galsph_verify::cases::h_over_dx(r.case.kernel);
+        let lower = cfg.end_time * r.case.c0 / (galsph::scene::defaults::CFL * h);
+        let gamma = galsph::scene::defaults::GAMMA;
+        let kappa = r.case.rho0 * r.case.c0 * r.case.c0 / gamma;
+        let rho_floor = (1.0 + r.case.rho0 * r.case.g * r.case.depth / kappa).powf(1.0 / gamma);
+        let upper = lower * rho_floor.powf(0.5 * (gamma - 1.0)) + 2.0;
+        let steps = r.run.steps as f64;
+        assert!(
+            lower.floor() <= steps && steps <= upper,
+            "H/dx = {res}: {steps} steps, expected {lower:.0} … {upper:.0}"
+        );
+        // the bottom pressure carries the weight of the column: the extrapolation of the
+        // lowest row to z = 0 is first order in dx (its rows are one-sided), so within dx/H
+        let dx_over_h = r.case.dx() / r.case.depth;
+        assert!(
+            (m.bottom_pressure_ratio - 1.0).abs() <= dx_over_h,
+            "H/dx = {res}: bottom p / (W/L) = {}",
+            m.bottom_pressure_ratio
+        );
+    }
+    // the particle count is (H/dx)·(L/dx), exactly, and the verdicts do not move
+    let particles: BTreeMap<String, usize> = conv
         .iter()
-        .map(|r| {
-            let m = r.history.last().unwrap();
-            let mut v = BTreeMap::new();
-            v.insert("l2_pressure", round_sig(m.l2_pressure, 2));
-            v.insert(
-                "bottom_pressure_ratio",
-                round_sig(m.bottom_pressure_ratio, 3),
-            );
-            v.insert("steps", r.run.steps as f64);
-            (format!("H/dx {}", r.case.resolution), v)
-        })
+        .map(|r| (format!("H/dx {}", r.case.resolution), r.run.particles))
         .collect();
-    insta::assert_json_snapshot!("hydrostatic_quick", summary);
+    for r in &conv {
+        assert_eq!(r.run.particles, r.case.resolution * r.case.resolution);
+    }
+    insta::assert_json_snapshot!("hydrostatic_quick_verdicts", (verdicts(&g), particles));
 }
 
 /// The uniform-pressure patch test: away from the walls the domain term alone balances a
-/// uniform pressure, to round-off (measured 2e-15 p/(ρ dx) at side/dx = 20 and 40). Next to the
-/// walls the residual is small but not zero: ≈ 5e-3 with dummy walls, and with particle walls,
-/// once the force of the nodes whose rows hold wall nodes is corrected for the boundary
-/// quadrature, 5.6e-3 (cubic spline) and 3.6e-3 (Wendland C2), where the eq. 33 term alone left
-/// 0.12 and 0.15. Gate: particle walls within twice the dummy walls' residual.
+/// uniform pressure, to round-off (measured 2e-15 p/(ρ dx) at side/dx = 20 and 40; each term of
+/// the sum is of order p/(ρ dx) and a row has about 30, so 1e3·ε bounds it). Next to the walls
+/// the residual is small but not zero (≈ 5e-3 with dummy walls, 5.6e-3 and 3.6e-3 with the
+/// corrected particle walls): the bounds are relative to the eq. 33 boundary term alone (the
+/// particle walls with their correction switched off, 0.12–0.15): the dummy walls must remove
+/// at least 90 % of that residual, and the corrected particle walls must come within twice the
+/// dummy walls' residual.
 #[test]
 fn uniform_pressure_gives_no_interior_force() {
     use galsph_verify::cases::uniform_pressure::patch_residual;
     for res in [20, 40] {
         for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
-            let run = |walls| patch_residual(res, ApproxKind::MlsLinear, kernel, walls, true);
-            let (dummy, particle) = (run(WallTreatment::Dummy), run(WallTreatment::Particle));
-            for r in [&dummy, &particle] {
+            let run = |walls, correction| {
+                patch_residual(res, ApproxKind::MlsLinear, kernel, walls, correction)
+            };
+            let dummy = run(WallTreatment::Dummy, true);
+            let particle = run(WallTreatment::Particle, true);
+            let eq33_alone = run(WallTreatment::Particle, false);
+            for r in [&dummy, &particle, &eq33_alone] {
                 assert!(r.interior <= 1e3 * f64::EPSILON, "{r:?}");
             }
             assert!(
-                dummy.near_wall.is_finite() && dummy.near_wall < 0.05,
-                "{dummy:?}"
+                dummy.near_wall.is_finite() && dummy.near_wall <= 0.1 * eq33_alone.near_wall,
+                "{dummy:?} against {eq33_alone:?}"
             );
             assert!(
                 particle.near_wall <= 2.0 * dummy.near_wall,
@@ -99,6 +126,10 @@ fn particle_walls_hold_the_column_for_half_a_second() {
                 r.run.failure
             );
             assert_eq!(r.max_penetrations, 0, "{kernel:?} H/dx = {res}");
+            assert_eq!(
+                r.run.counters.penetrations, 0,
+                "{kernel:?} H/dx = {res}: behind a wall before the clearance constraint"
+            );
             assert!(m.l2_pressure <= 0.15, "{kernel:?} H/dx = {res}: {m:?}");
         }
     }

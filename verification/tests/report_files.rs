@@ -1,8 +1,8 @@
 //! The report writer: a study folder with README.md, metrics.json (gates beside parameters) and
-//! PNG + SVG plots, and the index over all studies.
+//! PNG + SVG line plots, PNG particle pictures, and the index over all studies.
 
 use galsph_verify::report::{
-    write_index, write_study, Gate, Level, LogLogPlot, Plot, Series, StudyReport,
+    write_index, write_study, Gate, Level, LogLogPlot, ParticlePlot, Plot, Series, StudyReport,
 };
 
 #[test]
@@ -21,17 +21,31 @@ fn study_folder_and_index_are_written() {
             Gate::at_least("order", 0.5, 1.0),
         ],
         body: "## Body\n".into(),
-        plots: vec![Plot::LogLog(LogLogPlot {
-            stem: "conv".into(),
-            title: "convergence".into(),
-            x_label: "dx".into(),
-            y_label: "error".into(),
-            series: vec![Series {
-                label: "a".into(),
-                points: vec![(0.1, 0.01), (0.05, 0.0025)],
-                fit: Some((2.0, (1.0f64).ln())),
-            }],
-        })],
+        plots: vec![
+            Plot::LogLog(LogLogPlot {
+                stem: "conv".into(),
+                title: "convergence".into(),
+                x_label: "dx".into(),
+                y_label: "error".into(),
+                series: vec![Series {
+                    label: "a".into(),
+                    points: vec![(0.1, 0.01), (0.05, 0.0025)],
+                    fit: Some((2.0, (1.0f64).ln())),
+                }],
+            }),
+            Plot::Particles(ParticlePlot {
+                stem: "cloud".into(),
+                title: "particles".into(),
+                value_label: "p (Pa)".into(),
+                particles: (0..2500)
+                    .map(|i| {
+                        let (x, y) = (f64::from(i % 50) * 0.02, f64::from(i / 50) * 0.02);
+                        (x, y, 1e4 * (1.0 - y))
+                    })
+                    .collect(),
+                overlays: vec![("outline".into(), vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)])],
+            }),
+        ],
         results: serde_json::json!({}),
         wall_seconds: 0.0,
     };
@@ -48,6 +62,12 @@ fn study_folder_and_index_are_written() {
     assert!(svg.contains("<svg") && svg.contains("convergence"));
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
     assert!(readme.contains("**FAIL**") && readme.contains("conv.png"));
+    // a particle picture is a PNG (a few tens of kB), with no SVG beside it or linked
+    let cloud = std::fs::read(dir.join("cloud.png")).unwrap();
+    assert_eq!(&cloud[1..4], b"PNG");
+    assert!(cloud.len() < 500_000, "{} bytes", cloud.len());
+    assert!(!dir.join("cloud.svg").exists());
+    assert!(readme.contains("cloud.png") && !readme.contains("cloud.svg"));
     let index = std::fs::read_to_string(root.join("README.md")).unwrap();
     assert!(index.contains("[demo](demo/README.md)") && index.contains("1/2"));
     std::fs::remove_dir_all(&root).unwrap();

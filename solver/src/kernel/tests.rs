@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::math::Vector;
+use std::f64::consts::PI;
 
 /// Radial moment S_D σ_D ∫₀^SUPPORT f(q) q^{D−1} dq by composite 8-point Gauss–Legendre on unit
 /// sub-intervals split 64 times; every kernel is polynomial (or entire) on each piece, so the
@@ -70,12 +71,24 @@ fn check_kernel<K: Kernel>() {
             K::NAME
         );
     }
-    // Midpoint rule on a grid of h/16: its error is O((Δ/h)² · max|W''| h²) ≈ 1e-3 at most.
-    let bound = 2.0 * (1.0f64 / 16.0).powi(2);
+    // Midpoint rule on a grid of Δ = h/16. Its leading error, (Δ²/24) ∫∇²W dV = (Δ²/24) ∮∇W·n dS,
+    // vanishes because W′ = 0 at the edge of the support, so what is left comes from where W is
+    // not smooth: O((Δ/h)⁴) from the jumps of W‴ inside the support (the splines' knots), and,
+    // for the truncated Gaussian, the jump f(edge) = e⁻⁹ of W at the edge, which the midpoint
+    // rule misses by at most half a cell across the support's surface:
+    // f(edge) σ_D |S^{D−1}| q_max^{D−1} (Δ/h)/2. Measured: ≤ 3e-8 for the smooth kernels,
+    // 8.8e-7 for the Gaussian, against bounds of 1.5e-5 and 2.3e-5 (2D).
+    let cells = 1.0f64 / 16.0;
+    let edge = K::profile(K::SUPPORT * (1.0 - 1e-12)).0;
+    let bound = |dim: i32| {
+        let sphere = if dim == 2 { 2.0 * PI } else { 4.0 * PI };
+        cells.powi(4)
+            + edge * K::sigma(dim as usize) * sphere * K::SUPPORT.powi(dim - 1) * cells / 2.0
+    };
     let i2 = cartesian_integral::<K, 2>(0.7, 16);
-    assert!((i2 - 1.0).abs() < bound, "{}: 2D ∫W = {i2}", K::NAME);
+    assert!((i2 - 1.0).abs() < bound(2), "{}: 2D ∫W = {i2}", K::NAME);
     let i3 = cartesian_integral::<K, 3>(0.7, 16);
-    assert!((i3 - 1.0).abs() < bound, "{}: 3D ∫W = {i3}", K::NAME);
+    assert!((i3 - 1.0).abs() < bound(3), "{}: 3D ∫W = {i3}", K::NAME);
 
     let h = 0.37;
     let k2 = ScaledKernel::<K, 2>::new(h);

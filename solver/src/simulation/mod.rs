@@ -40,6 +40,7 @@
 //! viscosity, gravity) is chosen once, in [`Simulation::new`], as a monomorphised step function
 //! ([`StepPasses`]).
 
+mod checkpoint;
 pub mod passes;
 pub mod safeguards;
 pub mod shapes;
@@ -52,6 +53,7 @@ use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
+pub use checkpoint::Checkpoint;
 pub use passes::leapfrog::{drift, kick};
 use passes::stabilisers::{artificial_viscosity, density_diffusion};
 pub use passes::time_step::stable_time_step;
@@ -509,6 +511,8 @@ struct StepPasses {
     density_diffusion: Option<DensityFn>,
     /// The kernel pass of [`shapes::KernelEstimate`].
     radial: shapes::RadialFn,
+    /// The step gathers through the transposed neighbour index (stored shape functions).
+    transposed: bool,
     support: f64,
 }
 
@@ -568,6 +572,7 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         artificial_viscosity,
         density_diffusion,
         radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),
+        transposed: !estimate,
         support: v.kernel.support(),
     }
 }

@@ -2,10 +2,12 @@
 //! (`reports/<study>/README.md`, `metrics.json`, PNG + SVG plots), and the index
 //! `reports/README.md` over all studies.
 
+mod particles;
 mod plot;
 mod table;
 mod write;
 
+pub use particles::{viridis, ParticlePlot};
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use table::{col, table_of, Column, Table};
 pub use write::{write_atomic, write_index, write_study};
@@ -97,6 +99,12 @@ impl StudyReport {
     pub fn passed(&self) -> bool {
         self.gates.iter().all(|g| g.pass)
     }
+}
+
+/// Gate name → pass, for snapshot tests: verdicts should not move without a reason, whereas
+/// the values behind them are asserted against bounds.
+pub fn verdicts(gates: &[Gate]) -> std::collections::BTreeMap<String, bool> {
+    gates.iter().map(|g| (g.name.clone(), g.pass)).collect()
 }
 
 /// Formats a number for a table: 3 significant digits, scientific outside [1e-3, 1e4).

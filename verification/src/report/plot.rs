@@ -53,7 +53,7 @@ macro_rules! write_png_svg {
     }};
 }
 
-fn register_fonts() {
+pub(super) fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
@@ -290,6 +290,8 @@ impl XyPlot {
 pub enum Plot {
     LogLog(LogLogPlot),
     Xy(XyPlot),
+    /// A particle picture (PNG only).
+    Particles(super::particles::ParticlePlot),
 }
 
 impl Plot {
@@ -297,49 +299,36 @@ impl Plot {
         match self {
             Plot::LogLog(p) => &p.stem,
             Plot::Xy(p) => &p.stem,
+            Plot::Particles(p) => &p.stem,
         }
     }
     pub fn title(&self) -> &str {
         match self {
             Plot::LogLog(p) => &p.title,
             Plot::Xy(p) => &p.title,
+            Plot::Particles(p) => &p.title,
         }
+    }
+    /// Line plots are written as SVG too; particle pictures as PNG only.
+    pub fn has_svg(&self) -> bool {
+        !matches!(self, Plot::Particles(_))
     }
     pub fn write(&self, dir: &Path) -> Result<(), String> {
         match self {
             Plot::LogLog(p) => p.write(dir),
             Plot::Xy(p) => p.write(dir),
+            Plot::Particles(p) => p.write(dir),
         }
     }
 }
 
-/// A particle picture coloured by pressure: particles (x, y, p) drawn in five pressure bands
-/// from 0 to the largest pressure, on equal axes.
-pub fn pressure_picture(stem: String, title: String, particles: &[(f64, f64, f64)]) -> XyPlot {
-    let pmax = particles.iter().map(|p| p.2).fold(1.0, f64::max);
-    let bands = 5;
-    let curves = (0..bands)
-        .map(|b| {
-            let lo = pmax * b as f64 / bands as f64;
-            let hi = pmax * (b + 1) as f64 / bands as f64;
-            Curve {
-                label: format!("p in [{lo:.0}, {hi:.0}) Pa"),
-                points: particles
-                    .iter()
-                    .filter(|p| (p.2 >= lo || b == 0) && (p.2 < hi || b == bands - 1))
-                    .map(|p| (p.0, p.1))
-                    .collect(),
-                dots: true,
-            }
-        })
-        .collect();
-    XyPlot {
+/// A particle picture coloured by pressure (Pa), with the viridis colour map and a colour bar.
+pub fn pressure_picture(stem: String, title: String, particles: &[(f64, f64, f64)]) -> Plot {
+    Plot::Particles(super::particles::ParticlePlot {
         stem,
         title,
-        x_label: "x (m)".into(),
-        y_label: "y (m)".into(),
-        curves,
-        log_y: false,
-        equal_aspect: true,
-    }
+        value_label: "p (Pa)".into(),
+        particles: particles.to_vec(),
+        overlays: Vec::new(),
+    })
 }

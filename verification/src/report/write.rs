@@ -66,12 +66,10 @@ pub fn write_study(root: &Path, report: &StudyReport) -> Result<PathBuf, String>
     if !report.plots.is_empty() {
         md += "\n## Plots\n\n";
         for p in &report.plots {
-            md += &format!(
-                "![{}]({}.png)\n\n([SVG]({}.svg))\n\n",
-                p.title(),
-                p.stem(),
-                p.stem()
-            );
+            md += &format!("![{}]({}.png)\n\n", p.title(), p.stem());
+            if p.has_svg() {
+                md += &format!("([SVG]({}.svg))\n\n", p.stem());
+            }
         }
     }
     let path = dir.join("README.md");

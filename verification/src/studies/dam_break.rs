@@ -605,14 +605,14 @@ fn plots(runs: &Runs) -> Vec<Plot> {
     ];
     if let Some(r) = conv.iter().find(|r| !r.snapshots.is_empty()) {
         for (k, (tt, pts)) in r.snapshots.iter().enumerate() {
-            plots.push(Plot::Xy(pressure_picture(
+            plots.push(pressure_picture(
                 format!("snapshot_{k}"),
                 format!(
                     "dam break, a/dx = {}, T = {tt:.2}, coloured by pressure",
                     r.case.resolution
                 ),
                 pts,
-            )));
+            ));
         }
     }
     plots

@@ -3,8 +3,8 @@
 
 use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
 use crate::report::{
-    col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, Plot, Series,
-    XyPlot,
+    col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
+    Plot, Series, XyPlot,
 };
 use crate::studies::runner::{run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
@@ -382,35 +382,33 @@ fn plots(runs: &[DropRun]) -> Vec<Plot> {
         series,
     })];
 
-    // particles over the exact ellipse, finest primary run
+    // particles over the exact ellipse, finest primary run, coloured by time
     if let Some(r) = runs.iter().rfind(|r| is_primary(r)) {
-        let mut curves = Vec::new();
-        for (t, pts) in &r.pictures {
-            let (a, b, _) = exact_axes(1.0, 100.0, *t, 20_000);
-            curves.push(Curve {
-                label: format!("particles, t = {t:.4} s"),
-                points: pts.iter().map(|p| (p.x, p.y)).collect(),
-                dots: true,
-            });
-            curves.push(Curve {
-                label: format!("exact ellipse, t = {t:.4} s"),
-                points: (0..=200)
-                    .map(|k| {
-                        let th = k as f64 / 200.0 * std::f64::consts::TAU;
-                        (a * th.cos(), b * th.sin())
-                    })
-                    .collect(),
-                dots: false,
-            });
+        let mut particles = Vec::new();
+        let mut overlays = Vec::new();
+        for (k, (t, pts)) in r.pictures.iter().enumerate() {
+            let (a, b, _) = exact_axes(r.case.radius, r.case.a0, *t, 20_000);
+            particles.extend(pts.iter().map(|p| (p.x, p.y, *t)));
+            let label = if k == 0 { "exact ellipse" } else { "" };
+            let outline = (0..=200)
+                .map(|k| {
+                    let th = k as f64 / 200.0 * std::f64::consts::TAU;
+                    (a * th.cos(), b * th.sin())
+                })
+                .collect();
+            overlays.push((label.to_string(), outline));
         }
-        plots.push(Plot::Xy(XyPlot {
+        plots.push(Plot::Particles(ParticlePlot {
             stem: "particles".into(),
-            title: format!("elliptical drop, {} , dx = {} m", label(r), r.case.dx),
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            curves,
-            log_y: false,
-            equal_aspect: true,
+            title: format!(
+                "elliptical drop, {}, dx = {} m, at {} times",
+                label(r),
+                r.case.dx,
+                r.pictures.len()
+            ),
+            value_label: "t (s)".into(),
+            particles,
+            overlays,
         }));
     }
     plots.push(Plot::Xy(XyPlot {

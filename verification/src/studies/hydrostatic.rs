@@ -665,14 +665,14 @@ fn plots(runs: &Runs) -> Vec<Plot> {
             log_y: false,
             equal_aspect: false,
         }));
-        plots.push(Plot::Xy(pressure_picture(
+        plots.push(pressure_picture(
             "particles".into(),
             format!(
                 "particles coloured by pressure, H/dx = 40, t = {:.2} s",
                 r.run.end_time
             ),
             &r.final_state,
-        )));
+        ));
     }
     let mut ke_curves: Vec<Curve> = conv
         .iter()

@@ -1,0 +1,147 @@
+//! The state a run needs to continue bitwise: particle arrays, clock, the previous step's
+//! accelerations and Δt, the positions at which the neighbour rows were last built (so that the
+//! rows, and with them the order of every sum, are the same after a restart), the warm start of
+//! the consistent mass solve, and the counters. Floating-point values are kept as their bit
+//! patterns, so a checkpoint written as text restores every bit.
+
+use super::{Counters, Simulation, V2};
+use serde::{Deserialize, Serialize};
+
+/// A checkpoint of a [`Simulation`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub nodes: usize,
+    pub n_fluid: usize,
+    pub time: u64,
+    pub steps: u64,
+    pub dt_prev: u64,
+    pub pos: Vec<[u64; 2]>,
+    pub vel: Vec<[u64; 2]>,
+    pub rho: Vec<u64>,
+    pub mass: Vec<u64>,
+    pub acc: Vec<[u64; 2]>,
+    /// Positions at the last neighbour build (empty before the first step).
+    pub grid_positions: Vec<[u64; 2]>,
+    pub mass_solution: Vec<[u64; 2]>,
+    pub counters: Counters,
+}
+
+fn bits(v: &[V2]) -> Vec<[u64; 2]> {
+    v.iter().map(|v| [v.x.to_bits(), v.y.to_bits()]).collect()
+}
+
+fn vectors(b: &[[u64; 2]]) -> Vec<V2> {
+    b.iter()
+        .map(|b| V2::new(f64::from_bits(b[0]), f64::from_bits(b[1])))
+        .collect()
+}
+
+fn scalars(b: &[u64]) -> Vec<f64> {
+    b.iter().map(|&b| f64::from_bits(b)).collect()
+}
+
+impl Simulation {
+    /// The state needed to continue this run bitwise ([`Simulation::restore`]).
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            nodes: self.pos.len(),
+            n_fluid: self.n_fluid,
+            time: self.time.to_bits(),
+            steps: self.steps,
+            dt_prev: self.dt_prev.to_bits(),
+            pos: bits(&self.pos),
+            vel: bits(&self.vel),
+            rho: self.rho.iter().map(|r| r.to_bits()).collect(),
+            mass: self.mass.iter().map(|m| m.to_bits()).collect(),
+            acc: bits(&self.acc),
+            grid_positions: bits(&self.grid_positions),
+            mass_solution: bits(&self.mass_solution),
+            counters: self.counters(),
+        }
+    }
+
+    /// Continues from `c` in a simulation built from the same scene: the particle state, the
+    /// clock and the counters are replaced, and the neighbour rows are rebuilt at the positions
+    /// of their last build. Refuses a checkpoint of another particle layout.
+    pub fn restore(&mut self, c: &Checkpoint) -> Result<(), String> {
+        let n = self.pos.len();
+        let sizes = [c.pos.len(), c.vel.len(), c.rho.len(), c.mass.len()];
+        if c.nodes != n || c.n_fluid != self.n_fluid || sizes.iter().any(|&s| s != n) {
+            return Err(format!(
+                "the checkpoint holds {} nodes ({} fluid), the scene {n} ({} fluid)",
+                c.nodes, c.n_fluid, self.n_fluid
+            ));
+        }
+        if c.acc.len() != self.n_fluid
+            || c.mass_solution.len() != self.n_fluid
+            || !(c.grid_positions.is_empty() || c.grid_positions.len() == n)
+        {
+            return Err("the checkpoint's arrays do not match its particle count".into());
+        }
+        self.pos = vectors(&c.pos);
+        self.vel = vectors(&c.vel);
+        self.rho = scalars(&c.rho);
+        self.mass = scalars(&c.mass);
+        self.acc = vectors(&c.acc);
+        self.mass_solution = vectors(&c.mass_solution);
+        self.time = f64::from_bits(c.time);
+        self.steps = c.steps;
+        self.dt_prev = f64::from_bits(c.dt_prev);
+        let grid = vectors(&c.grid_positions);
+        if grid.is_empty() {
+            self.grid_positions.clear();
+        } else {
+            // the rows as the last build made them, from the positions it saw
+            let current = std::mem::replace(&mut self.pos, grid);
+            self.grid_positions.clear();
+            let radius = self.passes.support * self.params.h;
+            super::passes::neighbours::refresh_neighbours(self, radius, self.passes.transposed);
+            self.pos = current;
+        }
+        let k = c.counters;
+        self.rebuilds = k.rebuilds;
+        self.cg_iterations = k.cg_iterations;
+        self.fallback_rows = k.fallback_rows;
+        self.wall_corrections = k.wall_corrections;
+        self.penetrations = k.penetrations;
+        self.max_penetrations = k.max_penetrations;
+        self.empty_wall_nodes = k.empty_wall_nodes;
+        self.wall_tension_clamps = k.wall_tension_clamps;
+        self.weightless_dummies = k.weightless_dummies;
+        self.reference_pressure_clamps = k.reference_pressure_clamps;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::Scene;
+
+    /// Stepping on from a restored checkpoint gives the bits of stepping on without one, with
+    /// walls (whose rows and near-wall flags come from the rebuilt neighbour list).
+    #[test]
+    fn a_restored_checkpoint_continues_bitwise() {
+        for text in [
+            include_str!("../../../scenes/wall_impact.toml"),
+            include_str!("../../../scenes/hydrostatic.toml"),
+        ] {
+            let scene = Scene::from_toml(text).unwrap();
+            let mut a = scene.build().unwrap();
+            for _ in 0..37 {
+                a.step().unwrap();
+            }
+            let c = a.checkpoint();
+            let mut b = scene.build().unwrap();
+            b.restore(&c).unwrap();
+            assert_eq!(b.checkpoint(), c);
+            for _ in 0..60 {
+                a.step().unwrap();
+                b.step().unwrap();
+            }
+            assert_eq!(a.pos, b.pos);
+            assert_eq!(a.vel, b.vel);
+            assert_eq!(a.rho, b.rho);
+            assert_eq!(a.counters(), b.counters());
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! The command line of the `galsph` binary, here in the library so that tests can check that
+//! every command the README shows parses.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// How often `galsph run` writes a checkpoint.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum CheckpointEvery {
+    /// Every N steps.
+    Steps(u64),
+    /// Every T simulated seconds.
+    Seconds(f64),
+}
+
+/// "500" (steps) or "0.01s" (simulated seconds), positive.
+pub fn parse_checkpoint_every(text: &str) -> Result<CheckpointEvery, String> {
+    let bad = || format!("'{text}' is neither a step count (500) nor simulated seconds (0.01s)");
+    match text.strip_suffix('s') {
+        Some(t) => match t.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(CheckpointEvery::Seconds(v)),
+            _ => Err(bad()),
+        },
+        None => match text.trim().parse::<u64>() {
+            Ok(n) if n > 0 => Ok(CheckpointEvery::Steps(n)),
+            _ => Err(bad()),
+        },
+    }
+}
+
+#[derive(Parser)]
+#[command(
+    name = "galsph",
+    version,
+    about = "Galerkin SPH with MLS shape functions: runs, studies and reports"
+)]
+pub struct Cli {
+    /// Worker threads (default: all cores). Results are bitwise identical for any count.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run verification studies and write reports/<study>/ (README.md, plots, metrics.json)
+    /// and the index reports/README.md.
+    Report {
+        /// Studies to run (default: all). `galsph list` names them.
+        studies: Vec<String>,
+        /// Add the heavier resolutions.
+        #[arg(long, conflicts_with = "quick")]
+        full: bool,
+        /// Only the quick resolutions that `cargo test` uses.
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "reports")]
+        out: PathBuf,
+        /// Exit with status 1 when a gate fails (the report is written either way).
+        #[arg(long)]
+        strict: bool,
+    },
+    /// Run a scene file and write VTK frames (a ParaView .pvd time series), diagnostics.csv and
+    /// summary.json into the output folder.
+    Run {
+        /// The scene (TOML; see scenes/ for examples). With --resume, optional: when given, it
+        /// must be the scene the checkpoint was written for.
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Also write CSV frames (id, x, y, vx, vy, rho, p, mass).
+        #[arg(long)]
+        csv: bool,
+        /// Write OUT/checkpoint.json every N steps ("500") or every T simulated seconds
+        /// ("0.01s"), atomically, so that `--resume OUT` continues the run bitwise.
+        #[arg(long, value_parser = parse_checkpoint_every)]
+        checkpoint_every: Option<CheckpointEvery>,
+        /// Continue the run whose checkpoint is in DIR, appending to its diagnostics and frames.
+        #[arg(long, value_name = "DIR", conflicts_with = "out")]
+        resume: Option<PathBuf>,
+    },
+    /// List the studies.
+    List,
+}

@@ -1,0 +1,42 @@
+//! The README as a newcomer pastes it: every `cargo run` line in a code block parses as a
+//! `galsph` command line, and the scene files it names exist.
+
+use clap::Parser;
+use galsph_verify::cli::Cli;
+use std::path::Path;
+
+#[test]
+fn every_cargo_run_line_of_the_readme_parses() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let mut in_block = false;
+    let mut checked = 0;
+    for line in readme.lines() {
+        if line.trim_start().starts_with("```") {
+            in_block = !in_block;
+            continue;
+        }
+        let line = line.trim();
+        if !in_block || !line.starts_with("cargo run") {
+            continue;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let args = match words.iter().position(|w| *w == "--") {
+            Some(i) => &words[i + 1..],
+            None => &[][..],
+        };
+        let parsed = Cli::try_parse_from(std::iter::once("galsph").chain(args.iter().copied()));
+        if let Err(e) = parsed {
+            panic!("README line does not parse: {line}\n{e}");
+        }
+        for a in args.iter().filter(|a| a.ends_with(".toml")) {
+            assert!(
+                root.join(a).exists(),
+                "README names {a}, which does not exist"
+            );
+        }
+        checked += 1;
+    }
+    assert!(!in_block, "unclosed code block");
+    assert!(checked >= 3, "only {checked} cargo run lines found");
+}
