@@ -148,6 +148,11 @@ pub struct MethodSection {
     /// (default 0, the paper's scheme); 0.1 damps the particle-scale modes of nodal integration.
     #[serde(default)]
     pub artificial_viscosity: f64,
+    /// β ≥ 0 of the hourglass control of the pair velocity residual (–), a stabiliser the
+    /// paper does not use (default 0): Monaghan's pair term on the part of the relative velocity
+    /// the nodal velocity gradients do not explain, zero for linear velocity fields.
+    #[serde(default)]
+    pub hourglass: f64,
     /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use
     /// (default 0, the paper's scheme); Antuono et al. (2010) use 0.1.
     #[serde(default)]
@@ -353,6 +358,7 @@ impl MethodSection {
             mass: MassTreatment::default(),
             walls: defaults::WALLS,
             artificial_viscosity: 0.0,
+            hourglass: 0.0,
             density_diffusion: 0.0,
             negative_pressure: NegativePressure::default(),
         }
@@ -984,6 +990,9 @@ impl Scene {
         if !(m.density_diffusion.is_finite() && m.density_diffusion >= 0.0) {
             return err("method.density_diffusion", "must be ≥ 0");
         }
+        if !(m.hourglass.is_finite() && m.hourglass >= 0.0) {
+            return err("method.hourglass", "must be ≥ 0");
+        }
         positive("method.h_over_dx", m.h_over_dx)?;
         let support = m.h_over_dx * m.kernel.support();
         let need = min_support_dx(m.approximation);
@@ -1174,6 +1183,7 @@ impl Scene {
             dt_floor: self.run.dt_floor,
             domain,
             artificial_viscosity: self.method.artificial_viscosity,
+            hourglass: self.method.hourglass,
             density_diffusion: self.method.density_diffusion,
             negative_pressure: self.method.negative_pressure,
             safeguards: self.safeguards,

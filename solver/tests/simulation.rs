@@ -115,6 +115,7 @@ fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
         approximation,
         walls,
         artificial_viscosity: 0.1,
+        hourglass: 0.1,
         density_diffusion: 0.1,
         ..MethodSection::new(0.02)
     };
@@ -133,9 +134,9 @@ fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
 }
 
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
-/// with both pair stabilisers (artificial viscosity and density diffusion), linear MLS and
-/// classic SPH (whose passes form the kernel estimate from per-pair kernel values), 600 fluid
-/// particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the passes do
+/// with the three pair stabilisers (artificial viscosity, hourglass control, density
+/// diffusion), linear MLS and classic SPH (whose passes form the kernel estimate from per-pair
+/// kernel values), 600 fluid particles: several row blocks ([`galsph::par::ROW_BLOCK`]) per pass, so that the passes do
 /// split between threads.
 #[test]
 fn one_two_and_three_threads_give_bitwise_identical_states() {

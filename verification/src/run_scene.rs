@@ -370,6 +370,7 @@ fn execute(
         "variant": scene.variant(),
         "stabilisers": {
             "artificial_viscosity": scene.method.artificial_viscosity,
+            "hourglass": scene.method.hourglass,
             "density_diffusion": scene.method.density_diffusion,
             "negative_pressure": scene.method.negative_pressure,
         },
@@ -378,10 +379,10 @@ fn execute(
         "fluid_particles": sim.n_fluid,
         "wall_particles": sim.n_walls(),
         "steps": sim.steps,
-        "neighbour_rebuilds": sim.rebuilds,
-        "shepard_fallback_rows": sim.fallback_rows,
-        "wall_corrections": sim.wall_corrections,
-        "cg_iterations": sim.cg_iterations,
+        "neighbour_rebuilds": sim.counts.rebuilds,
+        "shepard_fallback_rows": sim.counts.fallback_rows,
+        "wall_corrections": sim.counts.wall_corrections,
+        "cg_iterations": sim.counts.cg_iterations,
         // the safeguards switched on, and every count of the step (what each safeguard did,
         // the wall penetrations counted before any correction)
         "safeguards": scene.safeguards.active(),
@@ -454,6 +455,9 @@ fn variant_line(scene: &Scene) -> String {
     // the stabilisers the paper does not use, where the scene asks for them
     if m.artificial_viscosity > 0.0 {
         line += &format!(" / artificial viscosity α = {}", m.artificial_viscosity);
+    }
+    if m.hourglass > 0.0 {
+        line += &format!(" / hourglass control β = {}", m.hourglass);
     }
     if m.density_diffusion > 0.0 {
         line += &format!(" / density diffusion δ = {}", m.density_diffusion);

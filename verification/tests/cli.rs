@@ -176,6 +176,22 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
     assert_eq!(summary["status"], "completed");
     assert_eq!(summary["fluid_particles"], 100);
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    // every safeguard switched on is listed, and what each did is counted
+    assert_eq!(summary["safeguards"].as_array().unwrap().len(), 5);
+    for key in [
+        "penetrations",
+        "wall_corrections",
+        "fallback_rows",
+        "empty_wall_nodes",
+        "wall_tension_clamps",
+        "weightless_dummies",
+        "reference_pressure_clamps",
+    ] {
+        assert!(summary["counts"][key].is_u64(), "counts.{key} in {summary}");
+    }
+    // the tank's dummies above the water have no fluid in their support, and carry no weight
+    assert!(summary["counts"]["empty_wall_nodes"].as_u64().unwrap() > 0);
+    assert!(summary["counts"]["weightless_dummies"].as_u64().unwrap() > 0);
     // writing frames is part of the wall time, and kept out of the throughput
     let (wall, output) = (
         summary["wall_time_s"].as_f64().unwrap(),
@@ -301,6 +317,13 @@ fn impact_against(walls: WallTreatment) {
     assert_eq!(
         crossings, 0,
         "{walls:?} walls: closest approach x = {closest} m"
+    );
+    // the outputs come after the clearance constraint: the count that can fail is the one made
+    // every step before it acts
+    assert_eq!(
+        sim.counters().penetrations,
+        0,
+        "{walls:?} walls: particles behind the wall before the clearance constraint"
     );
     // the block did reach the wall (within a particle spacing)
     assert!(

@@ -71,6 +71,10 @@ fn invalid_scenes_name_the_key() {
             TANK.replace("dx = 0.05", "dx = 0.05\ndensity_diffusion = -0.1"),
             "method.density_diffusion",
         ),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nhourglass = -1.0"),
+            "method.hourglass",
+        ),
         (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
         (
             TANK.replace("dx = 0.05", "dx = 0.05\nh_over_dx = 0.6"),

@@ -98,17 +98,7 @@ impl Simulation {
             super::passes::neighbours::refresh_neighbours(self, radius, self.passes.transposed);
             self.pos = current;
         }
-        let k = c.counters;
-        self.rebuilds = k.rebuilds;
-        self.cg_iterations = k.cg_iterations;
-        self.fallback_rows = k.fallback_rows;
-        self.wall_corrections = k.wall_corrections;
-        self.penetrations = k.penetrations;
-        self.max_penetrations = k.max_penetrations;
-        self.empty_wall_nodes = k.empty_wall_nodes;
-        self.wall_tension_clamps = k.wall_tension_clamps;
-        self.weightless_dummies = k.weightless_dummies;
-        self.reference_pressure_clamps = k.reference_pressure_clamps;
+        self.counts = c.counters;
         Ok(())
     }
 }

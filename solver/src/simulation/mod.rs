@@ -17,7 +17,8 @@
 //!    ([`passes::internal_force`], [`passes::body_and_boundary`]); a_i = f_i / M_i;
 //! 6. the row-sum or consistent mass matrix instead of M_i (eq. 30–31,
 //!    [`passes::mass_treatment`]);
-//! 7. artificial viscosity, when the scene asks for it ([`passes::stabilisers`]);
+//! 7. artificial viscosity and hourglass control, when the scene asks for them
+//!    ([`passes::stabilisers`]);
 //! 8. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|))
 //!    ([`passes::time_step`]);
 //! 9. the kick v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34, [`passes::leapfrog`]);
@@ -55,7 +56,7 @@ use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
 pub use checkpoint::Checkpoint;
 pub use passes::leapfrog::{drift, kick};
-use passes::stabilisers::{artificial_viscosity, density_diffusion};
+use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_control};
 pub use passes::time_step::stable_time_step;
 use passes::wall_state::{update_dummies, update_particle_walls};
 pub use safeguards::Safeguards;
@@ -107,6 +108,9 @@ pub struct Params {
     /// Monaghan's artificial viscosity α (–), a stabiliser the paper does not use (0 = off):
     /// a pair force on approaching neighbours, see [`crate::physics::add_artificial_viscosity`].
     pub artificial_viscosity: f64,
+    /// β of the hourglass control (–), a stabiliser the paper does not use (0 = off): see
+    /// [`crate::physics::add_hourglass_control`].
+    pub hourglass: f64,
     /// δ of the δ-SPH density diffusion (–), a stabiliser the paper does not use (0 = off):
     /// see [`crate::physics::add_density_diffusion`].
     pub density_diffusion: f64,
@@ -249,6 +253,8 @@ pub struct Simulation {
     vhat: Vec<V2>,
     /// ∇ρ at the fluid nodes (density diffusion only).
     grad_rho: Vec<V2>,
+    /// Velocity gradients L_i at the fluid nodes (hourglass control only).
+    vel_grad: Vec<T2>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
     /// walls the only ones whose force can get the boundary-consistency correction (it is made
@@ -266,33 +272,10 @@ pub struct Simulation {
     dummy_state: Vec<(f64, f64, V2, passes::wall_state::Extrapolation)>,
     /// Neighbour-list skin as a fraction of the support radius ([`SKIN`]).
     skin: f64,
-    /// Neighbour-list rebuilds so far.
-    pub rebuilds: u64,
-    /// Rows (point × step) whose moment matrix was singular and fell back to Shepard functions,
-    /// so far. Reported in the run summary.
-    pub fallback_rows: u64,
-    /// Fluid particle moves by the wall clearance constraint so far (particle × step): how
-    /// often the wall treatment alone would have let a particle reach its wall. Reported in the
-    /// run summary and the studies.
-    pub wall_corrections: u64,
-    /// CG iterations of the consistent mass solves so far.
-    pub cg_iterations: u64,
-    /// Fluid particles behind a wall line at the end of a step, counted before the clearance
-    /// constraint (particle × step, so far).
-    pub penetrations: u64,
-    /// The most fluid particles behind a wall line at the end of any one step.
-    pub max_penetrations: u64,
-    /// Wall nodes without a fluid node in their support, which get p = 0, ρ₀ and v = 0
-    /// (node × step).
-    pub empty_wall_nodes: u64,
-    /// Wall nodes whose extrapolated tension the wall tension floor clamped to p = 0
-    /// (node × step).
-    pub wall_tension_clamps: u64,
-    /// Dummy nodes without pressure given no body weight (node × step).
-    pub weightless_dummies: u64,
-    /// Fluid nodes whose particle-wall correction met tension in its support, so that its
-    /// reference pressure was clamped towards zero (node × step).
-    pub reference_pressure_clamps: u64,
+    /// What the step has counted so far: rebuilds, CG iterations, and how often each safeguard
+    /// acted, with the wall penetrations counted before any correction (reported in the run
+    /// summary and the studies).
+    pub counts: Counters,
 }
 
 impl Simulation {
@@ -346,6 +329,7 @@ impl Simulation {
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
             grad_rho: Vec::new(),
+            vel_grad: Vec::new(),
             near_wall: vec![false; n_fluid],
             row_mass: Vec::new(),
             node_scratch: Vec::new(),
@@ -354,16 +338,7 @@ impl Simulation {
             mass_solution: vec![V2::zeros(); n_fluid],
             dummy_state: Vec::new(),
             skin: SKIN,
-            rebuilds: 0,
-            fallback_rows: 0,
-            wall_corrections: 0,
-            cg_iterations: 0,
-            penetrations: 0,
-            max_penetrations: 0,
-            empty_wall_nodes: 0,
-            wall_tension_clamps: 0,
-            weightless_dummies: 0,
-            reference_pressure_clamps: 0,
+            counts: Counters::default(),
         }
     }
 
@@ -388,18 +363,7 @@ impl Simulation {
 
     /// The counts of the run so far.
     pub fn counters(&self) -> Counters {
-        Counters {
-            rebuilds: self.rebuilds,
-            cg_iterations: self.cg_iterations,
-            fallback_rows: self.fallback_rows,
-            wall_corrections: self.wall_corrections,
-            penetrations: self.penetrations,
-            max_penetrations: self.max_penetrations,
-            empty_wall_nodes: self.empty_wall_nodes,
-            wall_tension_clamps: self.wall_tension_clamps,
-            weightless_dummies: self.weightless_dummies,
-            reference_pressure_clamps: self.reference_pressure_clamps,
-        }
+        self.counts
     }
 
     /// Number of wall particles.
@@ -507,6 +471,8 @@ struct StepPasses {
     wall_state: WallFn,
     /// Monaghan's artificial viscosity, when the scene asks for it.
     artificial_viscosity: Option<PairFn>,
+    /// Hourglass control, when the scene asks for it.
+    hourglass: Option<PairFn>,
     /// δ-SPH density diffusion, when the scene asks for it.
     density_diffusion: Option<DensityFn>,
     /// The kernel pass of [`shapes::KernelEstimate`].
@@ -563,6 +529,8 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
     };
     let artificial_viscosity: Option<PairFn> = (params.artificial_viscosity > 0.0)
         .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
+    let hourglass: Option<PairFn> = (params.hourglass > 0.0)
+        .then(|| crate::with_kernel!(v.kernel, K => hourglass_control::<K>));
     let density_diffusion: Option<DensityFn> = (params.density_diffusion > 0.0)
         .then(|| crate::with_kernel!(v.kernel, K => density_diffusion::<K>));
     StepPasses {
@@ -570,6 +538,7 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         shape,
         wall_state,
         artificial_viscosity,
+        hourglass,
         density_diffusion,
         radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),
         transposed: !estimate,

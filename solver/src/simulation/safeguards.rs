@@ -7,11 +7,11 @@
 //!
 //! | safeguard | what it does | why | scene key | default | acts in |
 //! |---|---|---|---|---|---|
-//! | Shepard fallback | a row whose moment matrix is singular is replaced by Shepard functions, and counted ([`super::Simulation::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner) would otherwise stop the run | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
+//! | Shepard fallback | a row whose moment matrix is singular is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner) would otherwise stop the run | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
 //! | dry dummies weightless | a dummy particle whose extrapolated pressure is not positive carries no body weight ([`dummy_body_weight`]) | dummies are ghost fluid whose weight balances the hydrostatic part of their pressure; above a free surface there is none to balance | `safeguards.dry_dummies_weightless` | on | [`super::passes::shape_functions`] |
 //! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension | `safeguards.wall_tension_floor` | on | [`super::passes::wall_state`] |
 //! | particle-wall consistency correction | the force on a fluid node with a particle-wall node within its support is corrected so that a uniform pressure gives none ([`WallConsistency`], with the limited [`reference_pressure`] ≥ 0) | the eq. 33 boundary quadrature does not match the nodal quadrature of the domain term: 0.12 p/(ρ dx) in the uniform-pressure patch test without it | `safeguards.particle_wall_correction` | on (particle walls only) | [`super::passes::internal_force`] |
-//! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Simulation::wall_corrections`]) | the wall treatments alone let thin fast layers reach a wall | `safeguards.wall_clearance` | on | [`wall_clearance`], after the drift |
+//! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Counters::wall_corrections`]) | the wall treatments alone let thin fast layers reach a wall | `safeguards.wall_clearance` | on | [`wall_clearance`], after the drift |
 //!
 //! Not switchable, because there is nothing else to do: a wall node with no fluid node in its
 //! support gets p = 0, ρ = ρ₀ and v = 0 ([`super::passes::wall_state`]).
@@ -33,7 +33,7 @@ pub struct Safeguards {
     pub wall_tension_floor: bool,
     /// The particle-wall boundary-consistency correction of the force pass.
     pub particle_wall_correction: bool,
-    /// The wall clearance constraint (counted in [`Simulation::wall_corrections`]).
+    /// The wall clearance constraint (counted in [`super::Counters::wall_corrections`]).
     pub wall_clearance: bool,
 }
 
@@ -209,7 +209,7 @@ pub(super) fn wall_clearance(sim: &mut Simulation, radius: f64) {
     let nf = sim.n_fluid;
     let (clearance, band) = (CLEARANCE * sim.params.dx, radius);
     let (walls, near) = (&sim.walls, &sim.near_wall);
-    sim.wall_corrections += sim.pos[..nf]
+    sim.counts.wall_corrections += sim.pos[..nf]
         .par_iter_mut()
         .zip(&mut sim.vel[..nf])
         .zip(near)

@@ -6,7 +6,9 @@ use super::passes::leapfrog::{advance_clock, drift_densities_and_positions, kick
 use super::passes::mass_treatment::mass_treatment;
 use super::passes::neighbours::refresh_neighbours;
 use super::passes::shape_functions::{shape_functions, volumes_and_weights};
-use super::passes::stabilisers::{apply_artificial_viscosity, apply_density_diffusion};
+use super::passes::stabilisers::{
+    apply_artificial_viscosity, apply_density_diffusion, apply_hourglass_control,
+};
 use super::passes::state_checks::check_state;
 use super::passes::stress::{predicted_velocities, pressures, viscous_stress};
 use super::passes::time_step::next_time_step;
@@ -36,6 +38,7 @@ pub(super) fn step<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     accelerations::<B, S, VISCOUS, GRAVITY>(sim, radius); // eq. 32–33
     mass_treatment(sim)?; // eq. 30–31
     apply_artificial_viscosity(sim); // not in the paper
+    apply_hourglass_control::<S>(sim); // not in the paper
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
     continuity_and_interpolated_velocity::<S>(sim); // eq. 29, 36

@@ -42,6 +42,8 @@ pub struct DamBreakCase {
     pub alpha: f64,
     /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
     pub delta: f64,
+    /// β of the hourglass control (0 = off, the paper's scheme).
+    pub hourglass: f64,
     /// Tension kept (the paper's scheme) or clipped.
     pub negative_pressure: NegativePressure,
 }
@@ -69,6 +71,7 @@ impl DamBreakCase {
             walls,
             alpha: STABILISER_ALPHA,
             delta: 0.0,
+            hourglass: 0.0,
             negative_pressure: NegativePressure::Keep,
         }
     }
@@ -102,6 +105,7 @@ impl DamBreakCase {
             weighting: self.weighting,
             walls: self.walls,
             artificial_viscosity: self.alpha,
+            hourglass: self.hourglass,
             density_diffusion: self.delta,
             negative_pressure: self.negative_pressure,
             ..MethodSection::new(self.dx())
@@ -229,5 +233,9 @@ mod tests {
         // a copy delayed by 0.2 is found again
         let late: Vec<(f64, f64)> = f.iter().map(|p| (p.0 + 0.2, p.1)).collect();
         assert!((best_shift(&late, &f, 2.5, 0.4).0 - 0.2).abs() < 1e-9);
+        // a shift beyond the gate's 0.4 is found by the wider search, so the gate can fail
+        let later: Vec<(f64, f64)> = f.iter().map(|p| (p.0 + 0.6, p.1)).collect();
+        assert!((best_shift(&later, &f, 2.5, 1.0).0 - 0.6).abs() < 1e-9);
+        assert!(best_shift(&later, &f, 2.5, 0.4).0.abs() <= 0.4);
     }
 }

@@ -28,6 +28,8 @@ pub struct ColumnCase {
     pub alpha: f64,
     /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
     pub delta: f64,
+    /// β of the hourglass control (0 = off, the paper's scheme).
+    pub hourglass: f64,
 }
 
 impl ColumnCase {
@@ -51,6 +53,7 @@ impl ColumnCase {
             walls,
             alpha: STABILISER_ALPHA,
             delta: 0.0,
+            hourglass: 0.0,
         }
     }
 
@@ -66,6 +69,7 @@ impl ColumnCase {
             approximation: self.approximation,
             walls: self.walls,
             artificial_viscosity: self.alpha,
+            hourglass: self.hourglass,
             density_diffusion: self.delta,
             ..MethodSection::new(self.dx())
         };

@@ -16,6 +16,10 @@ pub const STABILISER_ALPHA: f64 = 0.1;
 /// of Antuono et al. 2010). The gated configurations do not use it.
 pub const DIFFUSION_DELTA: f64 = 0.1;
 
+/// β of the hourglass control in the studies' variant rows that show it in place of the
+/// artificial viscosity (`method.hourglass`). The gated configurations do not use it.
+pub const HOURGLASS_BETA: f64 = 0.5;
+
 /// h/dx of the wall studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
 /// (quintic spline, truncated Gaussian), about the same neighbour count for both.
 pub fn h_over_dx(kernel: galsph::kernel::KernelKind) -> f64 {

@@ -5,7 +5,7 @@ use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
     G,
 };
-use crate::cases::{DIFFUSION_DELTA, STABILISER_ALPHA};
+use crate::cases::{DIFFUSION_DELTA, HOURGLASS_BETA, STABILISER_ALPHA};
 use crate::report::{
     col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
 };
@@ -181,11 +181,12 @@ pub struct Runs {
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let say = |r: &DamRun| {
         progress(&format!(
-            "a/dx = {} c0 = {} α = {} δ = {} tension {:?} {} {} {:?}: {} steps, {}",
+            "a/dx = {} c0 = {} α = {} δ = {} β = {} tension {:?} {} {} {:?}: {} steps, {}",
             r.case.resolution,
             r.case.c0,
             r.case.alpha,
             r.case.delta,
+            r.case.hourglass,
             r.case.negative_pressure,
             r.case.approximation.name(),
             r.case.weighting.name(),
@@ -215,16 +216,18 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         // the tension clipped too, and with all three stabilisers
         let keep = NegativePressure::Keep;
         let clip = NegativePressure::Clip;
-        for (alpha, delta, negative_pressure) in [
-            (0.0, 0.0, keep),
-            (0.0, DIFFUSION_DELTA, keep),
-            (0.0, DIFFUSION_DELTA, clip),
-            (STABILISER_ALPHA, DIFFUSION_DELTA, clip),
+        for (alpha, delta, negative_pressure, hourglass) in [
+            (0.0, 0.0, keep, 0.0),
+            (0.0, DIFFUSION_DELTA, keep, 0.0),
+            (0.0, DIFFUSION_DELTA, clip, 0.0),
+            (STABILISER_ALPHA, DIFFUSION_DELTA, clip, 0.0),
+            (0.0, 0.0, keep, HOURGLASS_BETA),
         ] {
             variants.push(at_40(DamBreakCase {
                 alpha,
                 delta,
                 negative_pressure,
+                hourglass,
                 ..base
             }));
         }
@@ -338,6 +341,7 @@ fn run_columns() -> Vec<Column<DamRun>> {
         col("c₀ (m/s)", |r| r.case.c0.to_string()),
         col("α", |r| r.case.alpha.to_string()),
         col("δ", |r| r.case.delta.to_string()),
+        col("β", |r| r.case.hourglass.to_string()),
         col("tension", |r| scene_name(&r.case.negative_pressure)),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
@@ -509,7 +513,8 @@ fn body(runs: &Runs) -> String {
          up when the front runs along the floor; the next variant rows give it δ-SPH density \
          diffusion instead (δ = {delta}, `method.density_diffusion`, Antuono et al. 2010), then \
          also clip the tension of eq. 16 to zero (`method.negative_pressure = \"clip\"`), \
-         without and with α = {alpha}. *ρ min / ρ₀*: the least fluid density at any output; \
+         without and with α = {alpha}; the last of those rows replaces α by hourglass control \
+         (β = {beta}, `method.hourglass`), which vanishes for linear velocity fields. *ρ min / ρ₀*: the least fluid density at any output; \
          with the tension clipped nothing resists the expansion of splashed particles, and it \
          falls further. *Behind a wall (outputs)*: fluid particles behind a wall line at an output, after \
          the clearance constraint; *behind a wall before correction*: the same counted every \
@@ -537,6 +542,7 @@ fn body(runs: &Runs) -> String {
         cfl = galsph::scene::defaults::CFL,
         alpha = case.alpha,
         delta = DIFFUSION_DELTA,
+        beta = HOURGLASS_BETA,
         clearance = galsph::simulation::CLEARANCE,
     );
     body += &t.to_markdown();
@@ -563,12 +569,13 @@ fn plots(runs: &Runs) -> Vec<Plot> {
     }];
     for r in conv.iter().chain(variants) {
         let l = format!(
-            "{} {} {:?}, α = {}, δ = {}, tension {}, a/dx = {}",
+            "{} {} {:?}, α = {}, δ = {}, β = {}, tension {}, a/dx = {}",
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
             r.case.alpha,
             r.case.delta,
+            r.case.hourglass,
             scene_name(&r.case.negative_pressure),
             r.case.resolution
         );

@@ -3,7 +3,7 @@
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
-use crate::cases::DIFFUSION_DELTA;
+use crate::cases::{DIFFUSION_DELTA, HOURGLASS_BETA};
 use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
     LogLogPlot, Plot, Series, XyPlot,
@@ -199,10 +199,11 @@ pub const VARIANT_RESOLUTION: usize = 40;
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let report = |r: &ColumnRun, what: &str| {
         progress(&format!(
-            "{what} H/dx = {} α = {} δ = {} {} {} {:?}: {} steps, {}",
+            "{what} H/dx = {} α = {} δ = {} β = {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
             r.case.alpha,
             r.case.delta,
+            r.case.hourglass,
             r.case.approximation.name(),
             r.case.kernel.name(),
             r.case.walls,
@@ -239,6 +240,14 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 ..base
             },
             "variant (α = 0, δ-SPH)",
+        ),
+        run(
+            &ColumnCase {
+                alpha: 0.0,
+                hourglass: HOURGLASS_BETA,
+                ..base
+            },
+            "variant (α = 0, hourglass control)",
         ),
     ];
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
@@ -366,6 +375,7 @@ fn run_columns() -> Vec<Column<ColumnRun>> {
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
         col("α", |r| r.case.alpha.to_string()),
         col("δ", |r| r.case.delta.to_string()),
+        col("β", |r| r.case.hourglass.to_string()),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
         col("t end (s)", |r| format!("{:.3}", r.run.end_time)),
@@ -530,7 +540,10 @@ fn body(cfg: &Config, runs: &Runs) -> String {
          with nodal integration do not see those modes, so only a pair term damps them. The \
          second variant row replaces it by δ-SPH density diffusion (δ = {delta}, \
          `method.density_diffusion`, Antuono et al. 2010), which damps the density noise \
-         instead. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
+         instead; the third by hourglass control (β = {beta}, `method.hourglass`, after \
+         Ganzenmüller 2015), Monaghan's pair term on the part of each pair's relative velocity \
+         that the nodal velocity gradients do not explain, which vanishes for linear velocity \
+         fields. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
          *interior* excludes particles within 2h of the walls and the surface. *Behind a wall (outputs)*: the most \
          fluid particles behind a wall line at an output, after the clearance constraint; \
          *behind a wall before correction*: the same counted every step before the constraint \
@@ -552,6 +565,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         cfl = galsph::scene::defaults::CFL,
         alpha = case.alpha,
         delta = DIFFUSION_DELTA,
+        beta = HOURGLASS_BETA,
         clearance = galsph::simulation::CLEARANCE,
     );
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
@@ -708,4 +722,43 @@ fn plots(runs: &Runs) -> Vec<Plot> {
     }));
 
     plots
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(step: u64, ke: f64, drift: f64) -> ColumnMetrics {
+        ColumnMetrics {
+            step,
+            kinetic_per_mass_over_gh: ke,
+            surface_drift: drift,
+            ..Default::default()
+        }
+    }
+
+    /// The long run's gates read the state at the end of every 10 000 steps: the last output at
+    /// or before each window's end, and the change of the surface over the window.
+    #[test]
+    fn drift_per_window_reads_the_end_of_every_window() {
+        let history = [
+            at(0, 0.0, 0.0),
+            at(6_000, 1e-9, 0.001),
+            at(9_990, 2e-9, 0.002),
+            at(14_000, 5e-9, 0.003),
+            at(20_000, 3e-9, 0.0025),
+            at(25_000, 1.0, 0.5),
+        ];
+        let w = drift_per_window(&history);
+        assert_eq!(w.len(), 2, "two whole windows");
+        assert_eq!(w[0], (2e-9, 0.002));
+        assert_eq!(w[1].0, 3e-9);
+        assert!((w[1].1 - 0.0005).abs() < 1e-15);
+        // without runs nothing is measured, and the gates fail rather than pass
+        let g = gates(&[], None);
+        assert!(
+            g.iter().any(|g| !g.pass),
+            "no runs: the gates must not pass"
+        );
+    }
 }

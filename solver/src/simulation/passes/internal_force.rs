@@ -37,7 +37,7 @@ pub(in crate::simulation) fn accelerations<
     let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
     let (walls, near_wall, pos) = (&sim.walls, &sim.near_wall, &sim.pos);
     let support2 = radius * radius;
-    sim.reference_pressure_clamps += sim
+    sim.counts.reference_pressure_clamps += sim
         .acc
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)

@@ -55,7 +55,7 @@ pub(in crate::simulation) fn mass_treatment(sim: &mut Simulation) -> Result<(), 
                 &mut sim.mass_solution,
                 &mut sim.cg,
             ) {
-                Ok(it) => sim.cg_iterations += it as u64,
+                Ok(it) => sim.counts.cg_iterations += it as u64,
                 Err(residual) => {
                     return Err(StepError {
                         step: sim.steps,

@@ -41,5 +41,5 @@ pub(in crate::simulation) fn refresh_neighbours(
             .with_min_len(ROW_BLOCK)
             .for_each(|(i, near)| *near = nbrs.row(i).iter().any(|&k| k as usize >= nf));
     }
-    sim.rebuilds += 1;
+    sim.counts.rebuilds += 1;
 }

@@ -17,7 +17,7 @@ pub(in crate::simulation) fn volumes_and_weights<B: WallModel>(sim: &mut Simulat
     let dx2 = sim.params.dx * sim.params.dx;
     let dry_weightless = sim.params.safeguards.dry_dummies_weightless;
     let (mass, rho, pressure) = (&sim.mass, &sim.rho, &sim.pressure);
-    sim.weightless_dummies += sim
+    sim.counts.weightless_dummies += sim
         .vol
         .par_iter_mut()
         .zip(&mut sim.body_weight)
@@ -43,7 +43,7 @@ pub(in crate::simulation) fn volumes_and_weights<B: WallModel>(sim: &mut Simulat
 
 /// The shape functions of every node at the current positions and volumes (eq. 1–10). A row
 /// with a singular moment matrix falls back to Shepard functions and is counted
-/// ([`Simulation::fallback_rows`]; a safeguard that can be switched off).
+/// ([`Counters::fallback_rows`]; a safeguard that can be switched off).
 pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
     sim: &mut Simulation,
 ) -> Result<(), StepError> {
@@ -54,7 +54,7 @@ pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
             volumes: &sim.vol,
         };
         let fallbacks = (sim.passes.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs) as u64;
-        sim.fallback_rows += fallbacks;
+        sim.counts.fallback_rows += fallbacks;
         check_fallback_rows(sim, fallbacks)
     } else {
         (sim.passes.radial)(h, &sim.pos, &sim.nbrs, &mut sim.radial);

@@ -5,12 +5,17 @@
 //! | stabiliser | what it adds | scene key | default |
 //! |---|---|---|---|
 //! | Monaghan's artificial viscosity | a pair force on approaching neighbours, after the mass treatment ([`crate::physics::add_artificial_viscosity`]) | `method.artificial_viscosity` (α) | 0 (off) |
+//! | hourglass control | Monaghan's pair force on the part of each pair's relative velocity the nodal velocity gradients do not explain, zero for linear fields ([`crate::physics::add_hourglass_control`], after Ganzenmüller 2015) | `method.hourglass` (β) | 0 (off) |
 //! | δ-SPH density diffusion | a diffusive term in the continuity rate, with the gradient term of Antuono et al. 2010 ([`crate::physics::add_density_diffusion`]) | `method.density_diffusion` (δ) | 0 (off) |
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) |
 
+use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
 use crate::par::ROW_BLOCK;
-use crate::physics::{add_artificial_viscosity, add_density_diffusion, DiffusionNodes, PairNodes};
+use crate::physics::{
+    add_artificial_viscosity, add_density_diffusion, add_hourglass_control, DiffusionNodes,
+    HourglassNodes, PairNodes,
+};
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, V2};
 use rayon::prelude::*;
@@ -22,6 +27,39 @@ pub(in crate::simulation) fn apply_artificial_viscosity(sim: &mut Simulation) {
         pass(sim, &mut acc);
         sim.acc = acc;
     }
+}
+
+/// Adds the hourglass control to the accelerations, when the scene asks for it, with the nodal
+/// velocity gradients L_i of the current velocities from this step's shape functions.
+pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Simulation) {
+    let Some(pass) = sim.passes.hourglass else {
+        return;
+    };
+    let nf = sim.n_fluid;
+    let (vel, shapes) = (&sim.vel, shapes!(sim));
+    sim.vel_grad.resize(nf, crate::simulation::T2::zeros());
+    sim.vel_grad
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, l)| *l = velocity_gradient::<S>(&shapes, vel, i));
+    let mut acc = std::mem::take(&mut sim.acc);
+    pass(sim, &mut acc);
+    sim.acc = acc;
+}
+
+/// The hourglass-control pass of kernel K over the current velocities and gradients.
+pub(in crate::simulation) fn hourglass_control<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
+    let nodes = HourglassNodes {
+        positions: &sim.pos,
+        velocities: &sim.vel,
+        densities: &sim.rho,
+        masses: &sim.mass,
+        gradients: &sim.vel_grad,
+        neighbours: &sim.nbrs,
+    };
+    let p = &sim.params;
+    add_hourglass_control::<K>(&nodes, &p.material, p.hourglass, p.h, acc);
 }
 
 /// Adds the density diffusion to the continuity rates, when the scene asks for it, with the

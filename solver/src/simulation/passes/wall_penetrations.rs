@@ -11,8 +11,8 @@ use crate::par::ROW_BLOCK;
 use crate::simulation::Simulation;
 use rayon::prelude::*;
 
-/// Adds this step's count to [`Simulation::penetrations`] and updates
-/// [`Simulation::max_penetrations`].
+/// Adds this step's count to [`Counters::penetrations`] and updates
+/// [`Counters::max_penetrations`].
 pub(in crate::simulation) fn count_penetrations(sim: &mut Simulation, radius: f64) {
     let nf = sim.n_fluid;
     let (walls, near, pos) = (&sim.walls, &sim.near_wall, &sim.pos);
@@ -29,6 +29,6 @@ pub(in crate::simulation) fn count_penetrations(sim: &mut Simulation, radius: f6
             )
         })
         .sum::<u64>();
-    sim.penetrations += behind;
-    sim.max_penetrations = sim.max_penetrations.max(behind);
+    sim.counts.penetrations += behind;
+    sim.counts.max_penetrations = sim.counts.max_penetrations.max(behind);
 }

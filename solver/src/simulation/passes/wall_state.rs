@@ -104,8 +104,8 @@ fn extrapolate_to_walls<K: Kernel>(
         sim.vel[w] = v;
         match what {
             Extrapolation::Plain => {}
-            Extrapolation::NoFluid => sim.empty_wall_nodes += 1,
-            Extrapolation::TensionClamped => sim.wall_tension_clamps += 1,
+            Extrapolation::NoFluid => sim.counts.empty_wall_nodes += 1,
+            Extrapolation::TensionClamped => sim.counts.wall_tension_clamps += 1,
         }
     }
     sim.dummy_state = state;

@@ -1,0 +1,207 @@
+//! Hourglass control of the pair velocity residual, after Ganzenmüller (An hourglass control
+//! algorithm for Lagrangian Smooth Particle Hydrodynamics, CMAME 286:87–106, 2015): a
+//! stabiliser the paper does not use.
+//!
+//! The nodal velocity gradients L_i = Σ_j (v_j − v_i) ⊗ ∇N_j(x_i) explain a pair's relative
+//! velocity up to the residual
+//!
+//! ε_ij = v_ij − ½(L_i + L_j) x_ij,  v_ij = v_i − v_j, x_ij = x_i − x_j,
+//!
+//! which is what a particle-scale (hourglass) mode consists of and what the Galerkin operators
+//! with nodal integration do not see. Monaghan's pair viscosity applied to that residual instead
+//! of the whole relative velocity, for approaching and receding pairs alike,
+//!
+//! dv_i/dt += −Σ_j M_j Π_ij ∇_i W(x_ij),  Π_ij = −β c̄_ij h (ε_ij·x_ij) / (ρ̄_ij (|x_ij|² + 0.01 h²)),
+//!
+//! vanishes for every velocity field the basis reproduces (a linear field with MLS: rigid
+//! motion, the elliptical drop's affine flow), so it does not damp them as the artificial
+//! viscosity does. ε_ij·x_ij is symmetric in the pair and ∇W antisymmetric and along x_ij, so
+//! the pair forces cancel (linear momentum) and are central (angular momentum): both are
+//! conserved exactly. Unlike Monaghan's term its power is not of one sign for every field (the
+//! residual and the relative velocity differ). Only fluid–fluid pairs take part (wall nodes
+//! have no velocity gradient of their own).
+
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::{Tensor, Vector};
+use crate::neighbours::NeighbourList;
+use crate::par::ROW_BLOCK;
+use crate::physics::Material;
+use rayon::prelude::*;
+
+type V2 = Vector<2>;
+
+/// The nodes the hourglass term reads: the fluid nodes first (`gradients.len()` of them, with
+/// their velocity gradients), then any wall nodes, with their neighbour rows.
+pub struct HourglassNodes<'a> {
+    pub positions: &'a [V2],
+    pub velocities: &'a [V2],
+    pub densities: &'a [f64],
+    pub masses: &'a [f64],
+    /// L_i = ∂v/∂x at the fluid nodes (1/s).
+    pub gradients: &'a [Tensor<2>],
+    pub neighbours: &'a NeighbourList,
+}
+
+/// Adds the hourglass-control acceleration to `acc[i]` for every fluid node i. `beta` is the
+/// coefficient β (–), `h` the smoothing length (m). One parallel loop over particles, each
+/// writing only its own entry: deterministic for any thread count.
+pub fn add_hourglass_control<K: Kernel>(
+    nodes: &HourglassNodes,
+    material: &Material,
+    beta: f64,
+    h: f64,
+    acc: &mut [V2],
+) {
+    let kernel = ScaledKernel::<K, 2>::new(h);
+    let eps = 0.01 * h * h;
+    let HourglassNodes {
+        positions: pos,
+        velocities: vel,
+        densities: rho,
+        masses: mass,
+        gradients: grad_v,
+        neighbours: nbrs,
+    } = *nodes;
+    let nf = grad_v.len();
+    acc[..nf]
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, a)| {
+            let ci = material.sound_speed(rho[i]);
+            let mut sum = V2::zeros();
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                if j >= nf || j == i {
+                    continue;
+                }
+                let r = pos[i] - pos[j];
+                let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
+                let mu = h * residual.dot(&r) / (r.norm_squared() + eps);
+                let c = 0.5 * (ci + material.sound_speed(rho[j]));
+                let pi = -beta * c * mu / (0.5 * (rho[i] + rho[j]));
+                let (_, grad) = kernel.value_gradient(&r);
+                sum -= grad * (mass[j] * pi);
+            }
+            *a += sum;
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+    use crate::physics::test_patch::{jittered_lattice, Rng, DX};
+
+    /// Positions, velocities, densities, masses, velocity gradients, rows, h.
+    type Patch = (
+        Vec<V2>,
+        Vec<V2>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<Tensor<2>>,
+        NeighbourList,
+        f64,
+    );
+
+    fn setup(vel: impl Fn(V2) -> V2, grad: Tensor<2>) -> Patch {
+        let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
+        let pos = jittered_lattice(&mut rng);
+        let v: Vec<V2> = pos.iter().map(|&x| vel(x)).collect();
+        let rho: Vec<f64> = pos
+            .iter()
+            .map(|_| 1000.0 * (1.0 + 0.01 * rng.next()))
+            .collect();
+        let mass: Vec<f64> = rho.iter().map(|r| r * DX * DX).collect();
+        let h = 1.3 * DX;
+        let nbrs = NeighbourList::of_particles(&pos, 2.0 * h);
+        let grads = vec![grad; pos.len()];
+        (pos, v, rho, mass, grads, nbrs, h)
+    }
+
+    fn accelerations(s: &Patch) -> Vec<V2> {
+        let (pos, vel, rho, mass, grads, nbrs, h) = s;
+        let nodes = HourglassNodes {
+            positions: pos,
+            velocities: vel,
+            densities: rho,
+            masses: mass,
+            gradients: grads,
+            neighbours: nbrs,
+        };
+        let material = Material::with_sound_speed(1000.0, 0.0, 20.0, 7.0);
+        let mut acc = vec![V2::zeros(); pos.len()];
+        add_hourglass_control::<CubicSpline>(&nodes, &material, 1.0, *h, &mut acc);
+        acc
+    }
+
+    /// A linear velocity field with its exact gradient (a rigid rotation plus a stretch) has no
+    /// residual: the term is round-off against what it would be if the gradient were not
+    /// subtracted (L = 0, the field then acts like Monaghan's viscosity on every pair). The
+    /// residual of a pair is a difference of velocities of size |G| L_patch, so it rounds at
+    /// ε times that, against |G| r for the unsubtracted one: ε L_patch/r ≈ 12 ε, and 1e3 ε
+    /// leaves room for the pair sums.
+    #[test]
+    fn a_linear_velocity_field_is_not_damped() {
+        let g = Tensor::<2>::new(0.5, -2.0, 2.0, -0.5);
+        let field = |x: V2| V2::new(0.3, -0.1) + g * x;
+        let worst = |acc: Vec<V2>| acc.iter().map(|a| a.norm()).fold(0.0, f64::max);
+        let exact = worst(accelerations(&setup(field, g)));
+        let unsubtracted = worst(accelerations(&setup(field, Tensor::<2>::zeros())));
+        assert!(unsubtracted > 0.0);
+        assert!(
+            exact <= 1e3 * f64::EPSILON * unsubtracted,
+            "hourglass term {exact:e} on a linear field, {unsubtracted:e} without the gradient"
+        );
+    }
+
+    /// Random velocities: the pair forces cancel and are central, so Σ M a = 0 and
+    /// Σ x × M a = 0 to round-off; an alternating (hourglass) mode, which the gradients do not
+    /// see (L = 0), loses kinetic energy.
+    #[test]
+    fn conserves_linear_and_angular_momentum_and_damps_an_hourglass_mode() {
+        let mut rng = Rng::new(7);
+        let noise: Vec<V2> = (0..144).map(|_| V2::new(rng.next(), rng.next())).collect();
+        let cell = |x: V2| ((x.x / DX).round() as usize, (x.y / DX).round() as usize);
+        let s = setup(
+            |x| {
+                let (i, j) = cell(x);
+                noise[(i * 12 + j) % 144]
+            },
+            Tensor::<2>::zeros(),
+        );
+        let acc = accelerations(&s);
+        let (pos, _, _, mass, _, _, _) = &s;
+        let (mut f, mut torque, mut scale) = (V2::zeros(), 0.0, 0.0);
+        for i in 0..pos.len() {
+            let fi = acc[i] * mass[i];
+            f += fi;
+            torque += pos[i].perp(&fi);
+            scale += fi.norm();
+        }
+        assert!(f.norm() <= 16.0 * f64::EPSILON * scale, "net force {f:?}");
+        assert!(
+            torque.abs() <= 16.0 * f64::EPSILON * scale * 12.0 * DX,
+            "net torque {torque:e}"
+        );
+        // the checkerboard: v = ±u alternating by lattice site
+        let u = V2::new(0.2, 0.1);
+        let s = setup(
+            |x| {
+                let (i, j) = cell(x);
+                if (i + j) % 2 == 0 {
+                    u
+                } else {
+                    -u
+                }
+            },
+            Tensor::<2>::zeros(),
+        );
+        let acc = accelerations(&s);
+        let power: f64 = (0..s.0.len()).map(|i| s.3[i] * s.1[i].dot(&acc[i])).sum();
+        assert!(
+            power < 0.0,
+            "kinetic-energy rate {power:e} of an hourglass mode"
+        );
+    }
+}
