@@ -15,9 +15,10 @@
 //! - [`simulation`]: the weakly compressible Galerkin step (eq. 29–38), a list of passes in
 //!   the order it runs them: neighbours, wall state, volumes and shape functions (eq. 1–10),
 //!   pressure and stress (eq. 14–16), internal force with the body force and boundary term
-//!   (eq. 32–33), mass treatment (eq. 30–31), artificial viscosity (a stabiliser), time step
-//!   (eq. 37–38), kick (eq. 34), continuity and interpolated velocity (eq. 29, 36), density
-//!   diffusion (a stabiliser), drift (eq. 35–36), wall clearance (a safeguard), state checks;
+//!   (eq. 32–33), mass treatment (eq. 30–31), artificial viscosity and hourglass control
+//!   (stabilisers), time step (eq. 37–38), kick (eq. 34), continuity and interpolated velocity
+//!   (eq. 29, 36), density diffusion (a stabiliser), drift (eq. 35–36), wall penetrations
+//!   (counted before any correction), wall clearance (a safeguard), state checks;
 //!   the safeguards the paper does not have are listed in [`simulation::safeguards`];
 //! - [`scene`]: the typed, validated description of a run (TOML files, or built in code);
 //! - [`run`]: the one run loop that tests, studies, the CLI and benches share.

@@ -8,7 +8,7 @@
 //! | [`stress`] | pressure p_k and, with viscosity, σ_k = −p_k I + 2μ d′_k | eq. 14–16 |
 //! | [`internal_force`] | f_i = −Σ_k σ_k ∇N_i(x_k) V_k with the body force and the boundary term of [`body_and_boundary`], a_i = f_i / M_i | eq. 32–33 |
 //! | [`mass_treatment`] | the row-sum or consistent mass matrix instead of M_i | eq. 30–31 |
-//! | [`stabilisers`] | artificial viscosity (after the forces) and δ-SPH density diffusion (after continuity), when a scene asks | not in the paper |
+//! | [`stabilisers`] | artificial viscosity and hourglass control (after the forces) and δ-SPH density diffusion (after continuity), when a scene asks | not in the paper |
 //! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
 //! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
 //! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
