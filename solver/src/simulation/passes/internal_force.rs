@@ -13,9 +13,29 @@
 use super::body_and_boundary::{body_force, boundary_weight};
 use crate::par::ROW_BLOCK;
 use crate::simulation::safeguards::WallConsistency;
-use crate::simulation::shapes::{PairShape, ShapeMode};
-use crate::simulation::{Simulation, WallModel, V2};
+use crate::simulation::shapes::{PairShape, ShapeMode, Shapes};
+use crate::simulation::{Simulation, WallModel, T2, V2};
+use crate::walls::WallParticles;
 use rayon::prelude::*;
+
+/// What the force on one node reads, borrowed from the simulation for one pass.
+struct ForceInputs<'a> {
+    shapes: Shapes<'a>,
+    n_fluid: usize,
+    gravity: V2,
+    /// The particle-wall consistency correction is switched on (particle walls only).
+    correct_walls: bool,
+    /// The support radius squared (m²), over which the correction looks for wall nodes.
+    support2: f64,
+    stress: &'a [T2],
+    pressure: &'a [f64],
+    volumes: &'a [f64],
+    body_weight: &'a [f64],
+    masses: &'a [f64],
+    walls: &'a WallParticles,
+    near_wall: &'a [bool],
+    positions: &'a [V2],
+}
 
 /// a_i = (f_i + body force + boundary term) / M_i at every fluid node (eq. 32–33). `radius` is
 /// the support radius, over which the consistency correction looks for wall nodes (so that it
@@ -29,68 +49,87 @@ pub(in crate::simulation) fn accelerations<
     sim: &mut Simulation,
     radius: f64,
 ) {
-    let nf = sim.n_fluid;
-    let g = sim.params.gravity;
-    let correct_walls = B::BOUNDARY_TERM && sim.params.safeguards.particle_wall_correction;
-    let shapes = shapes!(sim);
-    let (stress, pressure) = (&sim.stress, &sim.pressure);
-    let (vol, bw, mass) = (&sim.vol, &sim.body_weight, &sim.mass);
-    let (walls, near_wall, pos) = (&sim.walls, &sim.near_wall, &sim.pos);
-    let support2 = radius * radius;
+    let inputs = ForceInputs {
+        shapes: shapes!(sim),
+        n_fluid: sim.n_fluid,
+        gravity: sim.params.gravity,
+        correct_walls: B::BOUNDARY_TERM && sim.params.safeguards.particle_wall_correction,
+        support2: radius * radius,
+        stress: &sim.stress,
+        pressure: &sim.pressure,
+        volumes: &sim.vol,
+        body_weight: &sim.body_weight,
+        masses: &sim.mass,
+        walls: &sim.walls,
+        near_wall: &sim.near_wall,
+        positions: &sim.pos,
+    };
     sim.counts.reference_pressure_clamps += sim
         .acc
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .map(|(i, a)| {
-            let mut f = V2::zeros();
-            let mut weight = 0.0;
-            // particle walls, rows that hold a wall node: the sums of the consistency
-            // correction, over the support
-            let corrected = correct_walls && near_wall[i];
-            let mut wc = WallConsistency::new();
-            S::transposed(&shapes, i, |k, pair| {
-                if B::BOUNDARY_TERM && k >= nf {
-                    // eq. 33: N_i(x_k) σ_k n A_k
-                    let w = k - nf;
-                    let nda = boundary_weight(walls.normals[w], pair.n(), walls.measure[w]);
-                    if VISCOUS {
-                        f -= stress[k] * nda;
-                    } else {
-                        f += nda * pressure[k];
-                    }
-                    wc.add_wall(nda, (pos[i] - pos[k]).norm_squared() < support2);
-                    return;
-                }
-                if corrected && (pos[i] - pos[k]).norm_squared() < support2 {
-                    // the mean normal stress −½ tr σ is p up to the viscous part
-                    let p = if VISCOUS {
-                        -0.5 * stress[k].trace()
-                    } else {
-                        pressure[k]
-                    };
-                    wc.add_fluid(pair.grad() * vol[k], pair.n() * vol[k], p);
-                }
-                // eq. 32
-                if VISCOUS {
-                    f -= stress[k] * pair.grad() * vol[k];
-                } else {
-                    f += pair.grad() * pressure[k] * vol[k];
-                }
-                if GRAVITY {
-                    weight += pair.n() * bw[k];
-                }
-            });
-            let mut clamped = false;
-            if let Some(c) = wc.correction() {
-                f -= c;
-                clamped = wc.meets_tension();
-            }
-            if GRAVITY {
-                f += body_force(g, weight);
-            }
-            *a = f / mass[i];
+            let (acc, clamped) = acceleration::<B, S, VISCOUS, GRAVITY>(&inputs, i);
+            *a = acc;
             u64::from(clamped)
         })
         .sum::<u64>();
+}
+
+/// a_i of one fluid node, gathered over its row in order, and whether its consistency
+/// correction met tension (the reference pressure was clamped).
+#[inline(always)]
+fn acceleration<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
+    c: &ForceInputs,
+    i: usize,
+) -> (V2, bool) {
+    let (nf, pos, stress, pressure) = (c.n_fluid, c.positions, c.stress, c.pressure);
+    let mut f = V2::zeros();
+    let mut weight = 0.0;
+    // particle walls, rows that hold a wall node: the sums of the consistency correction, over
+    // the support
+    let corrected = c.correct_walls && c.near_wall[i];
+    let mut wc = WallConsistency::new();
+    S::transposed(&c.shapes, i, |k, pair| {
+        if B::BOUNDARY_TERM && k >= nf {
+            // eq. 33: N_i(x_k) σ_k n A_k
+            let w = k - nf;
+            let nda = boundary_weight(c.walls.normals[w], pair.n(), c.walls.measure[w]);
+            if VISCOUS {
+                f -= stress[k] * nda;
+            } else {
+                f += nda * pressure[k];
+            }
+            wc.add_wall(nda, (pos[i] - pos[k]).norm_squared() < c.support2);
+            return;
+        }
+        if corrected && (pos[i] - pos[k]).norm_squared() < c.support2 {
+            // the mean normal stress −½ tr σ is p up to the viscous part
+            let p = if VISCOUS {
+                -0.5 * stress[k].trace()
+            } else {
+                pressure[k]
+            };
+            wc.add_fluid(pair.grad() * c.volumes[k], pair.n() * c.volumes[k], p);
+        }
+        // eq. 32
+        if VISCOUS {
+            f -= stress[k] * pair.grad() * c.volumes[k];
+        } else {
+            f += pair.grad() * pressure[k] * c.volumes[k];
+        }
+        if GRAVITY {
+            weight += pair.n() * c.body_weight[k];
+        }
+    });
+    let mut clamped = false;
+    if let Some(correction) = wc.correction() {
+        f -= correction;
+        clamped = wc.meets_tension();
+    }
+    if GRAVITY {
+        f += body_force(c.gravity, weight);
+    }
+    (f / c.masses[i], clamped)
 }
