@@ -35,6 +35,23 @@ pub struct PairNodes<'a> {
     pub neighbours: &'a NeighbourList,
 }
 
+/// Monaghan's Π_ij = −α c̄ μ_ij / ρ̄ with μ_ij = h (u·x_ij) / (|x_ij|² + ε) for a pair velocity
+/// u (`u_dot_r` = u·x_ij, `r2` = |x_ij|², `c_mean` = c̄, `rho_sum` = ρ_i + ρ_j), shared by the
+/// artificial viscosity (u = v_ij) and the hourglass control (u = the residual ε_ij).
+#[inline(always)]
+pub(crate) fn monaghan_pi(
+    alpha: f64,
+    h: f64,
+    eps: f64,
+    u_dot_r: f64,
+    r2: f64,
+    c_mean: f64,
+    rho_sum: f64,
+) -> f64 {
+    let mu = h * u_dot_r / (r2 + eps);
+    -alpha * c_mean * mu / (0.5 * rho_sum)
+}
+
 /// Adds the artificial-viscosity acceleration to `acc[i]` for every i < `acc.len()` (the fluid
 /// particles), from all their neighbours (fluid and wall nodes alike). `alpha` is Monaghan's α
 /// (–), `h` the smoothing length (m). One parallel loop over particles, each writing only its
@@ -68,9 +85,8 @@ pub fn add_artificial_viscosity<K: Kernel>(
                 if vr >= 0.0 {
                     continue; // receding pairs (and i itself) carry no viscosity
                 }
-                let mu = h * vr / (r.norm_squared() + eps);
                 let c = 0.5 * (ci + material.sound_speed(rho[j]));
-                let pi = -alpha * c * mu / (0.5 * (rho[i] + rho[j]));
+                let pi = monaghan_pi(alpha, h, eps, vr, r.norm_squared(), c, rho[i] + rho[j]);
                 let (_, grad) = kernel.value_gradient(&r);
                 sum -= grad * (mass[j] * pi);
             }

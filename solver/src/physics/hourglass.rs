@@ -25,6 +25,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::physics::artificial_viscosity::monaghan_pi;
 use crate::physics::Material;
 use rayon::prelude::*;
 
@@ -77,9 +78,9 @@ pub fn add_hourglass_control<K: Kernel>(
                 }
                 let r = pos[i] - pos[j];
                 let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
-                let mu = h * residual.dot(&r) / (r.norm_squared() + eps);
                 let c = 0.5 * (ci + material.sound_speed(rho[j]));
-                let pi = -beta * c * mu / (0.5 * (rho[i] + rho[j]));
+                let u = residual.dot(&r);
+                let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho[i] + rho[j]);
                 let (_, grad) = kernel.value_gradient(&r);
                 sum -= grad * (mass[j] * pi);
             }

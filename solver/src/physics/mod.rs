@@ -2,7 +2,7 @@
 //! stress (eq. 14–15); Monaghan's artificial viscosity, hourglass control of the pair velocity
 //! residual and δ-SPH density diffusion, stabilisers the paper does not use.
 
-mod artificial_viscosity;
+pub(crate) mod artificial_viscosity;
 mod density_diffusion;
 mod eos;
 mod hourglass;

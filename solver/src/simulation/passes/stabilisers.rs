@@ -20,12 +20,17 @@ use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, V2};
 use rayon::prelude::*;
 
+/// Adds the accelerations of a pair pass that reads the simulation.
+fn add_to_accelerations(sim: &mut Simulation, pass: fn(&Simulation, &mut [V2])) {
+    let mut acc = std::mem::take(&mut sim.acc);
+    pass(sim, &mut acc);
+    sim.acc = acc;
+}
+
 /// Adds the artificial viscosity to the accelerations, when the scene asks for it.
 pub(in crate::simulation) fn apply_artificial_viscosity(sim: &mut Simulation) {
     if let Some(pass) = sim.passes.artificial_viscosity {
-        let mut acc = std::mem::take(&mut sim.acc);
-        pass(sim, &mut acc);
-        sim.acc = acc;
+        add_to_accelerations(sim, pass);
     }
 }
 
@@ -43,9 +48,7 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, l)| *l = velocity_gradient::<S>(&shapes, vel, i));
-    let mut acc = std::mem::take(&mut sim.acc);
-    pass(sim, &mut acc);
-    sim.acc = acc;
+    add_to_accelerations(sim, pass);
 }
 
 /// The hourglass-control pass of kernel K over the current velocities and gradients.
