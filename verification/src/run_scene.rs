@@ -120,9 +120,21 @@ impl Writer {
 /// Continues the run whose checkpoint is in `dir` (`galsph run --resume DIR [SCENE]`), writing
 /// into `dir`: the frames and diagnostics rows written after the checkpoint are replaced, so
 /// the folder ends as an uninterrupted run would have left it.
-pub fn resume(dir: &Path, scene: Option<&Path>, _options: &RunOptions) -> Outcome {
+/// The checkpoint's own options carry on; `--csv` and `--checkpoint-every` given with
+/// `--resume` are added to them (a new interval in seconds counts from the checkpoint's time).
+pub fn resume(dir: &Path, scene: Option<&Path>, options: &RunOptions) -> Outcome {
     match load_checkpoint(dir, scene) {
-        Ok((text, path, c, sim, from)) => execute(&text, &path, sim, dir, &c.options, Some(from)),
+        Ok((parsed, c, sim, mut from)) => {
+            let merged = RunOptions {
+                csv: c.options.csv || options.csv,
+                checkpoint_every: options.checkpoint_every.or(c.options.checkpoint_every),
+            };
+            if let Some(CheckpointEvery::Seconds(dt)) = options.checkpoint_every {
+                from.next_checkpoint = sim.time + dt;
+            }
+            let text = (c.scene_text.as_str(), c.scene_path.as_str());
+            execute(&parsed, text, sim, dir, &merged, Some(from))
+        }
         Err(e) => Outcome::BadInput(e),
     }
 }
@@ -130,7 +142,7 @@ pub fn resume(dir: &Path, scene: Option<&Path>, _options: &RunOptions) -> Outcom
 fn load_checkpoint(
     dir: &Path,
     scene: Option<&Path>,
-) -> Result<(String, String, RunCheckpoint, Simulation, ResumeFrom), String> {
+) -> Result<(Scene, RunCheckpoint, Simulation, ResumeFrom), String> {
     let file = dir.join(CHECKPOINT_FILE);
     let text = std::fs::read_to_string(&file)
         .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
@@ -154,7 +166,7 @@ fn load_checkpoint(
             ));
         }
     }
-    let (_, mut sim) = scene_from_text(&c.scene_text, &c.scene_path)?;
+    let (parsed, mut sim) = scene_from_text(&c.scene_text, &c.scene_path)?;
     sim.restore(&c.state)
         .map_err(|e| format!("{}: {e}", file.display()))?;
     let csv_path = dir.join("diagnostics.csv");
@@ -188,7 +200,7 @@ fn load_checkpoint(
             .collect(),
         diagnostics,
     };
-    Ok((c.scene_text.clone(), c.scene_path.clone(), c, sim, from))
+    Ok((parsed, c, sim, from))
 }
 
 /// Runs the scene at `path`, writing into `out`.
@@ -197,26 +209,28 @@ pub fn run_scene(path: &Path, out: &Path, options: &RunOptions) -> Outcome {
         Ok(t) => t,
         Err(e) => return Outcome::BadInput(e),
     };
-    let sim = match scene_from_text(&text, &path.display().to_string()) {
-        Ok((_, sim)) => sim,
+    let name = path.display().to_string();
+    let (scene, sim) = match scene_from_text(&text, &name) {
+        Ok(s) => s,
         Err(e) => return Outcome::BadInput(e),
     };
     if let Err(e) = std::fs::create_dir_all(out) {
         return Outcome::BadInput(format!("cannot create {}: {e}", out.display()));
     }
-    execute(&text, &path.display().to_string(), sim, out, options, None)
+    execute(&scene, (&text, &name), sim, out, options, None)
 }
 
-/// The run itself, fresh or resumed.
+/// The run itself, fresh or resumed: `source` is the scene's text and path, which a checkpoint
+/// keeps.
 fn execute(
-    scene_text: &str,
-    scene_path: &str,
+    scene: &Scene,
+    source: (&str, &str),
     mut sim: Simulation,
     out: &Path,
     options: &RunOptions,
     from: Option<ResumeFrom>,
 ) -> Outcome {
-    let scene = Scene::from_toml(scene_text).expect("validated before");
+    let (scene_text, scene_path) = source;
     let path = Path::new(scene_path);
     let csv = options.csv;
     let schedule = scene.schedule();
@@ -258,7 +272,7 @@ fn execute(
         sim.n_walls(),
         sim.params.dx,
         sim.params.h,
-        variant_line(&scene)
+        variant_line(scene)
     );
     let start = Instant::now();
     let end = schedule.end_time;
