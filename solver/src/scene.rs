@@ -148,15 +148,24 @@ pub struct MethodSection {
     /// (default 0, the paper's scheme); 0.1 damps the particle-scale modes of nodal integration.
     #[serde(default)]
     pub artificial_viscosity: f64,
+    /// "recommended" (default) or "paper": the stabilisers a scene gets for the keys it leaves
+    /// out ([`Scheme`]). The paper's scheme is the unstabilised one of §3.2.
+    #[serde(default)]
+    pub scheme: Scheme,
     /// β ≥ 0 of the hourglass control of the pair velocity residual (–), a stabiliser the
-    /// paper does not use (default 0): Monaghan's pair term on the part of the relative velocity
-    /// the nodal velocity gradients do not explain, zero for linear velocity fields.
+    /// paper does not use: Monaghan's pair term on the part of the relative velocity the nodal
+    /// velocity gradients do not explain, zero for linear velocity fields. Default: the
+    /// scheme's ([`Scheme::hourglass`]).
     #[serde(default)]
-    pub hourglass: f64,
-    /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use
-    /// (default 0, the paper's scheme); Antuono et al. (2010) use 0.1.
+    pub hourglass: Option<f64>,
+    /// A ≥ 0 of the particle shift δr = −A h U Δt ∇C with its free-surface treatment (–), a
+    /// regulariser the paper does not use. Default: the scheme's ([`Scheme::shifting`]).
     #[serde(default)]
-    pub density_diffusion: f64,
+    pub shifting: Option<f64>,
+    /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use;
+    /// Antuono et al. (2010) use 0.1. Default: the scheme's ([`Scheme::density_diffusion`]).
+    #[serde(default)]
+    pub density_diffusion: Option<f64>,
     /// "keep" the tension of eq. 16 below ρ₀ (default, the paper's scheme) or "clip" it to
     /// p = max(p, 0), a stabiliser the paper does not use.
     #[serde(default)]
@@ -164,6 +173,63 @@ pub struct MethodSection {
 }
 
 pub use crate::mass::MassTreatment;
+
+/// `method.scheme`: the stabilisers a scene gets for the `[method]` keys it leaves out. Either
+/// way the artificial viscosity is off and tension is kept, and an explicit key wins over the
+/// scheme's value.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// The recommended configuration: hourglass control ([`RECOMMENDED_HOURGLASS`]), particle
+    /// shifting ([`RECOMMENDED_SHIFTING`]) and δ-SPH density diffusion
+    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]), the combination that runs the studies and the wall
+    /// impacts of `scenes/` with no other stabiliser (see the README).
+    #[default]
+    Recommended,
+    /// The paper's scheme (§3.2) without any stabiliser: nodal integration grows particle-scale
+    /// modes from a free surface and blows up (the studies show where).
+    Paper,
+}
+
+/// β of the hourglass control in the recommended configuration.
+pub const RECOMMENDED_HOURGLASS: f64 = 0.5;
+/// A of the particle shift in the recommended configuration.
+pub const RECOMMENDED_SHIFTING: f64 = 4.0;
+/// δ of the density diffusion in the recommended configuration (Antuono et al.'s value).
+pub const RECOMMENDED_DENSITY_DIFFUSION: f64 = 0.1;
+
+impl Scheme {
+    /// β of the hourglass control when the scene does not give `method.hourglass`.
+    pub fn hourglass(self) -> f64 {
+        match self {
+            Scheme::Recommended => RECOMMENDED_HOURGLASS,
+            Scheme::Paper => 0.0,
+        }
+    }
+
+    /// δ of the density diffusion when the scene does not give `method.density_diffusion`.
+    pub fn density_diffusion(self) -> f64 {
+        match self {
+            Scheme::Recommended => RECOMMENDED_DENSITY_DIFFUSION,
+            Scheme::Paper => 0.0,
+        }
+    }
+
+    /// A of the particle shift when the scene does not give `method.shifting`.
+    pub fn shifting(self) -> f64 {
+        match self {
+            Scheme::Recommended => RECOMMENDED_SHIFTING,
+            Scheme::Paper => 0.0,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Recommended => "recommended",
+            Scheme::Paper => "paper",
+        }
+    }
+}
 
 /// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -347,7 +413,7 @@ impl RunSection {
 }
 
 impl MethodSection {
-    /// Particle spacing dx (m); every other key at its default (the paper's scheme).
+    /// Particle spacing dx (m); every other key at its default (the recommended scheme).
     pub fn new(dx: f64) -> Self {
         Self {
             dx,
@@ -358,10 +424,39 @@ impl MethodSection {
             mass: MassTreatment::default(),
             walls: defaults::WALLS,
             artificial_viscosity: 0.0,
-            hourglass: 0.0,
-            density_diffusion: 0.0,
+            scheme: Scheme::default(),
+            hourglass: None,
+            shifting: None,
+            density_diffusion: None,
             negative_pressure: NegativePressure::default(),
         }
+    }
+
+    /// The same method with the paper's scheme and no stabiliser key given.
+    pub fn paper(self) -> Self {
+        Self {
+            scheme: Scheme::Paper,
+            hourglass: None,
+            shifting: None,
+            density_diffusion: None,
+            ..self
+        }
+    }
+
+    /// β of the hourglass control this method runs with: the key's, else the scheme's.
+    pub fn hourglass(&self) -> f64 {
+        self.hourglass.unwrap_or(self.scheme.hourglass())
+    }
+
+    /// δ of the density diffusion this method runs with: the key's, else the scheme's.
+    pub fn density_diffusion(&self) -> f64 {
+        self.density_diffusion
+            .unwrap_or(self.scheme.density_diffusion())
+    }
+
+    /// A of the particle shift this method runs with: the key's, else the scheme's.
+    pub fn shifting(&self) -> f64 {
+        self.shifting.unwrap_or(self.scheme.shifting())
     }
 }
 
@@ -987,11 +1082,14 @@ impl Scene {
         if !(m.artificial_viscosity.is_finite() && m.artificial_viscosity >= 0.0) {
             return err("method.artificial_viscosity", "must be ≥ 0");
         }
-        if !(m.density_diffusion.is_finite() && m.density_diffusion >= 0.0) {
+        if !(m.density_diffusion().is_finite() && m.density_diffusion() >= 0.0) {
             return err("method.density_diffusion", "must be ≥ 0");
         }
-        if !(m.hourglass.is_finite() && m.hourglass >= 0.0) {
+        if !(m.hourglass().is_finite() && m.hourglass() >= 0.0) {
             return err("method.hourglass", "must be ≥ 0");
+        }
+        if !(m.shifting().is_finite() && m.shifting() >= 0.0) {
+            return err("method.shifting", "must be ≥ 0");
         }
         positive("method.h_over_dx", m.h_over_dx)?;
         let support = m.h_over_dx * m.kernel.support();
@@ -1183,8 +1281,9 @@ impl Scene {
             dt_floor: self.run.dt_floor,
             domain,
             artificial_viscosity: self.method.artificial_viscosity,
-            hourglass: self.method.hourglass,
-            density_diffusion: self.method.density_diffusion,
+            hourglass: self.method.hourglass(),
+            shifting: self.method.shifting(),
+            density_diffusion: self.method.density_diffusion(),
             negative_pressure: self.method.negative_pressure,
             safeguards: self.safeguards,
             variant: self.variant(),

@@ -115,8 +115,9 @@ fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
         approximation,
         walls,
         artificial_viscosity: 0.1,
-        hourglass: 0.1,
-        density_diffusion: 0.1,
+        hourglass: Some(0.1),
+        shifting: Some(4.0),
+        density_diffusion: Some(0.1),
         ..MethodSection::new(0.02)
     };
     Scene::new(

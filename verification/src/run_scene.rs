@@ -383,9 +383,11 @@ fn execute(
         "error": message,
         "variant": scene.variant(),
         "stabilisers": {
+            "scheme": scene.method.scheme,
             "artificial_viscosity": scene.method.artificial_viscosity,
-            "hourglass": scene.method.hourglass,
-            "density_diffusion": scene.method.density_diffusion,
+            "hourglass": scene.method.hourglass(),
+            "shifting": scene.method.shifting(),
+            "density_diffusion": scene.method.density_diffusion(),
             "negative_pressure": scene.method.negative_pressure,
         },
         "dx_m": sim.params.dx,
@@ -466,15 +468,19 @@ fn variant_line(scene: &Scene) -> String {
         v.weighting.name(),
         galsph::scene::scene_name(&v.walls)
     );
-    // the stabilisers the paper does not use, where the scene asks for them
+    // the scheme, and the stabilisers the paper does not use that the run has
+    line += &format!(" / {} scheme", m.scheme.name());
     if m.artificial_viscosity > 0.0 {
         line += &format!(" / artificial viscosity α = {}", m.artificial_viscosity);
     }
-    if m.hourglass > 0.0 {
-        line += &format!(" / hourglass control β = {}", m.hourglass);
+    if m.hourglass() > 0.0 {
+        line += &format!(" / hourglass control β = {}", m.hourglass());
     }
-    if m.density_diffusion > 0.0 {
-        line += &format!(" / density diffusion δ = {}", m.density_diffusion);
+    if m.shifting() > 0.0 {
+        line += &format!(" / particle shifting A = {}", m.shifting());
+    }
+    if m.density_diffusion() > 0.0 {
+        line += &format!(" / density diffusion δ = {}", m.density_diffusion());
     }
     if m.negative_pressure == galsph::physics::NegativePressure::Clip {
         line += " / tension clipped";

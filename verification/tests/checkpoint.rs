@@ -18,8 +18,11 @@ fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// A viscous column sloshing against a wall with a stabiliser and particle walls: a few
-/// thousand steps of a run that uses every kind of state a checkpoint must carry.
+/// A viscous column sloshing against a wall with stabilisers and particle walls: a few
+/// thousand steps of a run that uses every kind of state a checkpoint must carry. At this
+/// coarse spacing (10 × 15 particles) the fluid leaks through the floor at t ≈ 1.1 s without the wall
+/// clearance constraint, so the scene switches it on: the test is of the checkpoint, not of
+/// the walls.
 const SCENE: &str = r#"
 gravity = [0.0, -9.81]
 [run]
@@ -42,6 +45,8 @@ max = [0.4, 0.6]
 shape = "polyline"
 points = [[0.0, 1.5], [0.0, 0.0], [1.2, 0.0], [1.2, 1.5]]
 fluid = "left"
+[safeguards]
+wall_clearance = true
 "#;
 
 fn files(dir: &Path) -> (String, String, Vec<u8>) {

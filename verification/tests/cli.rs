@@ -176,8 +176,10 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
     assert_eq!(summary["status"], "completed");
     assert_eq!(summary["fluid_particles"], 100);
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
-    // every safeguard switched on is listed, and what each did is counted
-    assert_eq!(summary["safeguards"].as_array().unwrap().len(), 5);
+    // every safeguard switched on (all but the wall clearance) is listed, and what each did
+    // is counted, with what the particle shift did
+    assert_eq!(summary["safeguards"].as_array().unwrap().len(), 4);
+    assert_eq!(summary["stabilisers"]["scheme"], "recommended");
     for key in [
         "penetrations",
         "wall_corrections",
@@ -186,6 +188,9 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
         "wall_tension_clamps",
         "weightless_dummies",
         "reference_pressure_clamps",
+        "shift_surface",
+        "shift_isolated",
+        "shift_capped",
     ] {
         assert!(summary["counts"][key].is_u64(), "counts.{key} in {summary}");
     }

@@ -90,9 +90,9 @@ impl<const D: usize> Approximation<D> for ClassicSph {
         n: &mut [f64],
         grad: &mut [Vector<D>],
         _point: usize,
-    ) -> Result<(), ShapeError> {
+    ) -> Result<f64, ShapeError> {
         kernel_estimate(kernel, x, cloud, nbrs, n, grad);
-        Ok(())
+        Ok(1.0)
     }
 
     fn condition<K: Kernel>(

@@ -57,18 +57,18 @@ impl<const D: usize> Approximation<D> for CorrectedSph {
         n: &mut [f64],
         grad: &mut [Vector<D>],
         point: usize,
-    ) -> Result<(), ShapeError> {
+    ) -> Result<f64, ShapeError> {
         let singular = ShapeError::Singular {
             point,
             neighbours: nbrs.len(),
         };
         let a = shepard(kernel, x, cloud, nbrs, n, grad).ok_or(singular)?;
-        let a_inv = invert_checked(&a).ok_or(singular)?;
+        let (a_inv, kappa) = invert_checked(&a).ok_or(singular)?;
         let c = a_inv.transpose();
         for g in grad.iter_mut() {
             *g = c * *g;
         }
-        Ok(())
+        Ok(kappa)
     }
 
     fn condition<K: Kernel>(
@@ -90,10 +90,11 @@ impl<const D: usize> Approximation<D> for CorrectedSph {
     }
 }
 
-/// A⁻¹ when A is non-singular to working precision — the Frobenius-norm reciprocal condition
-/// estimate 1/(‖A‖‖A⁻¹‖) exceeds 1e3·ε — else None.
-fn invert_checked<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
+/// A⁻¹ and the Frobenius-norm condition estimate ‖A‖‖A⁻¹‖ when A is non-singular to working
+/// precision (the reciprocal estimate exceeds 1e3·ε), else None.
+fn invert_checked<const D: usize>(a: &Tensor<D>) -> Option<(Tensor<D>, f64)> {
     let inv = a.try_inverse()?;
-    let rcond_est = 1.0 / (a.norm() * inv.norm());
-    (rcond_est.is_finite() && rcond_est > 1e3 * f64::EPSILON).then_some(inv)
+    let kappa = a.norm() * inv.norm();
+    let rcond_est = 1.0 / kappa;
+    (rcond_est.is_finite() && rcond_est > 1e3 * f64::EPSILON).then_some((inv, kappa))
 }

@@ -204,7 +204,7 @@ pub(super) fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, 
     n: &mut [f64],
     grad: &mut [Vector<D>],
     point: usize,
-) -> Result<(), ShapeError> {
+) -> Result<f64, ShapeError> {
     let inv_h = 1.0 / h;
     let singular = ShapeError::Singular {
         point,
@@ -234,7 +234,7 @@ pub(super) fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, 
         n[s] = gp * w;
         grad[s] = Vector::<D>::from_fn(|a, _| gamma_d[a].dot(&p) * w + gp * dw[a]);
     }
-    Ok(())
+    Ok((diag.max() / diag.min()).powi(2))
 }
 
 fn mls_condition<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: usize>(
@@ -275,7 +275,7 @@ macro_rules! mls_for {
                 n: &mut [f64],
                 grad: &mut [Vector<$d>],
                 point: usize,
-            ) -> Result<(), ShapeError> {
+            ) -> Result<f64, ShapeError> {
                 $row(kernel, h, x, cloud, nbrs, n, grad, point)
             }
 

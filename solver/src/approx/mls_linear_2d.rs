@@ -42,7 +42,7 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
     n: &mut [f64],
     grad: &mut [Vector<2>],
     point: usize,
-) -> Result<(), ShapeError> {
+) -> Result<f64, ShapeError> {
     let len = nbrs.len();
     let singular = ShapeError::Singular {
         point,
@@ -127,6 +127,7 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
             let (m, mx, my) = (fold(m), fold(mx), fold(my));
             let chol = Ldlt3::new(&m)?;
+            let kappa = centred_condition(&m);
             // γ = M⁻¹ p(−c); γₐ = M⁻¹ (∂ₐp/h − ∂ₐM γ) with ∂ₐp = e₁₊ₐ
             let gamma = chol.solve([1.0, -cx, -cy]);
             let dmg = |d: &[f64; 6]| {
@@ -147,9 +148,20 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
                 *n = gp * w;
                 *g = Vector::<2>::new(gpx * w + gp * gx[k], gpy * w + gp * gy[k]);
             }
-            Some(())
+            Some(kappa)
         })
         .ok_or(singular)
+}
+
+/// κ(M) of a moment matrix about the weighted centroid, given by its upper triangle: there the
+/// first moments M₀₁, M₀₂ vanish (to round-off), so the eigenvalues are M₀₀ and those of the
+/// second-moment block, in closed form.
+#[inline(always)]
+fn centred_condition(m: &[f64; 6]) -> f64 {
+    let mean = 0.5 * (m[3] + m[5]);
+    let radius = (0.25 * (m[3] - m[5]) * (m[3] - m[5]) + m[4] * m[4]).sqrt();
+    let (lo, hi) = (mean - radius, mean + radius);
+    m[0].max(hi) / m[0].min(lo)
 }
 
 /// The LDLᵀ factors of a symmetric 3 × 3 matrix given by its upper triangle

@@ -60,7 +60,10 @@ pub trait Approximation<const D: usize>: Copy + Default + Send + Sync + 'static 
     /// The smallest number of neighbours a point needs for a non-singular row.
     const MIN_NEIGHBOURS: usize;
 
-    /// Fills `n[s]`, `grad[s]` for the neighbours `nbrs[s]` of the point `x`. `point` is only
+    /// Fills `n[s]`, `grad[s]` for the neighbours `nbrs[s]` of the point `x`, and returns an
+    /// estimate of the condition number of the matrix it solved, from its factorisation (the
+    /// linear MLS row in 2D: κ(M) itself; the other MLS rows: the lower bound from the Cholesky
+    /// pivots; corrected SPH: the Frobenius-norm estimate; classic SPH: 1). `point` is only
     /// used to name the point in an error. Must write every entry of `n` and `grad`.
     #[allow(clippy::too_many_arguments)]
     fn row<K: Kernel>(
@@ -72,7 +75,7 @@ pub trait Approximation<const D: usize>: Copy + Default + Send + Sync + 'static 
         n: &mut [f64],
         grad: &mut [Vector<D>],
         point: usize,
-    ) -> Result<(), ShapeError>;
+    ) -> Result<f64, ShapeError>;
 
     /// The 2-norm condition number of the matrix this approximation solves at `x` (the MLS moment
     /// matrix, the Bonet–Lok correction matrix; 1 for classic SPH). For studies, not hot loops.
@@ -134,24 +137,26 @@ impl<const D: usize> ShapeFunctions<D> {
             &mut self.n,
             &mut self.grad,
             nbrs.len(),
-            &|k, n, g| A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k),
+            &|k, n, g| A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k).map(|_| ()),
         )
     }
 }
 
 impl<const D: usize> ShapeFunctions<D> {
-    /// Like [`ShapeFunctions::recompute`], but a row whose matrix is singular (a particle that
-    /// has lost its neighbours: a splash, a thin jet, a wall point far from the fluid) falls back
-    /// to Shepard functions N_j = V_j W_j / Σ_k V_k W_k with their exact gradient, which keep
-    /// Σ_j N_j = 1 and Σ_j ∇N_j = 0 (so momentum is still conserved) but reproduce only
-    /// constants. Returns the number of rows that fell back; callers report it. The point must
-    /// be its own neighbour (as particles are), so the Shepard sum is positive.
+    /// Like [`ShapeFunctions::recompute`], but a row whose matrix is singular, or whose
+    /// condition estimate exceeds `kappa_limit` (a particle that has lost its neighbours: a
+    /// splash, the tip of a thin jet, a wall point far from the fluid), falls back to Shepard
+    /// functions N_j = V_j W_j / Σ_k V_k W_k with their exact gradient, which keep Σ_j N_j = 1
+    /// and Σ_j ∇N_j = 0 (so momentum is still conserved) but reproduce only constants. Returns
+    /// the number of rows that fell back; callers report it. The point must be its own
+    /// neighbour (as particles are), so the Shepard sum is positive.
     pub fn recompute_with_fallback<K: Kernel, A: Approximation<D>>(
         &mut self,
         h: f64,
         points: &[Vector<D>],
         cloud: &Cloud<D>,
         nbrs: &NeighbourList,
+        kappa_limit: f64,
     ) -> usize {
         use std::sync::atomic::{AtomicUsize, Ordering};
         self.prepare(points, nbrs);
@@ -163,7 +168,8 @@ impl<const D: usize> ShapeFunctions<D> {
             &mut self.grad,
             nbrs.len(),
             &|k, n, g| {
-                if A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k).is_err() {
+                let kappa = A::row(&kernel, h, &points[k], cloud, nbrs.row(k), n, g, k);
+                if !kappa.is_ok_and(|kappa| kappa <= kappa_limit) {
                     fallbacks.fetch_add(1, Ordering::Relaxed);
                     corrected_sph::shepard(&kernel, &points[k], cloud, nbrs.row(k), n, g);
                 }

@@ -1,17 +1,20 @@
 //! The continuum model of §3.1: Tait equation of state (eq. 16–17, 38) and the Newtonian Cauchy
 //! stress (eq. 14–15); Monaghan's artificial viscosity, hourglass control of the pair velocity
-//! residual and δ-SPH density diffusion, stabilisers the paper does not use.
+//! residual and δ-SPH density diffusion, stabilisers the paper does not use; particle
+//! shifting, a regulariser it does not use either.
 
 pub(crate) mod artificial_viscosity;
 mod density_diffusion;
 mod eos;
 mod hourglass;
+pub mod shifting;
 mod stress;
 
 pub use artificial_viscosity::{add_artificial_viscosity, PairNodes};
 pub use density_diffusion::{add_density_diffusion, DiffusionNodes};
 pub use eos::{Material, NegativePressure};
 pub use hourglass::{add_hourglass_control, HourglassNodes};
+pub use shifting::{shift_displacements, Shift, ShiftCounts, ShiftNodes};
 pub use stress::{cauchy_stress, deviatoric_rate};
 
 /// Seeded inputs for the tests of the pair terms.

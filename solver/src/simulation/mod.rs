@@ -27,9 +27,11 @@
 //! 11. δ-SPH density diffusion, when the scene asks for it ([`passes::stabilisers`]);
 //! 12. the drift ρ^{k+1} = ρ^k + Δt^{k+1} D_i, x^{k+1} = x^k + Δt^{k+1} v̂_i (eq. 35–36,
 //!     [`passes::leapfrog`]);
-//! 13. with walls, the fluid particles behind a wall line counted, then the wall clearance
+//! 13. particle shifting with its free-surface treatment, when the scene asks for it
+//!     ([`passes::shifting`]);
+//! 14. with walls, the fluid particles behind a wall line counted, then the wall clearance
 //!     constraint (a safeguard, [`safeguards`]);
-//! 14. state checks ([`passes::state_checks`]).
+//! 15. state checks ([`passes::state_checks`]).
 //!
 //! The safeguards that are not in the paper (Shepard fallback, weightless dry dummies, the wall
 //! tension floor, the particle-wall consistency correction, the wall clearance) are listed in
@@ -42,6 +44,7 @@
 //! ([`StepPasses`]).
 
 mod checkpoint;
+pub mod conditioning;
 pub mod passes;
 pub mod safeguards;
 pub mod shapes;
@@ -56,6 +59,7 @@ use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
 pub use checkpoint::Checkpoint;
 pub use passes::leapfrog::{drift, kick};
+use passes::shifting::shifting;
 use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_control};
 pub use passes::time_step::stable_time_step;
 use passes::wall_state::{update_dummies, update_particle_walls};
@@ -114,6 +118,9 @@ pub struct Params {
     /// δ of the δ-SPH density diffusion (–), a stabiliser the paper does not use (0 = off):
     /// see [`crate::physics::add_density_diffusion`].
     pub density_diffusion: f64,
+    /// A of the particle shift δr = −A h U Δt ∇C (–), a regulariser the paper does not use
+    /// (0 = off): see [`crate::physics::shifting`].
+    pub shifting: f64,
     /// Tension kept (the paper's scheme) or clipped to zero.
     pub negative_pressure: NegativePressure,
     /// The safeguards the paper does not have, each switchable ([`safeguards`]).
@@ -173,6 +180,7 @@ impl std::error::Error for StepError {}
 /// What the step counted over a run: neighbour rebuilds, solver iterations, and how often each
 /// safeguard acted ([`safeguards`]), with the wall penetrations counted before any correction.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Counters {
     pub rebuilds: u64,
     pub cg_iterations: u64,
@@ -192,6 +200,12 @@ pub struct Counters {
     pub weightless_dummies: u64,
     /// Fluid nodes whose particle-wall correction met tension (node × step).
     pub reference_pressure_clamps: u64,
+    /// Fluid particles shifted only tangentially, at a free surface (particle × step).
+    pub shift_surface: u64,
+    /// Fluid particles not shifted, being isolated (particle × step).
+    pub shift_isolated: u64,
+    /// Shifts cut to the largest shift per step (particle × step).
+    pub shift_capped: u64,
 }
 
 /// Conserved and monitored quantities (SI, per unit depth in 2D).
@@ -209,6 +223,12 @@ pub struct Diagnostics {
     pub max_speed: f64,
     pub rho_min: f64,
     pub rho_max: f64,
+    /// Angular momentum about the origin, Σ M x × v (kg m²/s per metre of depth).
+    pub angular_momentum: f64,
+    /// κ(M) of the fluid rows' moment matrices, worst and 99th percentile
+    /// ([`conditioning`]).
+    pub kappa_worst: f64,
+    pub kappa_p99: f64,
 }
 
 type StepFn = fn(&mut Simulation) -> Result<(), StepError>;
@@ -253,8 +273,10 @@ pub struct Simulation {
     vhat: Vec<V2>,
     /// ∇ρ at the fluid nodes (density diffusion only).
     grad_rho: Vec<V2>,
-    /// Velocity gradients L_i at the fluid nodes (hourglass control only).
+    /// Velocity gradients L_i at the fluid nodes (hourglass control and shifting only).
     vel_grad: Vec<T2>,
+    /// The particle shifts δr_i of the step (shifting only).
+    shift: Vec<crate::physics::Shift>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
     /// walls the only ones whose force can get the boundary-consistency correction (it is made
@@ -330,6 +352,7 @@ impl Simulation {
             vhat: vec![V2::zeros(); n_fluid],
             grad_rho: Vec::new(),
             vel_grad: Vec::new(),
+            shift: Vec::new(),
             near_wall: vec![false; n_fluid],
             row_mass: Vec::new(),
             node_scratch: Vec::new(),
@@ -409,6 +432,7 @@ impl Simulation {
             let (mi, v) = (self.mass[i], self.vel[i]);
             d.mass += mi;
             mom += v * mi;
+            d.angular_momentum += mi * self.pos[i].perp(&v);
             d.kinetic += 0.5 * mi * v.norm_squared();
             d.potential -= mi * g.dot(&self.pos[i]);
             d.elastic += mi * m.elastic_energy(self.rho[i]);
@@ -417,6 +441,12 @@ impl Simulation {
             d.rho_max = d.rho_max.max(self.rho[i]);
         }
         d.momentum = [mom.x, mom.y];
+        let kappa = conditioning::summarise(if self.nbrs.len() == self.pos.len() {
+            (self.passes.condition)(self)
+        } else {
+            Vec::new()
+        });
+        (d.kappa_worst, d.kappa_p99) = (kappa.worst, kappa.p99);
         d
     }
 
@@ -452,14 +482,18 @@ impl Simulation {
     }
 }
 
-/// The shape-function pass of the chosen kernel and approximation.
-type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList) -> usize;
+/// The shape-function pass of the chosen kernel and approximation, with its conditioning limit.
+type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList, f64) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
 /// A pass that adds pair accelerations to the fluid particles' accelerations.
 type PairFn = fn(&Simulation, &mut [V2]);
 /// A pass that adds pair density rates to the fluid particles' density rates.
 type DensityFn = fn(&Simulation, &mut [f64]);
+/// κ(M) of every fluid row, for the chosen kernel and approximation.
+type ConditionFn = fn(&Simulation) -> Vec<f64>;
+/// The particle-shift pass: the shifts of the fluid particles for a scale A h U Δt (m²).
+type ShiftFn = fn(&Simulation, f64, &mut [crate::physics::Shift]) -> crate::physics::ShiftCounts;
 
 /// The step function of the run's variant and the passes it calls through a pointer (each
 /// monomorphised per kernel, approximation or wall treatment), chosen once from the runtime
@@ -475,6 +509,10 @@ struct StepPasses {
     hourglass: Option<PairFn>,
     /// δ-SPH density diffusion, when the scene asks for it.
     density_diffusion: Option<DensityFn>,
+    /// Particle shifting, when the scene asks for it.
+    shifting: Option<ShiftFn>,
+    /// κ(M) of the fluid rows, for the diagnostics.
+    condition: ConditionFn,
     /// The kernel pass of [`shapes::KernelEstimate`].
     radial: shapes::RadialFn,
     /// The step gathers through the transposed neighbour index (stored shape functions).
@@ -533,6 +571,8 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         .then(|| crate::with_kernel!(v.kernel, K => hourglass_control::<K>));
     let density_diffusion: Option<DensityFn> = (params.density_diffusion > 0.0)
         .then(|| crate::with_kernel!(v.kernel, K => density_diffusion::<K>));
+    let shifting: Option<ShiftFn> =
+        (params.shifting > 0.0).then(|| crate::with_kernel!(v.kernel, K => shifting::<K>));
     StepPasses {
         step,
         shape,
@@ -540,6 +580,10 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         artificial_viscosity,
         hourglass,
         density_diffusion,
+        shifting,
+        condition: crate::with_kernel!(v.kernel, K => crate::with_approx!(
+            v.approximation, v.weighting, A => conditioning::row_conditions::<K, A>
+        )),
         radial: crate::with_kernel!(v.kernel, K => shapes::radial_rows::<K>),
         transposed: !estimate,
         support: v.kernel.support(),

@@ -1,17 +1,17 @@
 //! The safeguards of the step that the paper does not have, in one place.
 //!
 //! Each is a named function called by one pass, and each has a scene key in `[safeguards]` that
-//! switches it off (all default on: the studies were validated with them; the stabilisers
-//! that are also not in the paper, artificial viscosity and density diffusion, are physics
-//! passes chosen in `[method]`, see [`super::passes::stabilisers`]).
+//! switches it on or off (all but the wall clearance default on; the stabilisers that are also
+//! not in the paper are physics passes chosen in `[method]`, see [`super::passes::stabilisers`]
+//! and [`crate::scene::Scheme`]).
 //!
 //! | safeguard | what it does | why | scene key | default | acts in |
 //! |---|---|---|---|---|---|
-//! | Shepard fallback | a row whose moment matrix is singular is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner) would otherwise stop the run | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
+//! | Shepard fallback | a row whose moment matrix is singular, or has κ > [`CONDITION_LIMIT`], is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner, a jet tip) would otherwise stop the run, or blow up from its ill-conditioned gradients | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
 //! | dry dummies weightless | a dummy particle whose extrapolated pressure is not positive carries no body weight ([`dummy_body_weight`]) | dummies are ghost fluid whose weight balances the hydrostatic part of their pressure; above a free surface there is none to balance | `safeguards.dry_dummies_weightless` | on | [`super::passes::shape_functions`] |
 //! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension | `safeguards.wall_tension_floor` | on | [`super::passes::wall_state`] |
 //! | particle-wall consistency correction | the force on a fluid node with a particle-wall node within its support is corrected so that a uniform pressure gives none ([`WallConsistency`], with the limited [`reference_pressure`] ≥ 0) | the eq. 33 boundary quadrature does not match the nodal quadrature of the domain term: 0.12 p/(ρ dx) in the uniform-pressure patch test without it | `safeguards.particle_wall_correction` | on (particle walls only) | [`super::passes::internal_force`] |
-//! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Counters::wall_corrections`]) | the wall treatments alone let thin fast layers reach a wall | `safeguards.wall_clearance` | on | [`wall_clearance`], after the drift |
+//! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Counters::wall_corrections`]) | without a particle shift the wall treatments alone let thin fast layers reach a wall; the recommended scheme's walls hold without it, and the studies gate them with it off | `safeguards.wall_clearance` | off | [`wall_clearance`], after the drift |
 //!
 //! Not switchable, because there is nothing else to do: a wall node with no fluid node in its
 //! support gets p = 0, ρ = ρ₀ and v = 0 ([`super::passes::wall_state`]).
@@ -20,8 +20,8 @@ use super::{Simulation, StepError, CLEARANCE, V2};
 use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
 
-/// The `[safeguards]` switches of a scene (each `true` = on, the default). See the module
-/// table for what each does.
+/// The `[safeguards]` switches of a scene (each `true` = on, the default but for the wall
+/// clearance). See the module table for what each does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Safeguards {
@@ -33,7 +33,8 @@ pub struct Safeguards {
     pub wall_tension_floor: bool,
     /// The particle-wall boundary-consistency correction of the force pass.
     pub particle_wall_correction: bool,
-    /// The wall clearance constraint (counted in [`super::Counters::wall_corrections`]).
+    /// The wall clearance constraint (counted in [`super::Counters::wall_corrections`]); off
+    /// by default.
     pub wall_clearance: bool,
 }
 
@@ -44,7 +45,7 @@ impl Default for Safeguards {
             dry_dummies_weightless: true,
             wall_tension_floor: true,
             particle_wall_correction: true,
-            wall_clearance: true,
+            wall_clearance: false,
         }
     }
 }
@@ -62,6 +63,23 @@ impl Safeguards {
         .into_iter()
         .filter_map(|(name, on)| on.then_some(name))
         .collect()
+    }
+}
+
+/// κ(M) above which a row falls back to Shepard functions, with the Shepard fallback on: 1e3,
+/// against κ ≈ 7 for a full lattice row (cubic spline, h = 1.3 dx, W_V). Chosen on the wall
+/// impact of `scenes/`, whose jet tips reached κ = 2e3 the output before they blew up, and
+/// κ = 180 one before that.
+pub const CONDITION_LIMIT: f64 = 1e3;
+
+/// The conditioning limit of the shape-function rows: [`CONDITION_LIMIT`] with the Shepard
+/// fallback on; none with it off (the paper's rows, used as they come, singular ones stop the
+/// run).
+pub(super) fn condition_limit(safeguards: &Safeguards) -> f64 {
+    if safeguards.shepard_fallback {
+        CONDITION_LIMIT
+    } else {
+        f64::INFINITY
     }
 }
 
@@ -247,7 +265,11 @@ mod tests {
         assert_eq!(dummy_body_weight(0.0, 2.0, false), 2.0);
         assert_eq!(dummy_body_weight(1.0, 2.0, true), 2.0);
         let all = Safeguards::default();
-        assert_eq!(all.active().len(), 5);
+        assert_eq!(
+            all.active().len(),
+            4,
+            "all but the wall clearance are on by default"
+        );
         let none = Safeguards {
             shepard_fallback: false,
             dry_dummies_weightless: false,

@@ -6,6 +6,7 @@ use super::passes::leapfrog::{advance_clock, drift_densities_and_positions, kick
 use super::passes::mass_treatment::mass_treatment;
 use super::passes::neighbours::refresh_neighbours;
 use super::passes::shape_functions::{shape_functions, volumes_and_weights};
+use super::passes::shifting::{shift_particles, shifting_gradients};
 use super::passes::stabilisers::{
     apply_artificial_viscosity, apply_density_diffusion, apply_hourglass_control,
 };
@@ -43,7 +44,9 @@ pub(super) fn step<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     kick_velocities(sim, dt); // eq. 34
     continuity_and_interpolated_velocity::<S>(sim); // eq. 29, 36
     apply_density_diffusion::<S>(sim); // not in the paper
+    shifting_gradients::<S>(sim); // not in the paper
     drift_densities_and_positions(sim, dt); // eq. 35–36
+    shift_particles(sim, dt); // not in the paper
     if B::QUADRATURE || B::BOUNDARY_TERM {
         count_penetrations(sim, radius); // before any correction
         wall_clearance(sim, radius); // a safeguard

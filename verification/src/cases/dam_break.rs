@@ -105,8 +105,9 @@ impl DamBreakCase {
             weighting: self.weighting,
             walls: self.walls,
             artificial_viscosity: self.alpha,
-            hourglass: self.hourglass,
-            density_diffusion: self.delta,
+            hourglass: Some(self.hourglass),
+            shifting: Some(0.0),
+            density_diffusion: Some(self.delta),
             negative_pressure: self.negative_pressure,
             ..MethodSection::new(self.dx())
         };

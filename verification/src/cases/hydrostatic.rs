@@ -69,8 +69,9 @@ impl ColumnCase {
             approximation: self.approximation,
             walls: self.walls,
             artificial_viscosity: self.alpha,
-            hourglass: self.hourglass,
-            density_diffusion: self.delta,
+            hourglass: Some(self.hourglass),
+            shifting: Some(0.0),
+            density_diffusion: Some(self.delta),
             ..MethodSection::new(self.dx())
         };
         let (w, d, top) = (self.width, self.depth, 1.5 * self.depth);

@@ -20,12 +20,12 @@ use galsph::simulation::Diagnostics;
 use std::path::Path;
 
 /// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D).
-pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3";
+pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3,angular_momentum_kg_m2_s,kappa_worst,kappa_p99";
 
 /// One CSV row of diagnostics.
 pub fn diagnostics_row(d: &Diagnostics) -> String {
     format!(
-        "{:.9e},{},{:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.6e},{:.9e},{:.9e}",
+        "{:.9e},{},{:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.6e},{:.9e},{:.9e},{:.12e},{:.6e},{:.6e}",
         d.time,
         d.step,
         d.dt,
@@ -37,7 +37,10 @@ pub fn diagnostics_row(d: &Diagnostics) -> String {
         d.elastic,
         d.max_speed,
         d.rho_min,
-        d.rho_max
+        d.rho_max,
+        d.angular_momentum,
+        d.kappa_worst,
+        d.kappa_p99
     )
 }
 

@@ -12,6 +12,7 @@
 //! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
 //! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
 //! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
+//! | [`shifting`] | particle shifting δr_i down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v, when a scene asks | not in the paper |
 //! | [`wall_penetrations`] | fluid particles behind a wall line, counted before any correction | |
 //! | [`state_checks`] | non-finite or non-positive state, particles out of the domain | |
 //!
@@ -41,6 +42,7 @@ pub mod leapfrog;
 pub mod mass_treatment;
 pub mod neighbours;
 pub mod shape_functions;
+pub mod shifting;
 pub mod stabilisers;
 pub mod state_checks;
 pub mod stress;

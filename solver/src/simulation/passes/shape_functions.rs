@@ -4,7 +4,7 @@
 
 use crate::approx::Cloud;
 use crate::par::ROW_BLOCK;
-use crate::simulation::safeguards::{check_fallback_rows, dummy_body_weight};
+use crate::simulation::safeguards::{check_fallback_rows, condition_limit, dummy_body_weight};
 use crate::simulation::shapes::ShapeMode;
 use crate::simulation::{Simulation, StepError, WallModel};
 use rayon::prelude::*;
@@ -42,8 +42,8 @@ pub(in crate::simulation) fn volumes_and_weights<B: WallModel>(sim: &mut Simulat
 }
 
 /// The shape functions of every node at the current positions and volumes (eq. 1–10). A row
-/// with a singular moment matrix falls back to Shepard functions and is counted
-/// ([`Counters::fallback_rows`]; a safeguard that can be switched off).
+/// with a singular or ill-conditioned moment matrix falls back to Shepard functions and is
+/// counted ([`Counters::fallback_rows`]; a safeguard that can be switched off).
 pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
     sim: &mut Simulation,
 ) -> Result<(), StepError> {
@@ -53,7 +53,9 @@ pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
             positions: &sim.pos,
             volumes: &sim.vol,
         };
-        let fallbacks = (sim.passes.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs) as u64;
+        let limit = condition_limit(&sim.params.safeguards);
+        let fallbacks =
+            (sim.passes.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs, limit) as u64;
         sim.counts.fallback_rows += fallbacks;
         check_fallback_rows(sim, fallbacks)
     } else {

@@ -1,0 +1,328 @@
+//! Particle shifting with a free-surface treatment, a regulariser the paper does not use: after
+//! Lind, Xu, Stansby & Rogers (JCP 231:1499–1523, 2012) and the δ⁺-SPH shift of Sun, Colagrossi,
+//! Marrone & Zhang (CMAME 315:25–49, 2017).
+//!
+//! Each step every fluid particle i moves, besides its flow, by
+//!
+//! δr_i = −A h U Δt Σ_j V_j [1 + R (W_ij / W(dx))⁴] ∇_i W_ij,  R = 0.2,
+//!
+//! down the gradient of the particle concentration (A = 4 is Sun et al.'s CFL·Ma·(2h)² written
+//! with the step's Δt and the largest fluid speed U; the R-term is Monaghan's anti-clumping
+//! correction). Wall nodes count in the concentration, so a particle that comes closer to a
+//! dummy layer than the lattice spacing is moved away from it.
+//!
+//! At a free surface the concentration falls off and an unmodified shift would spread the fluid
+//! outwards. The surface is found from the MLS moment matrix of the particle's own row, with the
+//! volume weighting and the linear basis about the weighted centroid, M = diag(Σ_j V_j W_ij, C/h²),
+//! C = Σ_j V_j W_ij (x_j − x̄)(x_j − x̄)ᵀ (the matrix the linear row inverts,
+//! [`crate::approx::mls`]): its smallest eigenvalue over that of a full lattice,
+//! λ_i = min(M₀₀ / M₀₀ᵉ, λ_min(C) / Cᵉ), is 1 in the bulk and drops where the support is cut.
+//! Below [`SURFACE`] only the tangential part (I − n nᵀ) δr_i is kept, with the outward normal
+//! n = −(x̄ − x_i)/|x̄ − x_i|; below [`ISOLATED`] (a splash, a filament) the particle is not
+//! shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
+//! cubic spline and h = 1.3 dx, where λ = 0.35, 0.93 and 1 in the first three rows (tested: the
+//! first row is treated as surface, the second is not; a threshold between 0.93 and 1 would
+//! also flag bulk particles that a close neighbour has moved, and keep them from being pushed
+//! apart).
+//!
+//! Each shift is capped at [`MAX_SHIFT`] dx. The fields are then carried to the new position by
+//! their Taylor expansion (in [`crate::simulation::passes::shifting`]); the shift keeps mass
+//! exactly but not momentum: the velocity correction Σ_i M_i L_i δr_i is not zero in general,
+//! and the diagnostics show the drift.
+
+use crate::kernel::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbours::NeighbourList;
+use crate::par::ROW_BLOCK;
+use rayon::prelude::*;
+
+type V2 = Vector<2>;
+
+/// Monaghan's anti-clumping coefficient R of the shift (Sun et al. 2017).
+pub const ANTI_CLUMPING: f64 = 0.2;
+/// λ below which a particle is at the free surface and shifts only tangentially.
+pub const SURFACE: f64 = 0.75;
+/// λ below which a particle is not shifted at all.
+pub const ISOLATED: f64 = 0.15;
+/// The largest shift in one step, in units of dx.
+pub const MAX_SHIFT: f64 = 0.05;
+
+/// The nodes the shift reads: fluid nodes first (`n_fluid`), then wall nodes, with the volumes
+/// V_j of this step and the neighbour rows.
+pub struct ShiftNodes<'a> {
+    pub positions: &'a [V2],
+    pub volumes: &'a [f64],
+    pub neighbours: &'a NeighbourList,
+    pub n_fluid: usize,
+}
+
+/// The shift of one particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Shift {
+    /// δr_i (m).
+    pub displacement: V2,
+    /// The particle is at a free surface (or isolated): its shift is tangential (or zero), and
+    /// its row's gradients are not used to carry the fields.
+    pub at_surface: bool,
+}
+
+/// What the shift did in one step, for the run's counts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShiftCounts {
+    /// Particles shifted tangentially only (at the free surface).
+    pub surface: u64,
+    /// Particles not shifted (isolated).
+    pub isolated: u64,
+    /// Shifts cut to [`MAX_SHIFT`].
+    pub capped: u64,
+}
+
+/// The moments of a full square lattice of spacing dx about one of its nodes: M₀₀ᵉ = Σ dx² W
+/// and Cᵉ = Σ dx² W x² (the bulk values of the surface indicator).
+#[derive(Clone, Copy, Debug)]
+pub struct LatticeMoments {
+    pub shepard: f64,
+    pub second: f64,
+}
+
+impl LatticeMoments {
+    pub fn of<K: Kernel>(h: f64, dx: f64) -> Self {
+        let kernel = ScaledKernel::<K, 2>::new(h);
+        let n = (kernel.radius() / dx).ceil() as i64;
+        let (mut shepard, mut second) = (0.0, 0.0);
+        for a in -n..=n {
+            for b in -n..=n {
+                let r = V2::new(a as f64 * dx, b as f64 * dx);
+                let w = kernel.value(&r) * dx * dx;
+                shepard += w;
+                second += w * r.x * r.x;
+            }
+        }
+        Self { shepard, second }
+    }
+}
+
+/// The surface indicator λ and the outward normal (zero where the row is balanced) from the
+/// row's moments s0 = Σ V W, s1 = Σ V W (x_j − x_i), s2 = Σ V W (x_j − x_i)(x_j − x_i)ᵀ.
+pub fn surface_indicator(s0: f64, s1: V2, s2: [f64; 3], reference: &LatticeMoments) -> (f64, V2) {
+    if s0 <= 0.0 {
+        return (0.0, V2::zeros());
+    }
+    // the covariance about the weighted centroid, C = s2 − s1 s1ᵀ / s0
+    let (cxx, cxy, cyy) = (
+        s2[0] - s1.x * s1.x / s0,
+        s2[1] - s1.x * s1.y / s0,
+        s2[2] - s1.y * s1.y / s0,
+    );
+    let mean = 0.5 * (cxx + cyy);
+    let radius = (0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy).sqrt();
+    let lambda = (s0 / reference.shepard).min((mean - radius) / reference.second);
+    let norm = s1.norm();
+    let normal = if norm > 0.0 { -s1 / norm } else { V2::zeros() };
+    (lambda, normal)
+}
+
+/// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): one
+/// parallel loop over particles, each writing only its own entry (deterministic for any thread
+/// count). Returns what the free-surface treatment and the cap did.
+pub fn shift_displacements<K: Kernel>(
+    nodes: &ShiftNodes,
+    h: f64,
+    dx: f64,
+    scale: f64,
+    shift: &mut [Shift],
+) -> ShiftCounts {
+    let kernel = ScaledKernel::<K, 2>::new(h);
+    let reference = LatticeMoments::of::<K>(h, dx);
+    let w_dx = kernel.value(&V2::new(dx, 0.0));
+    let max_shift = MAX_SHIFT * dx;
+    let ShiftNodes {
+        positions: pos,
+        volumes: vol,
+        neighbours: nbrs,
+        n_fluid: nf,
+    } = *nodes;
+    shift[..nf]
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .map(|(i, out)| {
+            let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
+            let mut g = V2::zeros();
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                let r = pos[i] - pos[j];
+                let (w, grad) = kernel.value_gradient(&r);
+                let vw = vol[j] * w;
+                s0 += vw;
+                s1 -= r * vw;
+                s2[0] += vw * r.x * r.x;
+                s2[1] += vw * r.x * r.y;
+                s2[2] += vw * r.y * r.y;
+                let q = w / w_dx;
+                g += grad * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
+            }
+            let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
+            let mut counts = ShiftCounts::default();
+            let mut d = -g * scale;
+            if lambda < ISOLATED {
+                d = V2::zeros();
+                counts.isolated = 1;
+            } else if lambda < SURFACE {
+                d -= n * d.dot(&n);
+                counts.surface = 1;
+            }
+            let len = d.norm();
+            if len > max_shift {
+                d *= max_shift / len;
+                counts.capped = 1;
+            }
+            *out = Shift {
+                displacement: d,
+                at_surface: lambda < SURFACE,
+            };
+            counts
+        })
+        .reduce(ShiftCounts::default, |a, b| ShiftCounts {
+            surface: a.surface + b.surface,
+            isolated: a.isolated + b.isolated,
+            capped: a.capped + b.capped,
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+    use crate::physics::test_patch::{jittered_lattice, Rng, DX};
+
+    const H: f64 = 1.3 * DX;
+
+    fn lattice(n: usize) -> Vec<V2> {
+        (0..n * n)
+            .map(|k| V2::new((k % n) as f64 * DX, (k / n) as f64 * DX))
+            .collect()
+    }
+
+    fn shifts(pos: &[V2], scale: f64) -> (Vec<V2>, ShiftCounts) {
+        let (out, counts) = shifts_flagged(pos, scale);
+        (out.iter().map(|s| s.displacement).collect(), counts)
+    }
+
+    fn shifts_flagged(pos: &[V2], scale: f64) -> (Vec<Shift>, ShiftCounts) {
+        let nbrs = NeighbourList::of_particles(pos, 2.0 * H);
+        let vol = vec![DX * DX; pos.len()];
+        let nodes = ShiftNodes {
+            positions: pos,
+            volumes: &vol,
+            neighbours: &nbrs,
+            n_fluid: pos.len(),
+        };
+        let mut out = vec![Shift::default(); pos.len()];
+        let counts = shift_displacements::<CubicSpline>(&nodes, H, DX, scale, &mut out);
+        (out, counts)
+    }
+
+    fn indicator(pos: &[V2], i: usize) -> (f64, V2) {
+        let kernel = ScaledKernel::<CubicSpline, 2>::new(H);
+        let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
+        for x in pos {
+            let r = *x - pos[i];
+            let vw = DX * DX * kernel.value(&r);
+            s0 += vw;
+            s1 += r * vw;
+            s2 = [
+                s2[0] + vw * r.x * r.x,
+                s2[1] + vw * r.x * r.y,
+                s2[2] + vw * r.y * r.y,
+            ];
+        }
+        surface_indicator(s0, s1, s2, &LatticeMoments::of::<CubicSpline>(H, DX))
+    }
+
+    /// The bulk of a lattice has λ = 1 to round-off and is not shifted (its concentration is
+    /// uniform): the shift vanishes for the arrangement it drives towards.
+    #[test]
+    fn a_lattice_bulk_is_left_alone() {
+        let n = 12;
+        let pos = lattice(n);
+        let centre = n / 2 * n + n / 2;
+        let (lambda, _) = indicator(&pos, centre);
+        assert!((lambda - 1.0).abs() < 64.0 * f64::EPSILON, "λ = {lambda}");
+        let (d, _) = shifts(&pos, 1.0);
+        // the bulk's terms V|∇W| cancel to round-off of their sum
+        let kernel = ScaledKernel::<CubicSpline, 2>::new(H);
+        let size: f64 = pos
+            .iter()
+            .map(|x| DX * DX * kernel.value_gradient(&(pos[centre] - x)).1.norm())
+            .sum();
+        let tol = 64.0 * f64::EPSILON * size;
+        for row in 3..n - 3 {
+            for col in 3..n - 3 {
+                let k = row * n + col;
+                assert!(d[k].norm() < tol, "node {k}: {:?}", d[k]);
+            }
+        }
+    }
+
+    /// The first row under a flat free surface is a surface row (λ < SURFACE), the second and
+    /// third are bulk; the normal points out of the fluid. This is the calibration the
+    /// thresholds were chosen on.
+    #[test]
+    fn the_flat_surface_rows_are_detected_with_their_normal() {
+        let n = 12;
+        let pos = lattice(n);
+        let col = n / 2;
+        let lambda = |row: usize| indicator(&pos, row * n + col);
+        let (top, normal) = lambda(n - 1);
+        let (second, _) = lambda(n - 2);
+        let (third, _) = lambda(n - 3);
+        assert!(top > ISOLATED && top < SURFACE, "top row λ = {top}");
+        assert!(second >= SURFACE, "second row λ = {second}");
+        assert!(third >= SURFACE, "third row λ = {third}");
+        assert!(
+            (normal - V2::new(0.0, 1.0)).norm() < 1e3 * f64::EPSILON,
+            "{normal:?}"
+        );
+    }
+
+    /// At the surface of a jittered patch the shift has no normal component, and a lone
+    /// particle is not moved.
+    #[test]
+    fn surface_shifts_are_tangential_and_lone_particles_stay() {
+        let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut pos = jittered_lattice(&mut rng);
+        pos.push(V2::new(30.0 * DX, 30.0 * DX));
+        let (d, counts) = shifts(&pos, 1e-3 * DX * DX);
+        assert!(counts.surface > 0 && counts.isolated >= 1, "{counts:?}");
+        assert_eq!(d[pos.len() - 1], V2::zeros());
+        for (i, di) in d.iter().enumerate().take(pos.len() - 1) {
+            let (lambda, n) = indicator(&pos, i);
+            if (ISOLATED..SURFACE).contains(&lambda) {
+                assert!(
+                    di.dot(&n).abs() <= 1e3 * f64::EPSILON * di.norm(),
+                    "node {i}"
+                );
+            }
+        }
+    }
+
+    /// Two particles closer than the lattice spacing in the bulk are pushed apart, each by the
+    /// same amount (the pair sums are antisymmetric), and no shift exceeds the cap.
+    #[test]
+    fn a_close_pair_is_pushed_apart_within_the_cap() {
+        let n = 12;
+        let mut pos = lattice(n);
+        let (a, b) = (n / 2 * n + n / 2, n / 2 * n + n / 2 + 1);
+        pos[a].x += 0.2 * DX;
+        pos[b].x -= 0.2 * DX;
+        let (d, counts) = shifts(&pos, 1e-2 * DX * DX);
+        assert!(d[a].x < 0.0 && d[b].x > 0.0, "{:?} {:?}", d[a], d[b]);
+        assert!((d[a].x + d[b].x).abs() < 1e3 * f64::EPSILON * d[a].x.abs());
+        let (big, _) = shifts(&pos, 1e3 * DX * DX);
+        assert!(big
+            .iter()
+            .all(|d| d.norm() <= MAX_SHIFT * DX * (1.0 + 4.0 * f64::EPSILON)));
+        assert!(counts.capped == 0);
+    }
+}

@@ -1,0 +1,128 @@
+//! Particle shifting with its free-surface treatment ([`crate::physics::shifting`]), when the
+//! scene asks for it: after the drift, each fluid particle moves by δr_i, and its density and
+//! velocity are carried there by their Taylor expansion, ρ_i += ∇ρ_i·δr_i, v_i += L_i δr_i, with
+//! the gradients at x^k of this step's shape functions (Lind et al. 2012; ∇ρ^k for ∇ρ^{k+1},
+//! a difference of O(Δt) in a correction of O(δr)).
+//!
+//! The velocity corrections would change the momentum by Σ_i M_i L_i δr_i; their mass-weighted
+//! mean is taken off, so that the shift conserves linear momentum exactly (tested) while a
+//! linear field is still carried exactly up to that mean (zero for a symmetric flow). Angular
+//! momentum and energy are not conserved by the shift; the diagnostics show their drift. On the
+//! elliptical drop at dx = 0.025 m to t = 0.0076 s, the Taylor correction of the velocity takes
+//! the error of b from 1.4e-3 to 8e-4; without it the energy falls by 4e-4, with it it rises
+//! by 3e-3 (the shift moves fixed masses into the sparse, faster parts of the flow).
+//!
+//! The shifted positions are the state x^{k+1}: the wall penetrations are counted after this
+//! pass, which moves particles by their concentration alone, not by where a wall line is.
+
+use super::velocity_gradient::velocity_gradient;
+use crate::kernel::Kernel;
+use crate::par::ROW_BLOCK;
+use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes};
+use crate::simulation::shapes::{PairShape, ShapeMode};
+use crate::simulation::{Simulation, T2, V2};
+use rayon::prelude::*;
+
+/// The gradients the Taylor correction of the shift reads, ∇ρ^k and L_i of v^{k+½} at the
+/// positions x^k of this step's shape functions: run after the kick and before the drift.
+pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulation) {
+    if sim.passes.shifting.is_none() {
+        return;
+    }
+    let nf = sim.n_fluid;
+    let (rho, vel, shapes) = (&sim.rho, &sim.vel, shapes!(sim));
+    sim.grad_rho.resize(nf, V2::zeros());
+    sim.vel_grad.resize(nf, T2::zeros());
+    sim.grad_rho
+        .par_iter_mut()
+        .zip(&mut sim.vel_grad[..])
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, (g, l))| {
+            let (ri, mut sum) = (rho[i], V2::zeros());
+            S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
+            *g = sum;
+            *l = velocity_gradient::<S>(&shapes, vel, i);
+        });
+}
+
+/// Shifts the fluid particles after the drift of a step of length `dt` (s), with the
+/// gradients of [`shifting_gradients`].
+pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
+    let Some(pass) = sim.passes.shifting else {
+        return;
+    };
+    let nf = sim.n_fluid;
+    let speed = sim.vel[..nf]
+        .par_iter()
+        .map(|v| v.norm())
+        .reduce(|| 0.0, f64::max);
+    let scale = sim.params.shifting * sim.params.h * speed * dt;
+    let mut shift = std::mem::take(&mut sim.shift);
+    shift.resize(nf, Shift::default());
+    let counts = pass(sim, scale, &mut shift);
+    // the velocity corrections L_i δr_i, less their mass-weighted mean: the shift rearranges
+    // the particles within the fluid and must not create momentum (summed in fixed blocks, so
+    // the mean has the same bits for any thread count)
+    let (vel_grad, mass) = (&sim.vel_grad, &sim.mass[..nf]);
+    let block_sums: Vec<(V2, f64)> = shift
+        .par_chunks(ROW_BLOCK)
+        .zip(vel_grad.par_chunks(ROW_BLOCK))
+        .zip(mass.par_chunks(ROW_BLOCK))
+        .map(|((d, l), m)| {
+            d.iter()
+                .zip(l)
+                .zip(m)
+                .fold((V2::zeros(), 0.0), |(p, sm), ((s, l), m)| {
+                    (p + carried(s, l) * *m, sm + m)
+                })
+        })
+        .collect();
+    let (p, total) = block_sums
+        .iter()
+        .fold((V2::zeros(), 0.0), |(p, m), (bp, bm)| (p + bp, m + bm));
+    let mean = p / total;
+    sim.pos[..nf]
+        .par_iter_mut()
+        .zip(&mut sim.rho[..nf])
+        .zip(&mut sim.vel[..nf])
+        .zip(&shift)
+        .zip(sim.grad_rho.par_iter().zip(vel_grad))
+        .with_min_len(ROW_BLOCK)
+        .for_each(|((((x, rho), v), s), (g, l))| {
+            *x += s.displacement;
+            if !s.at_surface {
+                *rho += g.dot(&s.displacement);
+            }
+            *v += carried(s, l) - mean;
+        });
+    sim.shift = shift;
+    sim.counts.shift_surface += counts.surface;
+    sim.counts.shift_isolated += counts.isolated;
+    sim.counts.shift_capped += counts.capped;
+}
+
+/// The Taylor correction L_i δr_i of a particle's velocity, none at a free surface.
+#[inline]
+fn carried(s: &Shift, l: &T2) -> V2 {
+    if s.at_surface {
+        V2::zeros()
+    } else {
+        l * s.displacement
+    }
+}
+
+/// The shift of kernel K over the positions after the drift and this step's volumes.
+pub(in crate::simulation) fn shifting<K: Kernel>(
+    sim: &Simulation,
+    scale: f64,
+    shift: &mut [Shift],
+) -> ShiftCounts {
+    let nodes = ShiftNodes {
+        positions: &sim.pos,
+        volumes: &sim.vol,
+        neighbours: &sim.nbrs,
+        n_fluid: sim.n_fluid,
+    };
+    shift_displacements::<K>(&nodes, sim.params.h, sim.params.dx, scale, shift)
+}
