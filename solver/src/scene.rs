@@ -386,6 +386,12 @@ impl Scene {
         self
     }
 
+    /// The same scene with these `[safeguards]`.
+    pub fn with_safeguards(mut self, safeguards: Safeguards) -> Self {
+        self.safeguards = safeguards;
+        self
+    }
+
     /// The same scene with one more `[[fluid]]` region.
     pub fn with_fluid(mut self, region: FluidRegion) -> Self {
         self.fluids.push(region);

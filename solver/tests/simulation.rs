@@ -77,6 +77,72 @@ fn mls_internal_forces_conserve_linear_momentum() {
     }
 }
 
+/// With a complete linear basis Σ_i x_i ⊗ ∇N_i(x_k) = I, so the torque of the internal forces
+/// of a symmetric stress, Σ_i x_i × f_i = −Σ_k V_k ε:(σ_k Σ_i ∇N_i(x_k) ⊗ x_i) = −Σ_k V_k ε:σ_k,
+/// vanishes (eq. 32): angular momentum is conserved to round-off without walls or gravity, with
+/// the viscous stress and the hourglass control (central pair forces) on. The same field as
+/// above.
+#[test]
+fn linearly_complete_internal_forces_conserve_angular_momentum() {
+    use ApproxKind::*;
+    use WeightingKind::*;
+    for (approx, weighting) in [
+        (MlsLinear, Kernel),
+        (MlsLinear, Volume),
+        (MlsQuadratic, Volume),
+        (CorrectedSph, Volume),
+    ] {
+        let mut sim = drop_scene(approx, weighting).build().unwrap();
+        assert!(sim.params.hourglass > 0.0 && sim.params.material.mu > 0.0);
+        for i in 0..sim.n_fluid {
+            let x = sim.pos[i];
+            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
+        }
+        let acc = sim.accelerations().unwrap();
+        let (mut torque, mut scale) = (0.0, 0.0);
+        for (i, a) in acc.iter().enumerate() {
+            let t = sim.pos[i].perp(&(a * sim.mass[i]));
+            torque += t;
+            scale += sim.pos[i].norm() * (a * sim.mass[i]).norm();
+        }
+        let tol = 64.0 * f64::EPSILON * scale * (sim.n_fluid as f64).sqrt();
+        assert!(
+            torque.abs() < tol,
+            "{approx:?}/{weighting:?}: Σ x × f = {torque} (scale {scale})"
+        );
+        assert!(scale > 0.0);
+    }
+}
+
+/// Over steps the angular momentum drifts only by the position update of eq. 36, which moves
+/// the particles with the interpolated velocity v̂ instead of v (Σ M v̂ × v ≠ 0): 1.1e-7 of
+/// Σ M|x||v| in 50 steps of this patch, with the recommended stabilisers and without the
+/// shift. The shift, which would change it by 2.9e-4 here, takes its change off with a rigid
+/// rotation, so the drift with it is the same size, not bitwise the same (the particles are
+/// elsewhere).
+#[test]
+fn angular_momentum_drifts_only_by_the_interpolated_position_update() {
+    let run = |shifting: f64| {
+        let mut scene = drop_scene(ApproxKind::MlsLinear, WeightingKind::Volume);
+        scene.method.shifting = Some(shifting);
+        let mut sim = scene.build().unwrap();
+        let l0 = sim.diagnostics().angular_momentum;
+        let scale: f64 = (0..sim.n_fluid)
+            .map(|i| sim.mass[i] * sim.pos[i].norm() * sim.vel[i].norm())
+            .sum();
+        for _ in 0..50 {
+            sim.step().unwrap();
+        }
+        (sim.diagnostics().angular_momentum - l0).abs() / scale
+    };
+    let (without, with) = (run(0.0), run(4.0));
+    assert!(without < 1e-6, "drift {without} without the shift");
+    assert!(
+        with < 2.0 * without.max(1e3 * f64::EPSILON),
+        "drift {with} with the shift, {without} without"
+    );
+}
+
 /// Over steps, with the artificial-viscosity pair term on as well (its pair forces cancel).
 #[test]
 fn momentum_stays_constant_over_steps() {

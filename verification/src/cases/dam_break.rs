@@ -2,9 +2,8 @@
 //! rest in a tank collapses onto a dry floor. Reference: the experimental surge front Z(T) and
 //! residual height H(τ) in `references/dam_break/`.
 
-use crate::cases::STABILISER_ALPHA;
+use crate::cases::Stabilisers;
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::physics::NegativePressure;
 use galsph::scene::{
     BoxSpec, FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
 };
@@ -38,14 +37,8 @@ pub struct DamBreakCase {
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,
     pub walls: WallTreatment,
-    /// Monaghan's artificial viscosity α (0 = the paper's scheme, which blows up at impact).
-    pub alpha: f64,
-    /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
-    pub delta: f64,
-    /// β of the hourglass control (0 = off, the paper's scheme).
-    pub hourglass: f64,
-    /// Tension kept (the paper's scheme) or clipped.
-    pub negative_pressure: NegativePressure,
+    /// The stabilisers and the wall clearance.
+    pub stabilisers: Stabilisers,
 }
 
 pub const G: f64 = 9.81;
@@ -53,7 +46,7 @@ pub const N2: f64 = 2.0;
 
 impl DamBreakCase {
     /// a = 0.05715 m, floor 8a, c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s),
-    /// α = [`STABILISER_ALPHA`]. The run's
+    /// the recommended stabilisers. The run's
     /// domain reaches 20a up, so a splash over the 3a walls is not taken for a leak.
     pub fn standard(
         resolution: usize,
@@ -69,10 +62,7 @@ impl DamBreakCase {
             approximation,
             weighting,
             walls,
-            alpha: STABILISER_ALPHA,
-            delta: 0.0,
-            hourglass: 0.0,
-            negative_pressure: NegativePressure::Keep,
+            stabilisers: Stabilisers::recommended(),
         }
     }
 
@@ -99,19 +89,15 @@ impl DamBreakCase {
             }),
             ..RunSection::new(1.0, 1.0)
         };
-        let method = MethodSection {
+        let method = self.stabilisers.apply(MethodSection {
             h_over_dx: 1.3,
             approximation: self.approximation,
             weighting: self.weighting,
             walls: self.walls,
-            artificial_viscosity: self.alpha,
-            hourglass: Some(self.hourglass),
-            shifting: Some(0.0),
-            density_diffusion: Some(self.delta),
-            negative_pressure: self.negative_pressure,
             ..MethodSection::new(self.dx())
-        };
+        });
         Scene::new(run, method, MaterialSection::preset("water_20c", self.c0))
+            .with_safeguards(self.stabilisers.safeguards())
             .with_fluid(FluidRegion::rectangle([0.0, 0.0], [a, N2 * a]))
             .with_wall(
                 WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [l, 0.0], [l, top]], Side::Left)

@@ -3,6 +3,7 @@
 //! ellipse with semi-axes a (along x) and b = R²/a, x(t) = (a/R)x₀, y(t) = (b/R)y₀, with
 //! da/dt = −A a, dA/dt = A²(a⁴ − R⁴)/(a⁴ + R⁴), a(0) = R, A(0) = A₀.
 
+use crate::cases::Stabilisers;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
 use galsph::scene::{
@@ -29,10 +30,13 @@ pub struct DropCase {
     /// Start from the exact pressure p = ρ₀A₀²(R² − r²)/2 (with the matching Tait density)
     /// instead of p = 0.
     pub exact_initial_pressure: bool,
+    /// The stabilisers (no walls: the wall clearance plays no part).
+    pub stabilisers: Stabilisers,
 }
 
 impl DropCase {
-    /// The configuration: R = 1 m, A₀ = 100 1/s, ρ₀ = 1000 kg/m³, c₀ = 1400 m/s.
+    /// The configuration: R = 1 m, A₀ = 100 1/s, ρ₀ = 1000 kg/m³, c₀ = 1400 m/s, the
+    /// recommended stabilisers.
     pub fn monaghan(dx: f64, approximation: ApproxKind, weighting: WeightingKind) -> Self {
         Self {
             radius: 1.0,
@@ -49,6 +53,7 @@ impl DropCase {
             weighting,
             mass: MassTreatment::Lumped,
             exact_initial_pressure: false,
+            stabilisers: Stabilisers::recommended(),
         }
     }
 
@@ -62,13 +67,13 @@ impl DropCase {
             }),
             ..RunSection::new(end_time, end_time)
         };
-        let method = MethodSection {
+        let method = self.stabilisers.apply(MethodSection {
             h_over_dx: self.h_over_dx,
             approximation: self.approximation,
             weighting: self.weighting,
             mass: self.mass,
             ..MethodSection::new(self.dx)
-        };
+        });
         let drop = FluidRegion {
             initial_density: Some(InitialDensity::Reference),
             velocity_gradient: [[-self.a0, 0.0], [0.0, self.a0]],

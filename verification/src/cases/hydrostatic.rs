@@ -1,7 +1,7 @@
 //! Hydrostatic column: water of depth H at rest in an open tank of width L, densities from
 //! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
 
-use crate::cases::STABILISER_ALPHA;
+use crate::cases::Stabilisers;
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
 use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
@@ -24,17 +24,13 @@ pub struct ColumnCase {
     pub approximation: ApproxKind,
     pub kernel: KernelKind,
     pub walls: WallTreatment,
-    /// Monaghan's artificial viscosity α (0 = the paper's scheme).
-    pub alpha: f64,
-    /// δ of the δ-SPH density diffusion (0 = off, the paper's scheme).
-    pub delta: f64,
-    /// β of the hourglass control (0 = off, the paper's scheme).
-    pub hourglass: f64,
+    /// The stabilisers and the wall clearance.
+    pub stabilisers: Stabilisers,
 }
 
 impl ColumnCase {
     /// The configuration: H = 1 m, L = 1 m, ρ₀ = 1000 kg/m³, g = 9.81 m/s², γ = 7,
-    /// c₀ = 10√(gH), inviscid, free-slip walls, artificial viscosity α = [`STABILISER_ALPHA`].
+    /// c₀ = 10√(gH), inviscid, free-slip walls, the recommended stabilisers.
     pub fn standard(
         resolution: usize,
         approximation: ApproxKind,
@@ -51,9 +47,7 @@ impl ColumnCase {
             approximation,
             kernel,
             walls,
-            alpha: STABILISER_ALPHA,
-            delta: 0.0,
-            hourglass: 0.0,
+            stabilisers: Stabilisers::recommended(),
         }
     }
 
@@ -63,17 +57,13 @@ impl ColumnCase {
 
     /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
-        let method = MethodSection {
+        let method = self.stabilisers.apply(MethodSection {
             h_over_dx: crate::cases::h_over_dx(self.kernel),
             kernel: self.kernel,
             approximation: self.approximation,
             walls: self.walls,
-            artificial_viscosity: self.alpha,
-            hourglass: Some(self.hourglass),
-            shifting: Some(0.0),
-            density_diffusion: Some(self.delta),
             ..MethodSection::new(self.dx())
-        };
+        });
         let (w, d, top) = (self.width, self.depth, 1.5 * self.depth);
         Scene::new(
             RunSection::new(1.0, 1.0),
@@ -81,6 +71,7 @@ impl ColumnCase {
             MaterialSection::new(self.rho0, self.c0, 0.0),
         )
         .with_gravity([0.0, -self.g])
+        .with_safeguards(self.stabilisers.safeguards())
         .with_fluid(FluidRegion {
             surface_level: Some(d),
             ..FluidRegion::rectangle([0.0, 0.0], [w, d])
@@ -112,6 +103,8 @@ pub struct ColumnMetrics {
     pub bottom_pressure_ratio: f64,
     /// Fluid particles outside the tank (behind a wall).
     pub penetrations: usize,
+    /// Total fluid mass (kg/m).
+    pub mass: f64,
 }
 
 /// Measures `sim` against the exact hydrostatic profile; `top0` is the initial highest z.
@@ -168,5 +161,6 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
             f64::NAN
         },
         penetrations,
+        mass,
     }
 }

@@ -7,18 +7,116 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod uniform_pressure;
 
-/// Monaghan's artificial viscosity α of the stabilised configuration the studies gate on. The
-/// paper's scheme (α = 0) grows particle-scale modes under gravity (a hydrostatic column after
-/// ≈ 1 s) and blows up at wall impacts; the studies show it beside the stabilised runs.
+use galsph::physics::NegativePressure;
+use galsph::scene::{MethodSection, Scheme};
+use galsph::simulation::Safeguards;
+
+/// Monaghan's artificial viscosity α of the configuration the studies gated on before the
+/// recommended scheme (the paper's scheme plus α, with the wall clearance constraint), shown in
+/// their variant rows.
 pub const STABILISER_ALPHA: f64 = 0.1;
 
-/// δ of the δ-SPH density diffusion in the studies' variant rows that show its effect (the value
-/// of Antuono et al. 2010). The gated configurations do not use it.
-pub const DIFFUSION_DELTA: f64 = 0.1;
+/// The stabilisers and the wall-clearance safeguard of a study run, each the value of its scene
+/// key (`method.artificial_viscosity`, `method.hourglass`, `method.shifting`,
+/// `method.density_diffusion`, `method.negative_pressure`, `safeguards.wall_clearance`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Stabilisers {
+    pub alpha: f64,
+    pub hourglass: f64,
+    pub shifting: f64,
+    pub delta: f64,
+    pub negative_pressure: NegativePressure,
+    pub clearance: bool,
+}
 
-/// β of the hourglass control in the studies' variant rows that show it in place of the
-/// artificial viscosity (`method.hourglass`). The gated configurations do not use it.
-pub const HOURGLASS_BETA: f64 = 0.5;
+impl Stabilisers {
+    /// What a scene gets when it names no stabiliser: the recommended scheme, clearance off.
+    pub fn recommended() -> Self {
+        let s = Scheme::Recommended;
+        Self {
+            alpha: 0.0,
+            hourglass: s.hourglass(),
+            shifting: s.shifting(),
+            delta: s.density_diffusion(),
+            negative_pressure: NegativePressure::Keep,
+            clearance: Safeguards::default().wall_clearance,
+        }
+    }
+
+    /// The paper's scheme: no stabiliser, tension kept, clearance off.
+    pub fn paper() -> Self {
+        let s = Scheme::Paper;
+        Self {
+            alpha: 0.0,
+            hourglass: s.hourglass(),
+            shifting: s.shifting(),
+            delta: s.density_diffusion(),
+            ..Self::recommended()
+        }
+    }
+
+    /// The configuration the studies were gated on before the recommended scheme: the paper's
+    /// scheme with Monaghan's α = [`STABILISER_ALPHA`] and the wall clearance constraint.
+    pub fn former() -> Self {
+        Self {
+            alpha: STABILISER_ALPHA,
+            clearance: true,
+            ..Self::paper()
+        }
+    }
+
+    /// `method` with every stabiliser key set to these values.
+    pub fn apply(&self, method: MethodSection) -> MethodSection {
+        MethodSection {
+            artificial_viscosity: self.alpha,
+            hourglass: Some(self.hourglass),
+            shifting: Some(self.shifting),
+            density_diffusion: Some(self.delta),
+            negative_pressure: self.negative_pressure,
+            ..method
+        }
+    }
+
+    /// The scene's safeguards: the defaults, with the wall clearance as given.
+    pub fn safeguards(&self) -> Safeguards {
+        Safeguards {
+            wall_clearance: self.clearance,
+            ..Safeguards::default()
+        }
+    }
+
+    /// A short name: "recommended", "paper", or the keys that are set.
+    pub fn label(&self) -> String {
+        if *self == Self::recommended() {
+            return "recommended".into();
+        }
+        if *self == Self::paper() {
+            return "paper".into();
+        }
+        let mut parts = Vec::new();
+        for (name, value) in [
+            ("α", self.alpha),
+            ("β", self.hourglass),
+            ("A", self.shifting),
+            ("δ", self.delta),
+        ] {
+            if value > 0.0 {
+                parts.push(format!("{name} = {value}"));
+            }
+        }
+        if self.negative_pressure == NegativePressure::Clip {
+            parts.push("tension clipped".into());
+        }
+        if self.clearance {
+            parts.push("clearance".into());
+        }
+        if parts.is_empty() {
+            "none".into()
+        } else {
+            parts.join(", ")
+        }
+    }
+}
 
 /// h/dx of the wall studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
 /// (quintic spline, truncated Gaussian), about the same neighbour count for both.

@@ -5,15 +5,13 @@ use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
     G,
 };
-use crate::cases::{DIFFUSION_DELTA, HOURGLASS_BETA, STABILISER_ALPHA};
+use crate::cases::{Stabilisers, STABILISER_ALPHA};
 use crate::report::{
     col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
 };
 use crate::studies::runner::{run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::physics::NegativePressure;
-use galsph::scene::scene_name;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
 
@@ -24,9 +22,6 @@ pub const HEIGHT_T_MAX: f64 = 2.4;
 pub const SHIFT_LIMIT: f64 = 0.4;
 /// Largest time shift searched: wider than the gate's limit, so that the gate can fail.
 pub const SHIFT_SEARCH: f64 = 1.0;
-/// Wall clearance moves per particle-step a gated run may need: the constraint is a safeguard
-/// for the odd particle, not the wall itself (a choice, not a derived figure).
-pub const CLEARANCE_ACTIVITY_LIMIT: f64 = 1e-3;
 
 /// Particles (x, y, p) at front time T, for a picture.
 pub type Picture = (f64, Vec<(f64, f64, f64)>);
@@ -162,9 +157,9 @@ fn primary(res: usize) -> DamBreakCase {
     )
 }
 
-/// The sound speed and the stabiliser of the sensitivity runs (linear MLS W_V, dummy walls,
-/// a/dx = 40): is the front's deviation set by compressibility or by the artificial viscosity?
-pub const SENSITIVITY: [(f64, f64); 2] = [(30.0, STABILISER_ALPHA), (15.0, 0.02)];
+/// The sound speeds of the sensitivity runs (the primary case at a/dx = 40 otherwise): is the
+/// front's deviation set by compressibility?
+pub const SENSITIVITY: [f64; 1] = [30.0];
 
 /// The runs of the study.
 #[derive(Clone, Debug, Serialize)]
@@ -173,7 +168,7 @@ pub struct Runs {
     pub convergence: Vec<DamRun>,
     /// Other variants at a/dx = 40.
     pub variants: Vec<DamRun>,
-    /// The primary case at a/dx = 40 with another c₀ or α ([`SENSITIVITY`]).
+    /// The primary case at a/dx = 40 with another c₀ ([`SENSITIVITY`]).
     pub sensitivity: Vec<DamRun>,
 }
 
@@ -181,13 +176,10 @@ pub struct Runs {
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let say = |r: &DamRun| {
         progress(&format!(
-            "a/dx = {} c0 = {} α = {} δ = {} β = {} tension {:?} {} {} {:?}: {} steps, {}",
+            "a/dx = {} c0 = {} {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
             r.case.c0,
-            r.case.alpha,
-            r.case.delta,
-            r.case.hourglass,
-            r.case.negative_pressure,
+            r.case.stabilisers.label(),
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
@@ -212,22 +204,28 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             r
         };
         let base = primary(40);
-        // the paper's scheme without the stabiliser, with δ-SPH density diffusion instead, with
-        // the tension clipped too, and with all three stabilisers
-        let keep = NegativePressure::Keep;
-        let clip = NegativePressure::Clip;
-        for (alpha, delta, negative_pressure, hourglass) in [
-            (0.0, 0.0, keep, 0.0),
-            (0.0, DIFFUSION_DELTA, keep, 0.0),
-            (0.0, DIFFUSION_DELTA, clip, 0.0),
-            (STABILISER_ALPHA, DIFFUSION_DELTA, clip, 0.0),
-            (0.0, 0.0, keep, HOURGLASS_BETA),
+        // the paper's scheme, alone and with the former configuration's α (with and without
+        // the clearance constraint), and the recommended scheme less each of its stabilisers
+        let rec = Stabilisers::recommended();
+        for stabilisers in [
+            Stabilisers::paper(),
+            Stabilisers {
+                alpha: STABILISER_ALPHA,
+                ..Stabilisers::paper()
+            },
+            Stabilisers::former(),
+            Stabilisers {
+                shifting: 0.0,
+                ..rec
+            },
+            Stabilisers {
+                hourglass: 0.0,
+                ..rec
+            },
+            Stabilisers { delta: 0.0, ..rec },
         ] {
             variants.push(at_40(DamBreakCase {
-                alpha,
-                delta,
-                negative_pressure,
-                hourglass,
+                stabilisers,
                 ..base
             }));
         }
@@ -250,8 +248,8 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         ] {
             variants.push(at_40(DamBreakCase::standard(40, approx, w, walls)));
         }
-        for (c0, alpha) in SENSITIVITY {
-            sensitivity.push(at_40(DamBreakCase { c0, alpha, ..base }));
+        for c0 in SENSITIVITY {
+            sensitivity.push(at_40(DamBreakCase { c0, ..base }));
         }
     }
     Runs {
@@ -261,8 +259,9 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     }
 }
 
-/// Gates: linear MLS (W_V) with dummy walls at a/dx = 40.
-pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
+/// Gates: linear MLS (W_V) with dummy walls at a/dx = 40, the recommended stabilisers, the wall
+/// clearance constraint off.
+pub fn gates(conv: &[DamRun], tau_end: f64) -> Vec<Gate> {
     let r40 = conv.iter().find(|r| r.case.resolution == 40);
     let get = |f: &dyn Fn(&DamRun) -> f64| {
         r40.map_or(
@@ -279,7 +278,17 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
         [.., a, b, c] => (a.case.resolution, b.case.resolution, c.case.resolution),
         _ => (0, 0, 0),
     };
+    let through = r40.map_or(0.0, |r| {
+        f64::from(u8::from(
+            r.run.completed() && r.case.height_time(r.run.end_time) >= tau_end * (1.0 - 1e-9),
+        ))
+    });
     vec![
+        Gate::at_least(
+            format!("a/dx = 40: runs through τ = {tau_end} (1 = yes)"),
+            through,
+            1.0,
+        ),
         Gate::at_most(
             "a/dx = 40: front RMS relative deviation, raw, T ≤ 2.5",
             get(&|r| r.front_rms),
@@ -305,11 +314,6 @@ pub fn gates(conv: &[DamRun]) -> Vec<Gate> {
              (particle × step)",
             get(&|r| r.run.counters.penetrations as f64),
             0.0,
-        ),
-        Gate::at_most(
-            "a/dx = 40: wall clearance moves per particle-step",
-            get(&|r| r.run.wall_corrections_per_particle_step()),
-            CLEARANCE_ACTIVITY_LIMIT,
         ),
         Gate::at_most(
             "a/dx = 40: Shepard fallback rows",
@@ -339,10 +343,7 @@ fn run_columns() -> Vec<Column<DamRun>> {
         }),
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
         col("c₀ (m/s)", |r| r.case.c0.to_string()),
-        col("α", |r| r.case.alpha.to_string()),
-        col("δ", |r| r.case.delta.to_string()),
-        col("β", |r| r.case.hourglass.to_string()),
-        col("tension", |r| scene_name(&r.case.negative_pressure)),
+        col("stabilisers", |r| r.case.stabilisers.label()),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
         col("front RMS (raw)", |r| fmt_num(r.front_rms)),
@@ -365,6 +366,9 @@ fn run_columns() -> Vec<Column<DamRun>> {
         }),
         col("fallback rows", |r| {
             r.run.counters.fallback_rows.to_string()
+        }),
+        col("surface shifts", |r| {
+            r.run.counters.shift_surface.to_string()
         }),
         col("status", |r| r.run.status()),
     ]
@@ -435,7 +439,7 @@ fn sensitivity_text(conv: &[DamRun], sensitivity: &[DamRun]) -> String {
         return String::new();
     }
     let describe = |r: &DamRun| {
-        let what = format!("c₀ = {} m/s, α = {}", r.case.c0, r.case.alpha);
+        let what = format!("c₀ = {} m/s", r.case.c0);
         match &r.run.failure {
             Some(_) => format!("{what}: the run failed (see the table)"),
             None => format!(
@@ -451,12 +455,11 @@ fn sensitivity_text(conv: &[DamRun], sensitivity: &[DamRun]) -> String {
         .map(|r| format!("- {}", describe(r)))
         .collect();
     format!(
-        "\n## Sensitivity of the front to c₀ and α\n\n\
+        "\n## Sensitivity of the front to c₀\n\n\
          The primary case at a/dx = 40 (first line) against the same run with a higher sound \
-         speed (density variations scale as 1/c₀², Δt as 1/c₀) and with less of the \
-         stabiliser: the front RMS deviation after the best shift, T ≤ {FRONT_T_MAX}. If the \
-         shifted deviation came from the model's compressibility or its artificial viscosity, \
-         it would move here.\n\n{}\n",
+         speed (density variations scale as 1/c₀², Δt as 1/c₀): the front RMS deviation after \
+         the best shift, T ≤ {FRONT_T_MAX}. If the shifted deviation came from the model's \
+         compressibility, it would move here.\n\n{}\n",
         lines.join("\n")
     )
 }
@@ -482,8 +485,8 @@ impl Study for DamBreak {
         run_all(cfg, progress)
     }
 
-    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
-        gates(&runs.convergence)
+    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(&runs.convergence, cfg.tau_end)
     }
 
     fn body(_: &Config, runs: &Runs) -> String {
@@ -507,29 +510,30 @@ fn body(runs: &Runs) -> String {
         "## Setup\n\nColumn a × {n2}a (a = {a} m, n² = {n2}) at rest in a tank with a floor \
          {floor}a long (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from \
          references/water/), Tait γ = {gamma}, c₀ = {c0} m/s (> 10√(g n² a) = {c_min} m/s), \
-         densities from eq. 17, h = 1.3 dx, cubic spline, CFL {cfl}. **The runs use Monaghan's \
-         artificial viscosity α = {alpha}** (a stabiliser the paper does not use, \
-         `method.artificial_viscosity`); the paper's scheme, α = 0 (first variant row), blows \
-         up when the front runs along the floor; the next variant rows give it δ-SPH density \
-         diffusion instead (δ = {delta}, `method.density_diffusion`, Antuono et al. 2010), then \
-         also clip the tension of eq. 16 to zero (`method.negative_pressure = \"clip\"`), \
-         without and with α = {alpha}; the last of those rows replaces α by hourglass control \
-         (β = {beta}, `method.hourglass`), which vanishes for linear velocity fields. *ρ min / ρ₀*: the least fluid density at any output; \
-         with the tension clipped nothing resists the expansion of splashed particles, and it \
-         falls further. *Behind a wall (outputs)*: fluid particles behind a wall line at an output, after \
-         the clearance constraint; *behind a wall before correction*: the same counted every \
-         step before the constraint acts (particle × step), which the gate reads; *wall \
-         corrections*: moves by the clearance constraint, a safeguard not in the paper \
-         (`safeguards.wall_clearance`: a fluid particle closer than {clearance} dx to a wall \
-         line is put back there and its velocity into the wall removed), per particle and \
-         step; *fallback rows*: shape-function rows replaced by Shepard functions \
-         (`safeguards.shepard_fallback`), per point and step.\n\n\
+         densities from eq. 17, h = 1.3 dx, cubic spline, CFL {cfl}. **The runs use the \
+         recommended scheme** (`method.scheme = \"recommended\"`, what a scene gets when it \
+         names no stabiliser): hourglass control β = {beta}, particle shifting A = {shift} with \
+         its free-surface treatment, δ-SPH density diffusion δ = {delta}, no artificial \
+         viscosity, tension kept, and the wall clearance constraint off, so the walls hold \
+         the fluid on their own. The variant rows give the paper's scheme \
+         (`method.scheme = \"paper\"`), alone and with Monaghan's α = {alpha}, the latter also \
+         with the clearance constraint (`safeguards.wall_clearance`: a fluid particle closer \
+         than {clearance} dx to a wall line is put back there and its velocity into the wall \
+         removed; the configuration gated before), then the recommended scheme less each of \
+         its stabilisers, then other approximations and walls with the recommended \
+         stabilisers. *ρ min / ρ₀*: the least fluid density at any output. *Behind a wall \
+         (outputs)*: fluid particles behind a wall line at an output; *behind a wall before \
+         correction*: the same counted every step before any correction (particle × step), \
+         which the gate reads; *wall corrections*: moves by the clearance constraint, per \
+         particle and step; *fallback rows*: shape-function rows replaced by Shepard functions \
+         (`safeguards.shepard_fallback`: a singular row, or κ(M) > {kappa:e}), per point and \
+         step; *surface shifts*: particle-steps shifted tangentially only, at the free \
+         surface.\n\n\
          Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
          that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
          left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \
          shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−{SHIFT_SEARCH}, \
-         {SHIFT_SEARCH}] (step 0.001), gated at |ΔT| ≤ {SHIFT_LIMIT}; the clearance \
-         constraint's activity is gated at {CLEARANCE_ACTIVITY_LIMIT:e} moves per particle-step.\n\n\
+         {SHIFT_SEARCH}] (step 0.001), gated at |ΔT| ≤ {SHIFT_LIMIT}.\n\n\
          For scale (the issue's measurement of PySPH 1.0b2's classic WCSPH on its own dam break): \
          front RMS 13.7 % raw for T ≤ 2.5 (max 18.8 %), 2.5 % after ΔT = −0.255; height RMS \
          10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",
@@ -540,9 +544,11 @@ fn body(runs: &Runs) -> String {
         c0 = case.c0,
         c_min = fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
         cfl = galsph::scene::defaults::CFL,
-        alpha = case.alpha,
-        delta = DIFFUSION_DELTA,
-        beta = HOURGLASS_BETA,
+        alpha = STABILISER_ALPHA,
+        delta = case.stabilisers.delta,
+        beta = case.stabilisers.hourglass,
+        shift = case.stabilisers.shifting,
+        kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
         clearance = galsph::simulation::CLEARANCE,
     );
     body += &t.to_markdown();
@@ -569,14 +575,11 @@ fn plots(runs: &Runs) -> Vec<Plot> {
     }];
     for r in conv.iter().chain(variants) {
         let l = format!(
-            "{} {} {:?}, α = {}, δ = {}, β = {}, tension {}, a/dx = {}",
+            "{} {} {:?}, {}, a/dx = {}",
             r.case.approximation.name(),
             r.case.weighting.name(),
             r.case.walls,
-            r.case.alpha,
-            r.case.delta,
-            r.case.hourglass,
-            scene_name(&r.case.negative_pressure),
+            r.case.stabilisers.label(),
             r.case.resolution
         );
         fcurves.push(Curve {

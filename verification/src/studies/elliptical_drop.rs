@@ -2,6 +2,7 @@
 //! against the exact affine solution, over resolutions and approximation variants.
 
 use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
+use crate::cases::Stabilisers;
 use crate::report::{
     col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
     Plot, Series, XyPlot,
@@ -28,6 +29,11 @@ pub struct DropRun {
     pub momentum_drift: f64,
     /// (K + E)(t)/(K + E)(0) − 1: kinetic plus elastic energy, conserved without viscosity.
     pub energy_drift: f64,
+    /// max |L(t) − L(0)| / Σ M|x||v| over the outputs: angular momentum about the centre.
+    pub angular_drift: f64,
+    /// The worst and the largest 99th-percentile κ(M) of the rows over the outputs.
+    pub kappa_worst: f64,
+    pub kappa_p99: f64,
     /// (t, kinetic energy J/m) at every output.
     pub kinetic: Vec<(f64, f64)>,
     /// Particle positions at a few times, for the pictures (finest runs only).
@@ -39,16 +45,26 @@ pub struct DropRun {
 pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun {
     let mut kinetic = Vec::new();
     let mut pictures = Vec::new();
-    let mut drift: (f64, f64) = (0.0, 0.0);
-    // the initial positions, diagnostics and momentum scale, taken at the first output (t = 0)
-    let mut start: Option<(Vec<Vector<2>>, Diagnostics, f64)> = None;
+    let mut drift: (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let mut kappa: (f64, f64) = (0.0, 0.0);
+    // the initial positions, diagnostics and momentum scales (linear, angular), taken at the
+    // first output (t = 0)
+    let mut start: Option<(Vec<Vector<2>>, Diagnostics, f64, f64)> = None;
     let (run, sim) = run_case(
         || case.build(end_time),
         &schedule(end_time, 20, None),
         |s| {
-            let (_, d0, p_scale) = start.get_or_insert_with(|| {
+            let (_, d0, p_scale, l_scale) = start.get_or_insert_with(|| {
                 let p_scale = (0..s.n_fluid).map(|i| s.mass[i] * s.vel[i].norm()).sum();
-                (s.pos[..s.n_fluid].to_vec(), s.diagnostics(), p_scale)
+                let l_scale = (0..s.n_fluid)
+                    .map(|i| s.mass[i] * s.pos[i].norm() * s.vel[i].norm())
+                    .sum();
+                (
+                    s.pos[..s.n_fluid].to_vec(),
+                    s.diagnostics(),
+                    p_scale,
+                    l_scale,
+                )
             });
             let d = s.diagnostics();
             kinetic.push((d.time, d.kinetic));
@@ -57,6 +73,10 @@ pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun 
             .sqrt();
             drift.0 = drift.0.max(dp / *p_scale);
             drift.1 = (d.kinetic + d.elastic) / (d0.kinetic + d0.elastic) - 1.0;
+            drift.2 = drift
+                .2
+                .max((d.angular_momentum - d0.angular_momentum).abs() / *l_scale);
+            kappa = (kappa.0.max(d.kappa_worst), kappa.1.max(d.kappa_p99));
             let frame = kinetic.len() - 1;
             if keep_pictures && frame % 10 == 0 {
                 pictures.push((d.time, s.pos[..s.n_fluid].to_vec()));
@@ -70,6 +90,9 @@ pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun 
         run,
         momentum_drift: drift.0,
         energy_drift: drift.1,
+        angular_drift: drift.2,
+        kappa_worst: kappa.0,
+        kappa_p99: kappa.1,
         kinetic,
         pictures,
     }
@@ -105,19 +128,19 @@ impl Config {
                 dxs: vec![0.05, 0.025],
                 variants: vec![(MlsLinear, Volume)],
                 masses: vec![],
-                probe_end_time: 0.0,
+                probe_end_time: PROBE_END_TIME,
             },
             Level::Default => Self {
                 dxs: vec![0.1, 0.05, 0.025, 0.0125],
                 variants: all.clone(),
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
-                probe_end_time: 0.02,
+                probe_end_time: PROBE_END_TIME,
             },
             Level::Full => Self {
                 dxs: vec![0.1, 0.05, 0.025, 0.0125, 0.00625],
                 variants: all,
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
-                probe_end_time: 0.02,
+                probe_end_time: PROBE_END_TIME,
             },
         }
     }
@@ -135,6 +158,9 @@ pub struct Runs {
 
 /// The spacing of the gated runs and the stability probe (m).
 pub const PROBE_DX: f64 = 0.025;
+/// The end of the stability probe (s): b = 3.679 m, where neighbours along the stretched axis
+/// would be 3.7 dx apart if they kept their lattice order.
+pub const PROBE_END_TIME: f64 = 0.02;
 
 fn describe(r: &DropRun) -> String {
     match &r.run.failure {
@@ -171,6 +197,19 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             }
         }
     }
+    // the paper's scheme beside the recommended one, linear MLS W_V from p = 0
+    for &dx in &cfg.dxs {
+        let case = DropCase {
+            stabilisers: Stabilisers::paper(),
+            ..DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume)
+        };
+        let r = run_drop(&case, END_TIME, false);
+        progress(&format!(
+            "mls_linear W_V, paper's scheme, dx = {dx}: {}",
+            describe(&r)
+        ));
+        out.push(r);
+    }
     for &mass in &cfg.masses {
         for &dx in &cfg.dxs {
             let mut case = DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume);
@@ -198,14 +237,16 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
 }
 
 fn is_primary(r: &DropRun) -> bool {
-    r.case.approximation == ApproxKind::MlsLinear
+    r.case.stabilisers == Stabilisers::recommended()
+        && r.case.approximation == ApproxKind::MlsLinear
         && r.case.weighting == WeightingKind::Volume
         && r.case.mass == MassTreatment::Lumped
         && !r.case.exact_initial_pressure
 }
 
-/// The gates: linear MLS (W_V, p₀ = 0).
-pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
+/// The gates: linear MLS (W_V, p₀ = 0), the recommended stabilisers; the probe's, when the
+/// level has one.
+pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
     let primary: Vec<&DropRun> = runs.iter().filter(|r| is_primary(r)).collect();
     let at = |dx: f64| primary.iter().find(|r| (r.case.dx - dx).abs() < 1e-12);
     let metric = |dx: f64, f: &dyn Fn(&DropMetrics) -> f64| {
@@ -217,7 +258,7 @@ pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
             .filter(|r| r.case.dx <= PROBE_DX + 1e-12)
             .map(|r| r.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments)),
     );
-    vec![
+    let mut g = vec![
         Gate::at_most(
             "mls_linear W_V: semi-major axis b from the second moments, relative error at t = 0.0076 s, worst over dx ≤ 0.025 m",
             worst_fine,
@@ -238,12 +279,32 @@ pub fn gates(runs: &[DropRun]) -> Vec<Gate> {
             at(PROBE_DX).map_or(f64::NAN, |r| if r.run.completed() { r.momentum_drift } else { f64::NAN }),
             1e-12,
         ),
-    ]
+    ];
+    if let Some(p) = probe {
+        let done = |f: &dyn Fn(&DropRun) -> f64| if p.run.completed() { f(p) } else { f64::NAN };
+        g.push(Gate::at_most(
+            format!(
+                "mls_linear W_V, dx = 0.025 m, to t = {} s: b from the second moments, relative error",
+                p.run.end_time
+            ),
+            done(&|p| p.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments)),
+            2e-3,
+        ));
+        g.push(Gate::at_most(
+            format!(
+                "mls_linear W_V, dx = 0.025 m, to t = {} s: momentum drift |ΔP| / Σ M|v|",
+                p.run.end_time
+            ),
+            done(&|p| p.momentum_drift),
+            1e-12,
+        ));
+    }
+    g
 }
 
 fn label(r: &DropRun) -> String {
     format!(
-        "{} {}{}{}",
+        "{} {}{}{}{}",
         r.case.approximation.name(),
         r.case.weighting.name(),
         match r.case.mass {
@@ -254,6 +315,11 @@ fn label(r: &DropRun) -> String {
             " (exact p0)"
         } else {
             ""
+        },
+        if r.case.stabilisers == Stabilisers::recommended() {
+            String::new()
+        } else {
+            format!(" ({})", r.case.stabilisers.label())
         }
     )
 }
@@ -283,6 +349,9 @@ fn run_columns() -> Vec<Column<DropRun>> {
         }),
         col("momentum drift", |r| fmt_num(r.momentum_drift)),
         col("(K+E) drift", |r| fmt_num(r.energy_drift)),
+        col("angular momentum drift", |r| fmt_num(r.angular_drift)),
+        col("κ(M) worst", |r| fmt_num(r.kappa_worst)),
+        col("κ(M) p99", |r| fmt_num(r.kappa_p99)),
         col("fallback rows", |r| {
             r.run.counters.fallback_rows.to_string()
         }),
@@ -314,7 +383,7 @@ impl Study for EllipticalDrop {
     }
 
     fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
-        gates(&runs.runs)
+        gates(&runs.runs, runs.probe.as_ref())
     }
 
     fn body(cfg: &Config, runs: &Runs) -> String {
@@ -442,7 +511,10 @@ fn body(cfg: &Config, all: &Runs) -> String {
     body += &format!(
         "## Setup\n\nR = {r} m, A₀ = {a0} s⁻¹, ρ₀ = {rho0} kg/m³, c₀ = {c0} m/s, inviscid \
         (μ = 0), no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, \
-        h = {hdx} dx (1.6 dx for quadratic MLS), cubic spline, CFL {cfl}. The initial pressure \
+        h = {hdx} dx (1.6 dx for quadratic MLS), cubic spline, CFL {cfl}. **The runs use the \
+        recommended scheme** (hourglass control β = {beta}, particle shifting A = {shift} with \
+        its free-surface treatment, density diffusion δ = {delta}, no artificial viscosity); \
+        the rows marked *(paper)* use the paper's scheme without any stabiliser. The initial pressure \
         is zero (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait \
         density of that pressure and masses ρ dx². The exact solution is integrated by RK4 \
         (20 000 steps; a·b = R² holds to 1e-12, b({END_TIME} s) = {b_end:.4} m as Monaghan \
@@ -465,15 +537,34 @@ fn body(cfg: &Config, all: &Runs) -> String {
         hdx = case.h_over_dx,
         cfl = galsph::scene::defaults::CFL,
         short = 100.0 * 0.5 * PROBE_DX / case.radius,
+        beta = case.stabilisers.hourglass,
+        shift = case.stabilisers.shifting,
+        delta = case.stabilisers.delta,
     );
     if let Some(p) = probe {
         body += &format!(
             "## Stability beyond t = 0.0076 s\n\nThe linear-MLS (W_V) run at dx = 0.025 m continued \
-             to t = {} s: {}.\n\n",
+             to t = {} s, where b = {:.3} m and neighbours along the stretched axis would be \
+             {:.1} dx apart if they kept their lattice order: {}.\n\n",
             cfg.probe_end_time,
-            match &p.run.failure {
-                None => "it stayed stable to the end".to_string(),
-                Some(f) => format!("it stopped — {f}"),
+            exact_axes(case.radius, case.a0, cfg.probe_end_time, 20_000).1,
+            exact_axes(case.radius, case.a0, cfg.probe_end_time, 20_000).1 / case.radius,
+            match (&p.run.failure, &p.metrics) {
+                (None, Some(m)) => format!(
+                    "it stayed stable to the end, with b from the second moments off by {}, \
+                     momentum drift {}, angular momentum drift {}, kinetic + elastic energy \
+                     drift {}, κ(M) worst {} and 99th percentile {} over the outputs, {} \
+                     fallback rows",
+                    fmt_num(m.rel_err_b_moments),
+                    fmt_num(p.momentum_drift),
+                    fmt_num(p.angular_drift),
+                    fmt_num(p.energy_drift),
+                    fmt_num(p.kappa_worst),
+                    fmt_num(p.kappa_p99),
+                    p.run.counters.fallback_rows
+                ),
+                (Some(f), _) => format!("it stopped — {f}"),
+                (None, None) => "no metrics".to_string(),
             }
         );
     }

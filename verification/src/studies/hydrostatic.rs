@@ -3,7 +3,7 @@
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
-use crate::cases::{DIFFUSION_DELTA, HOURGLASS_BETA};
+use crate::cases::{Stabilisers, STABILISER_ALPHA};
 use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
     LogLogPlot, Plot, Series, XyPlot,
@@ -32,8 +32,9 @@ pub struct ColumnRun {
     /// quarter: above 1 means growing. Means over many sloshing periods, so unlike the log fit
     /// of the instantaneous energy it is not swayed by where the oscillation's minima fall.
     pub kinetic_quarter_ratio: f64,
-    /// (KE/(M g H), |Δ surface drift| / H) at the end of every [`DRIFT_WINDOW`] steps.
-    pub drift_per_window: Vec<(f64, f64)>,
+    /// (KE/(M g H), |Δ surface drift| / H, |Δ mass| / M) at the end of every [`DRIFT_WINDOW`]
+    /// steps.
+    pub drift_per_window: Vec<(f64, f64, f64)>,
     /// (z, p_simulated) of the fluid particles at the end, for plots.
     #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
@@ -46,9 +47,11 @@ pub struct ColumnRun {
 pub const DRIFT_WINDOW: u64 = 10_000;
 
 /// The long run's state at the end of every [`DRIFT_WINDOW`] steps: (KE/(M g H), the change of
-/// the surface drift over the window / H) per window, from the outputs (the last output at or
-/// before each window's end; the run's start for the first).
-pub fn drift_per_window(history: &[ColumnMetrics]) -> Vec<(f64, f64)> {
+/// the surface drift over the window / H, the change of the fluid mass over the window / M)
+/// per window, from the outputs (the last output at or before each window's end; the run's
+/// start for the first). The mass is the sum of fixed particle masses: its change is zero by
+/// construction, shown as a check of the bookkeeping, not gated.
+pub fn drift_per_window(history: &[ColumnMetrics]) -> Vec<(f64, f64, f64)> {
     let Some(last) = history.last() else {
         return Vec::new();
     };
@@ -59,6 +62,7 @@ pub fn drift_per_window(history: &[ColumnMetrics]) -> Vec<(f64, f64)> {
             Some((
                 b.kinetic_per_mass_over_gh,
                 (b.surface_drift - a.surface_drift).abs(),
+                (b.mass - a.mass).abs() / a.mass,
             ))
         })
         .collect()
@@ -88,7 +92,7 @@ fn kinetic_growth_rate(history: &[ColumnMetrics], t_end: f64) -> f64 {
     sxy / sxx
 }
 
-/// Mean KE over the last quarter of the run over its mean over the third quarter.
+/// Mean KE over the last quarter of [0, t_end] over its mean over the third quarter.
 fn kinetic_quarter_ratio(history: &[ColumnMetrics], t_end: f64) -> f64 {
     let mean_ke = |a: f64, b: f64| {
         let w: Vec<f64> = history
@@ -152,6 +156,8 @@ pub struct Config {
     /// H/dx and step count of the long run.
     pub long_resolution: usize,
     pub long_steps: u64,
+    /// The time at which the long run's state is gated against the profile (s).
+    pub long_gate_time: f64,
 }
 
 impl Config {
@@ -162,22 +168,29 @@ impl Config {
                 end_time: 0.5,
                 long_resolution: 40,
                 long_steps: 0,
+                long_gate_time: LONG_GATE_TIME,
             },
             Level::Default => Self {
                 resolutions: vec![20, 40, 80],
                 end_time: 1.0,
                 long_resolution: 40,
-                long_steps: 50_000,
+                long_steps: 200_000,
+                long_gate_time: LONG_GATE_TIME,
             },
             Level::Full => Self {
                 resolutions: vec![20, 40, 80, 160],
                 end_time: 1.0,
                 long_resolution: 40,
-                long_steps: 50_000,
+                long_steps: 200_000,
+                long_gate_time: LONG_GATE_TIME,
             },
         }
     }
 }
+
+/// The long run passes t = 10 s (at step ≈ 48 000 of its 200 000 at H/dx = 40), where its
+/// state is gated: pressure error, kinetic energy and its trend over [0, 10 s].
+pub const LONG_GATE_TIME: f64 = 10.0;
 
 /// The study's runs.
 #[derive(Clone, Debug, Serialize)]
@@ -199,11 +212,9 @@ pub const VARIANT_RESOLUTION: usize = 40;
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let report = |r: &ColumnRun, what: &str| {
         progress(&format!(
-            "{what} H/dx = {} α = {} δ = {} β = {} {} {} {:?}: {} steps, {}",
+            "{what} H/dx = {} {} {} {} {:?}: {} steps, {}",
             r.case.resolution,
-            r.case.alpha,
-            r.case.delta,
-            r.case.hourglass,
+            r.case.stabilisers.label(),
             r.case.approximation.name(),
             r.case.kernel.name(),
             r.case.walls,
@@ -230,26 +241,37 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         .map(|&res| run(&primary(res), "convergence"))
         .collect();
     let base = primary(VARIANT_RESOLUTION);
-    // the paper's scheme, without the stabiliser, then with δ-SPH density diffusion instead
-    let mut variants = vec![
-        run(&ColumnCase { alpha: 0.0, ..base }, "variant (paper, α = 0)"),
+    // the paper's scheme, alone and with the former configuration's α (with and without the
+    // clearance constraint), and the recommended scheme less each of its stabilisers
+    let rec = Stabilisers::recommended();
+    let mut variants: Vec<ColumnRun> = [
+        Stabilisers::paper(),
+        Stabilisers {
+            alpha: STABILISER_ALPHA,
+            ..Stabilisers::paper()
+        },
+        Stabilisers::former(),
+        Stabilisers {
+            hourglass: 0.0,
+            ..rec
+        },
+        Stabilisers {
+            shifting: 0.0,
+            ..rec
+        },
+        Stabilisers { delta: 0.0, ..rec },
+    ]
+    .into_iter()
+    .map(|stabilisers| {
         run(
             &ColumnCase {
-                alpha: 0.0,
-                delta: DIFFUSION_DELTA,
+                stabilisers,
                 ..base
             },
-            "variant (α = 0, δ-SPH)",
-        ),
-        run(
-            &ColumnCase {
-                alpha: 0.0,
-                hourglass: HOURGLASS_BETA,
-                ..base
-            },
-            "variant (α = 0, hourglass control)",
-        ),
-    ];
+            "variant",
+        )
+    })
+    .collect();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
@@ -282,8 +304,21 @@ fn last(r: &ColumnRun) -> ColumnMetrics {
     r.history.last().copied().unwrap_or_default()
 }
 
-/// Gates: dummy walls, linear MLS, α = [`crate::cases::STABILISER_ALPHA`].
-pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
+/// The long run's history up to `t` (s), and its state there (NaN metrics if it did not get
+/// there).
+fn history_to(l: &ColumnRun, t: f64) -> (Vec<ColumnMetrics>, Option<ColumnMetrics>) {
+    let upto: Vec<ColumnMetrics> = l
+        .history
+        .iter()
+        .copied()
+        .filter(|m| m.time <= t * (1.0 + 1e-9))
+        .collect();
+    let at = upto.last().copied().filter(|m| m.time >= t * (1.0 - 1e-9));
+    (upto, at)
+}
+
+/// Gates: dummy walls, linear MLS, the recommended stabilisers, the wall clearance off.
+pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>, gate_time: f64) -> Vec<Gate> {
     let at = |res: usize| conv.iter().find(|r| r.case.resolution == res);
     let ok = |r: &ColumnRun| r.run.completed();
     let l2_40 = at(40)
@@ -319,12 +354,6 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
             over_runs(|r| r.run.counters.penetrations as f64),
             0.0,
         ),
-        // a column at rest never comes near its walls: the constraint must not act at all
-        Gate::at_most(
-            "dummy walls, mls_linear: wall clearance moves per particle-step, all resolutions",
-            over_runs(|r| r.run.wall_corrections_per_particle_step()),
-            0.0,
-        ),
         Gate::at_most(
             "dummy walls, mls_linear: Shepard fallback rows, all resolutions",
             over_runs(|r| r.run.counters.fallback_rows as f64),
@@ -335,20 +364,49 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>) -> Vec<Gate> {
         let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
             l.drift_per_window.clone()
         } else {
-            vec![(f64::NAN, f64::NAN)]
+            vec![(f64::NAN, f64::NAN, f64::NAN)]
         };
-        // the short runs' figure for the kinetic energy; a quarter of a particle spacing for
-        // the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
-        let quarter_dx = 0.25 / l.case.resolution as f64;
+        let (upto, at) = history_to(l, gate_time);
+        let at_gate = |f: fn(&ColumnMetrics) -> f64| at.as_ref().map_or(f64::NAN, f);
+        let res = l.case.resolution;
         g.push(Gate::at_most(
-            "long run (H/dx = 40): kinetic energy per unit mass / (g·H) at the end of every \
-             10 000 steps, worst",
-            worst(windows.iter().map(|w| w.0)),
-            1e-4,
+            format!("long run (H/dx = {res}): relative L2 pressure error at t = {gate_time} s"),
+            at_gate(|m| m.l2_pressure),
+            0.005,
         ));
         g.push(Gate::at_most(
-            "long run (H/dx = 40): change of the surface height over every 10 000 steps / H, \
-             worst (limit dx/4)",
+            format!("long run (H/dx = {res}): KE/(M g H) at t = {gate_time} s"),
+            at_gate(|m| m.kinetic_per_mass_over_gh),
+            1e-6,
+        ));
+        g.push(Gate::at_most(
+            format!(
+                "long run: kinetic energy does not grow up to t = {gate_time} s (mean over \
+                 [{}, {gate_time}] s / mean over [{}, {}] s)",
+                0.75 * gate_time,
+                0.5 * gate_time,
+                0.75 * gate_time
+            ),
+            if at.is_some() {
+                kinetic_quarter_ratio(&upto, gate_time)
+            } else {
+                f64::NAN
+            },
+            1.0,
+        ));
+        // the same figure as at 10 s for the kinetic energy; a quarter of a particle spacing
+        // for the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
+        let quarter_dx = 0.25 / res as f64;
+        g.push(Gate::at_most(
+            format!("long run (H/dx = {res}): KE/(M g H) at the end of every 10 000 steps, worst"),
+            worst(windows.iter().map(|w| w.0)),
+            1e-6,
+        ));
+        g.push(Gate::at_most(
+            format!(
+                "long run (H/dx = {res}): change of the surface height over every 10 000 steps \
+                 / H, worst (limit dx/4)"
+            ),
             worst(windows.iter().map(|w| w.1)),
             quarter_dx,
         ));
@@ -373,9 +431,7 @@ fn run_columns() -> Vec<Column<ColumnRun>> {
         col("approximation", |r| r.case.approximation.name().into()),
         col("kernel", |r| r.case.kernel.name().into()),
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
-        col("α", |r| r.case.alpha.to_string()),
-        col("δ", |r| r.case.delta.to_string()),
-        col("β", |r| r.case.hourglass.to_string()),
+        col("stabilisers", |r| r.case.stabilisers.label()),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
         col("t end (s)", |r| format!("{:.3}", r.run.end_time)),
@@ -507,8 +563,12 @@ impl Study for Hydrostatic {
         run_all(cfg, progress)
     }
 
-    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
-        gates(&runs.convergence, runs.long_run.as_ref())
+    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(
+            &runs.convergence,
+            runs.long_run.as_ref(),
+            cfg.long_gate_time,
+        )
     }
 
     fn body(cfg: &Config, runs: &Runs) -> String {
@@ -533,27 +593,28 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         "## Setup\n\nH = {depth} m of water in an open tank {width} m wide (walls to {top} m), \
          ρ₀ = {rho0} kg/m³, g = {g} m/s², Tait γ = {gamma}, c₀ = {c0} m/s (10√(gH)), inviscid, \
          free-slip walls, densities from eq. 17, at rest, gravity on from t = 0; h = {hdx} dx \
-         (cubic spline, Wendland C2), CFL {cfl}. **The runs use Monaghan's artificial viscosity \
-         α = {alpha}** (a stabiliser the paper does not use; `method.artificial_viscosity`): the \
-         paper's scheme, α = 0 (first variant row), grows particle-scale velocity modes from the \
-         free surface after about a second, earlier at finer resolution; the Galerkin operators \
-         with nodal integration do not see those modes, so only a pair term damps them. The \
-         second variant row replaces it by δ-SPH density diffusion (δ = {delta}, \
-         `method.density_diffusion`, Antuono et al. 2010), which damps the density noise \
-         instead; the third by hourglass control (β = {beta}, `method.hourglass`, after \
-         Ganzenmüller 2015), Monaghan's pair term on the part of each pair's relative velocity \
-         that the nodal velocity gradients do not explain, which vanishes for linear velocity \
-         fields. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
-         *interior* excludes particles within 2h of the walls and the surface. *Behind a wall (outputs)*: the most \
-         fluid particles behind a wall line at an output, after the clearance constraint; \
-         *behind a wall before correction*: the same counted every step before the constraint \
-         acts (particle × step), which the gate reads; *wall corrections*: moves by the \
-         clearance constraint, a safeguard not in the paper (`safeguards.wall_clearance`: a \
+         (cubic spline, Wendland C2), CFL {cfl}. **The runs use the recommended scheme** (what a \
+         scene gets when it names no stabiliser): hourglass control β = {beta} (Monaghan's pair \
+         term on the part of each pair's relative velocity that the nodal velocity gradients \
+         do not explain, after Ganzenmüller 2015), particle shifting A = {shift} with its \
+         free-surface treatment, δ-SPH density diffusion δ = {delta} (Antuono et al. 2010), no \
+         artificial viscosity, tension kept, and the wall clearance constraint off. The \
+         variant rows give the paper's scheme (`method.scheme = \"paper\"`), which grows \
+         particle-scale velocity modes from the free surface after about a second (the \
+         Galerkin operators with nodal integration do not see those modes), alone and with \
+         Monaghan's α = {alpha}, the latter also with the clearance constraint (the \
+         configuration gated before), then the recommended scheme less each of its \
+         stabilisers, then other approximations, kernels and walls with the recommended \
+         stabilisers.         fields. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
+         *interior* excludes particles within 2h of the walls and the surface. *Behind a wall \
+         (outputs)*: the most fluid particles behind a wall line at an output; *behind a wall \
+         before correction*: the same counted every step before any correction (particle × \
+         step), which the gate reads; *wall corrections*: moves by the clearance constraint, a \
+         safeguard not in the paper (`safeguards.wall_clearance`, off unless a row says so: a \
          fluid particle that comes closer than {clearance} dx to a wall line is put back there \
-         and its velocity into the wall removed), counted per particle and step, so the \
-         penetration gate is read together with it; *fallback rows*: shape-function rows with \
-         a singular moment matrix replaced by Shepard functions (`safeguards.shepard_fallback`), \
-         per point and step.\n\n",
+         and its velocity into the wall removed), per particle and step; *fallback rows*: \
+         shape-function rows with a singular moment matrix, or κ(M) > {kappa:e}, replaced by \
+         Shepard functions (`safeguards.shepard_fallback`), per point and step.\n\n",
         depth = case.depth,
         width = case.width,
         top = 1.5 * case.depth,
@@ -563,9 +624,11 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         c0 = fmt_num(case.c0),
         hdx = crate::cases::h_over_dx(case.kernel),
         cfl = galsph::scene::defaults::CFL,
-        alpha = case.alpha,
-        delta = DIFFUSION_DELTA,
-        beta = HOURGLASS_BETA,
+        alpha = STABILISER_ALPHA,
+        delta = case.stabilisers.delta,
+        beta = case.stabilisers.hourglass,
+        shift = case.stabilisers.shifting,
+        kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
         clearance = galsph::simulation::CLEARANCE,
     );
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
@@ -599,7 +662,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
             "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; {}. Kinetic energy \
              over the second half: mean over the last quarter / mean over the third quarter \
              {} (the gate), least-squares growth rate of log KE {} 1/s (swayed by where the \
-             sloshing minima fall; sampled every 0.05 s).\n",
+             sloshing minima fall; sampled every 0.05 s). At t = {} s: {}.\n",
             l.case.resolution,
             cfg.long_steps,
             l.run.steps,
@@ -610,24 +673,34 @@ fn body(cfg: &Config, runs: &Runs) -> String {
                 .map_or("completed".into(), |f| format!("stopped: {f}")),
             fmt_num(l.kinetic_quarter_ratio),
             fmt_num(l.kinetic_growth_rate),
+            cfg.long_gate_time,
+            match history_to(l, cfg.long_gate_time).1 {
+                Some(m) => format!(
+                    "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
+                    fmt_num(m.l2_pressure),
+                    fmt_num(m.kinetic_per_mass_over_gh),
+                    fmt_num(m.surface_drift)
+                ),
+                None => "not reached".into(),
+            },
         );
-        let windows: Vec<(usize, (f64, f64))> =
-            l.drift_per_window.iter().copied().enumerate().collect();
+        type Window = (usize, (f64, f64, f64));
+        let windows: Vec<Window> = l.drift_per_window.iter().copied().enumerate().collect();
         let cols = [
-            col("steps", |w: &(usize, (f64, f64))| {
+            col("steps", |w: &Window| {
                 format!(
                     "{} … {}",
                     w.0 as u64 * DRIFT_WINDOW,
                     (w.0 as u64 + 1) * DRIFT_WINDOW
                 )
             }),
-            col("KE/(M g H) at the end", |w: &(usize, (f64, f64))| {
-                fmt_num(w.1 .0)
+            col("KE/(M g H) at the end", |w: &Window| fmt_num(w.1 .0)),
+            col("|Δ surface| / H over the window", |w: &Window| {
+                fmt_num(w.1 .1)
             }),
-            col(
-                "|Δ surface| / H over the window",
-                |w: &(usize, (f64, f64))| fmt_num(w.1 .1),
-            ),
+            col("|Δ mass| / M over the window", |w: &Window| {
+                fmt_num(w.1 .2)
+            }),
         ];
         body += "\nPer 10 000 steps (the gates):\n\n";
         body += &table_of(&cols, &windows).to_markdown();

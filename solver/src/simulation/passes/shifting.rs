@@ -4,10 +4,12 @@
 //! the gradients at x^k of this step's shape functions (Lind et al. 2012; ∇ρ^k for ∇ρ^{k+1},
 //! a difference of O(Δt) in a correction of O(δr)).
 //!
-//! The velocity corrections would change the momentum by Σ_i M_i L_i δr_i; their mass-weighted
-//! mean is taken off, so that the shift conserves linear momentum exactly (tested) while a
-//! linear field is still carried exactly up to that mean (zero for a symmetric flow). Angular
-//! momentum and energy are not conserved by the shift; the diagnostics show their drift. On the
+//! The velocity corrections would change the momentum by Σ_i M_i L_i δr_i, and the moves and
+//! corrections together the angular momentum: the mass-weighted mean of the corrections is
+//! taken off, then the rigid rotation that carries the change of angular momentum, so that the
+//! shift conserves both exactly (tested), while a linear field is still carried exactly up to
+//! those two global terms (zero for a symmetric flow). Energy is not conserved by the shift;
+//! the diagnostics show its drift. On the
 //! elliptical drop at dx = 0.025 m to t = 0.0076 s, the Taylor correction of the velocity takes
 //! the error of b from 1.4e-3 to 8e-4; without it the energy falls by 4e-4, with it it rises
 //! by 3e-3 (the shift moves fixed masses into the sparse, faster parts of the flow).
@@ -62,26 +64,15 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
     shift.resize(nf, Shift::default());
     let counts = pass(sim, scale, &mut shift);
     // the velocity corrections L_i δr_i, less their mass-weighted mean: the shift rearranges
-    // the particles within the fluid and must not create momentum (summed in fixed blocks, so
-    // the mean has the same bits for any thread count)
+    // the particles within the fluid and must not create momentum
     let (vel_grad, mass) = (&sim.vel_grad, &sim.mass[..nf]);
-    let block_sums: Vec<(V2, f64)> = shift
-        .par_chunks(ROW_BLOCK)
-        .zip(vel_grad.par_chunks(ROW_BLOCK))
-        .zip(mass.par_chunks(ROW_BLOCK))
-        .map(|((d, l), m)| {
-            d.iter()
-                .zip(l)
-                .zip(m)
-                .fold((V2::zeros(), 0.0), |(p, sm), ((s, l), m)| {
-                    (p + carried(s, l) * *m, sm + m)
-                })
-        })
-        .collect();
-    let (p, total) = block_sums
-        .iter()
-        .fold((V2::zeros(), 0.0), |(p, m), (bp, bm)| (p + bp, m + bm));
-    let mean = p / total;
+    let [px, py, total] = fixed_sum(nf, |i| {
+        let c = carried(&shift[i], &vel_grad[i]) * mass[i];
+        [c.x, c.y, mass[i]]
+    });
+    let mean = V2::new(px, py) / total;
+    let angular = |pos: &[V2], vel: &[V2]| fixed_sum(nf, |i| [mass[i] * pos[i].perp(&vel[i])])[0];
+    let before = angular(&sim.pos, &sim.vel);
     sim.pos[..nf]
         .par_iter_mut()
         .zip(&mut sim.rho[..nf])
@@ -96,10 +87,51 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
             }
             *v += carried(s, l) - mean;
         });
+    // nor angular momentum: the change the moves and corrections made, ΔL, is taken off by
+    // the rigid rotation ω ẑ × (x − x̄) with ω = ΔL / Σ M |x − x̄|², which leaves the linear
+    // momentum as it is
+    let pos = &sim.pos;
+    let [mx, my] = fixed_sum(nf, |i| [mass[i] * pos[i].x, mass[i] * pos[i].y]);
+    let centre = V2::new(mx, my) / total;
+    let [inertia] = fixed_sum(nf, |i| [mass[i] * (pos[i] - centre).norm_squared()]);
+    let omega = (angular(pos, &sim.vel) - before) / inertia;
+    if omega != 0.0 && inertia > 0.0 {
+        sim.vel[..nf]
+            .par_iter_mut()
+            .zip(&pos[..nf])
+            .with_min_len(ROW_BLOCK)
+            .for_each(|(v, x)| {
+                let r = x - centre;
+                *v -= V2::new(-r.y, r.x) * omega;
+            });
+    }
     sim.shift = shift;
     sim.counts.shift_surface += counts.surface;
     sim.counts.shift_isolated += counts.isolated;
     sim.counts.shift_capped += counts.capped;
+}
+
+/// Σ_{i < n} f(i), summed in fixed blocks of [`ROW_BLOCK`] and then in block order, so that it
+/// has the same bits for any thread count.
+fn fixed_sum<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
+    let blocks: Vec<[f64; K]> = (0..n.div_ceil(ROW_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let mut sum = [0.0; K];
+            for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(n) {
+                for (s, v) in sum.iter_mut().zip(f(i)) {
+                    *s += v;
+                }
+            }
+            sum
+        })
+        .collect();
+    blocks.iter().fold([0.0; K], |mut acc, b| {
+        for (a, v) in acc.iter_mut().zip(b) {
+            *a += v;
+        }
+        acc
+    })
 }
 
 /// The Taylor correction L_i δr_i of a particle's velocity, none at a free surface.
