@@ -1,7 +1,7 @@
-//! The dam-break study at its quick level (a/dx = 10, 20, 40 to τ = 2.4, stabilised with
-//! α = 0.1): every gate of the study is evaluated (none is NaN), its verdicts are pinned, and
-//! the run that the gates judge completes with the wall treatment holding the fluid before
-//! any correction. The full verdict, with variants and a/dx = 80, is `galsph report dam_break`
+//! The dam-break study at its quick level (a/dx = 10, 20, 40 to τ = 2.4, the recommended
+//! scheme, the wall clearance constraint off): every gate of the study is evaluated (none is
+//! NaN), its verdicts are pinned, and the runs complete with the wall treatment holding the
+//! fluid on its own, counted every step. The full verdict, with variants and a/dx = 80, is `galsph report dam_break`
 //! (reports/dam_break/README.md).
 
 use galsph_verify::report::{verdicts, Level};
@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 fn dam_break_gates_are_evaluated_at_the_quick_level_and_their_verdicts_are_pinned() {
     let cfg = Config::for_level(Level::Quick);
     let runs = run_all(&cfg, &|_| {});
-    let g = gates(&runs.convergence);
+    let g = gates(&runs.convergence, cfg.tau_end);
     for gate in &g {
         assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
     }

@@ -1,6 +1,7 @@
-//! The elliptical-drop study at its quick resolutions: the gates (linear MLS, W_V, dx = 0.025 m)
-//! must pass and their verdicts are pinned; the step counts lie within what the Courant limit
-//! allows.
+//! The elliptical-drop study at its quick resolutions, with the recommended scheme: the gates
+//! (linear MLS, W_V, dx = 0.025 m, to t = 0.0076 s and, for the stability probe, to
+//! t = 0.02 s) must pass and their verdicts are pinned; the step counts lie within what the
+//! Courant limit allows. The paper's scheme runs beside it to t = 0.0076 s.
 
 use galsph_verify::cases::elliptical_drop::exact_axes;
 use galsph_verify::report::{failing_gates, verdicts, Level};
@@ -9,8 +10,10 @@ use std::collections::BTreeMap;
 
 #[test]
 fn elliptical_drop_gates_pass_and_verdicts_are_stable() {
-    let runs = run_all(&Config::for_level(Level::Quick), &|_| {}).runs;
-    let g = gates(&runs);
+    let all = run_all(&Config::for_level(Level::Quick), &|_| {});
+    let (runs, probe) = (all.runs, all.probe);
+    assert!(probe.is_some(), "the quick level has the stability probe");
+    let g = gates(&runs, probe.as_ref());
     let failing = failing_gates(&g);
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     let mut particles = BTreeMap::new();

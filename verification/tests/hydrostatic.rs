@@ -3,8 +3,8 @@
 //! of the study) that long, and a rounded summary is pinned; between the paper's particle walls
 //! it must at least hold.
 //!
-//! The runs use the study's stabilised configuration (Monaghan's artificial viscosity α = 0.1).
-//! The full verdict — to 1 s at H/dx = 20, 40, 80 and a 50 000-step long run, beside the
+//! The runs use the recommended scheme with the wall clearance constraint off. The full verdict
+//! — to 1 s at H/dx = 20, 40, 80 and a 200 000-step long run gated at t = 10 s, beside the
 //! paper's unstabilised scheme — is `galsph report hydrostatic` (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;
@@ -31,7 +31,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
             run_column(&case, cfg.end_time, None, 10)
         })
         .collect();
-    let g = gates(&conv, None);
+    let g = gates(&conv, None, cfg.long_gate_time);
     let failing = failing_gates(&g);
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     for r in &conv {

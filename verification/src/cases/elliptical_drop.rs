@@ -145,16 +145,21 @@ pub struct DropMetrics {
     pub rel_err_b_moments: f64,
     pub rel_err_b_extreme: f64,
     pub rel_err_a_moments: f64,
-    /// rms and max distance of the particles from their exact positions, in units of dx.
+    /// rms and max distance of the particles from their exact positions, in units of dx (a
+    /// Lagrangian measure: with particle shifting the particles are not material points, and
+    /// this measures the shift as much as the flow).
     pub rms_position_error_dx: f64,
     pub max_position_error_dx: f64,
+    /// rms of |v_i − v(x_i)| over A₀R, with the exact velocity field v(x) = (−A x, A y) at the
+    /// particles' positions (an Eulerian measure, valid with or without shifting).
+    pub rms_velocity_error: f64,
 }
 
 /// Measures `sim` (positions `pos`) against the exact flow of the initial positions `x0`.
 pub fn measure(case: &DropCase, x0: &[Vector<2>], sim: &Simulation) -> DropMetrics {
     let n = sim.n_fluid;
     let pos = &sim.pos[..n];
-    let (a, b, _) = exact_axes(case.radius, case.a0, sim.time, 20_000);
+    let (a, b, big_a) = exact_axes(case.radius, case.a0, sim.time, 20_000);
     let mean =
         |f: &dyn Fn(&Vector<2>) -> f64, p: &[Vector<2>]| p.iter().map(f).sum::<f64>() / n as f64;
     let cx = mean(&|p| p.x, pos);
@@ -169,7 +174,10 @@ pub fn measure(case: &DropCase, x0: &[Vector<2>], sim: &Simulation) -> DropMetri
     let max_abs = |p: &[Vector<2>], k: usize| p.iter().map(|q| q[k].abs()).fold(0.0, f64::max);
     let a_e = r * max_abs(pos, 0) / max_abs(x0, 0);
     let b_e = r * max_abs(pos, 1) / max_abs(x0, 1);
-    let (mut s2, mut emax) = (0.0f64, 0.0f64);
+    let (mut s2, mut emax, mut v2) = (0.0f64, 0.0f64, 0.0f64);
+    for (p, v) in pos.iter().zip(&sim.vel[..n]) {
+        v2 += (v - Vector::<2>::new(-big_a * p.x, big_a * p.y)).norm_squared();
+    }
     for (p, q) in pos.iter().zip(x0) {
         let exact = Vector::<2>::new(a / r * q.x, b / r * q.y);
         let e = (p - exact).norm();
@@ -191,6 +199,7 @@ pub fn measure(case: &DropCase, x0: &[Vector<2>], sim: &Simulation) -> DropMetri
         rel_err_a_moments: (a_m - a).abs() / a,
         rms_position_error_dx: (s2 / n as f64).sqrt() / case.dx,
         max_position_error_dx: emax / case.dx,
+        rms_velocity_error: (v2 / n as f64).sqrt() / (case.a0 * r),
     }
 }
 

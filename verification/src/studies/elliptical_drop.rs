@@ -197,6 +197,21 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             }
         }
     }
+    // the recommended scheme without the shift at the gated spacing: its particles are
+    // material points, so their positions can be judged against the exact flow
+    let unshifted = DropCase {
+        stabilisers: Stabilisers {
+            shifting: 0.0,
+            ..Stabilisers::recommended()
+        },
+        ..DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume)
+    };
+    let r = run_drop(&unshifted, END_TIME, false);
+    progress(&format!(
+        "mls_linear W_V, recommended without the shift, dx = {PROBE_DX}: {}",
+        describe(&r)
+    ));
+    out.push(r);
     // the paper's scheme beside the recommended one, linear MLS W_V from p = 0
     for &dx in &cfg.dxs {
         let case = DropCase {
@@ -269,9 +284,19 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
             metric(PROBE_DX, &|m| m.rel_err_b_extreme),
             5e-3,
         ),
+        // the shift moves particles off their material paths by design (0.69 dx at this
+        // spacing), so the Lagrangian position error is judged on the run without it
         Gate::at_most(
-            "mls_linear W_V, dx = 0.025 m: rms particle position error (units of dx)",
-            metric(PROBE_DX, &|m| m.rms_position_error_dx),
+            "mls_linear W_V, dx = 0.025 m, recommended without the shift: rms particle position \
+             error (units of dx)",
+            runs.iter()
+                .find(|r| {
+                    r.case.stabilisers.shifting == 0.0
+                        && r.case.stabilisers.hourglass > 0.0
+                        && (r.case.dx - PROBE_DX).abs() < 1e-12
+                })
+                .and_then(|r| r.metrics.as_ref())
+                .map_or(f64::NAN, |m| m.rms_position_error_dx),
             0.25,
         ),
         Gate::at_most(
@@ -347,6 +372,7 @@ fn run_columns() -> Vec<Column<DropRun>> {
         col("max pos. err / dx", |r| {
             metric(r, |m| m.max_position_error_dx)
         }),
+        col("rms v err / A₀R", |r| metric(r, |m| m.rms_velocity_error)),
         col("momentum drift", |r| fmt_num(r.momentum_drift)),
         col("(K+E) drift", |r| fmt_num(r.energy_drift)),
         col("angular momentum drift", |r| fmt_num(r.angular_drift)),

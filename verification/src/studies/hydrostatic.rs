@@ -806,6 +806,7 @@ mod tests {
             step,
             kinetic_per_mass_over_gh: ke,
             surface_drift: drift,
+            mass: 2.0,
             ..Default::default()
         }
     }
@@ -824,11 +825,11 @@ mod tests {
         ];
         let w = drift_per_window(&history);
         assert_eq!(w.len(), 2, "two whole windows");
-        assert_eq!(w[0], (2e-9, 0.002));
+        assert_eq!(w[0], (2e-9, 0.002, 0.0));
         assert_eq!(w[1].0, 3e-9);
         assert!((w[1].1 - 0.0005).abs() < 1e-15);
         // without runs nothing is measured, and the gates fail rather than pass
-        let g = gates(&[], None);
+        let g = gates(&[], None, LONG_GATE_TIME);
         assert!(
             g.iter().any(|g| !g.pass),
             "no runs: the gates must not pass"
