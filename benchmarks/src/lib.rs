@@ -33,7 +33,8 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
 
 /// A 2D drop of about `particles` particles in rigid rotation (1 rad/s), no gravity, no walls:
 /// a flow that moves the particles (so neighbour lists are rebuilt as in a real run) without
-/// ever becoming violent, for timing whole steps.
+/// ever becoming violent, for timing whole steps. The paper's scheme, without stabilisers (the
+/// stabilisers bench times those).
 pub fn rotating_drop(
     particles: usize,
     approximation: ApproxKind,
@@ -43,7 +44,7 @@ pub fn rotating_drop(
     let method = MethodSection {
         h_over_dx: 1.3,
         approximation,
-        ..MethodSection::new(dx)
+        ..MethodSection::new(dx).paper()
     };
     let drop = FluidRegion {
         initial_density: Some(InitialDensity::Reference),

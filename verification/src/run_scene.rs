@@ -424,6 +424,8 @@ fn execute(
         ("wall nodes without fluid", k.empty_wall_nodes),
         ("weightless dummies", k.weightless_dummies),
         ("reference-pressure clamps", k.reference_pressure_clamps),
+        ("splash tension releases", k.splash_releases),
+        ("capped shifts", k.shift_capped),
     ]
     .iter()
     .filter(|(_, n)| *n > 0)

@@ -18,11 +18,12 @@ fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// A viscous column sloshing against a wall with stabilisers and particle walls: a few
-/// thousand steps of a run that uses every kind of state a checkpoint must carry. At this
-/// coarse spacing (10 × 15 particles) the fluid leaks through the floor at t ≈ 1.1 s without the wall
-/// clearance constraint, so the scene switches it on: the test is of the checkpoint, not of
-/// the walls.
+/// A viscous column sloshing against a wall with every stabiliser on: a few thousand steps of
+/// a run that uses every kind of state a checkpoint must carry. At this coarse spacing
+/// (10 × 15 particles) the scene needs the wall clearance constraint to run through (without it
+/// the run blows up when the surge hits the far wall, at t ≈ 0.6 s; with particle walls a
+/// splash leaves the domain at t ≈ 0.38 s), so it switches it on: the test is of the
+/// checkpoint, not of the walls.
 const SCENE: &str = r#"
 gravity = [0.0, -9.81]
 [run]
@@ -30,7 +31,7 @@ end_time = 3.0
 output_interval = 0.05
 [method]
 dx = 0.04
-walls = "particle"
+walls = "dummy"
 artificial_viscosity = 0.1
 density_diffusion = 0.1
 [material]

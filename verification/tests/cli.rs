@@ -178,7 +178,7 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
     // every safeguard switched on (all but the wall clearance) is listed, and what each did
     // is counted, with what the particle shift did
-    assert_eq!(summary["safeguards"].as_array().unwrap().len(), 4);
+    assert_eq!(summary["safeguards"].as_array().unwrap().len(), 5);
     assert_eq!(summary["stabilisers"]["scheme"], "recommended");
     for key in [
         "penetrations",
@@ -191,6 +191,7 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
         "shift_surface",
         "shift_isolated",
         "shift_capped",
+        "splash_releases",
     ] {
         assert!(summary["counts"][key].is_u64(), "counts.{key} in {summary}");
     }

@@ -64,6 +64,8 @@ pub struct Shift {
     /// The particle is at a free surface (or isolated): its shift is tangential (or zero), and
     /// its row's gradients are not used to carry the fields.
     pub at_surface: bool,
+    /// The particle is isolated (a splash): it is not shifted.
+    pub isolated: bool,
 }
 
 /// What the shift did in one step, for the run's counts.
@@ -180,6 +182,7 @@ pub fn shift_displacements<K: Kernel>(
             *out = Shift {
                 displacement: d,
                 at_surface: lambda < SURFACE,
+                isolated: lambda < ISOLATED,
             };
             counts
         })

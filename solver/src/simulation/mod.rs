@@ -206,6 +206,8 @@ pub struct Counters {
     pub shift_isolated: u64,
     /// Shifts cut to the largest shift per step (particle × step).
     pub shift_capped: u64,
+    /// Isolated particles whose tension was released (particle × step).
+    pub splash_releases: u64,
 }
 
 /// Conserved and monitored quantities (SI, per unit depth in 2D).

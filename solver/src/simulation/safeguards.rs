@@ -11,6 +11,7 @@
 //! | dry dummies weightless | a dummy particle whose extrapolated pressure is not positive carries no body weight ([`dummy_body_weight`]) | dummies are ghost fluid whose weight balances the hydrostatic part of their pressure; above a free surface there is none to balance | `safeguards.dry_dummies_weightless` | on | [`super::passes::shape_functions`] |
 //! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension | `safeguards.wall_tension_floor` | on | [`super::passes::wall_state`] |
 //! | particle-wall consistency correction | the force on a fluid node with a particle-wall node within its support is corrected so that a uniform pressure gives none ([`WallConsistency`], with the limited [`reference_pressure`] ≥ 0) | the eq. 33 boundary quadrature does not match the nodal quadrature of the domain term: 0.12 p/(ρ dx) in the uniform-pressure patch test without it | `safeguards.particle_wall_correction` | on (particle walls only) | [`super::passes::internal_force`] |
+//! | splash tension release | a fluid particle the particle shift finds isolated (its surface indicator λ below [`crate::physics::shifting::ISOLATED`]: a splash, a droplet) carries no tension: its density is raised to ρ₀ where it is below ([`splash_density`]), and counted ([`super::Counters::splash_releases`]) | a particle in flight keeps the tension of eq. 16 as its neighbours leave, and its density falls through zero (the mould slug of `scenes/` did so at t = 1.1 ms) | `safeguards.splash_tension_release` | on; acts where the shift runs, which computes λ | [`super::passes::shifting`] |
 //! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Counters::wall_corrections`]) | without a particle shift the wall treatments alone let thin fast layers reach a wall; the recommended scheme's walls hold without it, and the studies gate them with it off | `safeguards.wall_clearance` | off | [`wall_clearance`], after the drift |
 //!
 //! Not switchable, because there is nothing else to do: a wall node with no fluid node in its
@@ -33,6 +34,8 @@ pub struct Safeguards {
     pub wall_tension_floor: bool,
     /// The particle-wall boundary-consistency correction of the force pass.
     pub particle_wall_correction: bool,
+    /// Isolated particles carry no tension (counted in [`super::Counters::splash_releases`]).
+    pub splash_tension_release: bool,
     /// The wall clearance constraint (counted in [`super::Counters::wall_corrections`]); off
     /// by default.
     pub wall_clearance: bool,
@@ -45,6 +48,7 @@ impl Default for Safeguards {
             dry_dummies_weightless: true,
             wall_tension_floor: true,
             particle_wall_correction: true,
+            splash_tension_release: true,
             wall_clearance: false,
         }
     }
@@ -58,6 +62,7 @@ impl Safeguards {
             ("dry_dummies_weightless", self.dry_dummies_weightless),
             ("wall_tension_floor", self.wall_tension_floor),
             ("particle_wall_correction", self.particle_wall_correction),
+            ("splash_tension_release", self.splash_tension_release),
             ("wall_clearance", self.wall_clearance),
         ]
         .into_iter()
@@ -80,6 +85,17 @@ pub(super) fn condition_limit(safeguards: &Safeguards) -> f64 {
         CONDITION_LIMIT
     } else {
         f64::INFINITY
+    }
+}
+
+/// Splash tension release: the density of an isolated fluid particle, raised to ρ₀ where it is
+/// below and the safeguard is on, and whether it was raised.
+#[inline]
+pub(super) fn splash_density(rho: f64, rho0: f64, release: bool) -> (f64, bool) {
+    if release && rho < rho0 {
+        (rho0, true)
+    } else {
+        (rho, false)
     }
 }
 
@@ -267,14 +283,18 @@ mod tests {
         let all = Safeguards::default();
         assert_eq!(
             all.active().len(),
-            4,
+            5,
             "all but the wall clearance are on by default"
         );
+        assert_eq!(splash_density(990.0, 1000.0, true), (1000.0, true));
+        assert_eq!(splash_density(990.0, 1000.0, false), (990.0, false));
+        assert_eq!(splash_density(1010.0, 1000.0, true), (1010.0, false));
         let none = Safeguards {
             shepard_fallback: false,
             dry_dummies_weightless: false,
             wall_tension_floor: false,
             particle_wall_correction: false,
+            splash_tension_release: false,
             wall_clearance: false,
         };
         assert!(none.active().is_empty());

@@ -21,6 +21,7 @@ use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
 use crate::par::ROW_BLOCK;
 use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes};
+use crate::simulation::safeguards::splash_density;
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, T2, V2};
 use rayon::prelude::*;
@@ -85,6 +86,7 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
             if !s.at_surface {
                 *rho += g.dot(&s.displacement);
             }
+
             *v += carried(s, l) - mean;
         });
     // nor angular momentum: the change the moves and corrections made, ΔL, is taken off by
@@ -105,6 +107,21 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
                 *v -= V2::new(-r.y, r.x) * omega;
             });
     }
+    // the splash tension release (a safeguard): an isolated particle carries no tension
+    let (rho0, release) = (
+        sim.params.material.rho0,
+        sim.params.safeguards.splash_tension_release,
+    );
+    sim.counts.splash_releases += sim.rho[..nf]
+        .par_iter_mut()
+        .zip(&shift)
+        .with_min_len(ROW_BLOCK)
+        .map(|(rho, s)| {
+            let (new, raised) = splash_density(*rho, rho0, release && s.isolated);
+            *rho = new;
+            u64::from(raised)
+        })
+        .sum::<u64>();
     sim.shift = shift;
     sim.counts.shift_surface += counts.surface;
     sim.counts.shift_isolated += counts.isolated;

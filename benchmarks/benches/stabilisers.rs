@@ -1,0 +1,72 @@
+//! What each stabiliser costs: one step of the dam break (a/dx = 80, 12 800 fluid particles and
+//! their dummy walls, linear MLS W_V, from the initial state) on all threads, with the paper's
+//! scheme, each stabiliser of the recommended scheme alone, the recommended scheme, and the
+//! configuration the studies gated on before it (α = 0.1 with the wall clearance). Compare the
+//! medians of one run with each other (the README's table), not across machines.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::walls::WallTreatment;
+use galsph_bench::pool;
+use galsph_verify::cases::dam_break::DamBreakCase;
+use galsph_verify::cases::Stabilisers;
+
+fn stabilisers(c: &mut Criterion) {
+    let (paper, rec) = (Stabilisers::paper(), Stabilisers::recommended());
+    let configs = [
+        ("paper", paper),
+        (
+            "hourglass",
+            Stabilisers {
+                hourglass: rec.hourglass,
+                ..paper
+            },
+        ),
+        (
+            "shifting",
+            Stabilisers {
+                shifting: rec.shifting,
+                ..paper
+            },
+        ),
+        (
+            "density_diffusion",
+            Stabilisers {
+                delta: rec.delta,
+                ..paper
+            },
+        ),
+        ("recommended", rec),
+        ("former", Stabilisers::former()),
+    ];
+    let p = pool(0);
+    let mut g = c.benchmark_group("stabilisers/dam_break_80");
+    g.sample_size(20);
+    for (name, stabilisers) in configs {
+        let case = DamBreakCase {
+            stabilisers,
+            ..DamBreakCase::standard(
+                80,
+                ApproxKind::MlsLinear,
+                WeightingKind::Volume,
+                WallTreatment::Dummy,
+            )
+        };
+        let mut sim = case.build();
+        p.install(|| sim.step().expect("bench step"));
+        g.throughput(Throughput::Elements(sim.pos.len() as u64));
+        let start = galsph::run::Snapshot::take(&sim);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                if sim.steps >= start.step + 200 {
+                    start.restore(&mut sim);
+                }
+                p.install(|| sim.step().expect("bench step"))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stabilisers);
+criterion_main!(benches);
