@@ -145,7 +145,8 @@ pub struct MethodSection {
     #[serde(default = "defaults::walls")]
     pub walls: WallTreatment,
     /// Monaghan's artificial viscosity α ≥ 0 (–), a pair stabiliser the paper does not use
-    /// (default 0, the paper's scheme); 0.1 damps the particle-scale modes of nodal integration.
+    /// (default 0 in either scheme); 0.1 damps the particle-scale modes of nodal integration,
+    /// and a linear velocity field with them.
     #[serde(default)]
     pub artificial_viscosity: f64,
     /// "recommended" (default) or "paper": the stabilisers a scene gets for the keys it leaves

@@ -1,5 +1,5 @@
-//! The Galerkin step: conservation of linear momentum by the MLS internal forces, rest states,
-//! and bitwise determinism across thread counts.
+//! The Galerkin step: conservation of linear and angular momentum by the linearly complete
+//! internal forces, rest states, and bitwise determinism across thread counts.
 
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
@@ -44,46 +44,15 @@ fn drop_at_rest() -> Scene {
     s
 }
 
-/// Σ_i M_i a_i = Σ_k σ_k V_k Σ_i ∇N_i(x_k) = 0 because Σ_i ∇N_i = 0 (eq. 32): the MLS
-/// internal forces conserve linear momentum to round-off, without walls or gravity. The
-/// density field is perturbed so that the pressure is far from uniform.
+/// Σ_i M_i a_i = Σ_k σ_k V_k Σ_i ∇N_i(x_k) = 0 because Σ_i ∇N_i = 0 (eq. 32): the internal
+/// forces conserve linear momentum to round-off, without walls or gravity. With a complete
+/// linear basis also Σ_i x_i ⊗ ∇N_i(x_k) = I, so the torque of a symmetric stress,
+/// Σ_i x_i × f_i = −Σ_k V_k ε:(σ_k Σ_i ∇N_i(x_k) ⊗ x_i) = −Σ_k V_k ε:σ_k, vanishes: angular
+/// momentum is conserved to round-off too. The viscous stress and the hourglass control
+/// (central pair forces) are on; the density field is perturbed so that the pressure is far
+/// from uniform.
 #[test]
-fn mls_internal_forces_conserve_linear_momentum() {
-    use ApproxKind::*;
-    use WeightingKind::*;
-    for (approx, weighting) in [
-        (MlsLinear, Kernel),
-        (MlsLinear, Volume),
-        (MlsQuadratic, Volume),
-        (CorrectedSph, Volume),
-    ] {
-        let mut sim = drop_scene(approx, weighting).build().unwrap();
-        for i in 0..sim.n_fluid {
-            let x = sim.pos[i];
-            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
-        }
-        let acc = sim.accelerations().unwrap();
-        let (mut total, mut scale) = (Vector::<2>::zeros(), 0.0);
-        for (i, a) in acc.iter().enumerate() {
-            total += a * sim.mass[i];
-            scale += (a * sim.mass[i]).norm();
-        }
-        let tol = 64.0 * f64::EPSILON * scale * (sim.n_fluid as f64).sqrt();
-        assert!(
-            total.norm() < tol,
-            "{approx:?}/{weighting:?}: Σ f = {total} (scale {scale})"
-        );
-        assert!(scale > 0.0);
-    }
-}
-
-/// With a complete linear basis Σ_i x_i ⊗ ∇N_i(x_k) = I, so the torque of the internal forces
-/// of a symmetric stress, Σ_i x_i × f_i = −Σ_k V_k ε:(σ_k Σ_i ∇N_i(x_k) ⊗ x_i) = −Σ_k V_k ε:σ_k,
-/// vanishes (eq. 32): angular momentum is conserved to round-off without walls or gravity, with
-/// the viscous stress and the hourglass control (central pair forces) on. The same field as
-/// above.
-#[test]
-fn linearly_complete_internal_forces_conserve_angular_momentum() {
+fn linearly_complete_internal_forces_conserve_linear_and_angular_momentum() {
     use ApproxKind::*;
     use WeightingKind::*;
     for (approx, weighting) in [
@@ -99,18 +68,25 @@ fn linearly_complete_internal_forces_conserve_angular_momentum() {
             sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
         }
         let acc = sim.accelerations().unwrap();
-        let (mut torque, mut scale) = (0.0, 0.0);
+        let (mut total, mut scale) = (Vector::<2>::zeros(), 0.0);
+        let (mut torque, mut torque_scale) = (0.0, 0.0);
         for (i, a) in acc.iter().enumerate() {
-            let t = sim.pos[i].perp(&(a * sim.mass[i]));
-            torque += t;
-            scale += sim.pos[i].norm() * (a * sim.mass[i]).norm();
+            let f = a * sim.mass[i];
+            total += f;
+            scale += f.norm();
+            torque += sim.pos[i].perp(&f);
+            torque_scale += sim.pos[i].norm() * f.norm();
         }
-        let tol = 64.0 * f64::EPSILON * scale * (sim.n_fluid as f64).sqrt();
+        let roots = 64.0 * f64::EPSILON * (sim.n_fluid as f64).sqrt();
         assert!(
-            torque.abs() < tol,
-            "{approx:?}/{weighting:?}: Σ x × f = {torque} (scale {scale})"
+            total.norm() < roots * scale,
+            "{approx:?}/{weighting:?}: Σ f = {total} (scale {scale})"
         );
-        assert!(scale > 0.0);
+        assert!(
+            torque.abs() < roots * torque_scale,
+            "{approx:?}/{weighting:?}: Σ x × f = {torque} (scale {torque_scale})"
+        );
+        assert!(scale > 0.0 && torque_scale > 0.0);
     }
 }
 

@@ -26,9 +26,8 @@
 //! apart).
 //!
 //! Each shift is capped at [`MAX_SHIFT`] dx. The fields are then carried to the new position by
-//! their Taylor expansion (in [`crate::simulation::passes::shifting`]); the shift keeps mass
-//! exactly but not momentum: the velocity correction Σ_i M_i L_i δr_i is not zero in general,
-//! and the diagnostics show the drift.
+//! their Taylor expansion (in [`crate::simulation::passes::shifting`], which also keeps linear
+//! and angular momentum: the velocity corrections Σ_i M_i L_i δr_i alone would change them).
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;

@@ -252,11 +252,15 @@ fn builders_give_the_defaults_of_the_file_format() {
 fn safeguards_are_switched_by_their_keys() {
     let on = Scene::from_toml(TANK).unwrap();
     assert_eq!(on.safeguards, Safeguards::default());
+    assert!(
+        !on.safeguards.wall_clearance,
+        "the clearance constraint is off by default"
+    );
     let off = Scene::from_toml(&format!(
-        "{TANK}\n[safeguards]\nwall_clearance = false\nwall_tension_floor = false\n"
+        "{TANK}\n[safeguards]\nwall_clearance = true\nwall_tension_floor = false\n"
     ))
     .unwrap();
-    assert!(!off.safeguards.wall_clearance && !off.safeguards.wall_tension_floor);
+    assert!(off.safeguards.wall_clearance && !off.safeguards.wall_tension_floor);
     assert!(off.safeguards.shepard_fallback && off.safeguards.particle_wall_correction);
     assert_eq!(off.build().unwrap().params.safeguards, off.safeguards);
     let e = error_of(&format!("{TANK}\n[safeguards]\nclearance = false\n"));
@@ -288,4 +292,54 @@ fn polygon_regions_must_be_simple() {
     assert!(self_intersection(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).is_some());
     // a vertex touching a non-adjacent edge
     assert!(self_intersection(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).is_some());
+}
+
+/// A scene without stabiliser keys gets the recommended scheme, `scheme = "paper"` none, and an
+/// explicit key wins over either scheme; an unknown scheme is refused naming the key.
+#[test]
+fn the_scheme_gives_the_stabilisers_a_scene_leaves_out() {
+    let recommended = Scene::from_toml(TANK).unwrap().build().unwrap();
+    let p = &recommended.params;
+    assert_eq!(
+        (
+            p.hourglass,
+            p.shifting,
+            p.density_diffusion,
+            p.artificial_viscosity
+        ),
+        (
+            RECOMMENDED_HOURGLASS,
+            RECOMMENDED_SHIFTING,
+            RECOMMENDED_DENSITY_DIFFUSION,
+            0.0
+        )
+    );
+    assert!(!p.safeguards.wall_clearance);
+    let paper = TANK.replace("dx = 0.05", "dx = 0.05\nscheme = \"paper\"");
+    let sim = Scene::from_toml(&paper).unwrap().build().unwrap();
+    let p = &sim.params;
+    assert_eq!(
+        (p.hourglass, p.shifting, p.density_diffusion),
+        (0.0, 0.0, 0.0)
+    );
+    let mixed = paper.replace("scheme = \"paper\"", "scheme = \"paper\"\nhourglass = 0.3");
+    assert_eq!(
+        Scene::from_toml(&mixed)
+            .unwrap()
+            .build()
+            .unwrap()
+            .params
+            .hourglass,
+        0.3
+    );
+    let off = TANK.replace("dx = 0.05", "dx = 0.05\nshifting = 0.0");
+    let p = Scene::from_toml(&off).unwrap().build().unwrap().params;
+    assert_eq!((p.shifting, p.hourglass), (0.0, RECOMMENDED_HOURGLASS));
+    assert_eq!(
+        MethodSection::new(0.05).paper().hourglass(),
+        0.0,
+        "the builder's paper()"
+    );
+    let bad = error_of(&TANK.replace("dx = 0.05", "dx = 0.05\nscheme = \"stable\""));
+    assert!(bad.to_string().contains("scheme"), "{bad}");
 }

@@ -65,6 +65,30 @@ impl Stabilisers {
         }
     }
 
+    /// The configurations the studies compare with the recommended one: the paper's scheme,
+    /// alone and with the former configuration's α (without and with the clearance
+    /// constraint), and the recommended scheme less each of its stabilisers.
+    pub fn comparisons() -> [Self; 6] {
+        let (paper, rec) = (Self::paper(), Self::recommended());
+        [
+            paper,
+            Self {
+                alpha: STABILISER_ALPHA,
+                ..paper
+            },
+            Self::former(),
+            Self {
+                hourglass: 0.0,
+                ..rec
+            },
+            Self {
+                shifting: 0.0,
+                ..rec
+            },
+            Self { delta: 0.0, ..rec },
+        ]
+    }
+
     /// `method` with every stabiliser key set to these values.
     pub fn apply(&self, method: MethodSection) -> MethodSection {
         MethodSection {

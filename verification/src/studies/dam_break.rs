@@ -204,26 +204,8 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             r
         };
         let base = primary(40);
-        // the paper's scheme, alone and with the former configuration's α (with and without
-        // the clearance constraint), and the recommended scheme less each of its stabilisers
-        let rec = Stabilisers::recommended();
-        for stabilisers in [
-            Stabilisers::paper(),
-            Stabilisers {
-                alpha: STABILISER_ALPHA,
-                ..Stabilisers::paper()
-            },
-            Stabilisers::former(),
-            Stabilisers {
-                shifting: 0.0,
-                ..rec
-            },
-            Stabilisers {
-                hourglass: 0.0,
-                ..rec
-            },
-            Stabilisers { delta: 0.0, ..rec },
-        ] {
+        // the paper's scheme and the recommended one less each stabiliser
+        for stabilisers in Stabilisers::comparisons() {
             variants.push(at_40(DamBreakCase {
                 stabilisers,
                 ..base

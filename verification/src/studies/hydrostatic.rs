@@ -241,37 +241,19 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         .map(|&res| run(&primary(res), "convergence"))
         .collect();
     let base = primary(VARIANT_RESOLUTION);
-    // the paper's scheme, alone and with the former configuration's α (with and without the
-    // clearance constraint), and the recommended scheme less each of its stabilisers
-    let rec = Stabilisers::recommended();
-    let mut variants: Vec<ColumnRun> = [
-        Stabilisers::paper(),
-        Stabilisers {
-            alpha: STABILISER_ALPHA,
-            ..Stabilisers::paper()
-        },
-        Stabilisers::former(),
-        Stabilisers {
-            hourglass: 0.0,
-            ..rec
-        },
-        Stabilisers {
-            shifting: 0.0,
-            ..rec
-        },
-        Stabilisers { delta: 0.0, ..rec },
-    ]
-    .into_iter()
-    .map(|stabilisers| {
-        run(
-            &ColumnCase {
-                stabilisers,
-                ..base
-            },
-            "variant",
-        )
-    })
-    .collect();
+    // the paper's scheme and the recommended one less each stabiliser
+    let mut variants: Vec<ColumnRun> = Stabilisers::comparisons()
+        .into_iter()
+        .map(|stabilisers| {
+            run(
+                &ColumnCase {
+                    stabilisers,
+                    ..base
+                },
+                "variant",
+            )
+        })
+        .collect();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
