@@ -17,9 +17,10 @@
 //! C = Σ_j V_j W_ij (x_j − x̄)(x_j − x̄)ᵀ (the matrix the linear row inverts,
 //! [`crate::approx::mls`]): its smallest eigenvalue over that of a full lattice,
 //! λ_i = min(M₀₀ / M₀₀ᵉ, λ_min(C) / Cᵉ), is 1 in the bulk and drops where the support is cut.
-//! Below [`SURFACE`] only the tangential part (I − n nᵀ) δr_i is kept, with the outward normal
-//! n = −(x̄ − x_i)/|x̄ − x_i|; below [`ISOLATED`] (a splash, a filament) the particle is not
-//! shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
+//! Below [`SURFACE`], and for a particle with such a surface particle in its row (Sun et al.'s
+//! surface region), only the tangential part (I − n nᵀ) δr_i is kept, with the particle's own
+//! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; below [`ISOLATED`] (a splash, a filament) the
+//! particle is not shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
 //! cubic spline and h = 1.3 dx, where λ = 0.35, 0.93 and 1 in the first three rows (tested: the
 //! first row is treated as surface, the second is not; a threshold between 0.93 and 1 would
 //! also flag bulk particles that a close neighbour has moved, and keep them from being pushed
@@ -70,7 +71,7 @@ pub struct Shift {
 /// What the shift did in one step, for the run's counts.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ShiftCounts {
-    /// Particles shifted tangentially only (at the free surface).
+    /// Particles shifted tangentially only (at the free surface or next to it).
     pub surface: u64,
     /// Particles not shifted (isolated).
     pub isolated: u64,
@@ -143,11 +144,11 @@ pub fn shift_displacements<K: Kernel>(
         neighbours: nbrs,
         n_fluid: nf,
     } = *nodes;
-    shift[..nf]
-        .par_iter_mut()
+    // first the raw shift, the indicator and the normal of every particle
+    let rows: Vec<(V2, f64, V2)> = (0..nf)
+        .into_par_iter()
         .with_min_len(ROW_BLOCK)
-        .enumerate()
-        .map(|(i, out)| {
+        .map(|i| {
             let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
             let mut g = V2::zeros();
             for &j in nbrs.row(i) {
@@ -164,12 +165,27 @@ pub fn shift_displacements<K: Kernel>(
                 g += grad * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
             }
             let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
+            (-g * scale, lambda, n)
+        })
+        .collect();
+    // then the free-surface treatment: a particle at the surface, or with a surface particle
+    // in its row, keeps only the tangential part of its shift (Sun et al.'s surface region)
+    shift[..nf]
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .map(|(i, out)| {
+            let (mut d, lambda, n) = rows[i];
+            let near = lambda < SURFACE
+                || nbrs
+                    .row(i)
+                    .iter()
+                    .any(|&j| (j as usize) < nf && rows[j as usize].1 < SURFACE);
             let mut counts = ShiftCounts::default();
-            let mut d = -g * scale;
             if lambda < ISOLATED {
                 d = V2::zeros();
                 counts.isolated = 1;
-            } else if lambda < SURFACE {
+            } else if near {
                 d -= n * d.dot(&n);
                 counts.surface = 1;
             }
@@ -307,6 +323,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Under a flat free surface the second row, whose support is cut but which is not itself a
+    /// surface row, would be pushed up towards the first; next to a surface particle only the
+    /// tangential part is kept, which on a lattice is none.
+    #[test]
+    fn the_row_below_the_surface_is_not_pushed_into_it() {
+        let n = 12;
+        let pos = lattice(n);
+        let (d, _) = shifts(&pos, 1.0);
+        let col = n / 2;
+        let second = d[(n - 2) * n + col];
+        assert!(second.norm() < 1e3 * f64::EPSILON * DX, "{second:?}");
     }
 
     /// Two particles closer than the lattice spacing in the bulk are pushed apart, each by the
