@@ -17,10 +17,12 @@
 //! C = Σ_j V_j W_ij (x_j − x̄)(x_j − x̄)ᵀ (the matrix the linear row inverts,
 //! [`crate::approx::mls`]): its smallest eigenvalue over that of a full lattice,
 //! λ_i = min(M₀₀ / M₀₀ᵉ, λ_min(C) / Cᵉ), is 1 in the bulk and drops where the support is cut.
-//! Below [`SURFACE`], and for a particle with such a surface particle in its row (Sun et al.'s
-//! surface region), only the tangential part (I − n nᵀ) δr_i is kept, with the particle's own
-//! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; below [`ISOLATED`] (a splash, a filament) the
-//! particle is not shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
+//! Below [`SURFACE`] only the tangential part (I − n nᵀ) δr_i is kept, with the particle's own
+//! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; so it is for a particle with such a surface
+//! particle at a lattice spacing or closer (Sun et al.'s surface region), and in part for one
+//! further away, by the weight W_ij/W(dx) of the nearest one (the part taken off ramps from 1 at
+//! λ = [`SURFACE`] to 0 at [`SURFACE_END`], so the shift is continuous in the positions); below
+//! [`ISOLATED`] (a splash, a filament) the particle is not shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
 //! cubic spline and h = 1.3 dx, where λ = 0.35, 0.93 and 1 in the first three rows (tested: the
 //! first row is treated as surface, the second is not; a threshold between 0.93 and 1 would
 //! also flag bulk particles that a close neighbour has moved, and keep them from being pushed
@@ -42,6 +44,9 @@ type V2 = Vector<2>;
 pub const ANTI_CLUMPING: f64 = 0.2;
 /// λ below which a particle is at the free surface and shifts only tangentially.
 pub const SURFACE: f64 = 0.75;
+/// λ above which a particle is bulk: between [`SURFACE`] and this, its normal shift is taken off
+/// in part.
+pub const SURFACE_END: f64 = 0.85;
 /// λ below which a particle is not shifted at all.
 pub const ISOLATED: f64 = 0.15;
 /// The largest shift in one step, in units of dx.
@@ -124,6 +129,13 @@ pub fn surface_indicator(s0: f64, s1: V2, s2: [f64; 3], reference: &LatticeMomen
     (lambda, normal)
 }
 
+/// The part of the normal shift a particle of indicator λ loses: 1 below [`SURFACE`], 0 above
+/// [`SURFACE_END`], linear between (continuous, so that round-off in λ is not amplified).
+#[inline]
+fn surface_weight(lambda: f64) -> f64 {
+    ((SURFACE_END - lambda) / (SURFACE_END - SURFACE)).clamp(0.0, 1.0)
+}
+
 /// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): one
 /// parallel loop over particles, each writing only its own entry (deterministic for any thread
 /// count). Returns what the free-surface treatment and the cap did.
@@ -176,17 +188,24 @@ pub fn shift_displacements<K: Kernel>(
         .enumerate()
         .map(|(i, out)| {
             let (mut d, lambda, n) = rows[i];
-            let near = lambda < SURFACE
-                || nbrs
-                    .row(i)
-                    .iter()
-                    .any(|&j| (j as usize) < nf && rows[j as usize].1 < SURFACE);
+            // how much of the normal part goes: all of it at the surface, and next to it as
+            // much as the nearest surface particle's weight W_ij/W(dx) says (continuous in the
+            // positions, so that a round-off change of a neighbour's λ changes the shift only
+            // by round-off)
+            let mut normal_part = surface_weight(lambda);
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                if j < nf && j != i {
+                    let w = kernel.value(&(pos[i] - pos[j])) / w_dx;
+                    normal_part = normal_part.max(surface_weight(rows[j].1) * w.min(1.0));
+                }
+            }
             let mut counts = ShiftCounts::default();
             if lambda < ISOLATED {
                 d = V2::zeros();
                 counts.isolated = 1;
-            } else if near {
-                d -= n * d.dot(&n);
+            } else if normal_part > 0.0 {
+                d -= n * (normal_part * d.dot(&n));
                 counts.surface = 1;
             }
             let len = d.norm();
