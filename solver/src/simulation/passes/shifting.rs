@@ -10,7 +10,8 @@
 //! shift conserves both exactly (tested), while a linear field is still carried exactly up to
 //! those two global terms (zero for a symmetric flow). Energy is not conserved by the shift;
 //! the diagnostics show its drift. On the
-//! elliptical drop at dx = 0.025 m to t = 0.0076 s, the Taylor correction of the velocity takes
+//! elliptical drop at dx = 0.025 m to t = 0.0076 s (measured with the first, own-row surface
+//! rule), the Taylor correction of the velocity takes
 //! the error of b from 1.4e-3 to 8e-4; without it the energy falls by 4e-4, with it it rises
 //! by 3e-3 (the shift moves fixed masses into the sparse, faster parts of the flow).
 //!
