@@ -14,7 +14,7 @@ pub use artificial_viscosity::{add_artificial_viscosity, PairNodes};
 pub use density_diffusion::{add_density_diffusion, DiffusionNodes};
 pub use eos::{Material, NegativePressure};
 pub use hourglass::{add_hourglass_control, HourglassNodes};
-pub use shifting::{shift_displacements, Shift, ShiftCounts, ShiftNodes};
+pub use shifting::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 pub use stress::{cauchy_stress, deviatoric_rate};
 
 /// Seeded inputs for the tests of the pair terms.

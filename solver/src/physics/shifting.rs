@@ -136,14 +136,20 @@ fn surface_weight(lambda: f64) -> f64 {
     ((SURFACE_END - lambda) / (SURFACE_END - SURFACE)).clamp(0.0, 1.0)
 }
 
-/// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): one
-/// parallel loop over particles, each writing only its own entry (deterministic for any thread
-/// count). Returns what the free-surface treatment and the cap did.
+/// A particle's raw shift, surface indicator λ and outward normal, the first of the shift's two
+/// passes.
+pub type ShiftRow = (V2, f64, V2);
+
+/// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): two
+/// parallel loops over particles, each writing only its own entry (deterministic for any thread
+/// count); `rows` is the work buffer between them, kept by the caller so that a step does not
+/// allocate. Returns what the free-surface treatment and the cap did.
 pub fn shift_displacements<K: Kernel>(
     nodes: &ShiftNodes,
     h: f64,
     dx: f64,
     scale: f64,
+    rows: &mut Vec<ShiftRow>,
     shift: &mut [Shift],
 ) -> ShiftCounts {
     let kernel = ScaledKernel::<K, 2>::new(h);
@@ -157,7 +163,7 @@ pub fn shift_displacements<K: Kernel>(
         n_fluid: nf,
     } = *nodes;
     // first the raw shift, the indicator and the normal of every particle
-    let rows: Vec<(V2, f64, V2)> = (0..nf)
+    (0..nf)
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
         .map(|i| {
@@ -179,7 +185,8 @@ pub fn shift_displacements<K: Kernel>(
             let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
             (-g * scale, lambda, n)
         })
-        .collect();
+        .collect_into_vec(rows);
+    let rows = &rows[..];
     // then the free-surface treatment: a particle at the surface, or with a surface particle
     // in its row, keeps only the tangential part of its shift (Sun et al.'s surface region)
     shift[..nf]
@@ -256,7 +263,8 @@ mod tests {
             n_fluid: pos.len(),
         };
         let mut out = vec![Shift::default(); pos.len()];
-        let counts = shift_displacements::<CubicSpline>(&nodes, H, DX, scale, &mut out);
+        let counts =
+            shift_displacements::<CubicSpline>(&nodes, H, DX, scale, &mut Vec::new(), &mut out);
         (out, counts)
     }
 

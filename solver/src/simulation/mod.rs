@@ -279,6 +279,8 @@ pub struct Simulation {
     vel_grad: Vec<T2>,
     /// The particle shifts δr_i of the step (shifting only).
     shift: Vec<crate::physics::Shift>,
+    /// The shift's work buffer between its two passes (shifting only).
+    shift_rows: Vec<crate::physics::ShiftRow>,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
     /// walls the only ones whose force can get the boundary-consistency correction (it is made
@@ -355,6 +357,7 @@ impl Simulation {
             grad_rho: Vec::new(),
             vel_grad: Vec::new(),
             shift: Vec::new(),
+            shift_rows: Vec::new(),
             near_wall: vec![false; n_fluid],
             row_mass: Vec::new(),
             node_scratch: Vec::new(),
@@ -495,7 +498,12 @@ type DensityFn = fn(&Simulation, &mut [f64]);
 /// κ(M) of every fluid row, for the chosen kernel and approximation.
 type ConditionFn = fn(&Simulation) -> Vec<f64>;
 /// The particle-shift pass: the shifts of the fluid particles for a scale A h U Δt (m²).
-type ShiftFn = fn(&Simulation, f64, &mut [crate::physics::Shift]) -> crate::physics::ShiftCounts;
+type ShiftFn = fn(
+    &Simulation,
+    f64,
+    &mut Vec<crate::physics::ShiftRow>,
+    &mut [crate::physics::Shift],
+) -> crate::physics::ShiftCounts;
 
 /// The step function of the run's variant and the passes it calls through a pointer (each
 /// monomorphised per kernel, approximation or wall treatment), chosen once from the runtime

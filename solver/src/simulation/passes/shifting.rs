@@ -21,7 +21,7 @@
 use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
 use crate::par::ROW_BLOCK;
-use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes};
+use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 use crate::simulation::safeguards::splash_density;
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, T2, V2};
@@ -64,7 +64,9 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
     let scale = sim.params.shifting * sim.params.h * speed * dt;
     let mut shift = std::mem::take(&mut sim.shift);
     shift.resize(nf, Shift::default());
-    let counts = pass(sim, scale, &mut shift);
+    let mut rows = std::mem::take(&mut sim.shift_rows);
+    let counts = pass(sim, scale, &mut rows, &mut shift);
+    sim.shift_rows = rows;
     // the velocity corrections L_i δr_i, less their mass-weighted mean: the shift rearranges
     // the particles within the fluid and must not create momentum
     let (vel_grad, mass) = (&sim.vel_grad, &sim.mass[..nf]);
@@ -166,6 +168,7 @@ fn carried(s: &Shift, l: &T2) -> V2 {
 pub(in crate::simulation) fn shifting<K: Kernel>(
     sim: &Simulation,
     scale: f64,
+    rows: &mut Vec<ShiftRow>,
     shift: &mut [Shift],
 ) -> ShiftCounts {
     let nodes = ShiftNodes {
@@ -174,5 +177,5 @@ pub(in crate::simulation) fn shifting<K: Kernel>(
         neighbours: &sim.nbrs,
         n_fluid: sim.n_fluid,
     };
-    shift_displacements::<K>(&nodes, sim.params.h, sim.params.dx, scale, shift)
+    shift_displacements::<K>(&nodes, sim.params.h, sim.params.dx, scale, rows, shift)
 }
