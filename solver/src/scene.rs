@@ -131,6 +131,9 @@ pub struct MethodSection {
     pub h_over_dx: f64,
     #[serde(default = "defaults::kernel")]
     pub kernel: KernelKind,
+    /// "mls_linear" (the paper's, default), "mls_quadratic", "corrected_sph", "classic_sph"
+    /// (the kernel estimate inside the Galerkin forms) or "symmetric_sph" (classic SPH with its
+    /// own symmetric momentum and continuity equations; lumped masses and dummy walls only).
     #[serde(default = "defaults::approximation")]
     pub approximation: ApproxKind,
     /// MLS weighting: "kernel" (W, eq. 8) or "volume" (W_V, eq. 7).
@@ -1034,7 +1037,7 @@ fn wall_sites(wall: &Wall, dx: f64, thickness: f64) -> f64 {
 /// at a free surface or corner.
 pub fn min_support_dx(approx: ApproxKind) -> f64 {
     match approx {
-        ApproxKind::ClassicSph | ApproxKind::CorrectedSph => 1.5,
+        ApproxKind::ClassicSph | ApproxKind::SymmetricSph | ApproxKind::CorrectedSph => 1.5,
         ApproxKind::MlsLinear => 2.0,
         ApproxKind::MlsQuadratic => 3.0,
     }
@@ -1112,6 +1115,26 @@ impl Scene {
                     m.approximation.name()
                 ),
             );
+        }
+        if m.approximation.is_symmetric_sph() {
+            // its accelerations come straight from the pair sums (no mass matrix), and its walls
+            // are nodes of those sums (dummies), not a boundary term
+            if m.mass != MassTreatment::Lumped {
+                return err(
+                    "method.mass",
+                    format!(
+                        "symmetric_sph has no mass matrix: use \"lumped\", got \"{}\"",
+                        m.mass.name()
+                    ),
+                );
+            }
+            if m.walls == WallTreatment::Particle && !self.walls.is_empty() {
+                return err(
+                    "method.walls",
+                    "symmetric_sph runs with dummy walls only (the particle walls' eq. 33 term is \
+                     a Galerkin boundary integral)",
+                );
+            }
         }
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return err("gravity", "must be finite");

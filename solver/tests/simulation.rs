@@ -90,6 +90,56 @@ fn linearly_complete_internal_forces_conserve_linear_and_angular_momentum() {
     }
 }
 
+/// Classic SPH's symmetric form (`symmetric_sph`): its pair terms m_i m_j (σ_i/ρ_i² + σ_j/ρ_j²)
+/// ∇_i W_ij are antisymmetric, so the forces conserve linear momentum to round-off, viscous or
+/// not; inviscid they are central (along x_ij), so they conserve angular momentum as well. The
+/// Galerkin form with the same kernel estimate (`classic_sph`) does neither (checked, so that
+/// the test can tell the two apart).
+#[test]
+fn the_symmetric_sph_form_conserves_momentum() {
+    let forces = |approx: ApproxKind, mu: f64| {
+        let mut scene = drop_scene(approx, WeightingKind::Volume);
+        scene.material.mu = Some(mu);
+        scene.method.hourglass = Some(0.0);
+        let mut sim = scene.build().unwrap();
+        for i in 0..sim.n_fluid {
+            let x = sim.pos[i];
+            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
+        }
+        let acc = sim.accelerations().unwrap();
+        let (mut total, mut scale, mut torque, mut torque_scale) =
+            (Vector::<2>::zeros(), 0.0, 0.0, 0.0);
+        for (i, a) in acc.iter().enumerate() {
+            let f = a * sim.mass[i];
+            total += f;
+            scale += f.norm();
+            torque += sim.pos[i].perp(&f);
+            torque_scale += sim.pos[i].norm() * f.norm();
+        }
+        assert!(scale > 0.0 && torque_scale > 0.0);
+        let roots = 64.0 * f64::EPSILON * (sim.n_fluid as f64).sqrt();
+        (
+            total.norm() / (roots * scale),
+            torque.abs() / (roots * torque_scale),
+        )
+    };
+    let (linear, _) = forces(ApproxKind::SymmetricSph, 0.05);
+    assert!(
+        linear < 1.0,
+        "viscous: Σ f is {linear} of its round-off bound"
+    );
+    let (linear, angular) = forces(ApproxKind::SymmetricSph, 0.0);
+    assert!(
+        linear < 1.0 && angular < 1.0,
+        "inviscid: {linear}, {angular}"
+    );
+    let (linear, angular) = forces(ApproxKind::ClassicSph, 0.0);
+    assert!(
+        linear > 1e3 && angular > 1e3,
+        "classic_sph: {linear}, {angular}"
+    );
+}
+
 /// Over steps the angular momentum drifts only by the position update of eq. 36, which moves
 /// the particles with the interpolated velocity v̂ instead of v (Σ M v̂ × v ≠ 0): 1.1e-7 of
 /// Σ M|x||v| in 50 steps of this patch, with the recommended stabilisers and without the

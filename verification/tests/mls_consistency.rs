@@ -12,7 +12,7 @@ use galsph_verify::studies::mls_consistency::{gates, run_all, Config, VariantRes
 /// of corrected SPH; k = 2 for quadratic MLS). None for classic SPH, which reproduces nothing.
 fn theory(r: &VariantResult) -> Option<(f64, f64)> {
     match r.approx {
-        ApproxKind::ClassicSph => None,
+        ApproxKind::ClassicSph | ApproxKind::SymmetricSph => None,
         ApproxKind::CorrectedSph => Some((1.0, 1.0)),
         ApproxKind::MlsLinear => Some((2.0, 1.0)),
         ApproxKind::MlsQuadratic => Some((3.0, 2.0)),

@@ -184,7 +184,13 @@ impl<const D: usize> ShapeFunctions<D> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ApproxKind {
+    /// Classic SPH inside the Galerkin form: N_j = V_j W(x − x_j) in eq. 29 and 32 (the
+    /// force does not conserve momentum).
     ClassicSph,
+    /// Classic SPH as SPH codes run it (PySPH's WCSPH): the same kernel estimate with the
+    /// symmetric pressure form and the standard continuity equation instead of the Galerkin
+    /// forms (`simulation/passes/symmetric_sph.rs`); conserves momentum.
+    SymmetricSph,
     CorrectedSph,
     MlsLinear,
     MlsQuadratic,
@@ -201,8 +207,9 @@ pub enum WeightingKind {
 }
 
 impl ApproxKind {
-    pub const ALL: [ApproxKind; 4] = [
+    pub const ALL: [ApproxKind; 5] = [
         ApproxKind::ClassicSph,
+        ApproxKind::SymmetricSph,
         ApproxKind::CorrectedSph,
         ApproxKind::MlsLinear,
         ApproxKind::MlsQuadratic,
@@ -217,16 +224,28 @@ impl ApproxKind {
     /// reproduces nothing exactly on a general cloud).
     pub fn degree(self) -> usize {
         match self {
-            ApproxKind::ClassicSph => 0,
+            ApproxKind::ClassicSph | ApproxKind::SymmetricSph => 0,
             ApproxKind::CorrectedSph => 0,
             ApproxKind::MlsLinear => 1,
             ApproxKind::MlsQuadratic => 2,
         }
     }
 
+    /// The kernel estimate N_j = V_j W of classic SPH (either form).
+    pub fn is_kernel_estimate(self) -> bool {
+        matches!(self, ApproxKind::ClassicSph | ApproxKind::SymmetricSph)
+    }
+
+    /// The momentum and continuity equations are SPH's symmetric pair forms, not the Galerkin
+    /// forms of eq. 29 and 32.
+    pub fn is_symmetric_sph(self) -> bool {
+        self == ApproxKind::SymmetricSph
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             ApproxKind::ClassicSph => "classic_sph",
+            ApproxKind::SymmetricSph => "symmetric_sph",
             ApproxKind::CorrectedSph => "corrected_sph",
             ApproxKind::MlsLinear => "mls_linear",
             ApproxKind::MlsQuadratic => "mls_quadratic",
@@ -256,7 +275,7 @@ macro_rules! with_approx {
             WeightingKind as __Wk,
         };
         match ($approx, $weighting) {
-            (__Ak::ClassicSph, _) => {
+            (__Ak::ClassicSph | __Ak::SymmetricSph, _) => {
                 type $A = $crate::approx::ClassicSph;
                 $body
             }

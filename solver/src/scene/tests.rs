@@ -77,6 +77,20 @@ fn invalid_scenes_name_the_key() {
         ),
         (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
         (
+            TANK.replace(
+                "dx = 0.05",
+                "dx = 0.05\napproximation = \"symmetric_sph\"\nmass = \"row_sum\"",
+            ),
+            "method.mass",
+        ),
+        (
+            TANK.replace(
+                "dx = 0.05",
+                "dx = 0.05\napproximation = \"symmetric_sph\"\nwalls = \"particle\"",
+            ),
+            "method.walls",
+        ),
+        (
             TANK.replace("dx = 0.05", "dx = 0.05\nh_over_dx = 0.6"),
             "method.h_over_dx",
         ),

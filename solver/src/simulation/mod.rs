@@ -64,7 +64,7 @@ use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_con
 pub use passes::time_step::stable_time_step;
 use passes::wall_state::{update_dummies, update_particle_walls};
 pub use safeguards::Safeguards;
-use step::step;
+use step::{step, Galerkin, SymmetricSph};
 
 type V2 = Vector<2>;
 type T2 = Tensor<2>;
@@ -539,8 +539,11 @@ struct StepPasses {
 /// rows (the two are bitwise equal; the mass matrices read the stored rows).
 fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
     let v = params.variant;
-    let estimate =
-        !store && v.approximation == ApproxKind::ClassicSph && v.mass == MassTreatment::Lumped;
+    // the symmetric form reads the kernel estimate only (its masses are lumped: the scene
+    // refuses any other treatment)
+    let symmetric = v.approximation.is_symmetric_sph();
+    let estimate = symmetric
+        || (!store && v.approximation == ApproxKind::ClassicSph && v.mass == MassTreatment::Lumped);
     let viscous = params.material.mu > 0.0;
     let gravity = params.gravity != V2::zeros();
     let shape: ShapeFn = crate::with_kernel!(v.kernel, K => crate::with_approx!(
@@ -554,19 +557,19 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         }
     };
     macro_rules! by_physics {
-        ($B:ty, $S:ty) => {
+        ($B:ty, $S:ty, $F:ty) => {
             match (viscous, gravity) {
-                (false, false) => step::<$B, $S, false, false>,
-                (false, true) => step::<$B, $S, false, true>,
-                (true, false) => step::<$B, $S, true, false>,
-                (true, true) => step::<$B, $S, true, true>,
+                (false, false) => step::<$B, $S, $F, false, false>,
+                (false, true) => step::<$B, $S, $F, false, true>,
+                (true, false) => step::<$B, $S, $F, true, false>,
+                (true, true) => step::<$B, $S, $F, true, true>,
             }
         };
         ($B:ty) => {
-            if estimate {
-                by_physics!($B, shapes::KernelEstimate)
-            } else {
-                by_physics!($B, shapes::Stored)
+            match (estimate, symmetric) {
+                (_, true) => by_physics!($B, shapes::KernelEstimate, SymmetricSph),
+                (true, false) => by_physics!($B, shapes::KernelEstimate, Galerkin),
+                (false, false) => by_physics!($B, shapes::Stored, Galerkin),
             }
         };
     }

@@ -12,6 +12,7 @@ use super::passes::stabilisers::{
 };
 use super::passes::state_checks::check_state;
 use super::passes::stress::{predicted_velocities, pressures, viscous_stress};
+use super::passes::symmetric_sph::{symmetric_accelerations, symmetric_continuity};
 use super::passes::time_step::next_time_step;
 use super::passes::velocity_gradient::continuity_and_interpolated_velocity;
 use super::passes::wall_penetrations::count_penetrations;
@@ -19,10 +20,63 @@ use super::safeguards::wall_clearance;
 use super::shapes::ShapeMode;
 use super::{Simulation, StepError, WallModel};
 
+/// The momentum and continuity equations of a run, a type per form (chosen once, in
+/// [`super::select`]).
+pub(super) trait Form: 'static {
+    /// a_i at every fluid node from the stresses and the body force; `radius` is the support
+    /// radius.
+    fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
+        sim: &mut Simulation,
+        radius: f64,
+    );
+    /// The continuity rate D_i and the velocity v̂_i the drift moves particles with.
+    fn continuity<S: ShapeMode>(sim: &mut Simulation);
+}
+
+/// The paper's Galerkin forms: eq. 32–33 and eq. 29, 36.
+pub(super) struct Galerkin;
+
+/// Classic SPH's symmetric pair forms ([`super::passes::symmetric_sph`]).
+pub(super) struct SymmetricSph;
+
+impl Form for Galerkin {
+    #[inline(always)]
+    fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
+        sim: &mut Simulation,
+        radius: f64,
+    ) {
+        accelerations::<B, S, VISCOUS, GRAVITY>(sim, radius);
+    }
+    #[inline(always)]
+    fn continuity<S: ShapeMode>(sim: &mut Simulation) {
+        continuity_and_interpolated_velocity::<S>(sim);
+    }
+}
+
+impl Form for SymmetricSph {
+    #[inline(always)]
+    fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
+        sim: &mut Simulation,
+        _radius: f64,
+    ) {
+        symmetric_accelerations::<S, VISCOUS, GRAVITY>(sim);
+    }
+    #[inline(always)]
+    fn continuity<S: ShapeMode>(sim: &mut Simulation) {
+        symmetric_continuity::<S>(sim);
+    }
+}
+
 /// Advances `sim` by one step: positions x^k, densities ρ^k, velocities v^{k−½} and
 /// accelerations a^{k−1} to x^{k+1}, ρ^{k+1}, v^{k+½}, a^k. `B` is the wall model, `S` where the
-/// passes read shape functions from; `VISCOUS` (μ > 0) and `GRAVITY` (g ≠ 0) are fixed per run.
-pub(super) fn step<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
+/// passes read shape functions from, `F` the form of the equations; `VISCOUS` (μ > 0) and `GRAVITY` (g ≠ 0) are fixed per run.
+pub(super) fn step<
+    B: WallModel,
+    S: ShapeMode,
+    F: Form,
+    const VISCOUS: bool,
+    const GRAVITY: bool,
+>(
     sim: &mut Simulation,
 ) -> Result<(), StepError> {
     let radius = sim.passes.support * sim.params.h;
@@ -36,13 +90,13 @@ pub(super) fn step<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVIT
     } else {
         pressures::<B>(sim); // eq. 16
     }
-    accelerations::<B, S, VISCOUS, GRAVITY>(sim, radius); // eq. 32–33
+    F::accelerations::<B, S, VISCOUS, GRAVITY>(sim, radius); // eq. 32–33
     mass_treatment(sim)?; // eq. 30–31
     apply_artificial_viscosity(sim); // not in the paper
     apply_hourglass_control::<S>(sim); // not in the paper
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
-    continuity_and_interpolated_velocity::<S>(sim); // eq. 29, 36
+    F::continuity::<S>(sim); // eq. 29, 36
     apply_density_diffusion::<S>(sim); // not in the paper
     shifting_gradients::<S>(sim); // not in the paper
     drift_densities_and_positions(sim, dt); // eq. 35–36

@@ -132,14 +132,16 @@ impl Config {
                 outputs: 60,
                 variants: false,
             },
+            // a/dx = 80 (12 800 particles, 16 000 steps) is behind --full: it took half the
+            // study's time
             Level::Default => Self {
-                resolutions: vec![20, 40, 80],
+                resolutions: vec![10, 20, 40],
                 tau_end: 2.4,
                 outputs: 120,
                 variants: true,
             },
             Level::Full => Self {
-                resolutions: vec![20, 40, 80, 160],
+                resolutions: vec![10, 20, 40, 80, 160],
                 tau_end: 2.4,
                 outputs: 120,
                 variants: true,
@@ -219,6 +221,11 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             ),
             (
                 ApproxKind::ClassicSph,
+                WeightingKind::Volume,
+                WallTreatment::Dummy,
+            ),
+            (
+                ApproxKind::SymmetricSph,
                 WeightingKind::Volume,
                 WallTreatment::Dummy,
             ),

@@ -122,6 +122,7 @@ impl Config {
             (MlsQuadratic, Kernel),
             (CorrectedSph, Volume),
             (ClassicSph, Volume),
+            (SymmetricSph, Volume),
         ];
         match level {
             Level::Quick => Self {
@@ -130,8 +131,11 @@ impl Config {
                 masses: vec![],
                 probe_end_time: PROBE_END_TIME,
             },
+            // dx = 0.0125 m (20 108 particles) is behind --full: with every variant it took
+            // 85 % of the study's time, which the 20-minute budget of the default report
+            // cannot hold
             Level::Default => Self {
-                dxs: vec![0.1, 0.05, 0.025, 0.0125],
+                dxs: vec![0.1, 0.05, 0.025],
                 variants: all.clone(),
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
                 probe_end_time: PROBE_END_TIME,

@@ -255,7 +255,14 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         })
         .collect();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
-        for approx in [ApproxKind::MlsLinear, ApproxKind::ClassicSph] {
+        for approx in [
+            ApproxKind::MlsLinear,
+            ApproxKind::ClassicSph,
+            ApproxKind::SymmetricSph,
+        ] {
+            if approx.is_symmetric_sph() && walls == WallTreatment::Particle {
+                continue; // refused by the scene: its walls are dummies
+            }
             for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
                 let case = ColumnCase::standard(VARIANT_RESOLUTION, approx, kernel, walls);
                 variants.push(run(&case, "variant"));

@@ -365,7 +365,11 @@ pub fn run_all(cfg: &Config, progress: &dyn Fn(&str)) -> Vec<VariantResult> {
     ];
     let mut out = Vec::new();
     for placement in placements {
-        for approx in ApproxKind::ALL {
+        // symmetric_sph has classic SPH's shape functions (it differs in the equations)
+        for approx in ApproxKind::ALL
+            .into_iter()
+            .filter(|a| !a.is_symmetric_sph())
+        {
             let weightings: Vec<Option<WeightingKind>> = if approx.is_mls() {
                 WeightingKind::ALL.iter().map(|&w| Some(w)).collect()
             } else {

@@ -7,6 +7,7 @@
 //! | [`shape_functions`] | volumes V = M/ρ, body-force weights ρV, shape functions N_j(x_k), ∇N_j(x_k) | eq. 1–10 |
 //! | [`stress`] | pressure p_k and, with viscosity, σ_k = −p_k I + 2μ d′_k | eq. 14–16 |
 //! | [`internal_force`] | f_i = −Σ_k σ_k ∇N_i(x_k) V_k with the body force and the boundary term of [`body_and_boundary`], a_i = f_i / M_i | eq. 32–33 |
+//! | [`symmetric_sph`] | instead of the two Galerkin forms for `symmetric_sph`: a_i = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij + g, D_i = Σ_j m_j v_ij·∇_i W_ij, v̂ = v | — |
 //! | [`mass_treatment`] | the row-sum or consistent mass matrix instead of M_i | eq. 30–31 |
 //! | [`stabilisers`] | artificial viscosity and hourglass control (after the forces) and δ-SPH density diffusion (after continuity), when a scene asks | not in the paper |
 //! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
@@ -46,6 +47,7 @@ pub mod shifting;
 pub mod stabilisers;
 pub mod state_checks;
 pub mod stress;
+pub mod symmetric_sph;
 pub mod time_step;
 pub mod velocity_gradient;
 pub mod wall_penetrations;

@@ -1,0 +1,77 @@
+//! An experiment, not a gate: the kinetic-energy trend of the hydrostatic column (H/dx = 40,
+//! dummy walls, cubic spline) for one stabiliser configuration, sampled every 0.05 s.
+//!
+//! ```sh
+//! cargo run --release --example column_ke -- HOURGLASS SHIFTING DELTA [END_TIME]
+//! CFL=0.1 APPROX=symmetric_sph cargo run --release --example column_ke -- 0.5 4 0.1 10
+//! ```
+//!
+//! Prints the mean KE/(M g H) over each eighth of the run and the hydrostatic study's gate
+//! figure, the mean over the last quarter over the mean over the third.
+
+use galsph::approx::ApproxKind;
+use galsph::kernel::KernelKind;
+use galsph::walls::WallTreatment;
+use galsph_verify::cases::hydrostatic::{measure, ColumnCase};
+use galsph_verify::cases::Stabilisers;
+use galsph_verify::studies::runner::{run_case, schedule};
+
+fn main() {
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .map(|s| s.parse().expect("numbers: HOURGLASS SHIFTING DELTA [END_TIME]"))
+        .collect();
+    let [hourglass, shifting, delta] = [0, 1, 2].map(|k| args.get(k).copied().unwrap_or(0.0));
+    let end_time = args.get(3).copied().unwrap_or(10.0);
+    let cfl: f64 = std::env::var("CFL").map_or(0.2, |v| v.parse().expect("CFL: a number"));
+    let approximation = match std::env::var("APPROX").as_deref() {
+        Ok("symmetric_sph") => ApproxKind::SymmetricSph,
+        Ok("classic_sph") => ApproxKind::ClassicSph,
+        _ => ApproxKind::MlsLinear,
+    };
+    let case = ColumnCase {
+        stabilisers: Stabilisers {
+            hourglass,
+            shifting,
+            delta,
+            ..Stabilisers::recommended()
+        },
+        ..ColumnCase::standard(
+            40,
+            approximation,
+            KernelKind::CubicSpline,
+            WallTreatment::Dummy,
+        )
+    };
+    let mut history = Vec::new();
+    let (run, _) = run_case(
+        || {
+            let mut sim = case.build();
+            sim.params.cfl = cfl;
+            sim
+        },
+        &schedule(end_time, (end_time / 0.05) as usize, None),
+        |sim| history.push(measure(&case, sim, case.depth)),
+    );
+    let mean = |lo: f64, hi: f64| {
+        let w: Vec<f64> = history
+            .iter()
+            .filter(|m| m.time >= lo * end_time && m.time <= hi * end_time)
+            .map(|m| m.kinetic_per_mass_over_gh)
+            .collect();
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    let eighths: Vec<String> = (0..8)
+        .map(|k| format!("{:.2e}", mean(k as f64 / 8.0, (k + 1) as f64 / 8.0)))
+        .collect();
+    println!(
+        "{} β {hourglass} A {shifting} δ {delta} CFL {cfl}: {} steps, {}; KE/(MgH) by eighths {}; \
+         last quarter / third {:.3}; L2 p err at the end {:.4}",
+        approximation.name(),
+        run.steps,
+        run.status(),
+        eighths.join(" "),
+        mean(0.75, 1.0) / mean(0.5, 0.75),
+        history.last().map_or(f64::NAN, |m| m.l2_pressure),
+    );
+}
