@@ -11,9 +11,12 @@
 //! the shape functions at the nodes, and N nearly annihilates particle-scale (checkerboard)
 //! fields, so m is nearly singular. On a ±25 % jittered 14 × 14 patch (linear MLS, cubic
 //! spline, h = 1.3 dx) its eigenvalues span 1.2e-4 … 11.7 (κ ≈ 1e5); in the elliptical drop (dx =
-//! 0.05 m) CG stalls at a relative residual of 5e-2 after 200 iterations and 5e-3 after 3000, and the run
-//! stops with that message. It is kept as the variant the paper's eq. 30 defines, with its
-//! failure reported (reports/elliptical_drop); lumped and row-sum masses are the usable ones.
+//! 0.05 m) CG stalls at a relative residual of 5e-2 after 200 iterations and 5e-3 after 3000,
+//! and at step 2 after its 500 iterations for dx = 0.1 … 0.0125 m (1.2e-3 … 6.2e-2). Even a
+//! solve that converged would give the nearly massless particle-scale modes accelerations
+//! 1e5 times too large. So a scene asking for it is refused up front ([`CONSISTENT_REFUSAL`]);
+//! the solver stays for code that builds a [`crate::simulation::Params`] itself and for the
+//! measurement, and lumped and row-sum masses are the usable treatments.
 //!
 //! Wall nodes are not unknowns (their accelerations are prescribed, zero for fixed walls), so
 //! only the fluid block of m_ij enters. The quadrature masses ρ_k V_k are the body-force weights
@@ -54,6 +57,12 @@ impl MassTreatment {
         }
     }
 }
+
+/// Why a scene with `method.mass = "consistent"` is refused (measured; see the module text).
+pub const CONSISTENT_REFUSAL: &str = "the consistent mass matrix of eq. 30 is nearly singular \
+     with nodal integration (κ ≈ 1e5 on a jittered patch: the shape functions at the nodes \
+     barely see particle-scale fields), and its CG solve stalls at a relative residual of 1e-3 \
+     to 6e-2 in the elliptical drop; use \"lumped\" (the paper's) or \"row_sum\" (eq. 31)";
 
 /// Relative residual at which CG stops: |f − m a| ≤ CG_TOLERANCE·|f|.
 pub const CG_TOLERANCE: f64 = 1e-12;

@@ -139,9 +139,9 @@ pub struct MethodSection {
     /// MLS weighting: "kernel" (W, eq. 8) or "volume" (W_V, eq. 7).
     #[serde(default = "defaults::weighting")]
     pub weighting: WeightingKind,
-    /// Mass matrix (eq. 30–31): "lumped" (physical masses, the paper's choice, default),
-    /// "row_sum" (eq. 31) or "consistent" (conjugate gradients; with nodal integration the matrix
-    /// is nearly singular and the solve stalls: see `galsph::mass`).
+    /// Mass matrix (eq. 30–31): "lumped" (physical masses, the paper's choice, default) or
+    /// "row_sum" (eq. 31); "consistent" (eq. 30) is refused, with the measured reason: with
+    /// nodal integration the matrix is nearly singular and its solve stalls (`galsph::mass`).
     #[serde(default)]
     pub mass: MassTreatment,
     /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
@@ -1115,6 +1115,9 @@ impl Scene {
                     m.approximation.name()
                 ),
             );
+        }
+        if m.mass == MassTreatment::Consistent {
+            return err("method.mass", crate::mass::CONSISTENT_REFUSAL);
         }
         if m.approximation.is_symmetric_sph() {
             // its accelerations come straight from the pair sums (no mass matrix), and its walls

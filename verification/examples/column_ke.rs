@@ -19,7 +19,10 @@ use galsph_verify::studies::runner::{run_case, schedule};
 fn main() {
     let args: Vec<f64> = std::env::args()
         .skip(1)
-        .map(|s| s.parse().expect("numbers: HOURGLASS SHIFTING DELTA [END_TIME]"))
+        .map(|s| {
+            s.parse()
+                .expect("numbers: HOURGLASS SHIFTING DELTA [END_TIME]")
+        })
         .collect();
     let [hourglass, shifting, delta] = [0, 1, 2].map(|k| args.get(k).copied().unwrap_or(0.0));
     let end_time = args.get(3).copied().unwrap_or(10.0);
@@ -27,6 +30,7 @@ fn main() {
     let approximation = match std::env::var("APPROX").as_deref() {
         Ok("symmetric_sph") => ApproxKind::SymmetricSph,
         Ok("classic_sph") => ApproxKind::ClassicSph,
+        Ok("mls_quadratic") => ApproxKind::MlsQuadratic,
         _ => ApproxKind::MlsLinear,
     };
     let case = ColumnCase {

@@ -40,7 +40,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
         // At rest |v| ≈ 0, so Δt is the Courant limit CFL·h / max c: at least T c₀/(CFL h)
         // steps, and at most that times c(ρ_floor)/c₀ = (ρ_floor/ρ₀)^{(γ−1)/2}, with
         // ρ_floor/ρ₀ = (1 + ρ₀gH/κ)^{1/γ} (eq. 17) — 1.029 for this column (ρ₀gH/κ = 0.070).
-        let h = r.case.dx() * galsph_verify::cases::h_over_dx(r.case.kernel);
+        let h = r.case.dx() * galsph_verify::cases::h_over_dx(r.case.kernel, r.case.approximation);
         let lower = cfg.end_time * r.case.c0 / (galsph::scene::defaults::CFL * h);
         let gamma = galsph::scene::defaults::GAMMA;
         let kappa = r.case.rho0 * r.case.c0 * r.case.c0 / gamma;

@@ -77,6 +77,10 @@ fn invalid_scenes_name_the_key() {
         ),
         (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
         (
+            TANK.replace("dx = 0.05", "dx = 0.05\nmass = \"consistent\""),
+            "nearly singular",
+        ),
+        (
             TANK.replace(
                 "dx = 0.05",
                 "dx = 0.05\napproximation = \"symmetric_sph\"\nmass = \"row_sum\"",

@@ -4,6 +4,7 @@
 
 use crate::cases::Stabilisers;
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
 use galsph::scene::{
     BoxSpec, FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
 };
@@ -90,7 +91,7 @@ impl DamBreakCase {
             ..RunSection::new(1.0, 1.0)
         };
         let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: 1.3,
+            h_over_dx: crate::cases::h_over_dx(KernelKind::CubicSpline, self.approximation),
             approximation: self.approximation,
             weighting: self.weighting,
             walls: self.walls,

@@ -5,6 +5,7 @@
 
 use crate::cases::Stabilisers;
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
 use galsph::scene::{
     BoxSpec, FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
@@ -44,11 +45,7 @@ impl DropCase {
             rho0: 1000.0,
             c0: 1400.0,
             dx,
-            h_over_dx: if approximation == ApproxKind::MlsQuadratic {
-                1.6
-            } else {
-                1.3
-            },
+            h_over_dx: crate::cases::h_over_dx(KernelKind::CubicSpline, approximation),
             approximation,
             weighting,
             mass: MassTreatment::Lumped,
@@ -57,8 +54,8 @@ impl DropCase {
         }
     }
 
-    /// The simulation at t = 0.
-    pub fn build(&self, end_time: f64) -> Simulation {
+    /// The scene of the case (run to `end_time`, s).
+    pub fn scene(&self, end_time: f64) -> Scene {
         let (lo, hi) = (-10.0 * self.radius, 10.0 * self.radius);
         let run = RunSection {
             domain: Some(BoxSpec {
@@ -79,9 +76,20 @@ impl DropCase {
             velocity_gradient: [[-self.a0, 0.0], [0.0, self.a0]],
             ..FluidRegion::circle([0.0, 0.0], self.radius)
         };
-        let mut sim = Scene::new(run, method, MaterialSection::new(self.rho0, self.c0, 0.0))
+        Scene::new(run, method, MaterialSection::new(self.rho0, self.c0, 0.0))
             .with_gravity([0.0, 0.0])
             .with_fluid(drop)
+    }
+
+    /// Why the scene refuses this case (a combination it does not run), if it does.
+    pub fn refusal(&self) -> Option<String> {
+        self.scene(1.0).validate().err().map(|e| e.to_string())
+    }
+
+    /// The simulation at t = 0.
+    pub fn build(&self, end_time: f64) -> Simulation {
+        let mut sim = self
+            .scene(end_time)
             .build()
             .expect("the drop scene is valid");
         if self.exact_initial_pressure {

@@ -58,7 +58,7 @@ impl ColumnCase {
     /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
         let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: crate::cases::h_over_dx(self.kernel),
+            h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
             kernel: self.kernel,
             approximation: self.approximation,
             walls: self.walls,

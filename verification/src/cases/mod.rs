@@ -7,6 +7,7 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod uniform_pressure;
 
+use galsph::approx::ApproxKind;
 use galsph::physics::NegativePressure;
 use galsph::scene::{MethodSection, Scheme};
 use galsph::simulation::Safeguards;
@@ -142,12 +143,18 @@ impl Stabilisers {
     }
 }
 
-/// h/dx of the wall studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
-/// (quintic spline, truncated Gaussian), about the same neighbour count for both.
-pub fn h_over_dx(kernel: galsph::kernel::KernelKind) -> f64 {
-    if kernel.support() >= 3.0 {
-        1.0
-    } else {
-        1.3
+/// h/dx of the studies: 1.3 for the kernels of support 2h, 1.0 for those of support 3h
+/// (quintic spline, truncated Gaussian), about the same neighbour count for both; quadratic MLS
+/// needs a wider support for non-singular rows at a free surface (3 dx,
+/// [`galsph::scene::min_support_dx`]): 1.6 and 1.1.
+pub fn h_over_dx(kernel: galsph::kernel::KernelKind, approximation: ApproxKind) -> f64 {
+    match (
+        kernel.support() >= 3.0,
+        approximation == ApproxKind::MlsQuadratic,
+    ) {
+        (false, false) => 1.3,
+        (false, true) => 1.6,
+        (true, false) => 1.0,
+        (true, true) => 1.1,
     }
 }

@@ -43,7 +43,7 @@ pub fn patch_residual(
 ) -> PatchResidual {
     let dx = SIDE / resolution as f64;
     let method = MethodSection {
-        h_over_dx: super::h_over_dx(kernel),
+        h_over_dx: super::h_over_dx(kernel, approximation),
         kernel,
         approximation,
         walls,

@@ -220,6 +220,11 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 WallTreatment::Dummy,
             ),
             (
+                ApproxKind::MlsQuadratic,
+                WeightingKind::Volume,
+                WallTreatment::Dummy,
+            ),
+            (
                 ApproxKind::ClassicSph,
                 WeightingKind::Volume,
                 WallTreatment::Dummy,

@@ -41,8 +41,26 @@ pub struct DropRun {
     pub pictures: Vec<(f64, Vec<Vector<2>>)>,
 }
 
-/// Runs one case to `end_time`, recording diagnostics every `end_time / 20`.
+/// Runs one case to `end_time`, recording diagnostics every `end_time / 20`; a case the scene
+/// refuses is not run, and its row says why.
 pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun {
+    if let Some(reason) = case.refusal() {
+        return DropRun {
+            case: *case,
+            run: RunRecord {
+                failure: Some(format!("refused: {reason}")),
+                ..RunRecord::default()
+            },
+            metrics: None,
+            momentum_drift: f64::NAN,
+            energy_drift: f64::NAN,
+            angular_drift: f64::NAN,
+            kappa_worst: f64::NAN,
+            kappa_p99: f64::NAN,
+            kinetic: Vec::new(),
+            pictures: Vec::new(),
+        };
+    }
     let mut kinetic = Vec::new();
     let mut pictures = Vec::new();
     let mut drift: (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -549,9 +567,12 @@ fn body(cfg: &Config, all: &Runs) -> String {
         density of that pressure and masses ρ dx². The exact solution is integrated by RK4 \
         (20 000 steps; a·b = R² holds to 1e-12, b({END_TIME} s) = {b_end:.4} m as Monaghan \
         gives). Masses are lumped (the paper's choice) unless marked: *row_sum mass* is eq. \
-        31's row-sum lumping, *consistent mass* the full eq. 30 matrix solved by CG, which with \
-        nodal integration is nearly singular (particle-scale fields barely show in N_j(x_k)), \
-        so the solve stalls and the run stops (see `galsph::mass`). *fallback rows*: \
+        31's row-sum lumping, *consistent mass* the full eq. 30 matrix, which a scene refuses \
+        up front with the reason in its row: with nodal integration it is nearly singular \
+        (particle-scale fields barely show in N_j(x_k)), and its CG solve stalled at step 2 at \
+        every resolution when it was run (see `galsph::mass`). *symmetric_sph* is classic SPH \
+        with its own symmetric momentum and continuity equations, *classic_sph* the same kernel \
+        estimate inside the Galerkin forms. *fallback rows*: \
         shape-function rows with a singular moment matrix replaced by Shepard functions \
         (`safeguards.shepard_fallback`), per point and step.\n\n\
         **Measures.** The semi-axes from the second moments are R·√(⟨y²⟩/⟨y₀²⟩): the exact \

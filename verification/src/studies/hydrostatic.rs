@@ -257,6 +257,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         for approx in [
             ApproxKind::MlsLinear,
+            ApproxKind::MlsQuadratic,
             ApproxKind::ClassicSph,
             ApproxKind::SymmetricSph,
         ] {
@@ -611,7 +612,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         g = case.g,
         gamma = galsph::scene::defaults::GAMMA,
         c0 = fmt_num(case.c0),
-        hdx = crate::cases::h_over_dx(case.kernel),
+        hdx = crate::cases::h_over_dx(case.kernel, case.approximation),
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
         delta = case.stabilisers.delta,

@@ -33,11 +33,13 @@ impl RunRecord {
         self.failure.is_none()
     }
 
-    /// "ok" or "failed: …", for tables.
+    /// "ok", "failed: …", or "refused: …" for a case the scene does not run, for tables.
     pub fn status(&self) -> String {
-        self.failure
-            .as_ref()
-            .map_or("ok".into(), |f| format!("failed: {f}"))
+        match &self.failure {
+            None => "ok".into(),
+            Some(f) if f.starts_with("refused: ") => f.clone(),
+            Some(f) => format!("failed: {f}"),
+        }
     }
 
     /// Wall clearance moves per particle-step (0 without walls or without a step).
