@@ -1,9 +1,10 @@
 //! An experiment, not a gate: the kinetic-energy trend of the hydrostatic column (H/dx = 40,
-//! dummy walls, cubic spline) for one stabiliser configuration, sampled every 0.05 s.
+//! dummy walls, cubic spline, unless the environment says otherwise) for one stabiliser
+//! configuration, sampled every 0.05 s.
 //!
 //! ```sh
 //! cargo run --release --example column_ke -- HOURGLASS SHIFTING DELTA [END_TIME]
-//! CFL=0.1 APPROX=symmetric_sph cargo run --release --example column_ke -- 0.5 4 0.1 10
+//! CFL=0.1 APPROX=symmetric_sph KERNEL=wendland_c2 WALLS=particle cargo run --release --example column_ke -- 0.5 4 0.1 10
 //! ```
 //!
 //! Prints the mean KE/(M g H) over each eighth of the run and the hydrostatic study's gate
@@ -43,8 +44,14 @@ fn main() {
         ..ColumnCase::standard(
             40,
             approximation,
-            KernelKind::CubicSpline,
-            WallTreatment::Dummy,
+            match std::env::var("KERNEL").as_deref() {
+                Ok("wendland_c2") => KernelKind::WendlandC2,
+                _ => KernelKind::CubicSpline,
+            },
+            match std::env::var("WALLS").as_deref() {
+                Ok("particle") => WallTreatment::Particle,
+                _ => WallTreatment::Dummy,
+            },
         )
     };
     let mut history = Vec::new();

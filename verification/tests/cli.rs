@@ -165,8 +165,42 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
         3,
         "frames at t = 0, 0.01, 0.02: {pvd}"
     );
-    let vtu = std::fs::read_to_string(out.join("frame_00002.vtu")).unwrap();
-    assert!(vtu.contains("UnstructuredGrid") && vtu.contains("velocity"));
+    // the frame's arrays are appended raw (the file is not text): read back by offset
+    let vtu = std::fs::read(out.join("frame_00002.vtu")).unwrap();
+    let arrays = appended_arrays(&vtu);
+    let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "Points",
+            "connectivity",
+            "offsets",
+            "types",
+            "id",
+            "kind",
+            "velocity",
+            "rho",
+            "p",
+            "mass"
+        ]
+    );
+    let n = arrays[0].1.len() / 24;
+    assert!(n > 0);
+    for (name, bytes) in &arrays {
+        let per_point = match name.as_str() {
+            "Points" | "velocity" => 24,
+            "kind" => 4,
+            "types" => 1,
+            _ => 8,
+        };
+        assert_eq!(bytes.len(), n * per_point, "{name}");
+    }
+    let rho: Vec<f64> = arrays[7]
+        .1
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert!(rho.iter().all(|r| (900.0..1100.0).contains(r)), "{rho:?}");
     let diag = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
     assert_eq!(diag.lines().count(), 4);
     let csv = std::fs::read_to_string(out.join("frame_00001.csv")).unwrap();
@@ -345,4 +379,29 @@ fn impact_against(walls: WallTreatment) {
         closest < 0.01,
         "{walls:?} walls: closest approach x = {closest} m"
     );
+}
+
+/// (name, bytes) of every DataArray of a `.vtu` whose arrays are appended raw with UInt64
+/// headers, in header order, found by their offsets from the `_` that starts the block.
+fn appended_arrays(vtu: &[u8]) -> Vec<(String, Vec<u8>)> {
+    let find = |hay: &[u8], needle: &[u8]| hay.windows(needle.len()).position(|w| w == needle);
+    let block = find(vtu, b"<AppendedData encoding=\"raw\">").expect("an appended block");
+    let start = block + find(&vtu[block..], b"_").unwrap() + 1;
+    let header = std::str::from_utf8(&vtu[..block]).expect("the header is text");
+    assert!(header.contains("header_type=\"UInt64\"") && header.contains("LittleEndian"));
+    let attr = |tag: &str, key: &str| -> String {
+        let at = tag.find(&format!(" {key}=\"")).unwrap() + key.len() + 3;
+        tag[at..].split('"').next().unwrap().to_string()
+    };
+    header
+        .split("<DataArray")
+        .skip(1)
+        .map(|tag| {
+            let offset: usize = attr(tag, "offset").parse().unwrap();
+            assert_eq!(attr(tag, "format"), "appended");
+            let at = start + offset;
+            let len = u64::from_le_bytes(vtu[at..at + 8].try_into().unwrap()) as usize;
+            (attr(tag, "Name"), vtu[at + 8..at + 8 + len].to_vec())
+        })
+        .collect()
 }

@@ -1,12 +1,10 @@
-//! Particle frames: VTK XML unstructured grids of vertex cells (via vtkio), the `.pvd` collection
-//! that makes ParaView read them as a time series, and plain CSV frames for scripts.
+//! Particle frames: VTK XML unstructured grids of vertex cells with their arrays appended raw
+//! ([`super::vtu`]), the `.pvd` collection that makes ParaView read them as a time series, and
+//! plain CSV frames for scripts.
 
+use super::vtu::{vtu_appended, PointArray, Values};
 use galsph::simulation::Simulation;
 use galsph::Vector;
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType,
-    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
-};
 
 /// The state to write: positions, velocities, densities of every node (fluid first).
 pub struct FrameData<'a> {
@@ -17,9 +15,17 @@ pub struct FrameData<'a> {
 
 /// A `.vtu` file (VTK XML unstructured grid, one vertex cell per particle) of the fluid and wall
 /// particles, with point data id, kind (0 fluid, 1 wall), velocity (m/s), rho (kg/m³), p (Pa)
-/// and mass (kg/m).
+/// and mass (kg/m), and the time in a comment.
 pub fn frame_vtu(sim: &Simulation, data: &FrameData, time: f64) -> Result<Vec<u8>, String> {
     let n = data.pos.len();
+    if data.vel.len() != n || data.rho.len() != n || sim.mass.len() != n {
+        return Err(format!(
+            "frame arrays disagree: {n} positions, {} velocities, {} densities, {} masses",
+            data.vel.len(),
+            data.rho.len(),
+            sim.mass.len()
+        ));
+    }
     let m = sim.params.material;
     let points: Vec<f64> = data.pos.iter().flat_map(|p| [p.x, p.y, 0.0]).collect();
     let vel: Vec<f64> = data.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
@@ -31,51 +37,23 @@ pub fn frame_vtu(sim: &Simulation, data: &FrameData, time: f64) -> Result<Vec<u8
         };
     let ids: Vec<i64> = (0..n as i64).collect();
     let kind: Vec<i32> = (0..n).map(|i| i32::from(i >= sim.n_fluid)).collect();
-    let scalar = |name: &str, buf: vtkio::IOBuffer| {
-        Attribute::DataArray(DataArray {
-            name: name.into(),
-            elem: ElementType::Scalars {
-                num_comp: 1,
-                lookup_table: None,
-            },
-            data: buf,
-        })
+    let array = |name, components, values| PointArray {
+        name,
+        components,
+        values,
     };
-    let piece = UnstructuredGridPiece {
-        points: points.into(),
-        cells: Cells {
-            cell_verts: VertexNumbers::XML {
-                connectivity: (0..n as u64).collect(),
-                offsets: (1..=n as u64).collect(),
-            },
-            types: vec![CellType::Vertex; n],
-        },
-        data: Attributes {
-            point: vec![
-                scalar("id", ids.into()),
-                scalar("kind", kind.into()),
-                Attribute::DataArray(DataArray {
-                    name: "velocity".into(),
-                    elem: ElementType::Vectors,
-                    data: vel.into(),
-                }),
-                scalar("rho", data.rho.to_vec().into()),
-                scalar("p", pressure.into()),
-                scalar("mass", sim.mass.clone().into()),
-            ],
-            cell: vec![],
-        },
-    };
-    let vtk = Vtk {
-        version: Version::new((1, 0)),
-        title: format!("galsph t = {time:.9e} s"),
-        byte_order: ByteOrder::LittleEndian,
-        data: DataSet::inline(piece),
-        file_path: None,
-    };
-    let mut out = Vec::new();
-    vtk.write_xml(&mut out).map_err(|e| format!("VTK: {e}"))?;
-    Ok(out)
+    Ok(vtu_appended(
+        &points,
+        &[
+            array("id", 1, Values::I64(&ids)),
+            array("kind", 1, Values::I32(&kind)),
+            array("velocity", 3, Values::F64(&vel)),
+            array("rho", 1, Values::F64(data.rho)),
+            array("p", 1, Values::F64(&pressure)),
+            array("mass", 1, Values::F64(&sim.mass)),
+        ],
+        &format!("galsph t = {time:.9e} s"),
+    ))
 }
 
 /// The `.pvd` collection over `(time, file name)` pairs.

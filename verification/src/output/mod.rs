@@ -1,8 +1,9 @@
-//! What `galsph run` writes: VTK particle frames with a ParaView `.pvd` time-series index,
+//! What `galsph run` writes: VTK particle frames (arrays appended raw, [`vtu`]) with a ParaView `.pvd` time-series index,
 //! `diagnostics.csv`, optional CSV frames, and `summary.json`. Every file is written whole: to a
 //! temporary name first, then renamed, so an interrupted run never leaves a truncated file.
 
 mod frames;
+pub mod vtu;
 
 pub use frames::{frame_csv, frame_vtu, pvd_index, FrameData};
 
