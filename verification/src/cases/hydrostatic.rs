@@ -2,7 +2,7 @@
 //! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
 
 use crate::cases::Stabilisers;
-use galsph::approx::ApproxKind;
+use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
 use galsph::simulation::Simulation;
@@ -22,6 +22,8 @@ pub struct ColumnCase {
     /// c₀ = 10·√(gH) by default (m/s).
     pub c0: f64,
     pub approximation: ApproxKind,
+    /// The MLS weighting (the scene's default, W_V, unless a study sets it).
+    pub weighting: WeightingKind,
     pub kernel: KernelKind,
     pub walls: WallTreatment,
     /// The stabilisers and the wall clearance.
@@ -45,6 +47,7 @@ impl ColumnCase {
             g: 9.81,
             c0: 10.0 * (9.81f64 * 1.0).sqrt(),
             approximation,
+            weighting: galsph::scene::defaults::WEIGHTING,
             kernel,
             walls,
             stabilisers: Stabilisers::recommended(),
@@ -61,6 +64,7 @@ impl ColumnCase {
             h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
             kernel: self.kernel,
             approximation: self.approximation,
+            weighting: self.weighting,
             walls: self.walls,
             ..MethodSection::new(self.dx())
         });

@@ -327,6 +327,44 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
             1e-12,
         ),
     ];
+    // every approximation but the Galerkin-form classic SPH (the baseline is its symmetric
+    // form), in the recommended configuration, where the level runs them
+    let every: Vec<&DropRun> = runs
+        .iter()
+        .filter(|r| {
+            (r.case.dx - PROBE_DX).abs() < 1e-12
+                && r.case.mass == MassTreatment::Lumped
+                && r.case.stabilisers == Stabilisers::recommended()
+                && !r.case.exact_initial_pressure
+                && r.case.approximation != ApproxKind::ClassicSph
+        })
+        .collect();
+    if every.len() > 1 {
+        let stopped = every
+            .iter()
+            .filter(|r| {
+                r.metrics
+                    .as_ref()
+                    .is_none_or(|m| !m.rel_err_b_moments.is_finite())
+            })
+            .count();
+        g.push(Gate::at_most(
+            format!(
+                "every approximation ({}), dx = 0.025 m: runs that stop before t = {END_TIME} s",
+                every
+                    .iter()
+                    .map(|r| format!(
+                        "{} {}",
+                        r.case.approximation.name(),
+                        r.case.weighting.name()
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            stopped as f64,
+            0.0,
+        ));
+    }
     if let Some(p) = probe {
         let done = |f: &dyn Fn(&DropRun) -> f64| if p.run.completed() { f(p) } else { f64::NAN };
         g.push(Gate::at_most(

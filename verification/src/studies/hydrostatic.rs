@@ -10,7 +10,7 @@ use crate::report::{
 };
 use crate::studies::runner::{run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
-use galsph::approx::ApproxKind;
+use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
@@ -158,6 +158,8 @@ pub struct Config {
     pub long_steps: u64,
     /// The time at which the long run's state is gated against the profile (s).
     pub long_gate_time: f64,
+    /// How long every approximation runs at H/dx = 40 ([`APPROXIMATIONS`]; 0 = not run) (s).
+    pub approximations_time: f64,
 }
 
 impl Config {
@@ -169,6 +171,7 @@ impl Config {
                 long_resolution: 40,
                 long_steps: 0,
                 long_gate_time: LONG_GATE_TIME,
+                approximations_time: 0.0,
             },
             Level::Default => Self {
                 resolutions: vec![20, 40, 80],
@@ -176,6 +179,7 @@ impl Config {
                 long_resolution: 40,
                 long_steps: 200_000,
                 long_gate_time: LONG_GATE_TIME,
+                approximations_time: 2.0,
             },
             Level::Full => Self {
                 resolutions: vec![20, 40, 80, 160],
@@ -183,6 +187,7 @@ impl Config {
                 long_resolution: 40,
                 long_steps: 200_000,
                 long_gate_time: LONG_GATE_TIME,
+                approximations_time: 2.0,
             },
         }
     }
@@ -201,12 +206,25 @@ pub struct Runs {
     pub variants: Vec<ColumnRun>,
     /// The long run, when the level has one.
     pub long_run: Option<ColumnRun>,
+    /// Every approximation of [`APPROXIMATIONS`] to `approximations_time`, when the level
+    /// asks.
+    pub approximations: Vec<ColumnRun>,
     /// The uniform-pressure patch tests.
     pub uniform_pressure: Vec<PatchResidual>,
 }
 
 /// The resolution of the variant runs.
 pub const VARIANT_RESOLUTION: usize = 40;
+
+/// The approximations every one of which must hold the column (dummy walls, cubic spline, the
+/// recommended stabilisers) for the configuration's `approximations_time`.
+pub const APPROXIMATIONS: [(ApproxKind, WeightingKind); 5] = [
+    (ApproxKind::SymmetricSph, WeightingKind::Volume),
+    (ApproxKind::CorrectedSph, WeightingKind::Volume),
+    (ApproxKind::MlsLinear, WeightingKind::Kernel),
+    (ApproxKind::MlsLinear, WeightingKind::Volume),
+    (ApproxKind::MlsQuadratic, WeightingKind::Volume),
+];
 
 /// Runs every case of the study.
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
@@ -282,10 +300,28 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         report(&r, "long run");
         r
     });
+    let approximations = if cfg.approximations_time > 0.0 {
+        APPROXIMATIONS
+            .iter()
+            .map(|&(approximation, weighting)| {
+                let case = ColumnCase {
+                    approximation,
+                    weighting,
+                    ..primary(VARIANT_RESOLUTION)
+                };
+                let r = run_column(&case, cfg.approximations_time, None, 40);
+                report(&r, "approximation");
+                r
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     Runs {
         convergence,
         variants,
         long_run,
+        approximations,
         uniform_pressure: patch_tests(cfg),
     }
 }
@@ -308,7 +344,13 @@ fn history_to(l: &ColumnRun, t: f64) -> (Vec<ColumnMetrics>, Option<ColumnMetric
 }
 
 /// Gates: dummy walls, linear MLS, the recommended stabilisers, the wall clearance off.
-pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>, gate_time: f64) -> Vec<Gate> {
+pub fn gates(
+    conv: &[ColumnRun],
+    long: Option<&ColumnRun>,
+    gate_time: f64,
+    approximations: &[ColumnRun],
+    approximations_time: f64,
+) -> Vec<Gate> {
     let at = |res: usize| conv.iter().find(|r| r.case.resolution == res);
     let ok = |r: &ColumnRun| r.run.completed();
     let l2_40 = at(40)
@@ -350,6 +392,26 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>, gate_time: f64) -> Ve
             0.0,
         ),
     ];
+    if !approximations.is_empty() {
+        // a run that stops early has failed; so has one that ends with a NaN profile error
+        let stopped = approximations
+            .iter()
+            .filter(|r| !(r.run.completed() && last(r).l2_pressure.is_finite()))
+            .count();
+        g.push(Gate::at_most(
+            format!(
+                "every approximation ({}), H/dx = {VARIANT_RESOLUTION}, dummy walls: runs that \
+                 stop before t = {approximations_time} s",
+                approximations
+                    .iter()
+                    .map(|r| approximation_label(&r.case))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ),
+            stopped as f64,
+            0.0,
+        ));
+    }
     if let Some(l) = long {
         let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
             l.drift_per_window.clone()
@@ -414,11 +476,20 @@ pub fn gates(conv: &[ColumnRun], long: Option<&ColumnRun>, gate_time: f64) -> Ve
     g
 }
 
+/// The approximation's name, with the weighting for MLS.
+fn approximation_label(case: &ColumnCase) -> String {
+    if case.approximation.is_mls() {
+        format!("{} {}", case.approximation.name(), case.weighting.name())
+    } else {
+        case.approximation.name().into()
+    }
+}
+
 /// The columns of the run tables.
 fn run_columns() -> Vec<Column<ColumnRun>> {
     vec![
         col("H/dx", |r| r.case.resolution.to_string()),
-        col("approximation", |r| r.case.approximation.name().into()),
+        col("approximation", |r| approximation_label(&r.case)),
         col("kernel", |r| r.case.kernel.name().into()),
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
         col("stabilisers", |r| r.case.stabilisers.label()),
@@ -558,6 +629,8 @@ impl Study for Hydrostatic {
             &runs.convergence,
             runs.long_run.as_ref(),
             cfg.long_gate_time,
+            &runs.approximations,
+            cfg.approximations_time,
         )
     }
 
@@ -595,7 +668,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
          Monaghan's α = {alpha}, the latter also with the clearance constraint (the \
          configuration gated before), then the recommended scheme less each of its \
          stabilisers, then other approximations, kernels and walls with the recommended \
-         stabilisers.         fields. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
+         stabilisers. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
          *interior* excludes particles within 2h of the walls and the surface. *Behind a wall \
          (outputs)*: the most fluid particles behind a wall line at an output; *behind a wall \
          before correction*: the same counted every step before any correction (particle × \
@@ -628,6 +701,14 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         cfg.end_time
     );
     body += &table_of(&run_columns(), variants).to_markdown();
+    if !runs.approximations.is_empty() {
+        body += &format!(
+            "\n## Every approximation to t = {} s (H/dx = {VARIANT_RESOLUTION}, dummy walls, \
+             cubic spline, the recommended stabilisers)\n\n",
+            cfg.approximations_time
+        );
+        body += &table_of(&run_columns(), &runs.approximations).to_markdown();
+    }
     body += &format!(
         "\n## Uniform-pressure patch test\n\n\
          The same operators on a closed {side} m box filled at one uniform pressure p = {p:e} Pa, \
@@ -819,7 +900,7 @@ mod tests {
         assert_eq!(w[1].0, 3e-9);
         assert!((w[1].1 - 0.0005).abs() < 1e-15);
         // without runs nothing is measured, and the gates fail rather than pass
-        let g = gates(&[], None, LONG_GATE_TIME);
+        let g = gates(&[], None, LONG_GATE_TIME, &[], 2.0);
         assert!(
             g.iter().any(|g| !g.pass),
             "no runs: the gates must not pass"
