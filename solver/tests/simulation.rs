@@ -61,33 +61,45 @@ fn linearly_complete_internal_forces_conserve_linear_and_angular_momentum() {
         (MlsQuadratic, Volume),
         (CorrectedSph, Volume),
     ] {
-        let mut sim = drop_scene(approx, weighting).build().unwrap();
-        assert!(sim.params.hourglass > 0.0 && sim.params.material.mu > 0.0);
-        for i in 0..sim.n_fluid {
-            let x = sim.pos[i];
-            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
-        }
-        let acc = sim.accelerations().unwrap();
-        let (mut total, mut scale) = (Vector::<2>::zeros(), 0.0);
-        let (mut torque, mut torque_scale) = (0.0, 0.0);
-        for (i, a) in acc.iter().enumerate() {
-            let f = a * sim.mass[i];
-            total += f;
-            scale += f.norm();
-            torque += sim.pos[i].perp(&f);
-            torque_scale += sim.pos[i].norm() * f.norm();
-        }
-        let roots = 64.0 * f64::EPSILON * (sim.n_fluid as f64).sqrt();
+        let scene = drop_scene(approx, weighting);
+        assert!(scene.method.hourglass() > 0.0 && scene.material.mu > Some(0.0));
+        let (linear, angular) = force_and_torque_over_round_off(scene);
         assert!(
-            total.norm() < roots * scale,
-            "{approx:?}/{weighting:?}: Σ f = {total} (scale {scale})"
+            linear < 1.0,
+            "{approx:?}/{weighting:?}: Σ f is {linear} of round-off"
         );
         assert!(
-            torque.abs() < roots * torque_scale,
-            "{approx:?}/{weighting:?}: Σ x × f = {torque} (scale {torque_scale})"
+            angular < 1.0,
+            "{approx:?}/{weighting:?}: Σ x × f is {angular} of round-off"
         );
-        assert!(scale > 0.0 && torque_scale > 0.0);
     }
+}
+
+/// |Σ_i M_i a_i| and |Σ_i x_i × M_i a_i| at t = 0 of `scene` with its densities perturbed (so
+/// that the pressure is far from uniform), each over its round-off bound, 64 ε √N times the sum
+/// of the magnitudes of its terms: below 1 means conserved to round-off.
+fn force_and_torque_over_round_off(scene: Scene) -> (f64, f64) {
+    let mut sim = scene.build().unwrap();
+    for i in 0..sim.n_fluid {
+        let x = sim.pos[i];
+        sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
+    }
+    let acc = sim.accelerations().unwrap();
+    let (mut total, mut scale, mut torque, mut torque_scale) =
+        (Vector::<2>::zeros(), 0.0, 0.0, 0.0);
+    for (i, a) in acc.iter().enumerate() {
+        let f = a * sim.mass[i];
+        total += f;
+        scale += f.norm();
+        torque += sim.pos[i].perp(&f);
+        torque_scale += sim.pos[i].norm() * f.norm();
+    }
+    assert!(scale > 0.0 && torque_scale > 0.0);
+    let roots = 64.0 * f64::EPSILON * (sim.n_fluid as f64).sqrt();
+    (
+        total.norm() / (roots * scale),
+        torque.abs() / (roots * torque_scale),
+    )
 }
 
 /// Classic SPH's symmetric form (`symmetric_sph`): its pair terms m_i m_j (σ_i/ρ_i² + σ_j/ρ_j²)
@@ -101,27 +113,7 @@ fn the_symmetric_sph_form_conserves_momentum() {
         let mut scene = drop_scene(approx, WeightingKind::Volume);
         scene.material.mu = Some(mu);
         scene.method.hourglass = Some(0.0);
-        let mut sim = scene.build().unwrap();
-        for i in 0..sim.n_fluid {
-            let x = sim.pos[i];
-            sim.rho[i] *= 1.0 + 0.01 * (3.0 * x.x).sin() * (2.0 * x.y).cos();
-        }
-        let acc = sim.accelerations().unwrap();
-        let (mut total, mut scale, mut torque, mut torque_scale) =
-            (Vector::<2>::zeros(), 0.0, 0.0, 0.0);
-        for (i, a) in acc.iter().enumerate() {
-            let f = a * sim.mass[i];
-            total += f;
-            scale += f.norm();
-            torque += sim.pos[i].perp(&f);
-            torque_scale += sim.pos[i].norm() * f.norm();
-        }
-        assert!(scale > 0.0 && torque_scale > 0.0);
-        let roots = 64.0 * f64::EPSILON * (sim.n_fluid as f64).sqrt();
-        (
-            total.norm() / (roots * scale),
-            torque.abs() / (roots * torque_scale),
-        )
+        force_and_torque_over_round_off(scene)
     };
     let (linear, _) = forces(ApproxKind::SymmetricSph, 0.05);
     assert!(

@@ -15,6 +15,7 @@ use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use galsph_verify::cases::hydrostatic::{measure, ColumnCase};
 use galsph_verify::cases::Stabilisers;
+use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, mean_kinetic};
 use galsph_verify::studies::runner::{run_case, schedule};
 
 fn main() {
@@ -64,14 +65,7 @@ fn main() {
         &schedule(end_time, (end_time / 0.05) as usize, None),
         |sim| history.push(measure(&case, sim, case.depth)),
     );
-    let mean = |lo: f64, hi: f64| {
-        let w: Vec<f64> = history
-            .iter()
-            .filter(|m| m.time >= lo * end_time && m.time <= hi * end_time)
-            .map(|m| m.kinetic_per_mass_over_gh)
-            .collect();
-        w.iter().sum::<f64>() / w.len() as f64
-    };
+    let mean = |lo: f64, hi: f64| mean_kinetic(&history, end_time, lo, hi);
     let eighths: Vec<String> = (0..8)
         .map(|k| format!("{:.2e}", mean(k as f64 / 8.0, (k + 1) as f64 / 8.0)))
         .collect();
@@ -82,7 +76,7 @@ fn main() {
         run.steps,
         run.status(),
         eighths.join(" "),
-        mean(0.75, 1.0) / mean(0.5, 0.75),
+        kinetic_quarter_ratio(&history, end_time),
         history.last().map_or(f64::NAN, |m| m.l2_pressure),
     );
 }

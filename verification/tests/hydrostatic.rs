@@ -31,7 +31,13 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
             run_column(&case, cfg.end_time, None, 10)
         })
         .collect();
-    let g = gates(&conv, None, cfg.long_gate_time, &[], cfg.approximations_time);
+    let g = gates(
+        &conv,
+        None,
+        cfg.long_gate_time,
+        &[],
+        cfg.approximations_time,
+    );
     let failing = failing_gates(&g);
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
     for r in &conv {

@@ -92,17 +92,19 @@ fn kinetic_growth_rate(history: &[ColumnMetrics], t_end: f64) -> f64 {
     sxy / sxx
 }
 
+/// The mean KE/(M g H) of the states of `history` in [a·t_end, b·t_end] (NaN if none).
+pub fn mean_kinetic(history: &[ColumnMetrics], t_end: f64, a: f64, b: f64) -> f64 {
+    let w: Vec<f64> = history
+        .iter()
+        .filter(|m| m.time >= a * t_end && m.time <= b * t_end)
+        .map(|m| m.kinetic_per_mass_over_gh)
+        .collect();
+    w.iter().sum::<f64>() / w.len() as f64
+}
+
 /// Mean KE over the last quarter of [0, t_end] over its mean over the third quarter.
-fn kinetic_quarter_ratio(history: &[ColumnMetrics], t_end: f64) -> f64 {
-    let mean_ke = |a: f64, b: f64| {
-        let w: Vec<f64> = history
-            .iter()
-            .filter(|m| m.time >= a * t_end && m.time <= b * t_end)
-            .map(|m| m.kinetic_per_mass_over_gh)
-            .collect();
-        w.iter().sum::<f64>() / w.len() as f64
-    };
-    mean_ke(0.75, 1.0) / mean_ke(0.5, 0.75)
+pub fn kinetic_quarter_ratio(history: &[ColumnMetrics], t_end: f64) -> f64 {
+    mean_kinetic(history, t_end, 0.75, 1.0) / mean_kinetic(history, t_end, 0.5, 0.75)
 }
 
 /// Runs `case` to `end_time` or `max_steps`, measuring `outputs` times.
