@@ -275,9 +275,10 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         })
         .collect();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
+        // quadratic MLS is among the approximations run to 2 s below (its four rows here took
+        // 90 s of the default report's budget)
         for approx in [
             ApproxKind::MlsLinear,
-            ApproxKind::MlsQuadratic,
             ApproxKind::ClassicSph,
             ApproxKind::SymmetricSph,
         ] {
