@@ -1,8 +1,8 @@
 //! The dam-break study at its quick level (a/dx = 10, 20, 40 to τ = 2.4, the recommended
 //! scheme, the wall clearance constraint off): every gate of the study is evaluated (none is
 //! NaN), its verdicts are pinned, and the runs complete with the wall treatment holding the
-//! fluid on its own, counted every step. The full verdict, with variants and a/dx = 80, is `galsph report dam_break`
-//! (reports/dam_break/README.md).
+//! fluid on its own, counted every step. The report's verdict, with the variants, is
+//! `galsph report dam_break` (reports/dam_break/README.md; a/dx = 80 and 160 with `--full`).
 
 use galsph_verify::report::{verdicts, Level};
 use galsph_verify::studies::dam_break::{gates, run_all, Config};

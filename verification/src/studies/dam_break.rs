@@ -118,8 +118,11 @@ pub struct Config {
     /// τ at the end of every run (covers T = √2·τ for the front).
     pub tau_end: f64,
     pub outputs: usize,
-    /// Whether the variant and sensitivity runs at a/dx = 40 are made.
+    /// Whether the variant runs at a/dx = 40 are made.
     pub variants: bool,
+    /// Whether the sensitivity runs and the Galerkin-form classic SPH row are made too (`--full`:
+    /// together 100 s of the default report's budget; symmetric SPH is the classic baseline).
+    pub heavy_variants: bool,
 }
 
 impl Config {
@@ -131,6 +134,7 @@ impl Config {
                 tau_end: 2.4,
                 outputs: 60,
                 variants: false,
+                heavy_variants: false,
             },
             // a/dx = 80 (12 800 particles, 16 000 steps) is behind --full: it took half the
             // study's time
@@ -139,12 +143,14 @@ impl Config {
                 tau_end: 2.4,
                 outputs: 120,
                 variants: true,
+                heavy_variants: false,
             },
             Level::Full => Self {
                 resolutions: vec![10, 20, 40, 80, 160],
                 tau_end: 2.4,
                 outputs: 120,
                 variants: true,
+                heavy_variants: true,
             },
         }
     }
@@ -225,11 +231,6 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 WallTreatment::Dummy,
             ),
             (
-                ApproxKind::ClassicSph,
-                WeightingKind::Volume,
-                WallTreatment::Dummy,
-            ),
-            (
                 ApproxKind::SymmetricSph,
                 WeightingKind::Volume,
                 WallTreatment::Dummy,
@@ -242,8 +243,16 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         ] {
             variants.push(at_40(DamBreakCase::standard(40, approx, w, walls)));
         }
-        for c0 in SENSITIVITY {
-            sensitivity.push(at_40(DamBreakCase { c0, ..base }));
+        if cfg.heavy_variants {
+            variants.push(at_40(DamBreakCase::standard(
+                40,
+                ApproxKind::ClassicSph,
+                WeightingKind::Volume,
+                WallTreatment::Dummy,
+            )));
+            for c0 in SENSITIVITY {
+                sensitivity.push(at_40(DamBreakCase { c0, ..base }));
+            }
         }
     }
     Runs {
