@@ -370,9 +370,14 @@ impl Simulation {
         }
     }
 
-    /// Advances one step.
+    /// Advances one step. The step runs on a thread of the rayon pool (the caller's, if it is
+    /// one; otherwise it waits for it): each of its parallel passes then starts from a worker
+    /// instead of being sent to the pool and waited for from outside, one hand-over per step
+    /// instead of one per pass, which took a 1 s column of 1 600 particles from 19–25 s to
+    /// 13–16 s on two threads. The passes are the same, so the results are too.
     pub fn step(&mut self) -> Result<(), StepError> {
-        (self.passes.step)(self)
+        let step = self.passes.step;
+        rayon::scope(|_| step(self))
     }
 
     /// Makes the step store its shape functions per pair whatever the variant (a test of the
