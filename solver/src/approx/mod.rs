@@ -231,11 +231,6 @@ impl ApproxKind {
         }
     }
 
-    /// The kernel estimate N_j = V_j W of classic SPH (either form).
-    pub fn is_kernel_estimate(self) -> bool {
-        matches!(self, ApproxKind::ClassicSph | ApproxKind::SymmetricSph)
-    }
-
     /// The momentum and continuity equations are SPH's symmetric pair forms, not the Galerkin
     /// forms of eq. 29 and 32.
     pub fn is_symmetric_sph(self) -> bool {
