@@ -14,6 +14,7 @@
 //! over node i's own row, wall (dummy) nodes included with the pressure and density extrapolated
 //! to them, with m_j ∇_i W_ij = ρ_j · V_j ∇_i W_ij, the pair's ∇N_j(x_i) of the kernel estimate.
 
+use super::velocity_gradient::continuity_pass;
 use crate::par::ROW_BLOCK;
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, T2, V2};
@@ -54,21 +55,12 @@ pub(in crate::simulation) fn symmetric_accelerations<
 
 /// dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij, and v̂_i = v_i (the drift moves particles with v).
 pub(in crate::simulation) fn symmetric_continuity<S: ShapeMode>(sim: &mut Simulation) {
-    let nf = sim.n_fluid;
-    let (vel, rho) = (&sim.vel, &sim.rho);
-    let shapes = shapes!(sim);
-    sim.drho[..nf]
-        .par_iter_mut()
-        .zip(&mut sim.vhat[..])
-        .with_min_len(ROW_BLOCK)
-        .enumerate()
-        .for_each(|(i, (d, vh))| {
-            let vi = vel[i];
-            let mut rate = 0.0;
-            S::own(&shapes, i, |j, pair| {
-                rate += (vi - vel[j]).dot(&pair.grad()) * rho[j];
-            });
-            *d = rate;
-            *vh = vi;
+    continuity_pass(sim, |shapes, vel, rho, i| {
+        let vi = vel[i];
+        let mut rate = 0.0;
+        S::own(shapes, i, |j, pair| {
+            rate += (vi - vel[j]).dot(&pair.grad()) * rho[j];
         });
+        (rate, vi)
+    });
 }

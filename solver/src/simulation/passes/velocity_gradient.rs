@@ -29,6 +29,25 @@ pub(in crate::simulation) fn velocity_gradient<S: ShapeMode>(
 pub(in crate::simulation) fn continuity_and_interpolated_velocity<S: ShapeMode>(
     sim: &mut Simulation,
 ) {
+    continuity_pass(sim, |shapes, vel, rho, i| {
+        let vi = vel[i];
+        let (mut div, mut v) = (0.0, V2::zeros());
+        S::own(shapes, i, |j, pair| {
+            let vj = vel[j];
+            div += (vj - vi).dot(&pair.grad());
+            v += vj * pair.n();
+        });
+        (-rho[i] * div, v)
+    });
+}
+
+/// Sets the continuity rate D_i and the drift velocity v̂_i of every fluid node to
+/// `node(shapes, velocities, densities, i)`, in parallel over the nodes (the loop both forms of
+/// the equations share).
+pub(in crate::simulation) fn continuity_pass(
+    sim: &mut Simulation,
+    node: impl Fn(&Shapes<'_>, &[V2], &[f64], usize) -> (f64, V2) + Sync,
+) {
     let nf = sim.n_fluid;
     let (vel, rho) = (&sim.vel, &sim.rho);
     let shapes = shapes!(sim);
@@ -37,15 +56,5 @@ pub(in crate::simulation) fn continuity_and_interpolated_velocity<S: ShapeMode>(
         .zip(&mut sim.vhat[..])
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, (d, vh))| {
-            let vi = vel[i];
-            let (mut div, mut v) = (0.0, V2::zeros());
-            S::own(&shapes, i, |j, pair| {
-                let vj = vel[j];
-                div += (vj - vi).dot(&pair.grad());
-                v += vj * pair.n();
-            });
-            *d = -rho[i] * div;
-            *vh = v;
-        });
+        .for_each(|(i, (d, vh))| (*d, *vh) = node(&shapes, vel, rho, i));
 }
