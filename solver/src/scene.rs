@@ -12,6 +12,8 @@ use crate::physics::{Material, NegativePressure};
 use crate::run::Schedule;
 use crate::simulation::{FluidInit, Params, Safeguards, Simulation, Variant};
 use crate::walls::{Side, Slip, Wall, WallParticles, WallShape, WallTreatment};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 /// Depth of the dummy-particle layers behind a wall, in support radii: a little past the
@@ -285,6 +287,16 @@ pub struct FluidRegion {
     /// "hydrostatic" (eq. 17, the default under gravity) or "reference" (ρ = ρ₀).
     #[serde(default)]
     pub initial_density: Option<InitialDensity>,
+    /// Random displacement of the particles from their lattice sites, a fraction of dx in
+    /// [0, 0.5): each coordinate moves by a uniform amount in ±jitter·dx, drawn from a PCG64
+    /// stream seeded with `jitter_seed` and the region's index, and the velocity and the
+    /// hydrostatic density are taken at the moved position. Default 0 (the lattice). For
+    /// stress tests of stability (`galsph report stability` runs 0.1, 0.2 and 0.3).
+    #[serde(default)]
+    pub jitter: f64,
+    /// Seed of the jitter's random stream (default 0).
+    #[serde(default)]
+    pub jitter_seed: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -507,6 +519,8 @@ impl FluidRegion {
             velocity_gradient: [[0.0; 2]; 2],
             surface_level: None,
             initial_density: None,
+            jitter: 0.0,
+            jitter_seed: 0,
         }
     }
 
@@ -836,6 +850,15 @@ impl FluidRegion {
         }
         if let Some(z) = self.surface_level {
             finite("surface_level", &[z])?;
+        }
+        if !(0.0..0.5).contains(&self.jitter) {
+            return err(
+                format!("{key}.jitter"),
+                format!(
+                    "must lie in [0, 0.5) (a fraction of dx), got {}",
+                    self.jitter
+                ),
+            );
         }
         if let Some(r) = self.radius {
             positive(&format!("{key}.radius"), r)?;
@@ -1222,22 +1245,33 @@ impl Scene {
                 region.velocity_gradient[1][1],
             );
             let mut count = 0;
+            let mut jitter = (region.jitter > 0.0)
+                .then(|| Pcg64::seed_from_u64(region.jitter_seed ^ ((r as u64) << 32)));
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    let p = V2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
-                    if !region.contains(&p) || !taken.insert((i, j)) {
+                    let site = V2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    if !region.contains(&site) || !taken.insert((i, j)) {
                         continue;
                     }
+                    // the lattice site decides membership and the wall clearance; the particle
+                    // may then move off it
+                    let p = match jitter.as_mut() {
+                        Some(rng) => {
+                            let a = region.jitter * dx;
+                            site + V2::new(rng.gen_range(-a..=a), rng.gen_range(-a..=a))
+                        }
+                        None => site,
+                    };
                     for (w, wall) in walls.iter().enumerate() {
-                        let (d, _) = wall.shape.signed_distance(&p);
+                        let (d, _) = wall.shape.signed_distance(&site);
                         if d < 0.25 * dx && d > -h * 4.0 {
                             return err(
                                 format!("fluid[{r}]"),
                                 format!(
                                     "overlaps wall[{w}]: the lattice site ({:.4}, {:.4}) m lies \
                                      {} the wall",
-                                    p.x,
-                                    p.y,
+                                    site.x,
+                                    site.y,
                                     if d < 0.0 { "behind" } else { "on" }
                                 ),
                             );

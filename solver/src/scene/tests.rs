@@ -361,3 +361,51 @@ fn the_scheme_gives_the_stabilisers_a_scene_leaves_out() {
     let bad = error_of(&TANK.replace("dx = 0.05", "dx = 0.05\nscheme = \"stable\""));
     assert!(bad.to_string().contains("scheme"), "{bad}");
 }
+
+/// `jitter` moves every particle off its lattice site by at most jitter·dx per coordinate, the
+/// same way for the same seed and differently for another, with the hydrostatic density taken
+/// at the moved height; a jitter outside [0, 0.5) is refused naming the key.
+#[test]
+fn jitter_moves_particles_off_the_lattice_within_its_bound() {
+    let lattice = Scene::from_toml(TANK).unwrap().build().unwrap();
+    let jittered = |seed: u64| {
+        let text = TANK.replace(
+            "max = [0.5, 0.5]",
+            &format!("max = [0.5, 0.5]\njitter = 0.3\njitter_seed = {seed}"),
+        );
+        Scene::from_toml(&text).unwrap().build().unwrap()
+    };
+    let (a, b, c) = (jittered(7), jittered(7), jittered(8));
+    assert_eq!(a.n_fluid, lattice.n_fluid, "the lattice decides membership");
+    let dx = 0.05;
+    let bound = 0.3 * dx * (1.0 + 4.0 * f64::EPSILON);
+    let mut largest = 0.0f64;
+    for i in 0..a.n_fluid {
+        let d = a.pos[i] - lattice.pos[i];
+        assert!(
+            d.x.abs() <= bound && d.y.abs() <= bound,
+            "particle {i} moved by {d:?}"
+        );
+        largest = largest.max(d.amax());
+        let depth = (0.5 - a.pos[i].y).max(0.0);
+        let rho = a.params.material.hydrostatic_density(9.81, depth);
+        assert!(
+            (a.rho[i] - rho).abs() <= 4.0 * f64::EPSILON * rho,
+            "ρ at the moved height"
+        );
+    }
+    assert!(
+        largest > 0.8 * 0.3 * dx,
+        "the jitter fills its range: {largest}"
+    );
+    assert_eq!(a.pos, b.pos, "the same seed gives the same cloud");
+    assert_ne!(a.pos, c.pos, "another seed another");
+    for bad in ["-0.1", "0.5", "nan"] {
+        let text = TANK.replace(
+            "max = [0.5, 0.5]",
+            &format!("max = [0.5, 0.5]\njitter = {bad}"),
+        );
+        let e = error_of(&text).to_string();
+        assert!(e.contains("fluid[0].jitter"), "{bad}: {e}");
+    }
+}

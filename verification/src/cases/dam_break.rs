@@ -81,7 +81,13 @@ impl DamBreakCase {
         t * (G / self.a).sqrt()
     }
 
+    /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
+        self.scene().build().expect("the dam-break scene is valid")
+    }
+
+    /// The scene of the case (its end time is the schedule's, not the scene's).
+    pub fn scene(&self) -> Scene {
         let (a, l, top) = (self.a, self.floor * self.a, 3.0 * self.a);
         let run = RunSection {
             domain: Some(BoxSpec {
@@ -104,8 +110,6 @@ impl DamBreakCase {
                 WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [l, 0.0], [l, top]], Side::Left)
                     .with_slip(Slip::FreeSlip),
             )
-            .build()
-            .expect("the dam-break scene is valid")
     }
 }
 

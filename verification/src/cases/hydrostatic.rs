@@ -60,6 +60,11 @@ impl ColumnCase {
 
     /// The simulation at t = 0.
     pub fn build(&self) -> Simulation {
+        self.scene().build().expect("the column scene is valid")
+    }
+
+    /// The scene of the case (its end time is the schedule's, not the scene's).
+    pub fn scene(&self) -> Scene {
         let method = self.stabilisers.apply(MethodSection {
             h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
             kernel: self.kernel,
@@ -84,8 +89,6 @@ impl ColumnCase {
             WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [w, 0.0], [w, top]], Side::Left)
                 .with_slip(Slip::FreeSlip),
         )
-        .build()
-        .expect("the column scene is valid")
     }
 }
 

@@ -2,11 +2,13 @@
 //! (`reports/<study>/README.md`, `metrics.json`, PNG + SVG plots), and the index
 //! `reports/README.md` over all studies.
 
+mod heatmap;
 mod particles;
 mod plot;
 mod table;
 mod write;
 
+pub use heatmap::{Cell, ColumnGroup, HeatMap};
 pub use particles::{viridis, ParticlePlot};
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use table::{col, table_of, Column, Table};

@@ -292,6 +292,7 @@ pub enum Plot {
     Xy(XyPlot),
     /// A particle picture (PNG only).
     Particles(super::particles::ParticlePlot),
+    Heat(super::heatmap::HeatMap),
 }
 
 impl Plot {
@@ -300,6 +301,7 @@ impl Plot {
             Plot::LogLog(p) => &p.stem,
             Plot::Xy(p) => &p.stem,
             Plot::Particles(p) => &p.stem,
+            Plot::Heat(p) => &p.stem,
         }
     }
     pub fn title(&self) -> &str {
@@ -307,6 +309,7 @@ impl Plot {
             Plot::LogLog(p) => &p.title,
             Plot::Xy(p) => &p.title,
             Plot::Particles(p) => &p.title,
+            Plot::Heat(p) => &p.title,
         }
     }
     /// Line plots are written as SVG too; particle pictures as PNG only.
@@ -318,6 +321,7 @@ impl Plot {
             Plot::LogLog(p) => p.write(dir),
             Plot::Xy(p) => p.write(dir),
             Plot::Particles(p) => p.write(dir),
+            Plot::Heat(p) => p.write(dir),
         }
     }
 }

@@ -416,6 +416,15 @@ fn metric(r: &DropRun, f: fn(&DropMetrics) -> f64) -> String {
         .map_or("—".to_string(), |m| fmt_num(f(m)))
 }
 
+/// A diagnostic of a run for a table ("—" for a run the scene refused, which has none).
+fn measured(r: &DropRun, f: fn(&DropRun) -> f64) -> String {
+    if r.run.status().starts_with("refused: ") {
+        "—".to_string()
+    } else {
+        fmt_num(f(r))
+    }
+}
+
 /// The columns of the run table.
 fn run_columns() -> Vec<Column<DropRun>> {
     vec![
@@ -433,11 +442,13 @@ fn run_columns() -> Vec<Column<DropRun>> {
             metric(r, |m| m.max_position_error_dx)
         }),
         col("rms v err / A₀R", |r| metric(r, |m| m.rms_velocity_error)),
-        col("momentum drift", |r| fmt_num(r.momentum_drift)),
-        col("(K+E) drift", |r| fmt_num(r.energy_drift)),
-        col("angular momentum drift", |r| fmt_num(r.angular_drift)),
-        col("κ(M) worst", |r| fmt_num(r.kappa_worst)),
-        col("κ(M) p99", |r| fmt_num(r.kappa_p99)),
+        col("momentum drift", |r| measured(r, |r| r.momentum_drift)),
+        col("(K+E) drift", |r| measured(r, |r| r.energy_drift)),
+        col("angular momentum drift", |r| {
+            measured(r, |r| r.angular_drift)
+        }),
+        col("κ(M) worst", |r| measured(r, |r| r.kappa_worst)),
+        col("κ(M) p99", |r| measured(r, |r| r.kappa_p99)),
         col("fallback rows", |r| {
             r.run.counters.fallback_rows.to_string()
         }),

@@ -250,6 +250,38 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             WallTreatment::Dummy,
         )
     };
+    // the long run (200 000 steps of a small column, most of the study's time) runs on a thread
+    // of its own beside the other runs: its step alone leaves the two cores idle between passes,
+    // and each run's results are the same bits however its steps are scheduled (their wall
+    // times in metrics.json are of shared cores)
+    std::thread::scope(|scope| {
+        let long_run = scope.spawn(|| {
+            (cfg.long_steps > 0).then(|| {
+                // measured every 0.05 s (the step count ends the run long before t = 1000 s),
+                // so the kinetic-energy trend is fitted through the sloshing, not aliased by it
+                run_column(
+                    &primary(cfg.long_resolution),
+                    1e3,
+                    Some(cfg.long_steps),
+                    20_000,
+                )
+            })
+        });
+        let mut runs = run_others(cfg, &report, &primary);
+        runs.long_run = long_run.join().expect("the long run does not panic");
+        if let Some(r) = &runs.long_run {
+            report(r, "long run");
+        }
+        runs
+    })
+}
+
+/// Every run of the study but the long run.
+fn run_others(
+    cfg: &Config,
+    report: &dyn Fn(&ColumnRun, &str),
+    primary: &dyn Fn(usize) -> ColumnCase,
+) -> Runs {
     let run = |case: &ColumnCase, what: &str| {
         let r = run_column(case, cfg.end_time, None, 20);
         report(&r, what);
@@ -291,18 +323,6 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             }
         }
     }
-    let long_run = (cfg.long_steps > 0).then(|| {
-        // measured every 0.05 s (the step count ends the run long before t = 1000 s), so the
-        // kinetic-energy trend is fitted through the sloshing, not aliased by it
-        let r = run_column(
-            &primary(cfg.long_resolution),
-            1e3,
-            Some(cfg.long_steps),
-            20_000,
-        );
-        report(&r, "long run");
-        r
-    });
     let approximations = if cfg.approximations_time > 0.0 {
         APPROXIMATIONS
             .iter()
@@ -323,7 +343,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     Runs {
         convergence,
         variants,
-        long_run,
+        long_run: None,
         approximations,
         uniform_pressure: patch_tests(cfg),
     }
@@ -659,7 +679,8 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         "## Setup\n\nH = {depth} m of water in an open tank {width} m wide (walls to {top} m), \
          ρ₀ = {rho0} kg/m³, g = {g} m/s², Tait γ = {gamma}, c₀ = {c0} m/s (10√(gH)), inviscid, \
          free-slip walls, densities from eq. 17, at rest, gravity on from t = 0; h = {hdx} dx \
-         (cubic spline, Wendland C2), CFL {cfl}. **The runs use the recommended scheme** (what a \
+         (cubic spline, Wendland C2; {hdx_quad} dx for quadratic MLS, whose rows need a wider \
+         support at the free surface), CFL {cfl}. **The runs use the recommended scheme** (what a \
          scene gets when it names no stabiliser): hourglass control β = {beta} (Monaghan's pair \
          term on the part of each pair's relative velocity that the nodal velocity gradients \
          do not explain, after Ganzenmüller 2015), particle shifting A = {shift} with its \
@@ -689,6 +710,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         gamma = galsph::scene::defaults::GAMMA,
         c0 = fmt_num(case.c0),
         hdx = crate::cases::h_over_dx(case.kernel, case.approximation),
+        hdx_quad = crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
         delta = case.stabilisers.delta,

@@ -5,6 +5,7 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
 pub mod runner;
+pub mod stability;
 
 use crate::report::{Gate, Level, Plot, StudyReport};
 use serde::Serialize;
@@ -92,6 +93,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<hydrostatic::Hydrostatic>(),
     StudyDef::of::<elliptical_drop::EllipticalDrop>(),
     StudyDef::of::<dam_break::DamBreak>(),
+    StudyDef::of::<stability::Stability>(),
 ];
 
 /// The study called `name`.

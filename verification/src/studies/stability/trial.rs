@@ -1,0 +1,352 @@
+//! One trial of the stability map: a case's scene with a variant and a set of knobs (CFL, h/dx,
+//! initial jitter, sound speed, viscosity), run through the one run loop and judged on whether
+//! it completes, and if it does, its error against the case's exact or experimental reference.
+//!
+//! A run **completes** when it reaches its end time with
+//! - no step error: no NaN or non-physical state, no particle lost from the domain, no Δt
+//!   below the scene's floor (`StepError`);
+//! - no Δt collapse: no step shorter than [`DT_COLLAPSE`] times the first;
+//! - no penetration: no fluid particle behind a wall line, counted every step before any
+//!   correction ([`galsph::simulation::Counters::penetrations`]);
+//! - kinetic energy below twice the initial total energy (kinetic + potential above the lowest
+//!   fluid particle + elastic), checked at every output.
+//!
+//! The run stops at the first of these, so a failing trial costs only the steps up to it.
+
+use crate::cases::dam_break::{deviation, experiment, front, DamBreakCase};
+use crate::cases::elliptical_drop::{self, DropCase};
+use crate::cases::h_over_dx;
+use crate::cases::hydrostatic::{self, ColumnCase};
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
+use galsph::run::{run_resumable, RunError, Schedule};
+use galsph::scene::Scene;
+use galsph::simulation::Simulation;
+use galsph::walls::WallTreatment;
+use serde::Serialize;
+use std::time::Instant;
+
+/// A step shorter than this fraction of the first step is a Δt collapse.
+pub const DT_COLLAPSE: f64 = 0.01;
+/// Seed of the initial jitter (the same cloud for every variant of a case).
+pub const JITTER_SEED: u64 = 2026;
+/// Outputs per trial (energy checks and the dam break's front samples).
+const OUTPUTS: usize = 40;
+
+/// The three cases of the map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseKind {
+    EllipticalDrop,
+    HydrostaticColumn,
+    DamBreak,
+}
+
+impl CaseKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            CaseKind::EllipticalDrop => "elliptical drop",
+            CaseKind::HydrostaticColumn => "hydrostatic column",
+            CaseKind::DamBreak => "dam break",
+        }
+    }
+
+    /// The file-name stem of the case's plots.
+    pub fn stem(self) -> &'static str {
+        match self {
+            CaseKind::EllipticalDrop => "elliptical_drop",
+            CaseKind::HydrostaticColumn => "hydrostatic_column",
+            CaseKind::DamBreak => "dam_break",
+        }
+    }
+
+    /// Whether the case has walls (the drop has none).
+    pub fn has_walls(self) -> bool {
+        self != CaseKind::EllipticalDrop
+    }
+
+    /// What the case's error measures.
+    pub fn error_name(self) -> &'static str {
+        match self {
+            CaseKind::EllipticalDrop => "relative error of b (second moments) at the end",
+            CaseKind::HydrostaticColumn => "L2 pressure error over ρ₀gH at the end",
+            CaseKind::DamBreak => "RMS relative deviation of the front from experiment, T ≤ 2.5",
+        }
+    }
+}
+
+/// Where a case is run: its resolution and end time.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Setting {
+    pub case: CaseKind,
+    /// dx (m) for the drop, H/dx for the column, a/dx for the dam break.
+    pub resolution: f64,
+    /// Simulated time (s).
+    pub end_time: f64,
+}
+
+/// One row of the map: approximation, weighting, kernel and wall treatment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Variant {
+    pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
+    pub kernel: KernelKind,
+    /// Ignored by the drop (no walls).
+    pub walls: WallTreatment,
+}
+
+impl Variant {
+    /// "MLS W_V · cubic spline · dummy" (no walls for the drop).
+    pub fn label(&self, case: CaseKind) -> String {
+        let approx = match (self.approximation, self.weighting) {
+            (ApproxKind::SymmetricSph, _) => "symmetric SPH".to_string(),
+            (ApproxKind::ClassicSph, _) => "classic SPH (Galerkin)".to_string(),
+            (ApproxKind::CorrectedSph, _) => "corrected SPH".to_string(),
+            (a, w) => format!(
+                "{} {}",
+                if a == ApproxKind::MlsLinear {
+                    "MLS"
+                } else {
+                    "quad. MLS"
+                },
+                if w == WeightingKind::Volume {
+                    "W_V"
+                } else {
+                    "W"
+                }
+            ),
+        };
+        let kernel = self.kernel.name().replace('_', " ");
+        if case.has_walls() {
+            format!(
+                "{approx} · {kernel} · {}",
+                galsph::scene::scene_name(&self.walls)
+            )
+        } else {
+            format!("{approx} · {kernel}")
+        }
+    }
+}
+
+/// The knobs a trial turns away from the case's defaults.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Knobs {
+    /// Courant number (the scene default when None).
+    pub cfl: Option<f64>,
+    /// h/dx (the studies' choice for the kernel and approximation when None).
+    pub h_over_dx: Option<f64>,
+    /// Initial jitter as a fraction of dx.
+    pub jitter: f64,
+    /// c₀ over the case's flow speed (the case's own c₀ when None).
+    pub c0_factor: Option<f64>,
+    /// Dynamic viscosity (Pa·s; the case's own when None).
+    pub mu: Option<f64>,
+}
+
+/// How a trial ended.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Trial {
+    /// None when the run completed; otherwise "refused: …" or why it stopped, one line.
+    pub failure: Option<String>,
+    /// The case's error (NaN unless the run completed).
+    pub error: f64,
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub end_time: f64,
+    pub fallback_rows: u64,
+    /// Wall time (s), trials running two at a time: for the reader, not a benchmark.
+    pub wall_seconds: f64,
+}
+
+impl Trial {
+    pub fn completed(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    pub fn refused(&self) -> bool {
+        self.failure
+            .as_deref()
+            .is_some_and(|f| f.starts_with("refused: "))
+    }
+
+    fn refused_because(reason: String) -> Self {
+        Self {
+            failure: Some(format!("refused: {reason}")),
+            error: f64::NAN,
+            ..Self::default()
+        }
+    }
+}
+
+/// The case's scene for `variant` at `setting`, with `knobs` applied, and its flow speed U
+/// (m/s), the scale of the sound-speed knob.
+pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> (Scene, f64) {
+    let (mut scene, flow_speed) = match setting.case {
+        CaseKind::EllipticalDrop => {
+            let case = drop_case(setting, variant);
+            (case.scene(setting.end_time), case.a0 * case.radius)
+        }
+        CaseKind::HydrostaticColumn => {
+            let case = column_case(setting, variant);
+            (case.scene(), (case.g * case.depth).sqrt())
+        }
+        CaseKind::DamBreak => {
+            let case = dam_case(setting, variant);
+            // the speed of free fall from the column's height
+            let u =
+                (2.0 * crate::cases::dam_break::G * crate::cases::dam_break::N2 * case.a).sqrt();
+            (case.scene(), u)
+        }
+    };
+    scene.method.kernel = variant.kernel;
+    scene.method.h_over_dx = knobs
+        .h_over_dx
+        .unwrap_or_else(|| h_over_dx(variant.kernel, variant.approximation));
+    if let Some(cfl) = knobs.cfl {
+        scene.run.cfl = cfl;
+    }
+    for region in &mut scene.fluids {
+        region.jitter = knobs.jitter;
+        region.jitter_seed = JITTER_SEED;
+    }
+    if let Some(f) = knobs.c0_factor {
+        scene.material.c0 = Some(f * flow_speed);
+        scene.material.kappa = None;
+    }
+    if let Some(mu) = knobs.mu {
+        scene.material.mu = Some(mu);
+    }
+    (scene, flow_speed)
+}
+
+fn drop_case(setting: &Setting, variant: &Variant) -> DropCase {
+    DropCase::monaghan(setting.resolution, variant.approximation, variant.weighting)
+}
+
+fn column_case(setting: &Setting, variant: &Variant) -> ColumnCase {
+    ColumnCase {
+        weighting: variant.weighting,
+        ..ColumnCase::standard(
+            setting.resolution.round() as usize,
+            variant.approximation,
+            variant.kernel,
+            variant.walls,
+        )
+    }
+}
+
+fn dam_case(setting: &Setting, variant: &Variant) -> DamBreakCase {
+    DamBreakCase::standard(
+        setting.resolution.round() as usize,
+        variant.approximation,
+        variant.weighting,
+        variant.walls,
+    )
+}
+
+/// Kinetic and total (kinetic + potential above `datum` + elastic) energy of the fluid (J/m).
+fn energies(sim: &Simulation, datum: f64) -> (f64, f64) {
+    let (g, m) = (sim.params.gravity, &sim.params.material);
+    let (mut kinetic, mut other) = (0.0, 0.0);
+    for i in 0..sim.n_fluid {
+        let mi = sim.mass[i];
+        kinetic += 0.5 * mi * sim.vel[i].norm_squared();
+        other += mi * (-g.y * (sim.pos[i].y - datum) - g.x * sim.pos[i].x);
+        other += mi * m.elastic_energy(sim.rho[i]);
+    }
+    (kinetic, kinetic + other)
+}
+
+/// Runs one trial.
+pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
+    let start = Instant::now();
+    let (scene, _) = scene(setting, variant, knobs);
+    let mut sim = match scene.build() {
+        Ok(sim) => sim,
+        Err(e) => return Trial::refused_because(e.to_string()),
+    };
+    let x0 = sim.pos[..sim.n_fluid].to_vec();
+    let top0 = x0.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
+    // potential energy above the lowest fluid particle at t = 0
+    let datum = x0.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let (_, e0) = energies(&sim, datum);
+    let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
+    let mut front_series = Vec::new();
+    let mut first_dt = None;
+    let sched = Schedule {
+        end_time: setting.end_time,
+        output_interval: setting.end_time / OUTPUTS as f64,
+        max_steps: None,
+    };
+    let result = run_resumable(
+        &mut sim,
+        &sched,
+        None,
+        false,
+        |s| {
+            if let Some(case) = &dam {
+                front_series.push((case.front_time(s.time), front(case, s)));
+            }
+            let (kinetic, _) = energies(s, datum);
+            if kinetic > 2.0 * e0 {
+                return Err(format!(
+                    "kinetic energy {kinetic:.3e} J/m exceeds twice the initial total energy \
+                     {e0:.3e} J/m at t = {:.4e} s",
+                    s.time
+                ));
+            }
+            Ok(())
+        },
+        |s, next| {
+            if s.counts.penetrations > 0 {
+                return Err(format!(
+                    "a fluid particle behind a wall at step {} (t = {:.4e} s)",
+                    s.steps, s.time
+                ));
+            }
+            // the step that lands on an output time may be cut short: judge the others
+            let landed = (s.time - (next - sched.output_interval)).abs() <= 1e-12 * sched.end_time;
+            let first = *first_dt.get_or_insert(s.dt_prev);
+            if !landed && s.dt_prev < DT_COLLAPSE * first {
+                return Err(format!(
+                    "Δt collapse: Δt = {:.3e} s at step {} (t = {:.4e} s), the first step's {:.3e} s",
+                    s.dt_prev, s.steps, s.time, first
+                ));
+            }
+            Ok(())
+        },
+    );
+    let failure = result.err().map(|e| match e {
+        RunError::Step { error, .. } => error.to_string(),
+        RunError::Output(msg) => msg,
+    });
+    let error = if failure.is_some() {
+        f64::NAN
+    } else {
+        match setting.case {
+            CaseKind::EllipticalDrop => {
+                elliptical_drop::measure(&drop_case(setting, variant), &x0, &sim).rel_err_b_moments
+            }
+            CaseKind::HydrostaticColumn => {
+                hydrostatic::measure(&column_case(setting, variant), &sim, top0).l2_pressure
+            }
+            CaseKind::DamBreak => {
+                deviation(
+                    &front_series,
+                    &experiment("front"),
+                    crate::studies::dam_break::FRONT_T_MAX,
+                    0.0,
+                )
+                .0
+            }
+        }
+    };
+    Trial {
+        failure,
+        error,
+        steps: sim.steps,
+        end_time: sim.time,
+        fallback_rows: sim.counts.fallback_rows,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
+}

@@ -1,0 +1,94 @@
+//! The stability map at its quick level (symmetric SPH and linear MLS W_V, cubic spline, both
+//! wall treatments, on the three cases): every gate is evaluated and passes, the rows the scene
+//! refuses are shown as refused and run nothing, and the judge of a trial can say "did not
+//! complete" (the CFL search meets a failing Courant number, and the particle-wall rows stop on
+//! a penetration counted before any correction), so the map is not all green by construction.
+//! The completion pattern is pinned.
+
+use galsph_verify::report::{failing_gates, verdicts, Level};
+use galsph_verify::studies::stability::trial::{run_trial, CaseKind, Knobs};
+use galsph_verify::studies::stability::{gates, run_all, Config};
+use std::collections::BTreeMap;
+
+#[test]
+fn stability_map_gates_pass_and_its_trials_can_fail() {
+    let cfg = Config::for_level(Level::Quick);
+    let runs = run_all(&cfg, &|_| {});
+    let g = gates(&cfg, &runs);
+    for gate in &g {
+        assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
+    }
+    let failing = failing_gates(&g);
+    assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
+    // 2 approximations on the drop; 2 × 2 wall treatments on the column and the dam break
+    let per_case = |c: CaseKind| runs.rows.iter().filter(|r| r.case == c).count();
+    assert_eq!(
+        [
+            per_case(CaseKind::EllipticalDrop),
+            per_case(CaseKind::HydrostaticColumn),
+            per_case(CaseKind::DamBreak)
+        ],
+        [2, 4, 4]
+    );
+    let mut pattern = BTreeMap::new();
+    for r in &runs.rows {
+        let key = format!("{:?}: {}", r.case, r.label);
+        if r.baseline.refused() {
+            assert!(r.cfl.trials.is_empty() && r.h_over_dx.is_empty(), "{key}");
+            pattern.insert(key, "refused".to_string());
+            continue;
+        }
+        for (knob, t) in r.trials() {
+            assert_eq!(t.completed(), t.error.is_finite(), "{key} {knob}");
+        }
+        let done: Vec<String> = r
+            .trials()
+            .iter()
+            .map(|(knob, t)| format!("{knob}: {}", if t.completed() { "ok" } else { "×" }))
+            .chain(
+                r.cfl
+                    .trials
+                    .iter()
+                    .map(|(c, ok)| format!("CFL {c}: {}", if *ok { "ok" } else { "×" })),
+            )
+            .collect();
+        pattern.insert(key, done.join(", "));
+    }
+    let cfl_failures = runs
+        .rows
+        .iter()
+        .flat_map(|r| &r.cfl.trials)
+        .filter(|t| !t.1)
+        .count();
+    assert!(
+        cfl_failures > 0,
+        "no Courant number failed: the search bracketed nothing"
+    );
+    insta::assert_json_snapshot!("stability_quick_verdicts", (verdicts(&g), pattern));
+}
+
+/// The energy criterion stops a run: the column at a Courant number far past the leapfrog's
+/// limit blows up, and the trial says why and where.
+#[test]
+fn a_trial_that_blows_up_does_not_complete_and_says_why() {
+    let cfg = Config::for_level(Level::Quick);
+    let setting = cfg.settings[1];
+    assert_eq!(setting.case, CaseKind::HydrostaticColumn);
+    let variant = cfg.variants(setting.case)[2];
+    assert_eq!(
+        variant.label(setting.case),
+        "MLS W_V · cubic spline · dummy"
+    );
+    let t = run_trial(
+        &setting,
+        &variant,
+        &Knobs {
+            cfl: Some(1.0),
+            ..Knobs::default()
+        },
+    );
+    assert!(!t.completed(), "{t:?}");
+    assert!(t.error.is_nan());
+    assert!(t.end_time < setting.end_time, "{t:?}");
+    assert!(!t.failure.as_deref().unwrap().is_empty());
+}
