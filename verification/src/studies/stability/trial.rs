@@ -297,17 +297,18 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
             }
             Ok(())
         },
-        |s, next| {
+        |s, _| {
             if s.counts.penetrations > 0 {
                 return Err(format!(
                     "a fluid particle behind a wall at step {} (t = {:.4e} s)",
                     s.steps, s.time
                 ));
             }
-            // the step that lands on an output time may be cut short: judge the others
-            let landed = (s.time - (next - sched.output_interval)).abs() <= 1e-12 * sched.end_time;
+            // a step cut short to land on an output time (or the end) is not a collapse: judge
+            // the others
+            let capped = (s.time - s.dt_cap_time).abs() <= 1e-12 * sched.end_time;
             let first = *first_dt.get_or_insert(s.dt_prev);
-            if !landed && s.dt_prev < DT_COLLAPSE * first {
+            if !capped && s.dt_prev < DT_COLLAPSE * first {
                 return Err(format!(
                     "Δt collapse: Δt = {:.3e} s at step {} (t = {:.4e} s), the first step's {:.3e} s",
                     s.dt_prev, s.steps, s.time, first
