@@ -113,7 +113,8 @@ impl Config {
         }
     }
 
-    /// Every row of `setting`'s case, in report order.
+    /// Every row of `case`, in report order (the drop has no walls: one row per approximation
+    /// and kernel).
     pub fn variants(&self, case: CaseKind) -> Vec<Variant> {
         let walls: &[WallTreatment] = if case.has_walls() {
             &self.walls
@@ -335,8 +336,8 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     Runs { rows }
 }
 
-/// The baseline rows the gates judge: cubic spline, dummy walls.
-fn recommended(row: &Row) -> bool {
+/// The rows the gates judge: cubic spline, dummy walls (the studies' own choice).
+fn gated(row: &Row) -> bool {
     row.variant.kernel == KernelKind::CubicSpline && row.variant.walls == WallTreatment::Dummy
 }
 
@@ -354,7 +355,7 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
             })
         })
         .count();
-    let base: Vec<&Row> = runs.rows.iter().filter(|r| recommended(r)).collect();
+    let base: Vec<&Row> = runs.rows.iter().filter(|r| gated(r)).collect();
     let not_completing = base.iter().filter(|r| !r.baseline.completed()).count();
     let below_default = base
         .iter()
