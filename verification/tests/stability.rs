@@ -6,7 +6,7 @@
 //! The completion pattern is pinned.
 
 use galsph_verify::report::{failing_gates, verdicts, Level};
-use galsph_verify::studies::stability::trial::{run_trial, CaseKind, Knobs};
+use galsph_verify::studies::stability::trial::{run_trial, scene, CaseKind, CollapseJudge, Knobs};
 use galsph_verify::studies::stability::{gates, run_all, Config};
 use std::collections::BTreeMap;
 
@@ -91,4 +91,36 @@ fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     assert!(t.error.is_nan());
     assert!(t.end_time < setting.end_time, "{t:?}");
     assert!(!t.failure.as_deref().unwrap().is_empty());
+}
+
+/// The Δt-collapse judge: a step far shorter than the first is a collapse, unless the run loop
+/// cut it short to land on an output time or the end (the map once flagged a column at its end
+/// time for that last step).
+#[test]
+fn a_step_cut_short_to_land_on_an_output_is_not_a_collapse() {
+    let cfg = Config::for_level(Level::Quick);
+    let setting = cfg.settings[0];
+    let variant = cfg.variants(setting.case)[1];
+    let mut sim = scene(&setting, &variant, &Knobs::default())
+        .build()
+        .unwrap();
+    let mut judge = CollapseJudge::default();
+    sim.dt_cap_time = f64::INFINITY;
+    sim.step().unwrap();
+    let first = sim.dt_prev;
+    assert!(judge.judge(&sim).is_ok(), "the first step sets the scale");
+    // a step cut to a ten-thousandth of the first, to land on a time
+    sim.dt_cap_time = sim.time + 1e-4 * first;
+    sim.step().unwrap();
+    assert!(
+        sim.dt_prev < 1e-3 * first,
+        "the step was cut: {}",
+        sim.dt_prev
+    );
+    assert!(judge.judge(&sim).is_ok(), "a cut step is not a collapse");
+    // the same step, had the time step itself given it, is one
+    let mut uncut = judge;
+    sim.dt_cap_time = f64::INFINITY;
+    let e = uncut.judge(&sim).unwrap_err();
+    assert!(e.starts_with("Δt collapse"), "{e}");
 }

@@ -601,28 +601,19 @@ pub fn plots(cfg: &Config, runs: &Runs) -> Vec<Plot> {
     let mut plots = Vec::new();
     for st in &cfg.settings {
         let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
-        let labels = |v: &[f64], fmt: &dyn Fn(f64) -> String| v.iter().map(|&x| fmt(x)).collect();
+        let group = |heading: &str, values: &[f64]| ColumnGroup {
+            heading: heading.into(),
+            labels: values.iter().map(|x| x.to_string()).collect(),
+        };
         let groups = vec![
             ColumnGroup {
                 heading: "baseline".into(),
                 labels: vec!["".into()],
             },
-            ColumnGroup {
-                heading: "h/dx".into(),
-                labels: labels(&cfg.h_over_dx, &|x| format!("{x}")),
-            },
-            ColumnGroup {
-                heading: "jitter / dx".into(),
-                labels: labels(&cfg.jitters, &|x| format!("{x}")),
-            },
-            ColumnGroup {
-                heading: "c₀ / U".into(),
-                labels: labels(&cfg.c0_factors, &|x| format!("{x}")),
-            },
-            ColumnGroup {
-                heading: "μ (Pa·s)".into(),
-                labels: labels(&cfg.viscosities, &|x| format!("{x}")),
-            },
+            group("h/dx", &cfg.h_over_dx),
+            group("jitter / dx", &cfg.jitters),
+            group("c₀ / U", &cfg.c0_factors),
+            group("μ (Pa·s)", &cfg.viscosities),
         ];
         let cells_of = |trials: &[(f64, Trial)], n: usize, refused: bool| -> Vec<Cell> {
             if refused {

@@ -178,9 +178,9 @@ impl Trial {
     }
 }
 
-/// The case's scene for `variant` at `setting`, with `knobs` applied, and its flow speed U
-/// (m/s), the scale of the sound-speed knob.
-pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> (Scene, f64) {
+/// The case's scene for `variant` at `setting`, with `knobs` applied (the sound-speed knob in
+/// units of the case's flow speed U, m/s).
+pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Scene {
     let (mut scene, flow_speed) = match setting.case {
         CaseKind::EllipticalDrop => {
             let case = drop_case(setting, variant);
@@ -216,7 +216,7 @@ pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> (Scene, f64
     if let Some(mu) = knobs.mu {
         scene.material.mu = Some(mu);
     }
-    (scene, flow_speed)
+    scene
 }
 
 fn drop_case(setting: &Setting, variant: &Variant) -> DropCase {
@@ -244,23 +244,43 @@ fn dam_case(setting: &Setting, variant: &Variant) -> DamBreakCase {
     )
 }
 
-/// Kinetic and total (kinetic + potential above `datum` + elastic) energy of the fluid (J/m).
+/// Kinetic and total (kinetic + potential above `datum` + elastic) energy of the fluid (J/m),
+/// from [`Simulation::diagnostics`] with its potential (measured from y = 0) moved to `datum`.
 fn energies(sim: &Simulation, datum: f64) -> (f64, f64) {
-    let (g, m) = (sim.params.gravity, &sim.params.material);
-    let (mut kinetic, mut other) = (0.0, 0.0);
-    for i in 0..sim.n_fluid {
-        let mi = sim.mass[i];
-        kinetic += 0.5 * mi * sim.vel[i].norm_squared();
-        other += mi * (-g.y * (sim.pos[i].y - datum) - g.x * sim.pos[i].x);
-        other += mi * m.elastic_energy(sim.rho[i]);
+    let d = sim.diagnostics();
+    let potential = d.potential + d.mass * sim.params.gravity.y * datum;
+    (d.kinetic, d.kinetic + potential + d.elastic)
+}
+
+/// The Δt-collapse judge of a run: the first full step's Δt, and every later step against it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CollapseJudge {
+    first: Option<f64>,
+}
+
+impl CollapseJudge {
+    /// Judges the step that led to `sim`'s state. A step cut short to land on an output time
+    /// (or the end: [`Simulation::dt_cap_time`]) is neither judged nor taken as the first.
+    pub fn judge(&mut self, sim: &Simulation) -> Result<(), String> {
+        let capped = (sim.time - sim.dt_cap_time).abs() <= 1e-12 * sim.time.abs().max(1e-300);
+        if capped {
+            return Ok(());
+        }
+        let first = *self.first.get_or_insert(sim.dt_prev);
+        if sim.dt_prev < DT_COLLAPSE * first {
+            return Err(format!(
+                "Δt collapse: Δt = {:.3e} s at step {} (t = {:.4e} s), the first step's {:.3e} s",
+                sim.dt_prev, sim.steps, sim.time, first
+            ));
+        }
+        Ok(())
     }
-    (kinetic, kinetic + other)
 }
 
 /// Runs one trial.
 pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let start = Instant::now();
-    let (scene, _) = scene(setting, variant, knobs);
+    let scene = scene(setting, variant, knobs);
     let mut sim = match scene.build() {
         Ok(sim) => sim,
         Err(e) => return Trial::refused_because(e.to_string()),
@@ -272,7 +292,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let (_, e0) = energies(&sim, datum);
     let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
     let mut front_series = Vec::new();
-    let mut first_dt = None;
+    let mut collapse = CollapseJudge::default();
     let sched = Schedule {
         end_time: setting.end_time,
         output_interval: setting.end_time / OUTPUTS as f64,
@@ -304,17 +324,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
                     s.steps, s.time
                 ));
             }
-            // a step cut short to land on an output time (or the end) is not a collapse: judge
-            // the others
-            let capped = (s.time - s.dt_cap_time).abs() <= 1e-12 * sched.end_time;
-            let first = *first_dt.get_or_insert(s.dt_prev);
-            if !capped && s.dt_prev < DT_COLLAPSE * first {
-                return Err(format!(
-                    "Δt collapse: Δt = {:.3e} s at step {} (t = {:.4e} s), the first step's {:.3e} s",
-                    s.dt_prev, s.steps, s.time, first
-                ));
-            }
-            Ok(())
+            collapse.judge(s)
         },
     );
     let failure = result.err().map(|e| match e {
