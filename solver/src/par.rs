@@ -8,6 +8,30 @@
 /// Rows per sequential leaf task.
 pub const ROW_BLOCK: usize = 128;
 
+/// Σ_{i < n} f(i), summed in fixed blocks of [`ROW_BLOCK`] and then in block order, so that it
+/// has the same bits for any thread count.
+pub fn fixed_sum<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
+    use rayon::prelude::*;
+    let blocks: Vec<[f64; K]> = (0..n.div_ceil(ROW_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let mut sum = [0.0; K];
+            for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(n) {
+                for (s, v) in sum.iter_mut().zip(f(i)) {
+                    *s += v;
+                }
+            }
+            sum
+        })
+        .collect();
+    blocks.iter().fold([0.0; K], |mut acc, b| {
+        for (a, v) in acc.iter_mut().zip(b) {
+            *a += v;
+        }
+        acc
+    })
+}
+
 /// Calls `f(k, a_k, b_k)` for every row k over two arrays that share the row layout
 /// (`b` may instead be empty, for callers that need one array). Returns the error of the lowest
 /// failing row, whatever the thread count.

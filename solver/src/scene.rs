@@ -110,6 +110,11 @@ pub struct RunSection {
     /// Particles leaving this box stop the run; default: fluid and walls' box grown by half.
     #[serde(default)]
     pub domain: Option<BoxSpec>,
+    /// Keep the energy budget: the energy viscosity and each stabiliser take out, summed over
+    /// the run (columns of diagnostics.csv; `galsph::simulation::passes::energy_budget`).
+    /// Off by default: it costs a few sums per step and changes no result.
+    #[serde(default)]
+    pub energy_budget: bool,
 }
 
 /// An axis-aligned box (m).
@@ -430,6 +435,7 @@ impl RunSection {
             cfl: defaults::CFL,
             dt_floor: defaults::DT_FLOOR,
             domain: None,
+            energy_budget: false,
         }
     }
 }
@@ -1355,7 +1361,11 @@ impl Scene {
             safeguards: self.safeguards,
             variant: self.variant(),
         };
-        Ok(Simulation::new(params, fluid, wall_particles))
+        let mut sim = Simulation::new(params, fluid, wall_particles);
+        if self.run.energy_budget {
+            sim.track_energy();
+        }
+        Ok(sim)
     }
 }
 

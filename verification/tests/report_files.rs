@@ -44,6 +44,7 @@ fn study_folder_and_index_are_written() {
                     })
                     .collect(),
                 overlays: vec![("outline".into(), vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)])],
+                range: Some((0.0, 1e4)),
             }),
         ],
         results: serde_json::json!({}),

@@ -24,6 +24,9 @@ pub struct Checkpoint {
     pub grid_positions: Vec<[u64; 2]>,
     pub mass_solution: Vec<[u64; 2]>,
     pub counters: Counters,
+    /// The energy budget's sums, when the run keeps one.
+    #[serde(default)]
+    pub dissipation: Option<[u64; 5]>,
 }
 
 fn bits(v: &[V2]) -> Vec<[u64; 2]> {
@@ -57,6 +60,7 @@ impl Simulation {
             grid_positions: bits(&self.grid_positions),
             mass_solution: bits(&self.mass_solution),
             counters: self.counters(),
+            dissipation: self.budget.on.then(|| self.budget.totals.to_bits()),
         }
     }
 
@@ -99,6 +103,10 @@ impl Simulation {
             self.pos = current;
         }
         self.counts = c.counters;
+        if let Some(b) = c.dissipation {
+            self.budget.on = true;
+            self.budget.totals = super::Dissipation::from_bits(b);
+        }
         Ok(())
     }
 }

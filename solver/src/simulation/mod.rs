@@ -58,6 +58,7 @@ use crate::neighbours::NeighbourList;
 use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
 pub use checkpoint::Checkpoint;
+pub use passes::energy_budget::Dissipation;
 pub use passes::leapfrog::{drift, kick};
 use passes::shifting::shifting;
 use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_control};
@@ -231,6 +232,9 @@ pub struct Diagnostics {
     /// ([`conditioning`]).
     pub kappa_worst: f64,
     pub kappa_p99: f64,
+    /// The energy each non-conservative term has taken out since t = 0, when the run keeps an
+    /// energy budget ([`Simulation::track_energy`]).
+    pub dissipation: Option<Dissipation>,
 }
 
 type StepFn = fn(&mut Simulation) -> Result<(), StepError>;
@@ -302,6 +306,8 @@ pub struct Simulation {
     /// acted, with the wall penetrations counted before any correction (reported in the run
     /// summary and the studies).
     pub counts: Counters,
+    /// The energy budget, when the scene asks for one ([`passes::energy_budget`]).
+    budget: passes::energy_budget::EnergyBudget,
 }
 
 impl Simulation {
@@ -367,7 +373,15 @@ impl Simulation {
             dummy_state: Vec::new(),
             skin: SKIN,
             counts: Counters::default(),
+            budget: Default::default(),
         }
+    }
+
+    /// Keeps the energy budget from here on ([`passes::energy_budget`], scene key
+    /// `run.energy_budget`): what viscosity and each stabiliser take out, in
+    /// [`Diagnostics::dissipation`]. It changes no result.
+    pub fn track_energy(&mut self) {
+        self.budget.on = true;
     }
 
     /// Advances one step. The step runs on a thread of the rayon pool (the caller's, if it is
@@ -457,6 +471,7 @@ impl Simulation {
             Vec::new()
         });
         (d.kappa_worst, d.kappa_p99) = (kappa.worst, kappa.p99);
+        d.dissipation = self.budget.on.then_some(self.budget.totals);
         d
     }
 

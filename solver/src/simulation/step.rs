@@ -1,6 +1,7 @@
 //! One step of the scheme as the list of its passes (the data flow of DESIGN.md; each pass is
 //! in [`super::passes`], the safeguards in [`super::safeguards`]).
 
+use super::passes::energy_budget;
 use super::passes::internal_force::accelerations;
 use super::passes::leapfrog::{advance_clock, drift_densities_and_positions, kick_velocities};
 use super::passes::mass_treatment::mass_treatment;
@@ -87,6 +88,7 @@ pub(super) fn step<
     if VISCOUS {
         predicted_velocities(sim);
         viscous_stress::<B, S>(sim); // eq. 14–16
+        energy_budget::record_viscous_rate(sim);
     } else {
         pressures::<B>(sim); // eq. 16
     }
@@ -96,11 +98,15 @@ pub(super) fn step<
     apply_hourglass_control::<S>(sim); // not in the paper
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
+    energy_budget::record_kick(sim, dt);
     F::continuity::<S>(sim); // eq. 29, 36
     apply_density_diffusion::<S>(sim); // not in the paper
     shifting_gradients::<S>(sim); // not in the paper
+    energy_budget::record_density_term(sim, dt);
     drift_densities_and_positions(sim, dt); // eq. 35–36
+    energy_budget::before_shift(sim);
     shift_particles(sim, dt); // not in the paper
+    energy_budget::after_shift(sim);
     if B::QUADRATURE || B::BOUNDARY_TERM {
         count_penetrations(sim, radius); // before any correction
         wall_clearance(sim, radius); // a safeguard

@@ -3,6 +3,7 @@
 
 pub mod cloud;
 pub mod dam_break;
+pub mod drop_impact;
 pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod uniform_pressure;

@@ -20,13 +20,29 @@ use crate::report::write_atomic;
 use galsph::simulation::Diagnostics;
 use std::path::Path;
 
-/// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D).
-pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3,angular_momentum_kg_m2_s,kappa_worst,kappa_p99";
+/// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D). The last six
+/// columns are the energy budget (`run.energy_budget`): what viscosity and each stabiliser have
+/// taken out since t = 0, and kinetic + potential + elastic + those, the total that should stay
+/// at its initial value; NaN when the scene keeps no budget.
+pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3,angular_momentum_kg_m2_s,kappa_worst,kappa_p99,dissipated_viscous_J,dissipated_artificial_viscosity_J,dissipated_hourglass_J,dissipated_density_diffusion_J,dissipated_shifting_J,energy_with_dissipation_J";
 
 /// One CSV row of diagnostics.
 pub fn diagnostics_row(d: &Diagnostics) -> String {
+    let budget = match d.dissipation {
+        Some(b) => [
+            b.viscous,
+            b.artificial_viscosity,
+            b.hourglass,
+            b.density_diffusion,
+            b.shifting,
+            d.kinetic + d.potential + d.elastic + b.total(),
+        ],
+        None => [f64::NAN; 6],
+    }
+    .map(|x| format!("{x:.12e}"))
+    .join(",");
     format!(
-        "{:.9e},{},{:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.6e},{:.9e},{:.9e},{:.12e},{:.6e},{:.6e}",
+        "{:.9e},{},{:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.6e},{:.9e},{:.9e},{:.12e},{:.6e},{:.6e},{budget}",
         d.time,
         d.step,
         d.dt,

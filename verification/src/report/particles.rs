@@ -21,6 +21,8 @@ pub struct ParticlePlot {
     /// Lines drawn over the particles, in black (label, or "" for none in the legend; points in
     /// m).
     pub overlays: Vec<(String, Vec<(f64, f64)>)>,
+    /// The colour bar's range; None: the values' least and largest.
+    pub range: Option<(f64, f64)>,
 }
 
 const SIZE: (u32, u32) = (1000, 680);
@@ -37,8 +39,12 @@ pub fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
 }
 
 impl ParticlePlot {
-    /// The value range of the colour bar: the finite values' least and largest.
+    /// The value range of the colour bar: the given one, or the finite values' least and
+    /// largest.
     pub fn range(&self) -> (f64, f64) {
+        if let Some(r) = self.range {
+            return r;
+        }
         let (lo, hi) = self
             .particles
             .iter()
@@ -181,6 +187,7 @@ mod tests {
             value_label: "p (Pa)".into(),
             particles: vec![(0.0, 0.0, 2.0), (1.0, 0.0, f64::NAN), (0.0, 1.0, 5.0)],
             overlays: vec![],
+            range: None,
         };
         assert_eq!(p.range(), (2.0, 5.0));
     }

@@ -334,5 +334,6 @@ pub fn pressure_picture(stem: String, title: String, particles: &[(f64, f64, f64
         value_label: "p (Pa)".into(),
         particles: particles.to_vec(),
         overlays: Vec::new(),
+        range: None,
     })
 }

@@ -575,6 +575,7 @@ fn plots(runs: &[DropRun]) -> Vec<Plot> {
             value_label: "t (s)".into(),
             particles,
             overlays,
+            range: None,
         }));
     }
     plots.push(Plot::Xy(XyPlot {

@@ -1,6 +1,7 @@
 //! The studies `galsph report` knows, by name.
 
 pub mod dam_break;
+pub mod drop_impact;
 pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
@@ -93,6 +94,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<hydrostatic::Hydrostatic>(),
     StudyDef::of::<elliptical_drop::EllipticalDrop>(),
     StudyDef::of::<dam_break::DamBreak>(),
+    StudyDef::of::<drop_impact::DropImpact>(),
     StudyDef::of::<stability::Stability>(),
 ];
 

@@ -16,6 +16,7 @@
 //! | [`shifting`] | particle shifting δr_i down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v, when a scene asks | not in the paper |
 //! | [`wall_penetrations`] | fluid particles behind a wall line, counted before any correction | |
 //! | [`state_checks`] | non-finite or non-positive state, particles out of the domain | |
+//! | [`energy_budget`] | the energy each non-conservative term takes out, when a scene asks (hooks in the passes above) | |
 //!
 //! The safeguards that are not in the paper are listed in [`super::safeguards`].
 //!
@@ -38,6 +39,7 @@ macro_rules! shapes {
 }
 
 pub mod body_and_boundary;
+pub mod energy_budget;
 pub mod internal_force;
 pub mod leapfrog;
 pub mod mass_treatment;

@@ -20,7 +20,7 @@
 
 use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
-use crate::par::ROW_BLOCK;
+use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 use crate::simulation::safeguards::splash_density;
 use crate::simulation::shapes::{PairShape, ShapeMode};
@@ -129,29 +129,6 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
     sim.counts.shift_surface += counts.surface;
     sim.counts.shift_isolated += counts.isolated;
     sim.counts.shift_capped += counts.capped;
-}
-
-/// Σ_{i < n} f(i), summed in fixed blocks of [`ROW_BLOCK`] and then in block order, so that it
-/// has the same bits for any thread count.
-fn fixed_sum<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
-    let blocks: Vec<[f64; K]> = (0..n.div_ceil(ROW_BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let mut sum = [0.0; K];
-            for i in b * ROW_BLOCK..((b + 1) * ROW_BLOCK).min(n) {
-                for (s, v) in sum.iter_mut().zip(f(i)) {
-                    *s += v;
-                }
-            }
-            sum
-        })
-        .collect();
-    blocks.iter().fold([0.0; K], |mut acc, b| {
-        for (a, v) in acc.iter_mut().zip(b) {
-            *a += v;
-        }
-        acc
-    })
 }
 
 /// The Taylor correction L_i δr_i of a particle's velocity, none at a free surface.

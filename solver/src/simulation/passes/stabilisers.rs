@@ -11,6 +11,7 @@
 //! | particle shifting | a move down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v ([`crate::physics::shifting`], its own pass [`super::shifting`]) | `method.shifting` (A) | 4 | 0 (off) |
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
+use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
 use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
 use crate::par::ROW_BLOCK;
@@ -22,17 +23,10 @@ use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, V2};
 use rayon::prelude::*;
 
-/// Adds the accelerations of a pair pass that reads the simulation.
-fn add_to_accelerations(sim: &mut Simulation, pass: fn(&Simulation, &mut [V2])) {
-    let mut acc = std::mem::take(&mut sim.acc);
-    pass(sim, &mut acc);
-    sim.acc = acc;
-}
-
 /// Adds the artificial viscosity to the accelerations, when the scene asks for it.
 pub(in crate::simulation) fn apply_artificial_viscosity(sim: &mut Simulation) {
     if let Some(pass) = sim.passes.artificial_viscosity {
-        add_to_accelerations(sim, pass);
+        with_acceleration_term(sim, AccelerationTerm::ArtificialViscosity, pass);
     }
 }
 
@@ -50,7 +44,7 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, l)| *l = velocity_gradient::<S>(&shapes, vel, i));
-    add_to_accelerations(sim, pass);
+    with_acceleration_term(sim, AccelerationTerm::Hourglass, pass);
 }
 
 /// The hourglass-control pass of kernel K over the current velocities and gradients.
@@ -85,9 +79,7 @@ pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Sim
             S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
             *g = sum;
         });
-    let mut drho = std::mem::take(&mut sim.drho);
-    pass(sim, &mut drho[..nf]);
-    sim.drho = drho;
+    with_density_term(sim, pass);
 }
 
 /// The artificial-viscosity pass of kernel K over the current state (v^{k−½} for fluid, the

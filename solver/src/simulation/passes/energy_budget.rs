@@ -1,0 +1,317 @@
+//! The energy budget (scene key `run.energy_budget`, off by default): the energy each term
+//! outside the conservative part of the scheme takes out of the fluid, summed over the run, so
+//! that kinetic + potential + elastic energy + these sums can be held against the initial
+//! energy. Per step, in J per metre of depth:
+//!
+//! | term | energy taken out in one step |
+//! |---|---|
+//! | viscosity (eq. 14–15) | Δt̄ Σ_k V_k 2μ d′_k:d′_k = Δt̄ Σ_k V_k τ_k:τ_k / (2μ), τ = σ + pI, over the fluid nodes at the predicted velocities |
+//! | artificial viscosity, hourglass control | −Δt̄ Σ_i M_i v̄_i·a_i^term, the work of the pass's accelerations in the kick, v̄ = ½(v^{k−½} + v^{k+½}) |
+//! | δ-SPH density diffusion | −Δt Σ_i M_i (p_i/ρ_i²) D_i^term, its change of the elastic energy in the drift |
+//! | particle shifting | the change of kinetic + potential + elastic energy across the shift pass (with the splash tension release it holds) |
+//!
+//! Δt̄ = ½(Δt^k + Δt^{k+1}) is the kick's interval. The pressure part of the Galerkin forces and
+//! eq. 29 exchange kinetic and elastic energy without loss in the semi-discrete scheme (the power
+//! of −Σ_k σ_k ∇N_i V_k against v is −Σ_k V_k σ_k : L_k, and the elastic rate of eq. 29 is
+//! −Σ_k V_k p_k tr L_k), so what remains of the closure error is the time integration's, the
+//! interpolated velocity of eq. 36, and any term not listed here. Every sum is taken in fixed
+//! blocks ([`crate::par::fixed_sum`]): the same bits for any thread count. Off, each hook is one
+//! branch per step.
+
+use crate::par::fixed_sum;
+use crate::simulation::{Simulation, V2};
+
+/// Energy taken out of the fluid by each non-conservative term since t = 0 (J per metre of
+/// depth; negative where a term added energy).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Dissipation {
+    /// 2μ d′:d′ integrated over the fluid and the run (eq. 14–15).
+    pub viscous: f64,
+    /// The work of Monaghan's artificial viscosity.
+    pub artificial_viscosity: f64,
+    /// The work of the hourglass control.
+    pub hourglass: f64,
+    /// The elastic energy the δ-SPH density diffusion removed.
+    pub density_diffusion: f64,
+    /// The energy the particle shift removed.
+    pub shifting: f64,
+}
+
+impl Dissipation {
+    /// The sum of every term (J/m).
+    pub fn total(&self) -> f64 {
+        self.viscous
+            + self.artificial_viscosity
+            + self.hourglass
+            + self.density_diffusion
+            + self.shifting
+    }
+
+    /// The terms as bit patterns (for checkpoints), in field order.
+    pub(in crate::simulation) fn to_bits(self) -> [u64; 5] {
+        [
+            self.viscous,
+            self.artificial_viscosity,
+            self.hourglass,
+            self.density_diffusion,
+            self.shifting,
+        ]
+        .map(f64::to_bits)
+    }
+
+    /// The inverse of [`Dissipation::to_bits`].
+    pub(in crate::simulation) fn from_bits(b: [u64; 5]) -> Self {
+        let [viscous, artificial_viscosity, hourglass, density_diffusion, shifting] =
+            b.map(f64::from_bits);
+        Self {
+            viscous,
+            artificial_viscosity,
+            hourglass,
+            density_diffusion,
+            shifting,
+        }
+    }
+}
+
+/// The running budget and its buffers (empty while off).
+#[derive(Clone, Debug, Default)]
+pub struct EnergyBudget {
+    pub(in crate::simulation) on: bool,
+    pub(in crate::simulation) totals: Dissipation,
+    /// Σ_k V_k τ:τ/(2μ) of this step (W/m).
+    viscous_rate: f64,
+    /// This step's accelerations of the artificial viscosity and of the hourglass control.
+    artificial_viscosity: Vec<V2>,
+    hourglass: Vec<V2>,
+    /// This step's density rates of the density diffusion.
+    density_diffusion: Vec<f64>,
+    /// Kinetic + potential + elastic energy before the shift.
+    before_shift: f64,
+}
+
+/// A pass whose contribution to the accelerations the budget records.
+#[derive(Clone, Copy)]
+pub(in crate::simulation) enum AccelerationTerm {
+    ArtificialViscosity,
+    Hourglass,
+}
+
+/// Runs `pass` on the accelerations, recording its contribution when the budget is on.
+pub(in crate::simulation) fn with_acceleration_term(
+    sim: &mut Simulation,
+    term: AccelerationTerm,
+    pass: impl FnOnce(&Simulation, &mut [V2]),
+) {
+    let mut acc = std::mem::take(&mut sim.acc);
+    if !sim.budget.on {
+        pass(sim, &mut acc);
+        sim.acc = acc;
+        return;
+    }
+    let mut store = std::mem::take(match term {
+        AccelerationTerm::ArtificialViscosity => &mut sim.budget.artificial_viscosity,
+        AccelerationTerm::Hourglass => &mut sim.budget.hourglass,
+    });
+    store.clone_from(&acc);
+    pass(sim, &mut acc);
+    for (s, a) in store.iter_mut().zip(&acc) {
+        *s = a - *s;
+    }
+    sim.acc = acc;
+    match term {
+        AccelerationTerm::ArtificialViscosity => sim.budget.artificial_viscosity = store,
+        AccelerationTerm::Hourglass => sim.budget.hourglass = store,
+    }
+}
+
+/// Runs `pass` on the density rates, recording its contribution when the budget is on.
+pub(in crate::simulation) fn with_density_term(
+    sim: &mut Simulation,
+    pass: impl FnOnce(&Simulation, &mut [f64]),
+) {
+    let nf = sim.n_fluid;
+    let mut drho = std::mem::take(&mut sim.drho);
+    if sim.budget.on {
+        let mut store = std::mem::take(&mut sim.budget.density_diffusion);
+        store.clear();
+        store.extend_from_slice(&drho[..nf]);
+        pass(sim, &mut drho[..nf]);
+        for (s, d) in store.iter_mut().zip(&drho[..nf]) {
+            *s = d - *s;
+        }
+        sim.budget.density_diffusion = store;
+    } else {
+        pass(sim, &mut drho[..nf]);
+    }
+    sim.drho = drho;
+}
+
+/// Σ_k V_k τ_k:τ_k/(2μ) over the fluid nodes from this step's stresses and pressures.
+pub(in crate::simulation) fn record_viscous_rate(sim: &mut Simulation) {
+    if !sim.budget.on {
+        return;
+    }
+    let mu = sim.params.material.mu;
+    let (stress, rho, vol, params) = (&sim.stress, &sim.rho, &sim.vol, &sim.params);
+    let [rate] = fixed_sum(sim.n_fluid, |k| {
+        let mut tau = stress[k];
+        let p = params.pressure(rho[k]);
+        tau[(0, 0)] += p;
+        tau[(1, 1)] += p;
+        [vol[k] * tau.norm_squared() / (2.0 * mu)]
+    });
+    sim.budget.viscous_rate = rate;
+}
+
+/// After the kick of a step of length `dt`: the viscous dissipation and the work of the
+/// recorded acceleration terms over the kick's interval.
+pub(in crate::simulation) fn record_kick(sim: &mut Simulation, dt: f64) {
+    if !sim.budget.on {
+        return;
+    }
+    let kick = 0.5 * (sim.dt_prev + dt);
+    let (vel, acc, mass) = (&sim.vel, &sim.acc, &sim.mass);
+    let b = &sim.budget;
+    let work = |term: &[V2]| {
+        if term.is_empty() {
+            return 0.0;
+        }
+        let [w] = fixed_sum(sim.n_fluid, |i| {
+            let mid = vel[i] - acc[i] * (0.5 * kick);
+            [mass[i] * mid.dot(&term[i])]
+        });
+        w * kick
+    };
+    let (av, hg) = (work(&b.artificial_viscosity), work(&b.hourglass));
+    let t = &mut sim.budget.totals;
+    t.viscous += sim.budget.viscous_rate * kick;
+    t.artificial_viscosity -= av;
+    t.hourglass -= hg;
+}
+
+/// Before the drift of a step of length `dt`: the elastic energy the density diffusion's rates
+/// change in it.
+pub(in crate::simulation) fn record_density_term(sim: &mut Simulation, dt: f64) {
+    if !sim.budget.on || sim.budget.density_diffusion.is_empty() {
+        return;
+    }
+    let (rho, mass, params, rate) = (
+        &sim.rho,
+        &sim.mass,
+        &sim.params,
+        &sim.budget.density_diffusion,
+    );
+    let [de] = fixed_sum(sim.n_fluid, |i| {
+        let r = rho[i];
+        [mass[i] * params.material.pressure(r) / (r * r) * rate[i]]
+    });
+    sim.budget.totals.density_diffusion -= de * dt;
+}
+
+/// Kinetic + potential + elastic energy of the fluid (J/m), in fixed blocks.
+fn mechanical_energy(sim: &Simulation) -> f64 {
+    let (pos, vel, rho, mass) = (&sim.pos, &sim.vel, &sim.rho, &sim.mass);
+    let (g, m) = (sim.params.gravity, &sim.params.material);
+    let [e] = fixed_sum(sim.n_fluid, |i| {
+        [mass[i] * (0.5 * vel[i].norm_squared() - g.dot(&pos[i]) + m.elastic_energy(rho[i]))]
+    });
+    e
+}
+
+/// Before the shift: the energy it starts from.
+pub(in crate::simulation) fn before_shift(sim: &mut Simulation) {
+    if sim.budget.on && sim.passes.shifting.is_some() {
+        sim.budget.before_shift = mechanical_energy(sim);
+    }
+}
+
+/// After the shift: the energy it took out.
+pub(in crate::simulation) fn after_shift(sim: &mut Simulation) {
+    if sim.budget.on && sim.passes.shifting.is_some() {
+        let after = mechanical_energy(sim);
+        sim.budget.totals.shifting += sim.budget.before_shift - after;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene};
+
+    /// A viscous drop stretching without gravity or walls (the elliptical drop's flow), with
+    /// every stabiliser on, at Courant number `cfl`, run to `end` s.
+    fn drop(cfl: f64, budget: bool) -> Scene {
+        let method = MethodSection {
+            artificial_viscosity: 0.1,
+            ..MethodSection::new(0.1)
+        };
+        let run = RunSection {
+            cfl,
+            energy_budget: budget,
+            ..RunSection::new(1.0, 1.0)
+        };
+        let region = FluidRegion {
+            velocity_gradient: [[-10.0, 0.0], [0.0, 10.0]],
+            ..FluidRegion::circle([0.0, 0.0], 1.0)
+        };
+        Scene::new(run, method, MaterialSection::new(1000.0, 200.0, 20.0))
+            .with_gravity([0.0, 0.0])
+            .with_fluid(region)
+    }
+
+    /// (E + D)(t)/E(0) − 1 after `steps` steps, E = kinetic + potential + elastic.
+    fn closure(cfl: f64, steps: usize) -> (f64, super::Dissipation) {
+        let mut sim = drop(cfl, true).build().unwrap();
+        let e = |d: &crate::simulation::Diagnostics| d.kinetic + d.potential + d.elastic;
+        let d0 = sim.diagnostics();
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let d = sim.diagnostics();
+        let diss = d.dissipation.expect("the budget is on");
+        ((e(&d) + diss.total()) / e(&d0) - 1.0, diss)
+    }
+
+    /// Every term of the budget acts, each takes energy out but the shift's (which may go
+    /// either way), and what they take closes the energy balance to the time integration's
+    /// error: the closure error falls with Δt while the dissipated energy stays the same.
+    #[test]
+    fn the_budget_closes_the_energy_balance_to_the_time_step() {
+        let (coarse, d_coarse) = closure(0.4, 100);
+        let (fine, d_fine) = closure(0.2, 200);
+        for d in [d_coarse, d_fine] {
+            assert!(d.viscous > 0.0 && d.artificial_viscosity > 0.0 && d.hourglass > 0.0);
+            assert!(d.density_diffusion > 0.0 && d.shifting != 0.0, "{d:?}");
+        }
+        let total = d_fine.total();
+        // the same interval of time, so nearly the same dissipation
+        assert!(
+            (d_coarse.total() - total).abs() < 0.1 * total,
+            "{d_coarse:?} {d_fine:?}"
+        );
+        // the closure error is small against what was dissipated, and falls with Δt
+        let e0 = {
+            let d = drop(0.2, true).build().unwrap().diagnostics();
+            d.kinetic + d.potential + d.elastic
+        };
+        assert!(
+            fine.abs() * e0 < 0.05 * total,
+            "closure {fine:e}, dissipated {total:e}"
+        );
+        assert!(fine.abs() < 0.6 * coarse.abs(), "{coarse:e} → {fine:e}");
+    }
+
+    /// Keeping the budget changes no bit of the state.
+    #[test]
+    fn the_budget_changes_no_result() {
+        let (mut a, mut b) = (
+            drop(0.2, true).build().unwrap(),
+            drop(0.2, false).build().unwrap(),
+        );
+        for _ in 0..30 {
+            a.step().unwrap();
+            b.step().unwrap();
+        }
+        assert!(b.diagnostics().dissipation.is_none());
+        assert_eq!((a.pos, a.vel, a.rho), (b.pos, b.vel, b.rho));
+    }
+}

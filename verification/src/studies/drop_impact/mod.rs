@@ -1,0 +1,684 @@
+//! The paper's fluid–fluid impact (`galsph report drop_impact`, §4, Figures 1–3): conservation
+//! budgets, shape metrics and their self-convergence, variants at the paper's resolution, and
+//! pictures like its Figure 2. The case and its reconstructed geometry are in
+//! [`crate::cases::drop_impact`].
+
+pub mod run;
+
+use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
+use crate::cases::Stabilisers;
+use crate::report::{
+    col, fit_order, fmt_num, table_of, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot, Plot,
+    Series, XyPlot,
+};
+use crate::studies::{Progress, Study};
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
+use rayon::prelude::*;
+use run::{run_impact, ImpactRun, Sample};
+use serde::Serialize;
+
+/// Parameters of the study.
+#[derive(Clone, Debug, Serialize)]
+pub struct Config {
+    /// D/dx of the self-convergence runs, coarsest first (the finest is the reference).
+    pub resolutions: Vec<f64>,
+    /// End time of every run (s).
+    pub end_time: f64,
+    /// (approximation, weighting, kernel) run at the paper's resolution.
+    pub variants: Vec<(ApproxKind, WeightingKind, KernelKind)>,
+    /// Mass treatments besides the lumped one, with linear MLS (W_V).
+    pub masses: Vec<MassTreatment>,
+}
+
+impl Config {
+    pub fn for_level(level: Level) -> Self {
+        use ApproxKind::*;
+        use KernelKind::*;
+        use WeightingKind::*;
+        // every approximation with the cubic spline, and linear MLS (W_V) with every kernel;
+        // --full adds every approximation with every kernel
+        let approximations = [
+            (SymmetricSph, Volume),
+            (ClassicSph, Volume),
+            (CorrectedSph, Volume),
+            (MlsLinear, Kernel),
+            (MlsLinear, Volume),
+            (MlsQuadratic, Volume),
+        ];
+        let kernels = [CubicSpline, QuinticSpline, WendlandC2];
+        let every: Vec<_> = kernels
+            .iter()
+            .flat_map(|&k| approximations.iter().map(move |&(a, w)| (a, w, k)))
+            .collect();
+        let variants: Vec<_> = every
+            .iter()
+            .copied()
+            .filter(|&(a, w, k)| k == CubicSpline || (a, w) == (MlsLinear, Volume))
+            .collect();
+        match level {
+            Level::Quick => Self {
+                resolutions: vec![12.5, 25.0, 50.0],
+                end_time: 0.018,
+                variants: vec![],
+                masses: vec![],
+            },
+            Level::Default => Self {
+                resolutions: vec![12.5, PAPER_RESOLUTION, 50.0],
+                end_time: 0.06,
+                variants,
+                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+            },
+            Level::Full => Self {
+                resolutions: vec![12.5, PAPER_RESOLUTION, 50.0, 100.0],
+                end_time: 0.06,
+                variants: every,
+                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+            },
+        }
+    }
+}
+
+/// The study's runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Runs {
+    /// The gated configuration (linear MLS W_V, cubic spline, recommended scheme, free pool)
+    /// at every resolution.
+    pub convergence: Vec<ImpactRun>,
+    /// Variants at the paper's resolution: approximations × kernels, mass treatments, the
+    /// paper's scheme, the tank.
+    pub variants: Vec<ImpactRun>,
+}
+
+/// Every run: the convergence runs one after the other (each on every thread), then the
+/// variants two at a time.
+pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
+    let mut convergence = Vec::new();
+    for &n in &cfg.resolutions {
+        let pictures = n == PAPER_RESOLUTION || n == *cfg.resolutions.last().unwrap();
+        let r = run_impact(&ImpactCase::paper(n), cfg.end_time, pictures);
+        progress(&format!("drop_impact D/dx = {n}: {}", describe(&r)));
+        convergence.push(r);
+    }
+    let base = ImpactCase::paper(PAPER_RESOLUTION);
+    let mut cases: Vec<ImpactCase> = cfg
+        .variants
+        .iter()
+        .map(|&(approximation, weighting, kernel)| ImpactCase {
+            approximation,
+            weighting,
+            kernel,
+            ..base
+        })
+        .filter(|c| !is_gated(c))
+        .collect();
+    cases.extend(cfg.masses.iter().map(|&mass| ImpactCase { mass, ..base }));
+    if !cfg.variants.is_empty() {
+        cases.push(ImpactCase {
+            stabilisers: Stabilisers::paper(),
+            ..base
+        });
+        cases.push(ImpactCase {
+            pool: Pool::Tank,
+            ..base
+        });
+    }
+    // the progress callback is not shareable between threads: the variants report when all
+    // are done
+    let variants: Vec<ImpactRun> = cases
+        .par_iter()
+        .map(|c| run_impact(c, cfg.end_time, false))
+        .collect();
+    for r in &variants {
+        progress(&format!("drop_impact {}: {}", label(&r.case), describe(r)));
+    }
+    Runs {
+        convergence,
+        variants,
+    }
+}
+
+/// The gated configuration at any resolution.
+fn is_gated(c: &ImpactCase) -> bool {
+    let p = ImpactCase::paper(c.resolution);
+    (
+        c.approximation,
+        c.weighting,
+        c.kernel,
+        c.mass,
+        c.pool,
+        c.stabilisers,
+    ) == (
+        p.approximation,
+        p.weighting,
+        p.kernel,
+        p.mass,
+        p.pool,
+        p.stabilisers,
+    )
+}
+
+fn describe(r: &ImpactRun) -> String {
+    match &r.run.failure {
+        None => format!("{} steps, {:.1} s", r.run.steps, r.run.wall_seconds),
+        Some(f) => format!("FAILED: {f}"),
+    }
+}
+
+/// "mls_linear W_V, cubic_spline" and whatever differs from the gated configuration.
+pub fn label(c: &ImpactCase) -> String {
+    let weighting = match c.approximation {
+        ApproxKind::MlsLinear | ApproxKind::MlsQuadratic => format!(" {}", c.weighting.name()),
+        _ => String::new(),
+    };
+    let mut s = format!("{}{weighting}, {}", c.approximation.name(), c.kernel.name());
+    if c.mass != MassTreatment::Lumped {
+        s += &format!(", {} mass", c.mass.name());
+    }
+    if c.stabilisers != Stabilisers::recommended() {
+        s += &format!(", {}", c.stabilisers.label());
+    }
+    if c.pool == Pool::Tank {
+        s += ", tank with gravity";
+    }
+    s
+}
+
+/// The run at the paper's resolution in the gated configuration.
+fn gated(runs: &Runs) -> Option<&ImpactRun> {
+    runs.convergence
+        .iter()
+        .find(|r| r.case.resolution == PAPER_RESOLUTION)
+}
+
+/// A quantity of a sample.
+type Measure = fn(&Sample) -> f64;
+
+/// The metrics whose self-convergence the study measures: name and value of a sample (m).
+const METRICS: [(&str, Measure); 3] = [
+    ("crater depth", |s| s.shape.crater_depth),
+    ("crown height", |s| s.shape.crown_height),
+    ("drop penetration", |s| s.shape.drop_penetration),
+];
+
+/// The difference of a metric to the finest run: RMS over the outputs both reached, over D.
+pub fn difference_to_finest(r: &ImpactRun, finest: &ImpactRun, f: fn(&Sample) -> f64) -> f64 {
+    let n = r.samples.len().min(finest.samples.len());
+    if n == 0 || !r.run.completed() {
+        return f64::NAN;
+    }
+    let sum: f64 = (0..n)
+        .map(|k| (f(&r.samples[k]) - f(&finest.samples[k])).powi(2))
+        .sum();
+    (sum / n as f64).sqrt() / r.case.diameter
+}
+
+/// For each metric, (D/dx, difference to the finest) of every run coarser than the finest.
+fn differences(runs: &Runs) -> Vec<(&'static str, Vec<(f64, f64)>)> {
+    let Some(finest) = runs.convergence.last() else {
+        return Vec::new();
+    };
+    METRICS
+        .iter()
+        .map(|&(name, f)| {
+            let pts = runs.convergence[..runs.convergence.len() - 1]
+                .iter()
+                .map(|r| (r.case.resolution, difference_to_finest(r, finest, f)))
+                .collect();
+            (name, pts)
+        })
+        .collect()
+}
+
+/// The pass/fail criteria (linear MLS W_V, cubic spline, the paper's resolution).
+pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
+    let mut g = Vec::new();
+    let Some(r) = gated(runs) else {
+        return g;
+    };
+    let done = |f: &dyn Fn(&Sample) -> f64| {
+        if r.run.completed() {
+            r.last().map_or(f64::NAN, f)
+        } else {
+            f64::NAN
+        }
+    };
+    let at = format!(
+        "mls_linear W_V, D/dx = {PAPER_RESOLUTION}, t = {} s",
+        cfg.end_time
+    );
+    g.push(Gate::at_most(
+        format!("{at}: energy budget closure |K + P + E + dissipated − E₀| / K₀"),
+        done(&|s| s.energy_closure.abs()),
+        0.02,
+    ));
+    let worst_momentum = if r.run.completed() {
+        r.samples
+            .iter()
+            .map(|s| s.momentum_error)
+            .fold(0.0, f64::max)
+    } else {
+        f64::NAN
+    };
+    g.push(Gate::at_most(
+        format!("{at}: momentum budget |P − P₀ − M g t| / |P₀|, worst over the run"),
+        worst_momentum,
+        1e-10,
+    ));
+    g.push(Gate::at_most(
+        format!("{at}: runs that stop (NaN, a particle lost, Δt collapse)"),
+        f64::from(u8::from(!r.run.completed())),
+        0.0,
+    ));
+    for (name, pts) in differences(runs) {
+        if pts.len() < 2 {
+            continue;
+        }
+        // the difference to the finest must fall with every refinement: the largest ratio of
+        // a finer run's difference to the next coarser one's must stay below 1
+        let ratio = pts
+            .windows(2)
+            .map(|w| w[1].1 / w[0].1)
+            .fold(
+                0.0,
+                |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) },
+            );
+        g.push(Gate::at_most(
+            format!(
+                "{name} self-converges: RMS difference to D/dx = {} over the run, finer / coarser",
+                runs.convergence.last().unwrap().case.resolution
+            ),
+            ratio,
+            1.0,
+        ));
+    }
+    g
+}
+
+fn sample_at_end(r: &ImpactRun, f: fn(&Sample) -> f64) -> String {
+    match r.last() {
+        Some(s) if r.run.completed() => fmt_num(f(s)),
+        _ => "—".into(),
+    }
+}
+
+fn budget_columns() -> Vec<Column<ImpactRun>> {
+    vec![
+        col("run", |r| label(&r.case)),
+        col("D/dx", |r| fmt_num(r.case.resolution)),
+        col("particles", |r| r.run.particles.to_string()),
+        col("steps", |r| r.run.steps.to_string()),
+        col("K/K₀", |r| budget_term(r, |s| s.kinetic)),
+        col("viscous/K₀", |r| {
+            budget_term(r, |s| s.dissipation.viscous)
+        }),
+        col("hourglass/K₀", |r| {
+            budget_term(r, |s| s.dissipation.hourglass)
+        }),
+        col("α visc./K₀", |r| {
+            budget_term(r, |s| s.dissipation.artificial_viscosity)
+        }),
+        col("δ diffusion/K₀", |r| {
+            budget_term(r, |s| s.dissipation.density_diffusion)
+        }),
+        col("shifting/K₀", |r| {
+            budget_term(r, |s| s.dissipation.shifting)
+        }),
+        col("closure/K₀", |r| sample_at_end(r, |s| s.energy_closure)),
+        col("momentum error (worst)", |r| {
+            if r.samples.is_empty() {
+                "—".into()
+            } else {
+                fmt_num(
+                    r.samples
+                        .iter()
+                        .map(|s| s.momentum_error)
+                        .fold(0.0, f64::max),
+                )
+            }
+        }),
+        col("mass error", |r| sample_at_end(r, |s| s.mass_error)),
+        col("crater depth (m)", |r| {
+            sample_at_end(r, |s| s.shape.crater_depth)
+        }),
+        col("crown height (m)", |r| {
+            sample_at_end(r, |s| s.shape.crown_height)
+        }),
+        col("drop penetration (m)", |r| {
+            sample_at_end(r, |s| s.shape.drop_penetration)
+        }),
+        col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
+        col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
+        col("status", |r| r.run.status()),
+    ]
+}
+
+/// A budget term at the end over the initial kinetic energy.
+fn budget_term(r: &ImpactRun, f: fn(&Sample) -> f64) -> String {
+    match (r.samples.first(), r.last()) {
+        (Some(s0), Some(s)) if r.run.completed() => fmt_num(f(s) / s0.kinetic),
+        _ => "—".into(),
+    }
+}
+
+fn variant_columns() -> Vec<Column<ImpactRun>> {
+    vec![
+        col("variant", |r| label(&r.case)),
+        col("steps", |r| r.run.steps.to_string()),
+        col("closure/K₀", |r| sample_at_end(r, |s| s.energy_closure)),
+        col("viscous/K₀", |r| {
+            budget_term(r, |s| s.dissipation.viscous)
+        }),
+        col("stabilisers/K₀", |r| {
+            budget_term(r, |s| s.dissipation.total() - s.dissipation.viscous)
+        }),
+        col("momentum error (worst)", |r| {
+            if r.samples.is_empty() {
+                "—".into()
+            } else {
+                fmt_num(
+                    r.samples
+                        .iter()
+                        .map(|s| s.momentum_error)
+                        .fold(0.0, f64::max),
+                )
+            }
+        }),
+        col("crater depth (m)", |r| {
+            sample_at_end(r, |s| s.shape.crater_depth)
+        }),
+        col("crown height (m)", |r| {
+            sample_at_end(r, |s| s.shape.crown_height)
+        }),
+        col("fallback rows", |r| {
+            r.run.counters.fallback_rows.to_string()
+        }),
+        col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
+        col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
+        col("status", |r| r.run.status()),
+    ]
+}
+
+/// The markdown sections.
+pub fn body(cfg: &Config, runs: &Runs) -> String {
+    let c = ImpactCase::paper(PAPER_RESOLUTION);
+    let mut s = String::new();
+    s += "## Setup\n\n";
+    s += &format!(
+        "A circular drop of diameter D = {} m falls at U = {} m/s onto a pool {} m wide and {} m \
+         deep whose surface is y = 0; its lowest point starts {} m above it (contact at \
+         t = {} s). ρ₀ = {} kg/m³, μ = {} Pa·s (the paper), c₀ = {} m/s (10 U, assumed), so \
+         Re = ρ₀UD/μ = {} and Ma = U/c₀ = {}. The pool has free surfaces all round and there is \
+         no gravity (the paper: no boundary distortions; a pool without walls under gravity \
+         falls freely, the same flow in its own frame); a pool in a tank under gravity is a \
+         variant. The paper's Figure 1 with the dimensions is not available: every number and \
+         its reason is in `references/drop_impact/README.md`. At the paper's resolution, \
+         D/dx = {PAPER_RESOLUTION}, the scene has {} particles (the paper: 5 539). Runs end at \
+         t = {} s, with outputs every {} s.\n\n",
+        c.diameter,
+        c.speed,
+        c.pool_width,
+        c.pool_depth,
+        fmt_num(c.gap),
+        fmt_num(c.impact_time()),
+        c.rho0,
+        c.mu,
+        c.c0,
+        fmt_num(c.rho0 * c.speed * c.diameter / c.mu),
+        fmt_num(c.speed / c.c0),
+        gated(runs).map_or("—".into(), |r| r.run.particles.to_string()),
+        cfg.end_time,
+        run::OUTPUT_INTERVAL,
+    );
+    s += "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
+        lumped masses and the recommended scheme (hourglass control, particle shifting, δ-SPH \
+        density diffusion; the wall clearance constraint off, and no wall anyway).\n\n";
+    s += "**Budgets.** Mass, linear momentum against the impulse M g t of the body force (zero \
+        without gravity), and energy: kinetic + potential + elastic (eq. 16's) + what viscosity \
+        (2μ d′:d′) and each stabiliser took out, summed step by step by the solver's energy \
+        budget (`run.energy_budget`, `solver/src/simulation/passes/energy_budget.rs`), against \
+        the initial energy. The closure error is over the initial kinetic energy K₀.\n\n";
+    s += "**Shape metrics**, from the fluid indicator c(x) = Σ_j V_j W(x − x_j) (cubic spline, \
+        h = 1.3 dx, for every variant) whose ½ level is the free surface (a single splashed \
+        particle stays below it): the *crater depth* is how far below y = 0 the free surface \
+        lies on the axis x = 0 (0 while the fluid on the axis still reaches above y = 0); the \
+        *crown height* is the highest point of the pool fluid's own ½ level; the *drop \
+        penetration* is how far the drop's lowest particle is below y = 0. The outline at \
+        t = 0.0396 s is the ½ level of c by marching squares on a grid of dx/2.\n\n";
+    s += "## Budgets and shape at the end, every resolution\n\n";
+    s += &table_of(&budget_columns(), &runs.convergence).to_markdown();
+    s += "\n## Self-convergence\n\n";
+    s += "RMS over the outputs of the difference to the finest run, over D:\n\n";
+    let diffs = differences(runs);
+    let mut t = crate::report::Table::new(
+        std::iter::once("D/dx".to_string())
+            .chain(diffs.iter().map(|(n, _)| n.to_string()))
+            .collect::<Vec<_>>(),
+    );
+    if let Some((_, first)) = diffs.first() {
+        for (k, &(n, _)) in first.iter().enumerate() {
+            t.row(std::iter::once(fmt_num(n)).chain(diffs.iter().map(|(_, p)| fmt_num(p[k].1))));
+        }
+        let order = |p: &Vec<(f64, f64)>| {
+            let dx: Vec<f64> = p.iter().map(|q| 1.0 / q.0).collect();
+            let e: Vec<f64> = p.iter().map(|q| q.1).collect();
+            fmt_num(fit_order(&dx, &e).0)
+        };
+        t.row(
+            std::iter::once("observed order".to_string())
+                .chain(diffs.iter().map(|(_, p)| order(p))),
+        );
+    }
+    s += &t.to_markdown();
+    s += "\nWith only the finest as the reference, the observed order is that of the difference \
+        between runs, and two coarser resolutions give one slope.\n";
+    if !runs.variants.is_empty() {
+        s += &format!(
+            "\n## Variants at D/dx = {PAPER_RESOLUTION}\n\nThe gated configuration is the \
+             D/dx = {PAPER_RESOLUTION} row above; wall times are of two runs sharing the two \
+             cores.\n\n"
+        );
+        s += &table_of(&variant_columns(), &runs.variants).to_markdown();
+    }
+    s
+}
+
+/// The plots: budgets and shape over time, self-convergence, and the particle pictures.
+pub fn plots(runs: &Runs) -> Vec<Plot> {
+    let mut plots = Vec::new();
+    let series = |r: &ImpactRun, f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        r.samples.iter().map(|s| (s.shape.time, f(s))).collect()
+    };
+    if let Some(r) = gated(runs) {
+        let k0 = r.samples.first().map_or(f64::NAN, |s| s.kinetic);
+        let terms: [(&str, Measure); 7] = [
+            ("kinetic", |s| s.kinetic),
+            ("elastic", |s| s.elastic),
+            ("viscous dissipation", |s| s.dissipation.viscous),
+            ("hourglass control", |s| s.dissipation.hourglass),
+            ("density diffusion", |s| s.dissipation.density_diffusion),
+            ("particle shifting", |s| s.dissipation.shifting),
+            ("closure error", |s| {
+                s.kinetic + s.potential + s.elastic + s.dissipation.total()
+            }),
+        ];
+        let e0 = r
+            .samples
+            .first()
+            .map_or(f64::NAN, |s| s.kinetic + s.potential + s.elastic);
+        plots.push(Plot::Xy(XyPlot {
+            stem: "energy_budget".into(),
+            title: format!(
+                "energy budget, {}, D/dx = {PAPER_RESOLUTION}",
+                label(&r.case)
+            ),
+            x_label: "t (s)".into(),
+            y_label: "energy / K₀ (closure: total − E₀)".into(),
+            curves: terms
+                .iter()
+                .map(|&(name, f)| Curve {
+                    label: name.into(),
+                    points: series(r, f)
+                        .into_iter()
+                        .map(|(t, v)| (t, if name == "closure error" { v - e0 } else { v } / k0))
+                        .collect(),
+                    dots: false,
+                })
+                .collect(),
+            log_y: false,
+            equal_aspect: false,
+        }));
+    }
+    plots.push(Plot::Xy(XyPlot {
+        stem: "energy_closure".into(),
+        title: "energy budget closure error over time".into(),
+        x_label: "t (s)".into(),
+        y_label: "(K + P + E + dissipated − E₀) / K₀".into(),
+        curves: runs
+            .convergence
+            .iter()
+            .map(|r| Curve {
+                label: format!("D/dx = {}", r.case.resolution),
+                points: series(r, |s| s.energy_closure),
+                dots: false,
+            })
+            .collect(),
+        log_y: false,
+        equal_aspect: false,
+    }));
+    for (k, &(name, f)) in METRICS.iter().enumerate() {
+        plots.push(Plot::Xy(XyPlot {
+            stem: format!("shape_{k}"),
+            title: format!("{name} over time"),
+            x_label: "t (s)".into(),
+            y_label: format!("{name} (m)"),
+            curves: runs
+                .convergence
+                .iter()
+                .map(|r| Curve {
+                    label: format!("D/dx = {}", r.case.resolution),
+                    points: series(r, f),
+                    dots: false,
+                })
+                .collect(),
+            log_y: false,
+            equal_aspect: false,
+        }));
+    }
+    plots.push(Plot::LogLog(LogLogPlot {
+        stem: "self_convergence".into(),
+        title: "difference to the finest run (RMS over time)".into(),
+        x_label: "dx / D".into(),
+        y_label: "difference / D".into(),
+        series: differences(runs)
+            .into_iter()
+            .map(|(name, p)| {
+                let pts: Vec<(f64, f64)> = p.iter().map(|q| (1.0 / q.0, q.1)).collect();
+                let (dx, e): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+                let (order, c, _) = fit_order(&dx, &e);
+                Series {
+                    label: name.into(),
+                    points: pts,
+                    fit: order.is_finite().then_some((order, c)),
+                }
+            })
+            .collect(),
+    }));
+    for r in runs.convergence.iter().filter(|r| !r.pictures.is_empty()) {
+        // one colour scale for every picture of a run: 0 to the fastest particle in any
+        let fastest = r
+            .pictures
+            .iter()
+            .flat_map(|p| p.1.iter().map(|q| q.2))
+            .fold(r.case.speed, f64::max);
+        for (t, cloud) in &r.pictures {
+            let detail = (t - DETAIL_TIME).abs() < 1e-9;
+            let particles = if detail {
+                // the paper's Figure 3 is a detail: the impact region
+                cloud
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter)
+                    .collect()
+            } else {
+                cloud.clone()
+            };
+            let mut overlays: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+            if detail {
+                let inside = |p: &(f64, f64)| {
+                    p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter
+                };
+                overlays = r
+                    .outline
+                    .iter()
+                    .filter(|seg| inside(&seg[0]) && inside(&seg[1]))
+                    .map(|seg| (String::new(), seg.to_vec()))
+                    .collect();
+                if let Some(o) = overlays.first_mut() {
+                    o.0 = "free surface (c = ½)".into();
+                }
+            }
+            plots.push(Plot::Particles(ParticlePlot {
+                stem: format!(
+                    "particles_{}_{}{}",
+                    r.case.resolution,
+                    (t * 1e4).round() as i64,
+                    if detail { "_detail" } else { "" }
+                ),
+                title: format!(
+                    "D/dx = {}, t = {} s{}",
+                    r.case.resolution,
+                    fmt_num(*t),
+                    if detail {
+                        " (detail, the paper's Figure 3)"
+                    } else {
+                        ""
+                    }
+                ),
+                value_label: "|v| (m/s)".into(),
+                particles,
+                overlays,
+                range: Some((0.0, fastest)),
+            }));
+        }
+    }
+    plots
+}
+
+/// The study (`galsph report drop_impact`).
+pub struct DropImpact;
+
+impl Study for DropImpact {
+    const NAME: &'static str = "drop_impact";
+    const ABOUT: &'static str = "the paper's fluid-fluid impact: budgets, shape, self-convergence";
+    const TITLE: &'static str =
+        "Fluid–fluid impact (the paper's first example): budgets, shape and self-convergence";
+    const SUMMARY: &'static str = "A circular drop falls at 2 m/s onto a pool at rest (§4, \
+        Figures 1–3, geometry reconstructed). Mass, momentum and energy budgets (with what \
+        viscosity and each stabiliser dissipate) over time, the crater depth, crown height and \
+        drop penetration over time and their self-convergence, variants at the paper's \
+        resolution, and pictures of the velocity magnitude.";
+    type Config = Config;
+    type Runs = Runs;
+
+    fn config(level: Level) -> Config {
+        Config::for_level(level)
+    }
+
+    fn run_all(cfg: &Config, progress: Progress) -> Runs {
+        run_all(cfg, progress)
+    }
+
+    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(cfg, runs)
+    }
+
+    fn body(cfg: &Config, runs: &Runs) -> String {
+        body(cfg, runs)
+    }
+
+    fn plots(_: &Config, runs: &Runs) -> Vec<Plot> {
+        plots(runs)
+    }
+}
