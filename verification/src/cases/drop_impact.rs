@@ -410,6 +410,23 @@ mod tests {
         assert_eq!(sim.n_walls(), 0);
     }
 
+    /// The example scene file is the case at the paper's resolution: the same particles, the
+    /// same state, the same parameters.
+    #[test]
+    fn the_scene_file_is_the_case() {
+        let file =
+            galsph::scene::Scene::from_toml(include_str!("../../../scenes/drop_impact.toml"))
+                .unwrap()
+                .build()
+                .unwrap();
+        let case = ImpactCase::paper(PAPER_RESOLUTION).build();
+        assert_eq!(file.pos, case.pos);
+        assert_eq!(file.vel, case.vel);
+        assert_eq!(file.rho, case.rho);
+        assert_eq!(file.mass, case.mass);
+        assert_eq!(format!("{:?}", file.params), format!("{:?}", case.params));
+    }
+
     /// On a lattice block the indicator's ½ level lies within a tenth of dx of the block's
     /// edge (the lattice sites sit dx/2 inside it), and its outline closes around the block.
     #[test]
