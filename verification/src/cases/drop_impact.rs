@@ -22,6 +22,7 @@ use galsph::scene::{
 use galsph::simulation::Simulation;
 use galsph::walls::{Side, Slip};
 use galsph::Vector;
+use rayon::prelude::*;
 
 type V2 = Vector<2>;
 
@@ -371,8 +372,9 @@ pub fn measure(case: &ImpactCase, sim: &Simulation, n_drop: usize) -> ImpactShap
     let half = 0.5 * case.pool_width + case.diameter;
     let lines = (2.0 * half / (0.5 * dx)).ceil() as usize;
     let crown = (0..=lines)
+        .into_par_iter()
         .filter_map(|k| pool.top_along(-half + k as f64 * 0.5 * dx, step))
-        .fold(f64::NEG_INFINITY, f64::max);
+        .reduce(|| f64::NEG_INFINITY, f64::max);
     let lowest = sim.pos[..n_drop]
         .iter()
         .map(|p| p.y)

@@ -19,6 +19,10 @@ use rayon::prelude::*;
 use run::{run_impact, ImpactRun, Sample};
 use serde::Serialize;
 
+/// The end of the runs (s): 10 ms past the paper's detail at 0.0396 s, when the crater has
+/// opened (the fluid on the axis falls below the undisturbed surface at about 0.04 s).
+pub const END_TIME: f64 = 0.05;
+
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]
 pub struct Config {
@@ -37,8 +41,9 @@ impl Config {
         use ApproxKind::*;
         use KernelKind::*;
         use WeightingKind::*;
-        // every approximation with the cubic spline, and linear MLS (W_V) with every kernel;
-        // --full adds every approximation with every kernel
+        // every approximation but the Galerkin-form classic SPH with the cubic spline, and
+        // linear MLS (W_V) with every kernel; --full adds every approximation (the Galerkin-form
+        // classic SPH too) with every kernel: the report's 20-minute budget
         let approximations = [
             (SymmetricSph, Volume),
             (ClassicSph, Volume),
@@ -55,7 +60,9 @@ impl Config {
         let variants: Vec<_> = every
             .iter()
             .copied()
-            .filter(|&(a, w, k)| k == CubicSpline || (a, w) == (MlsLinear, Volume))
+            .filter(|&(a, w, k)| {
+                (k == CubicSpline && a != ClassicSph) || (a, w) == (MlsLinear, Volume)
+            })
             .collect();
         match level {
             Level::Quick => Self {
@@ -66,13 +73,13 @@ impl Config {
             },
             Level::Default => Self {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0],
-                end_time: 0.06,
+                end_time: END_TIME,
                 variants,
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
             },
             Level::Full => Self {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0, 100.0],
-                end_time: 0.06,
+                end_time: END_TIME,
                 variants: every,
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
             },
@@ -251,7 +258,7 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
     g.push(Gate::at_most(
         format!("{at}: energy budget closure |K + P + E + dissipated − E₀| / K₀"),
         done(&|s| s.energy_closure.abs()),
-        0.02,
+        CLOSURE_LIMIT,
     ));
     let worst_momentum = if r.run.completed() {
         r.samples
@@ -350,7 +357,7 @@ fn budget_columns() -> Vec<Column<ImpactRun>> {
         }),
         col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
         col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
-        col("status", |r| r.run.status()),
+        col("status", verdict),
     ]
 }
 
@@ -359,6 +366,28 @@ fn budget_term(r: &ImpactRun, f: fn(&Sample) -> f64) -> String {
     match (r.samples.first(), r.last()) {
         (Some(s0), Some(s)) if r.run.completed() => fmt_num(f(s) / s0.kinetic),
         _ => "—".into(),
+    }
+}
+
+/// The largest energy-budget closure error (over K₀) of a run that counts as holding together:
+/// the gate's.
+pub const CLOSURE_LIMIT: f64 = 0.02;
+
+/// The run's status, and for a run that ran through with its energy budget open by more than
+/// [`CLOSURE_LIMIT`], how much energy it created or lost: such a run did not blow up, but its
+/// scheme did not hold.
+fn verdict(r: &ImpactRun) -> String {
+    match r.last() {
+        Some(s) if r.run.completed() && s.energy_closure.abs() > CLOSURE_LIMIT => format!(
+            "ran through, energy budget open: {} {} K₀",
+            if s.energy_closure > 0.0 {
+                "created"
+            } else {
+                "lost"
+            },
+            fmt_num(s.energy_closure.abs())
+        ),
+        _ => r.run.status(),
     }
 }
 
@@ -396,7 +425,7 @@ fn variant_columns() -> Vec<Column<ImpactRun>> {
         }),
         col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
         col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
-        col("status", |r| r.run.status()),
+        col("status", verdict),
     ]
 }
 
@@ -477,7 +506,12 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         s += &format!(
             "\n## Variants at D/dx = {PAPER_RESOLUTION}\n\nThe gated configuration is the \
              D/dx = {PAPER_RESOLUTION} row above; wall times are of two runs sharing the two \
-             cores.\n\n"
+             cores. A run that reaches the end with its energy budget open by more than \
+             {CLOSURE_LIMIT} K₀ says so in its status: it did not stop, but its scheme created \
+             (or lost) that much energy, and its viscous \"dissipation\" then grows with the \
+             spurious velocities. Such runs are chaotic: the paper's scheme stopped at \
+             t = 0.031 s (ρ < 0) in an earlier configuration of this study whose outputs, and so \
+             the steps cut short to land on them, fell at other times.\n\n"
         );
         s += &table_of(&variant_columns(), &runs.variants).to_markdown();
     }

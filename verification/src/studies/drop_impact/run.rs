@@ -9,9 +9,9 @@ use galsph::simulation::{Diagnostics, Dissipation, Simulation};
 use serde::Serialize;
 use std::time::Instant;
 
-/// Outputs per run: every 0.6 ms over 60 ms, so that t = 0.0396 s (the paper's Figure 3) and
-/// the pictures' times are outputs.
-pub const OUTPUT_INTERVAL: f64 = 0.0006;
+/// Outputs every 0.4 ms, so that t = 0.0396 s (the paper's Figure 3) and the pictures' times
+/// are outputs.
+pub const OUTPUT_INTERVAL: f64 = 0.0004;
 
 /// The budgets and the shape of one output.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -67,7 +67,7 @@ impl ImpactRun {
 }
 
 /// The pictures' times (s): six stages and the paper's detail.
-pub const PICTURE_TIMES: [f64; 7] = [0.0, 0.012, 0.024, 0.036, DETAIL_TIME, 0.048, 0.06];
+pub const PICTURE_TIMES: [f64; 7] = [0.0, 0.01, 0.02, 0.03, DETAIL_TIME, 0.04, 0.05];
 
 fn energy(d: &Diagnostics) -> f64 {
     d.kinetic + d.potential + d.elastic
