@@ -94,10 +94,32 @@ fn main() -> ExitCode {
             if let Err(e) = std::fs::create_dir_all(&out) {
                 return fail(format!("cannot create {}: {e}", out.display()));
             }
-            let failed_gates = match run_studies(&chosen, level, &out) {
-                Ok(n) => n,
-                Err(e) => return fail(e),
-            };
+            let mut failed_gates = 0;
+            for study in chosen {
+                eprintln!("galsph: running {} ({level:?})", study.name);
+                let start = Instant::now();
+                let progress = |line: &str| {
+                    eprintln!(
+                        "  [{:7.1} s] {} {line}",
+                        start.elapsed().as_secs_f64(),
+                        study.name
+                    )
+                };
+                let report = (study.run)(level, &progress);
+                let dir = match write_study(&out, &report) {
+                    Ok(d) => d,
+                    Err(e) => return fail(e),
+                };
+                for g in &report.gates {
+                    let verdict = if g.pass { "pass" } else { "FAIL" };
+                    eprintln!(
+                        "  {verdict}  {} = {:.3e} ({} {:.3e})",
+                        g.name, g.value, g.comparison, g.limit
+                    );
+                    failed_gates += usize::from(!g.pass);
+                }
+                eprintln!("galsph: wrote {}", dir.join("README.md").display());
+            }
             if let Err(e) = write_index(&out) {
                 return fail(e);
             }
@@ -111,69 +133,4 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
     }
-}
-
-/// How many studies the report runs at once. Two: a study's serial stretches (the hydrostatic
-/// long run steps a 1 600-particle column 200 000 times, which leaves a core idle) are filled by
-/// the other's runs. Every run's results are the same bits however its steps are scheduled;
-/// the wall times in the reports are of shared cores.
-const STUDIES_AT_ONCE: usize = 2;
-
-/// Runs the studies, [`STUDIES_AT_ONCE`] at a time in the order given, and writes each report
-/// as it finishes. Returns the number of failing gates.
-fn run_studies(
-    chosen: &[&'static galsph_verify::studies::StudyDef],
-    level: Level,
-    out: &std::path::Path,
-) -> Result<usize, String> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::Mutex;
-    let next = AtomicUsize::new(0);
-    let outcome = Mutex::new(Ok(0usize));
-    let started = Instant::now();
-    std::thread::scope(|scope| {
-        for _ in 0..STUDIES_AT_ONCE.min(chosen.len()) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                let Some(study) = chosen.get(k) else { break };
-                if outcome.lock().expect("no worker panicked").is_err() {
-                    break;
-                }
-                eprintln!("galsph: running {} ({level:?})", study.name);
-                let start = Instant::now();
-                let progress = |line: &str| {
-                    eprintln!(
-                        "  [{:7.1} s] {} {line}",
-                        start.elapsed().as_secs_f64(),
-                        study.name
-                    )
-                };
-                let report = (study.run)(level, &progress);
-                let written = write_study(out, &report);
-                // one study's verdicts together, not interleaved with the other's
-                let mut result = outcome.lock().expect("no worker panicked");
-                match written {
-                    Ok(dir) => {
-                        for g in &report.gates {
-                            let verdict = if g.pass { "pass" } else { "FAIL" };
-                            eprintln!(
-                                "  {verdict}  {} = {:.3e} ({} {:.3e})",
-                                g.name, g.value, g.comparison, g.limit
-                            );
-                        }
-                        eprintln!(
-                            "galsph: wrote {} ({:.0} s into the report)",
-                            dir.join("README.md").display(),
-                            started.elapsed().as_secs_f64()
-                        );
-                        if let Ok(n) = result.as_mut() {
-                            *n += report.gates.iter().filter(|g| !g.pass).count();
-                        }
-                    }
-                    Err(e) => *result = Err(e),
-                }
-            });
-        }
-    });
-    outcome.into_inner().expect("no worker panicked")
 }

@@ -13,6 +13,7 @@ use crate::studies::runner::{run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::walls::WallTreatment;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Front comparisons cover T ≤ 2.5, height comparisons τ ≤ 2.4 (the ranges).
@@ -204,20 +205,18 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             r
         })
         .collect();
-    let (mut variants, mut sensitivity) = (Vec::new(), Vec::new());
+    // the variants and the sensitivity runs, two at a time: at 3 200 particles two runs on a
+    // thread each get through more particle-steps than one run on both threads, and each run's
+    // results are the same bits however it is scheduled (their wall times are of shared cores)
+    let (mut variant_cases, mut sensitivity_cases) = (Vec::new(), Vec::new());
     if cfg.variants {
-        let at_40 = |case: DamBreakCase| {
-            let r = run_dam(&case, cfg.tau_end, cfg.outputs, false);
-            say(&r);
-            r
-        };
         let base = primary(40);
         // the paper's scheme and the recommended one less each stabiliser
         for stabilisers in Stabilisers::comparisons() {
-            variants.push(at_40(DamBreakCase {
+            variant_cases.push(DamBreakCase {
                 stabilisers,
                 ..base
-            }));
+            });
         }
         for (approx, w, walls) in [
             (
@@ -241,20 +240,29 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 WallTreatment::Particle,
             ),
         ] {
-            variants.push(at_40(DamBreakCase::standard(40, approx, w, walls)));
+            variant_cases.push(DamBreakCase::standard(40, approx, w, walls));
         }
         if cfg.heavy_variants {
-            variants.push(at_40(DamBreakCase::standard(
+            variant_cases.push(DamBreakCase::standard(
                 40,
                 ApproxKind::ClassicSph,
                 WeightingKind::Volume,
                 WallTreatment::Dummy,
-            )));
+            ));
             for c0 in SENSITIVITY {
-                sensitivity.push(at_40(DamBreakCase { c0, ..base }));
+                sensitivity_cases.push(DamBreakCase { c0, ..base });
             }
         }
     }
+    let run_each = |cases: &[DamBreakCase]| -> Vec<DamRun> {
+        let runs: Vec<DamRun> = cases
+            .par_iter()
+            .map(|case| run_dam(case, cfg.tau_end, cfg.outputs, false))
+            .collect();
+        runs.iter().for_each(say);
+        runs
+    };
+    let (variants, sensitivity) = (run_each(&variant_cases), run_each(&sensitivity_cases));
     Runs {
         convergence: conv,
         variants,

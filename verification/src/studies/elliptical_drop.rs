@@ -13,6 +13,7 @@ use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
 use galsph::simulation::Diagnostics;
 use galsph::Vector;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// The time at which the drop is judged (s).
@@ -192,9 +193,13 @@ fn describe(r: &DropRun) -> String {
 }
 
 /// All runs of the study: every variant at every resolution from p = 0, and linear MLS (W_V)
-/// also from the exact initial pressure; the mass treatments; the stability probe.
+/// also from the exact initial pressure; the mass treatments; the stability probe. The runs go
+/// two at a time: at these particle counts two runs on a thread each get through more
+/// particle-steps than one run on both threads, and each run's results are the same bits
+/// however it is scheduled (its wall time is of shared cores).
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
-    let mut out = Vec::new();
+    // (case, end time, pictures, what the progress line calls it)
+    let mut jobs: Vec<(DropCase, f64, bool, String)> = Vec::new();
     let finest = *cfg.dxs.last().unwrap();
     for &(approx, weighting) in &cfg.variants {
         let pressures: &[bool] =
@@ -207,15 +212,13 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             for &dx in &cfg.dxs {
                 let mut case = DropCase::monaghan(dx, approx, weighting);
                 case.exact_initial_pressure = exact_p;
-                let r = run_drop(&case, END_TIME, dx == finest);
-                progress(&format!(
-                    "{} {} dx = {dx} p0 = {}: {}",
+                let what = format!(
+                    "{} {} dx = {dx} p0 = {}",
                     approx.name(),
                     weighting.name(),
                     if exact_p { "exact" } else { "zero" },
-                    describe(&r)
-                ));
-                out.push(r);
+                );
+                jobs.push((case, END_TIME, dx == finest, what));
             }
         }
     }
@@ -228,48 +231,48 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         },
         ..DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume)
     };
-    let r = run_drop(&unshifted, END_TIME, false);
-    progress(&format!(
-        "mls_linear W_V, recommended without the shift, dx = {PROBE_DX}: {}",
-        describe(&r)
+    jobs.push((
+        unshifted,
+        END_TIME,
+        false,
+        format!("mls_linear W_V, recommended without the shift, dx = {PROBE_DX}"),
     ));
-    out.push(r);
     // the paper's scheme beside the recommended one, linear MLS W_V from p = 0
     for &dx in &cfg.dxs {
         let case = DropCase {
             stabilisers: Stabilisers::paper(),
             ..DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume)
         };
-        let r = run_drop(&case, END_TIME, false);
-        progress(&format!(
-            "mls_linear W_V, paper's scheme, dx = {dx}: {}",
-            describe(&r)
+        jobs.push((
+            case,
+            END_TIME,
+            false,
+            format!("mls_linear W_V, paper's scheme, dx = {dx}"),
         ));
-        out.push(r);
     }
     for &mass in &cfg.masses {
         for &dx in &cfg.dxs {
             let mut case = DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume);
             case.mass = mass;
-            let r = run_drop(&case, END_TIME, false);
-            progress(&format!(
-                "mls_linear W_V, {} mass, dx = {dx}: {}",
-                mass.name(),
-                describe(&r)
-            ));
-            out.push(r);
+            let what = format!("mls_linear W_V, {} mass, dx = {dx}", mass.name());
+            jobs.push((case, END_TIME, false, what));
         }
     }
     // stability probe: continue the primary run past the judged time
-    let probe = (cfg.probe_end_time > END_TIME).then(|| {
+    let probe = cfg.probe_end_time > END_TIME;
+    if probe {
         let case = DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume);
-        let r = run_drop(&case, cfg.probe_end_time, false);
-        progress(&format!(
-            "stability probe to t = {} s: {:?}",
-            cfg.probe_end_time, r.run.failure
-        ));
-        r
-    });
+        let what = format!("stability probe to t = {} s", cfg.probe_end_time);
+        jobs.push((case, cfg.probe_end_time, false, what));
+    }
+    let mut out: Vec<DropRun> = jobs
+        .par_iter()
+        .map(|(case, end, pictures, _)| run_drop(case, *end, *pictures))
+        .collect();
+    for ((_, _, _, what), r) in jobs.iter().zip(&out) {
+        progress(&format!("{what}: {}", describe(r)));
+    }
+    let probe = probe.then(|| out.pop().expect("the probe is the last job"));
     Runs { runs: out, probe }
 }
 

@@ -11,10 +11,12 @@
 //! | particle shifting | the change of kinetic + potential + elastic energy across the shift pass (with the splash tension release it holds) |
 //!
 //! Δt̄ = ½(Δt^k + Δt^{k+1}) is the kick's interval. The pressure part of the Galerkin forces and
-//! eq. 29 exchange kinetic and elastic energy without loss in the semi-discrete scheme (the power
-//! of −Σ_k σ_k ∇N_i V_k against v is −Σ_k V_k σ_k : L_k, and the elastic rate of eq. 29 is
-//! −Σ_k V_k p_k tr L_k), so what remains of the closure error is the time integration's, the
-//! interpolated velocity of eq. 36, and any term not listed here. Every sum is taken in fixed
+//! eq. 29 exchange kinetic and elastic energy without loss in the semi-discrete scheme when the
+//! shape-function gradients sum to zero (MLS, corrected SPH): the power of −Σ_k σ_k ∇N_i V_k
+//! against v is −Σ_k V_k σ_k : L_k, and the elastic rate of eq. 29 is then −Σ_k V_k p_k tr L_k.
+//! What remains of the closure error is the time integration's, the interpolated velocity of
+//! eq. 36, and any term not listed here; the Galerkin-form classic SPH, whose gradients do not
+//! sum to zero, creates energy the budget shows. Every sum is taken in fixed
 //! blocks ([`crate::par::fixed_sum`]): the same bits for any thread count. Off, each hook is one
 //! branch per step.
 

@@ -98,18 +98,13 @@ pub struct Runs {
     pub variants: Vec<ImpactRun>,
 }
 
-/// Every run: the convergence runs one after the other (each on every thread), then the
-/// variants two at a time.
+/// Every run, two at a time, the finest first: at these particle counts two runs on a thread
+/// each get through more particle-steps than one run on both threads, and each run's results
+/// are the same bits however it is scheduled (its wall time is of shared cores).
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
-    let mut convergence = Vec::new();
-    for &n in &cfg.resolutions {
-        let pictures = n == PAPER_RESOLUTION || n == *cfg.resolutions.last().unwrap();
-        let r = run_impact(&ImpactCase::paper(n), cfg.end_time, pictures);
-        progress(&format!("drop_impact D/dx = {n}: {}", describe(&r)));
-        convergence.push(r);
-    }
+    let finest = *cfg.resolutions.last().unwrap();
     let base = ImpactCase::paper(PAPER_RESOLUTION);
-    let mut cases: Vec<ImpactCase> = cfg
+    let mut variants: Vec<ImpactCase> = cfg
         .variants
         .iter()
         .map(|&(approximation, weighting, kernel)| ImpactCase {
@@ -120,28 +115,42 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         })
         .filter(|c| !is_gated(c))
         .collect();
-    cases.extend(cfg.masses.iter().map(|&mass| ImpactCase { mass, ..base }));
+    variants.extend(cfg.masses.iter().map(|&mass| ImpactCase { mass, ..base }));
     if !cfg.variants.is_empty() {
-        cases.push(ImpactCase {
+        variants.push(ImpactCase {
             stabilisers: Stabilisers::paper(),
             ..base
         });
-        cases.push(ImpactCase {
+        variants.push(ImpactCase {
             pool: Pool::Tank,
             ..base
         });
     }
-    // the progress callback is not shareable between threads: the variants report when all
-    // are done
-    let variants: Vec<ImpactRun> = cases
-        .par_iter()
-        .map(|c| run_impact(c, cfg.end_time, false))
+    // (case, pictures): the convergence runs from the finest down, then the variants
+    let jobs: Vec<(ImpactCase, bool)> = cfg
+        .resolutions
+        .iter()
+        .rev()
+        .map(|&n| {
+            let pictures = n == PAPER_RESOLUTION || n == finest;
+            (ImpactCase::paper(n), pictures)
+        })
+        .chain(variants.into_iter().map(|c| (c, false)))
         .collect();
+    let mut runs: Vec<ImpactRun> = jobs
+        .par_iter()
+        .map(|(case, pictures)| run_impact(case, cfg.end_time, *pictures))
+        .collect();
+    let variants = runs.split_off(cfg.resolutions.len());
+    runs.reverse();
+    for r in &runs {
+        progress(&format!("D/dx = {}: {}", r.case.resolution, describe(r)));
+    }
     for r in &variants {
-        progress(&format!("drop_impact {}: {}", label(&r.case), describe(r)));
+        progress(&format!("{}: {}", label(&r.case), describe(r)));
     }
     Runs {
-        convergence,
+        convergence: runs,
         variants,
     }
 }
@@ -261,10 +270,7 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
         CLOSURE_LIMIT,
     ));
     let worst_momentum = if r.run.completed() {
-        r.samples
-            .iter()
-            .map(|s| s.momentum_error)
-            .fold(0.0, f64::max)
+        r.worst_momentum_error()
     } else {
         f64::NAN
     };
@@ -312,7 +318,7 @@ fn sample_at_end(r: &ImpactRun, f: fn(&Sample) -> f64) -> String {
 
 fn budget_columns() -> Vec<Column<ImpactRun>> {
     vec![
-        col("run", |r| label(&r.case)),
+        col("run", |r: &ImpactRun| label(&r.case)),
         col("D/dx", |r| fmt_num(r.case.resolution)),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
@@ -334,18 +340,18 @@ fn budget_columns() -> Vec<Column<ImpactRun>> {
         }),
         col("closure/K₀", |r| sample_at_end(r, |s| s.energy_closure)),
         col("momentum error (worst)", |r| {
-            if r.samples.is_empty() {
-                "—".into()
-            } else {
-                fmt_num(
-                    r.samples
-                        .iter()
-                        .map(|s| s.momentum_error)
-                        .fold(0.0, f64::max),
-                )
-            }
+            fmt_num(r.worst_momentum_error())
         }),
         col("mass error", |r| sample_at_end(r, |s| s.mass_error)),
+    ]
+    .into_iter()
+    .chain(shape_and_cost_columns())
+    .collect()
+}
+
+/// The shape at the end, the run's cost and its status: the last columns of both tables.
+fn shape_and_cost_columns() -> Vec<Column<ImpactRun>> {
+    vec![
         col("crater depth (m)", |r| {
             sample_at_end(r, |s| s.shape.crater_depth)
         }),
@@ -354,6 +360,9 @@ fn budget_columns() -> Vec<Column<ImpactRun>> {
         }),
         col("drop penetration (m)", |r| {
             sample_at_end(r, |s| s.shape.drop_penetration)
+        }),
+        col("fallback rows", |r| {
+            r.run.counters.fallback_rows.to_string()
         }),
         col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
         col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
@@ -393,7 +402,7 @@ fn verdict(r: &ImpactRun) -> String {
 
 fn variant_columns() -> Vec<Column<ImpactRun>> {
     vec![
-        col("variant", |r| label(&r.case)),
+        col("variant", |r: &ImpactRun| label(&r.case)),
         col("steps", |r| r.run.steps.to_string()),
         col("closure/K₀", |r| sample_at_end(r, |s| s.energy_closure)),
         col("viscous/K₀", |r| {
@@ -403,30 +412,12 @@ fn variant_columns() -> Vec<Column<ImpactRun>> {
             budget_term(r, |s| s.dissipation.total() - s.dissipation.viscous)
         }),
         col("momentum error (worst)", |r| {
-            if r.samples.is_empty() {
-                "—".into()
-            } else {
-                fmt_num(
-                    r.samples
-                        .iter()
-                        .map(|s| s.momentum_error)
-                        .fold(0.0, f64::max),
-                )
-            }
+            fmt_num(r.worst_momentum_error())
         }),
-        col("crater depth (m)", |r| {
-            sample_at_end(r, |s| s.shape.crater_depth)
-        }),
-        col("crown height (m)", |r| {
-            sample_at_end(r, |s| s.shape.crown_height)
-        }),
-        col("fallback rows", |r| {
-            r.run.counters.fallback_rows.to_string()
-        }),
-        col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
-        col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
-        col("status", verdict),
     ]
+    .into_iter()
+    .chain(shape_and_cost_columns())
+    .collect()
 }
 
 /// The markdown sections.
@@ -475,7 +466,8 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         *crown height* is the highest point of the pool fluid's own ½ level; the *drop \
         penetration* is how far the drop's lowest particle is below y = 0. The outline at \
         t = 0.0396 s is the ½ level of c by marching squares on a grid of dx/2.\n\n";
-    s += "## Budgets and shape at the end, every resolution\n\n";
+    s += "## Budgets and shape at the end, every resolution\n\nThe study runs two runs at a \
+        time, the finest first; wall times are of runs sharing the two cores.\n\n";
     s += &table_of(&budget_columns(), &runs.convergence).to_markdown();
     s += "\n## Self-convergence\n\n";
     s += "RMS over the outputs of the difference to the finest run, over D:\n\n";
@@ -505,8 +497,7 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     if !runs.variants.is_empty() {
         s += &format!(
             "\n## Variants at D/dx = {PAPER_RESOLUTION}\n\nThe gated configuration is the \
-             D/dx = {PAPER_RESOLUTION} row above; wall times are of two runs sharing the two \
-             cores. A run that reaches the end with its energy budget open by more than \
+             D/dx = {PAPER_RESOLUTION} row above. A run that reaches the end with its energy budget open by more than \
              {CLOSURE_LIMIT} K₀ says so in its status: it did not stop, but its scheme created \
              (or lost) that much energy, and its viscous \"dissipation\" then grows with the \
              spurious velocities. Such runs are chaotic: the paper's scheme stopped at \

@@ -58,6 +58,17 @@ impl ImpactRun {
         self.samples.last()
     }
 
+    /// The worst momentum error over the outputs (NaN without any).
+    pub fn worst_momentum_error(&self) -> f64 {
+        if self.samples.is_empty() {
+            return f64::NAN;
+        }
+        self.samples
+            .iter()
+            .map(|s| s.momentum_error)
+            .fold(0.0, f64::max)
+    }
+
     /// The sample at time t (s), if the run reached it.
     pub fn at(&self, t: f64) -> Option<&Sample> {
         self.samples
