@@ -13,8 +13,9 @@
 
 use crate::cases::Stabilisers;
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::kernel::{CubicSpline, Kernel, KernelKind, ScaledKernel};
+use galsph::kernel::{CubicSpline, KernelKind, ScaledKernel};
 use galsph::mass::MassTreatment;
+use galsph::neighbours::CellGrid;
 use galsph::scene::{
     BoxSpec, FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
     WallSpec,
@@ -181,13 +182,10 @@ impl ImpactCase {
 /// particles.
 pub struct Indicator {
     kernel: ScaledKernel<CubicSpline, 2>,
-    cell: f64,
-    origin: V2,
-    dims: (usize, usize),
-    /// Particle positions binned by cell, and the start of each cell's run.
-    sorted: Vec<V2>,
+    grid: CellGrid<2>,
     volume: Vec<f64>,
-    starts: Vec<usize>,
+    /// The box c can be non-zero in: the particles' box grown by the support radius (m).
+    bounds: (V2, V2),
 }
 
 /// The free-surface level of [`Indicator`].
@@ -196,8 +194,8 @@ pub const SURFACE_LEVEL: f64 = 0.5;
 impl Indicator {
     /// The indicator of the particles `pos` with volumes `vol` at spacing dx.
     pub fn new(pos: &[V2], vol: &[f64], dx: f64) -> Self {
-        let h = 1.3 * dx;
-        let cell = CubicSpline::SUPPORT * h;
+        let kernel = ScaledKernel::new(1.3 * dx);
+        let radius = kernel.radius();
         let (mut lo, mut hi) = (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY));
         for p in pos {
             (lo, hi) = (lo.inf(p), hi.sup(p));
@@ -205,68 +203,26 @@ impl Indicator {
         if pos.is_empty() {
             (lo, hi) = (V2::zeros(), V2::zeros());
         }
-        let origin = lo - V2::repeat(cell);
-        let nx = ((hi.x - origin.x) / cell).floor() as usize + 2;
-        let ny = ((hi.y - origin.y) / cell).floor() as usize + 2;
-        let index = |p: &V2| {
-            let i = ((p.x - origin.x) / cell) as usize;
-            let j = ((p.y - origin.y) / cell) as usize;
-            j * nx + i
-        };
-        let mut counts = vec![0usize; nx * ny + 1];
-        for p in pos {
-            counts[index(p) + 1] += 1;
-        }
-        for k in 1..counts.len() {
-            counts[k] += counts[k - 1];
-        }
-        let mut fill = counts.clone();
-        let (mut sorted, mut volume) = (vec![V2::zeros(); pos.len()], vec![0.0; pos.len()]);
-        for (p, v) in pos.iter().zip(vol) {
-            let k = index(p);
-            sorted[fill[k]] = *p;
-            volume[fill[k]] = *v;
-            fill[k] += 1;
-        }
         Self {
-            kernel: ScaledKernel::new(h),
-            cell,
-            origin,
-            dims: (nx, ny),
-            sorted,
-            volume,
-            starts: counts,
+            kernel,
+            grid: CellGrid::new(pos, radius),
+            volume: vol.to_vec(),
+            bounds: (lo.add_scalar(-radius), hi.add_scalar(radius)),
         }
     }
 
     /// c(x).
     pub fn value(&self, x: &V2) -> f64 {
-        let (nx, ny) = self.dims;
-        let fi = ((x.x - self.origin.x) / self.cell).floor();
-        let fj = ((x.y - self.origin.y) / self.cell).floor();
         let mut c = 0.0;
-        for dj in -1..=1 {
-            for di in -1..=1 {
-                let (i, j) = (fi + f64::from(di), fj + f64::from(dj));
-                if i < 0.0 || j < 0.0 || i >= nx as f64 || j >= ny as f64 {
-                    continue;
-                }
-                let k = j as usize * nx + i as usize;
-                for m in self.starts[k]..self.starts[k + 1] {
-                    c += self.volume[m] * self.kernel.value(&(x - self.sorted[m]));
-                }
-            }
-        }
+        self.grid.for_each_within(x, self.kernel.radius(), |j, xj| {
+            c += self.volume[j as usize] * self.kernel.value(&(x - xj));
+        });
         c
     }
 
     /// The box the indicator can be non-zero in (m).
     pub fn bounds(&self) -> (V2, V2) {
-        let (nx, ny) = self.dims;
-        (
-            self.origin,
-            self.origin + V2::new(nx as f64, ny as f64) * self.cell,
-        )
+        self.bounds
     }
 
     /// The highest y on the vertical line x where c ≥ ½, scanned from the top at step `dy`
