@@ -257,9 +257,12 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     let run_each = |cases: &[DamBreakCase]| -> Vec<DamRun> {
         let runs: Vec<DamRun> = cases
             .par_iter()
-            .map(|case| run_dam(case, cfg.tau_end, cfg.outputs, false))
+            .map(|case| {
+                let r = run_dam(case, cfg.tau_end, cfg.outputs, false);
+                say(&r);
+                r
+            })
             .collect();
-        runs.iter().for_each(say);
         runs
     };
     let (variants, sensitivity) = (run_each(&variant_cases), run_each(&sensitivity_cases));

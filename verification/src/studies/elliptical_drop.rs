@@ -267,11 +267,12 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     }
     let mut out: Vec<DropRun> = jobs
         .par_iter()
-        .map(|(case, end, pictures, _)| run_drop(case, *end, *pictures))
+        .map(|(case, end, pictures, what)| {
+            let r = run_drop(case, *end, *pictures);
+            progress(&format!("{what}: {}", describe(&r)));
+            r
+        })
         .collect();
-    for ((_, _, _, what), r) in jobs.iter().zip(&out) {
-        progress(&format!("{what}: {}", describe(r)));
-    }
     let probe = probe.then(|| out.pop().expect("the probe is the last job"));
     Runs { runs: out, probe }
 }

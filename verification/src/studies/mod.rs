@@ -12,8 +12,8 @@ use crate::report::{Gate, Level, Plot, StudyReport};
 use serde::Serialize;
 use std::time::Instant;
 
-/// Receives one line per finished unit of work of a study.
-pub type Progress<'a> = &'a dyn Fn(&str);
+/// Receives one line per finished unit of work of a study, from whichever thread finished it.
+pub type Progress<'a> = &'a (dyn Fn(&str) + Sync);
 
 /// A study: its configuration per level, its runs of its cases (through [`runner`]), its gates
 /// and its report sections. Assembling and timing the report is the same for every study

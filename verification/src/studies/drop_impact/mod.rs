@@ -139,16 +139,19 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         .collect();
     let mut runs: Vec<ImpactRun> = jobs
         .par_iter()
-        .map(|(case, pictures)| run_impact(case, cfg.end_time, *pictures))
+        .map(|(case, pictures)| {
+            let r = run_impact(case, cfg.end_time, *pictures);
+            progress(&format!(
+                "{}, D/dx = {}: {}",
+                label(case),
+                case.resolution,
+                describe(&r)
+            ));
+            r
+        })
         .collect();
     let variants = runs.split_off(cfg.resolutions.len());
     runs.reverse();
-    for r in &runs {
-        progress(&format!("D/dx = {}: {}", r.case.resolution, describe(r)));
-    }
-    for r in &variants {
-        progress(&format!("{}: {}", label(&r.case), describe(r)));
-    }
     Runs {
         convergence: runs,
         variants,
