@@ -68,13 +68,6 @@ impl ImpactRun {
             .map(|s| s.momentum_error)
             .fold(0.0, f64::max)
     }
-
-    /// The sample at time t (s), if the run reached it.
-    pub fn at(&self, t: f64) -> Option<&Sample> {
-        self.samples
-            .iter()
-            .find(|s| (s.shape.time - t).abs() < 1e-9)
-    }
 }
 
 /// The pictures' times (s): six stages and the paper's detail.
