@@ -405,6 +405,8 @@ fn execute(
         "counts": sim.counters(),
         "wall_time_s": wall,
         "output_time_s": output_seconds,
+        // wall time per pass of the step (s), in step order
+        "pass_seconds": sim.pass_times().iter().map(|(k, s)| (k.to_string(), serde_json::json!(s))).collect::<serde_json::Map<_, _>>(),
         // the stepping alone: wall time less the time spent writing frames
         "particle_steps_per_second": n * sim.steps as f64 / stepping,
         "frames": writer.borrow().frames.len(),
@@ -434,6 +436,7 @@ fn execute(
     if !acted.is_empty() {
         eprintln!("galsph: counts (node × step): {}", acted.join(", "));
     }
+    eprintln!("galsph: {}", pass_shares(sim.pass_times()));
     match message {
         None => {
             eprintln!(
@@ -449,6 +452,23 @@ fn execute(
             out.display()
         )),
     }
+}
+
+/// The passes that took the most of the stepping's time, as shares ("shift 17 %, …"), for the
+/// run's last lines; all of them are in the summary's `pass_seconds`.
+fn pass_shares(times: &galsph::simulation::pass_times::PassTimes) -> String {
+    let total = times.total().max(f64::MIN_POSITIVE);
+    let mut passes: Vec<_> = times.iter().collect();
+    passes.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let top: Vec<String> = passes
+        .iter()
+        .take(5)
+        .map(|(name, s)| format!("{name} {:.0} %", 100.0 * s / total))
+        .collect();
+    format!(
+        "time in the step's passes: {} (all in summary.json)",
+        top.join(", ")
+    )
 }
 
 fn write_last_good(writer: &mut Writer, sim: &Simulation, snap: &Snapshot) -> Result<(), String> {

@@ -238,6 +238,17 @@ fn a_run_writes_frames_pvd_diagnostics_and_summary() {
         summary["output_time_s"].as_f64().unwrap(),
     );
     assert!(output > 0.0 && output <= wall);
+    // the stepping's time is charged to its passes: every pass is listed, the forces and shape
+    // functions cost something, and the passes together fit in the stepping's wall time
+    let passes = summary["pass_seconds"].as_object().unwrap();
+    assert_eq!(
+        passes.len(),
+        galsph::simulation::pass_times::Pass::ALL.len()
+    );
+    let total: f64 = passes.values().map(|s| s.as_f64().unwrap()).sum();
+    assert!(passes["forces"].as_f64().unwrap() > 0.0);
+    assert!(passes["shape_functions"].as_f64().unwrap() > 0.0);
+    assert!(total <= wall - output, "{total} s in passes, {wall} s wall");
     // no temporary files are left behind
     for e in std::fs::read_dir(&out).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();

@@ -26,7 +26,6 @@ use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use crate::physics::artificial_viscosity::monaghan_pi;
-use crate::physics::Material;
 use rayon::prelude::*;
 
 type V2 = Vector<2>;
@@ -40,19 +39,15 @@ pub struct HourglassNodes<'a> {
     pub masses: &'a [f64],
     /// L_i = ∂v/∂x at the fluid nodes (1/s).
     pub gradients: &'a [Tensor<2>],
+    /// c(ρ_i) of the same nodes as `gradients` (eq. 38), computed once per node, not per pair.
+    pub sound_speeds: &'a [f64],
     pub neighbours: &'a NeighbourList,
 }
 
 /// Adds the hourglass-control acceleration to `acc[i]` for every fluid node i. `beta` is the
 /// coefficient β (–), `h` the smoothing length (m). One parallel loop over particles, each
 /// writing only its own entry: deterministic for any thread count.
-pub fn add_hourglass_control<K: Kernel>(
-    nodes: &HourglassNodes,
-    material: &Material,
-    beta: f64,
-    h: f64,
-    acc: &mut [V2],
-) {
+pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f64, acc: &mut [V2]) {
     let kernel = ScaledKernel::<K, 2>::new(h);
     let eps = 0.01 * h * h;
     let HourglassNodes {
@@ -61,6 +56,7 @@ pub fn add_hourglass_control<K: Kernel>(
         densities: rho,
         masses: mass,
         gradients: grad_v,
+        sound_speeds: sound,
         neighbours: nbrs,
     } = *nodes;
     let nf = grad_v.len();
@@ -69,7 +65,7 @@ pub fn add_hourglass_control<K: Kernel>(
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, a)| {
-            let ci = material.sound_speed(rho[i]);
+            let ci = sound[i];
             let mut sum = V2::zeros();
             for &j in nbrs.row(i) {
                 let j = j as usize;
@@ -78,7 +74,7 @@ pub fn add_hourglass_control<K: Kernel>(
                 }
                 let r = pos[i] - pos[j];
                 let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
-                let c = 0.5 * (ci + material.sound_speed(rho[j]));
+                let c = 0.5 * (ci + sound[j]);
                 let u = residual.dot(&r);
                 let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho[i] + rho[j]);
                 let (_, grad) = kernel.value_gradient(&r);
@@ -93,6 +89,7 @@ mod tests {
     use super::*;
     use crate::kernel::CubicSpline;
     use crate::physics::test_patch::{jittered_lattice, Rng, DX};
+    use crate::physics::Material;
 
     /// Positions, velocities, densities, masses, velocity gradients, rows, h.
     type Patch = (
@@ -122,17 +119,19 @@ mod tests {
 
     fn accelerations(s: &Patch) -> Vec<V2> {
         let (pos, vel, rho, mass, grads, nbrs, h) = s;
+        let material = Material::with_sound_speed(1000.0, 0.0, 20.0, 7.0);
+        let sound: Vec<f64> = rho.iter().map(|&r| material.sound_speed(r)).collect();
         let nodes = HourglassNodes {
             positions: pos,
             velocities: vel,
             densities: rho,
             masses: mass,
             gradients: grads,
+            sound_speeds: &sound,
             neighbours: nbrs,
         };
-        let material = Material::with_sound_speed(1000.0, 0.0, 20.0, 7.0);
         let mut acc = vec![V2::zeros(); pos.len()];
-        add_hourglass_control::<CubicSpline>(&nodes, &material, 1.0, *h, &mut acc);
+        add_hourglass_control::<CubicSpline>(&nodes, 1.0, *h, &mut acc);
         acc
     }
 

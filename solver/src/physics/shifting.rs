@@ -202,9 +202,16 @@ pub fn shift_displacements<K: Kernel>(
             let mut normal_part = surface_weight(lambda);
             for &j in nbrs.row(i) {
                 let j = j as usize;
-                if j < nf && j != i {
+                // most neighbours are bulk (weight 0), whose term cannot raise the maximum:
+                // the kernel is evaluated only for the others (the same result, bit for bit)
+                let weight = if j < nf && j != i {
+                    surface_weight(rows[j].1)
+                } else {
+                    0.0
+                };
+                if weight > 0.0 {
                     let w = kernel.value(&(pos[i] - pos[j])) / w_dx;
-                    normal_part = normal_part.max(surface_weight(rows[j].1) * w.min(1.0));
+                    normal_part = normal_part.max(weight * w.min(1.0));
                 }
             }
             let mut counts = ShiftCounts::default();

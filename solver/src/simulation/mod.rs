@@ -47,6 +47,7 @@
 
 mod checkpoint;
 pub mod conditioning;
+pub mod pass_times;
 pub mod passes;
 pub mod safeguards;
 pub mod shapes;
@@ -61,6 +62,7 @@ use crate::neighbours::NeighbourList;
 use crate::physics::{Material, NegativePressure};
 use crate::walls::{WallParticles, WallTreatment};
 pub use checkpoint::Checkpoint;
+use pass_times::PassTimes;
 pub use passes::energy_budget::Dissipation;
 pub use passes::leapfrog::{drift, kick};
 use passes::shifting::shifting;
@@ -284,6 +286,8 @@ pub struct Simulation {
     grad_rho: Vec<V2>,
     /// Velocity gradients L_i at the fluid nodes (hourglass control and shifting only).
     vel_grad: Vec<T2>,
+    /// Sound speeds c(ρ_i) at the fluid nodes (hourglass control only).
+    sound_speed: Vec<f64>,
     /// The particle shifts δr_i of the step (shifting only).
     shift: Vec<crate::physics::Shift>,
     /// The shift's work buffer between its two passes (shifting only).
@@ -313,6 +317,8 @@ pub struct Simulation {
     budget: passes::energy_budget::EnergyBudget,
     /// The inlets and their particles, the last of the fluid range ([`crate::inlet`]).
     inlets: Option<Box<Inlets>>,
+    /// Wall time per pass since the simulation was built ([`pass_times`]).
+    pass_times: PassTimes,
 }
 
 impl Simulation {
@@ -367,6 +373,7 @@ impl Simulation {
             vhat: vec![V2::zeros(); n_fluid],
             grad_rho: Vec::new(),
             vel_grad: Vec::new(),
+            sound_speed: Vec::new(),
             shift: Vec::new(),
             shift_rows: Vec::new(),
             near_wall: vec![false; n_fluid],
@@ -380,6 +387,7 @@ impl Simulation {
             counts: Counters::default(),
             budget: Default::default(),
             inlets: None,
+            pass_times: PassTimes::default(),
         }
     }
 
@@ -459,6 +467,11 @@ impl Simulation {
     /// The counts of the run so far.
     pub fn counters(&self) -> Counters {
         self.counts
+    }
+
+    /// Wall time spent in each pass of the step since the simulation was built.
+    pub fn pass_times(&self) -> &PassTimes {
+        &self.pass_times
     }
 
     /// Number of wall particles.

@@ -1,6 +1,7 @@
 //! One step of the scheme as the list of its passes (the data flow of DESIGN.md; each pass is
 //! in [`super::passes`], the safeguards in [`super::safeguards`]).
 
+use super::pass_times::{Lap, Pass};
 use super::passes::energy_budget;
 use super::passes::inlet::{advance_inlets, hold_inlet_particles};
 use super::passes::internal_force::accelerations;
@@ -82,10 +83,14 @@ pub(super) fn step<
     sim: &mut Simulation,
 ) -> Result<(), StepError> {
     let radius = sim.passes.support * sim.params.h;
+    let mut lap = Lap::start();
     refresh_neighbours(sim, radius, S::STORED);
+    lap.lap(&mut sim.pass_times, Pass::Neighbours);
     (sim.passes.wall_state)(sim);
+    lap.lap(&mut sim.pass_times, Pass::WallState);
     volumes_and_weights::<B>(sim);
     shape_functions::<S>(sim)?; // eq. 1–10
+    lap.lap(&mut sim.pass_times, Pass::ShapeFunctions);
     if VISCOUS {
         predicted_velocities(sim);
         viscous_stress::<B, S>(sim); // eq. 14–16
@@ -93,27 +98,43 @@ pub(super) fn step<
     } else {
         pressures::<B>(sim); // eq. 16
     }
+    lap.lap(&mut sim.pass_times, Pass::Stress);
     F::accelerations::<B, S, VISCOUS, GRAVITY>(sim, radius); // eq. 32–33
+    lap.lap(&mut sim.pass_times, Pass::Forces);
     mass_treatment(sim)?; // eq. 30–31
+    lap.lap(&mut sim.pass_times, Pass::MassTreatment);
     apply_artificial_viscosity(sim); // not in the paper
+    lap.lap(&mut sim.pass_times, Pass::ArtificialViscosity);
     apply_hourglass_control::<S>(sim); // not in the paper
+    lap.lap(&mut sim.pass_times, Pass::Hourglass);
     hold_inlet_particles(sim);
+    lap.lap(&mut sim.pass_times, Pass::Inlets);
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
     energy_budget::record_kick(sim, dt);
+    lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
     F::continuity::<S>(sim); // eq. 29, 36
+    lap.lap(&mut sim.pass_times, Pass::Continuity);
     apply_density_diffusion::<S>(sim); // not in the paper
+    lap.lap(&mut sim.pass_times, Pass::DensityDiffusion);
     shifting_gradients::<S>(sim); // not in the paper
+    lap.lap(&mut sim.pass_times, Pass::ShiftGradients);
     energy_budget::record_density_term(sim, dt);
     drift_densities_and_positions(sim, dt); // eq. 35–36
     energy_budget::before_shift(sim);
+    lap.lap(&mut sim.pass_times, Pass::Drift);
     shift_particles(sim, dt); // not in the paper
     energy_budget::after_shift(sim);
+    lap.lap(&mut sim.pass_times, Pass::Shift);
     advance_inlets(sim, dt); // not in the paper's text
+    lap.lap(&mut sim.pass_times, Pass::Inlets);
     if B::QUADRATURE || B::BOUNDARY_TERM {
         count_penetrations(sim, radius); // before any correction
         wall_clearance(sim, radius); // a safeguard
     }
+    lap.lap(&mut sim.pass_times, Pass::WallChecks);
     advance_clock(sim, dt);
-    check_state(sim)
+    let checked = check_state(sim);
+    lap.lap(&mut sim.pass_times, Pass::StateChecks);
+    checked
 }

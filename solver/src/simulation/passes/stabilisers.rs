@@ -37,13 +37,19 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
         return;
     };
     let nf = sim.n_fluid;
-    let (vel, shapes) = (&sim.vel, shapes!(sim));
+    let (vel, rho, shapes) = (&sim.vel, &sim.rho, shapes!(sim));
+    let material = &sim.params.material;
     sim.vel_grad.resize(nf, crate::simulation::T2::zeros());
+    sim.sound_speed.resize(nf, 0.0);
     sim.vel_grad
         .par_iter_mut()
+        .zip(&mut sim.sound_speed[..])
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, l)| *l = velocity_gradient::<S>(&shapes, vel, i));
+        .for_each(|(i, (l, c))| {
+            *l = velocity_gradient::<S>(&shapes, vel, i);
+            *c = material.sound_speed(rho[i]);
+        });
     with_acceleration_term(sim, AccelerationTerm::Hourglass, pass);
 }
 
@@ -58,10 +64,11 @@ pub(in crate::simulation) fn hourglass_control<K: Kernel>(sim: &Simulation, acc:
         // wall nodes do not (a pair force against a prescribed velocity would push the fluid
         // with no reaction)
         gradients: &sim.vel_grad[..sim.fluid_end()],
+        sound_speeds: &sim.sound_speed[..sim.fluid_end()],
         neighbours: &sim.nbrs,
     };
     let p = &sim.params;
-    add_hourglass_control::<K>(&nodes, &p.material, p.hourglass, p.h, acc);
+    add_hourglass_control::<K>(&nodes, p.hourglass, p.h, acc);
 }
 
 /// Adds the density diffusion to the continuity rates, when the scene asks for it, with the
