@@ -1,4 +1,5 @@
-//! Neighbour search and the shape-function pass, 2D jittered clouds of 10k and 100k particles,
+//! Neighbour search and the shape-function pass, 2D jittered clouds of 10k, 100k and 1M particles
+//! (or `GALSPH_BENCH_SIZES`),
 //! linear and quadratic MLS (cubic spline, W_V), one thread and all threads. Throughput is
 //! reported in particles per second. Brute-force neighbour search at 10k is the baseline.
 
@@ -6,24 +7,14 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use galsph::approx::{Linear, Mls, Quadratic, VolumeWeight};
 use galsph::kernel::CubicSpline;
 use galsph::{Approximation, Cloud, Kernel, NeighbourList, ShapeFunctions};
-use galsph_bench::{jittered_cloud, pool};
+use galsph_bench::{bench_sizes, jittered_cloud, pool, thread_counts};
 use std::hint::black_box;
-
-const SIZES: [usize; 2] = [10_000, 100_000];
-
-fn thread_counts() -> Vec<usize> {
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if all > 1 {
-        vec![1, all]
-    } else {
-        vec![1]
-    }
-}
 
 fn neighbours(c: &mut Criterion) {
     let mut g = c.benchmark_group("neighbours");
     g.sample_size(10);
-    for n in SIZES {
+    let sizes = bench_sizes();
+    for &n in &sizes {
         let (pts, _, dx) = jittered_cloud(n);
         let radius = 3.0 * dx;
         g.throughput(Throughput::Elements(pts.len() as u64));
@@ -37,7 +28,7 @@ fn neighbours(c: &mut Criterion) {
                 },
             );
         }
-        if n == SIZES[0] {
+        if n == sizes[0] && n <= 10_000 {
             g.bench_with_input(BenchmarkId::new("brute_force/1t", n), &n, |b, _| {
                 b.iter(|| {
                     let mut pairs = 0usize;
@@ -58,7 +49,7 @@ fn neighbours(c: &mut Criterion) {
 fn shape_pass<A: Approximation<2>>(c: &mut Criterion, name: &str, support_dx: f64) {
     let mut g = c.benchmark_group(format!("shape_functions/{name}"));
     g.sample_size(10);
-    for n in SIZES {
+    for n in bench_sizes() {
         let (pts, vols, dx) = jittered_cloud(n);
         let radius = support_dx * dx;
         let h = radius / CubicSpline::SUPPORT;

@@ -1,23 +1,43 @@
 //! One full step (neighbours with skin reuse, shape functions, stress, forces, update) of a
-//! rotating 2D drop at 10k and 100k particles, classic SPH and the paper's linear MLS, one
-//! thread and all threads. Throughput is particle-steps per second.
+//! rotating 2D drop at 10k, 100k and 1M particles: classic SPH in the Galerkin form and in the
+//! symmetric form, the paper's linear MLS and quadratic MLS (W_V, cubic spline, the studies'
+//! h/dx), one thread and all threads. Throughput is particle-steps per second. Before each
+//! variant's 1M-particle benches it prints the arrays' bytes per node and per pair
+//! ([`galsph::simulation::memory`]).
+//!
+//! `GALSPH_BENCH_SIZES=10000,100000` limits the sizes (the 1M benches take a few minutes).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use galsph::approx::ApproxKind;
-use galsph_bench::{pool, rotating_drop};
+use galsph_bench::{bench_sizes, pool, rotating_drop, thread_counts};
 
 fn step(c: &mut Criterion) {
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads: Vec<usize> = if all > 1 { vec![1, all] } else { vec![1] };
-    for approx in [ApproxKind::ClassicSph, ApproxKind::MlsLinear] {
+    for approx in [
+        ApproxKind::ClassicSph,
+        ApproxKind::SymmetricSph,
+        ApproxKind::MlsLinear,
+        ApproxKind::MlsQuadratic,
+    ] {
         let mut g = c.benchmark_group(format!("step/{}", approx.name()));
         g.sample_size(10);
-        for n in [10_000, 100_000] {
-            for &t in &threads {
+        for n in bench_sizes() {
+            let mut sim = rotating_drop(n, approx);
+            for &t in &thread_counts() {
                 let p = pool(t);
-                let mut sim = p.install(|| rotating_drop(n, approx));
                 // warm the neighbour lists and buffers outside the timed loop
                 p.install(|| sim.step().expect("bench step"));
+                if t == 1 {
+                    let m = sim.memory();
+                    eprintln!(
+                        "step/{}/{n}: {} nodes, {} pairs; {:.0} B/node, {:.1} B/pair, {:.1} MiB in all",
+                        approx.name(),
+                        m.nodes,
+                        m.pairs,
+                        m.bytes_per_node(),
+                        m.bytes_per_pair(),
+                        m.total() as f64 / (1 << 20) as f64
+                    );
+                }
                 g.throughput(Throughput::Elements(sim.pos.len() as u64));
                 // Galerkin classic SPH is not stable for long (see the solver notes): restart
                 // from the initial state every 200 steps (a copy, negligible against a step)

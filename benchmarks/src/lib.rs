@@ -1,6 +1,7 @@
 //! Shared setup for the criterion benches: seeded inputs built outside the timed closures.
 
 use galsph::approx::ApproxKind;
+use galsph::kernel::KernelKind;
 use galsph::scene::{
     FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
 };
@@ -23,6 +24,32 @@ pub fn jittered_cloud(particles: usize) -> (Vec<Vector<2>>, Vec<f64>, f64) {
     (pts, vols, dx)
 }
 
+/// The particle counts of the size-scaling benches: 10k, 100k and 1M, or the comma-separated
+/// list in `GALSPH_BENCH_SIZES`.
+pub fn bench_sizes() -> Vec<usize> {
+    match std::env::var("GALSPH_BENCH_SIZES") {
+        Ok(list) => list
+            .split(',')
+            .map(|n| {
+                n.trim()
+                    .parse()
+                    .expect("GALSPH_BENCH_SIZES: comma-separated particle counts")
+            })
+            .collect(),
+        Err(_) => vec![10_000, 100_000, 1_000_000],
+    }
+}
+
+/// One thread and all threads (just one when the machine has one core).
+pub fn thread_counts() -> Vec<usize> {
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if all > 1 {
+        vec![1, all]
+    } else {
+        vec![1]
+    }
+}
+
 /// A rayon pool of `threads` threads (0 = all cores).
 pub fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -33,7 +60,7 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
 
 /// A 2D drop of about `particles` particles in rigid rotation (1 rad/s), no gravity, no walls:
 /// a flow that moves the particles (so neighbour lists are rebuilt as in a real run) without
-/// ever becoming violent, for timing whole steps. The paper's scheme, without stabilisers (the
+/// ever becoming violent, for timing whole steps, with the studies' h/dx for the approximation. The paper's scheme, without stabilisers (the
 /// stabilisers bench times those).
 pub fn rotating_drop(
     particles: usize,
@@ -42,7 +69,8 @@ pub fn rotating_drop(
     let radius = 1.0;
     let dx = (std::f64::consts::PI * radius * radius / particles as f64).sqrt();
     let method = MethodSection {
-        h_over_dx: 1.3,
+        // the studies' h/dx: 1.3 (cubic spline), 1.6 for quadratic MLS
+        h_over_dx: galsph_verify::cases::h_over_dx(KernelKind::CubicSpline, approximation),
         approximation,
         ..MethodSection::new(dx).paper()
     };

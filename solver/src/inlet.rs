@@ -156,6 +156,14 @@ pub struct Inlets {
     pub injected_mass: f64,
 }
 
+impl Inlets {
+    /// Heap bytes of the per-particle arrays.
+    pub fn heap_bytes(&self) -> usize {
+        crate::simulation::memory::vec_bytes(&self.buffer)
+            + crate::simulation::memory::vec_bytes(&self.columns)
+    }
+}
+
 /// What one step of the inlets did to the particle arrays.
 #[derive(Debug, Default, PartialEq)]
 pub struct InletStep {

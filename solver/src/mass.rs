@@ -172,6 +172,18 @@ pub struct CgBuffers {
     partial: Vec<f64>,
 }
 
+impl CgBuffers {
+    /// Heap bytes of the buffers.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::simulation::memory::vec_bytes;
+        [&self.r, &self.p, &self.q, &self.z, &self.node]
+            .iter()
+            .map(|v| vec_bytes(v))
+            .sum::<usize>()
+            + vec_bytes(&self.partial)
+    }
+}
+
 /// Σ_i a_i·b_i summed per block of ROW_BLOCK in parallel and then over the blocks in order: the
 /// same value for any thread count. `partial` is a work buffer.
 fn dot(a: &[V2], b: &[V2], partial: &mut Vec<f64>) -> f64 {

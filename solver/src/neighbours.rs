@@ -259,6 +259,19 @@ impl NeighbourList {
         self.indices.len()
     }
 
+    /// Heap bytes of the per-row arrays (the offsets).
+    pub fn row_bytes(&self) -> usize {
+        self.offsets.capacity() * std::mem::size_of::<usize>()
+    }
+
+    /// Heap bytes of the per-pair arrays: the indices and the rebuild's block buffers.
+    pub fn pair_bytes(&self) -> usize {
+        let blocks: usize = self.blocks.iter().map(|b| b.capacity() * 4).sum();
+        self.indices.capacity() * 4
+            + blocks
+            + self.blocks.capacity() * std::mem::size_of::<Vec<u32>>()
+    }
+
     /// The neighbours of point k.
     #[inline]
     pub fn row(&self, k: usize) -> &[u32] {

@@ -20,7 +20,15 @@ pub use wendland_c2::WendlandC2;
 pub use wendland_c4::WendlandC4;
 
 use crate::math::Vector;
+use std::cell::RefCell;
 use wide::{f64x4, CmpGt, CmpLt};
+
+/// Squared distances, W and s of one row ([`ScaledKernel::radial_row`]), per thread.
+type RowValues = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+thread_local! {
+    static ROW_VALUES: RefCell<RowValues> = const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+}
 
 /// A radially symmetric smoothing kernel with compact support.
 ///
@@ -106,6 +114,38 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
             0.0
         };
         (w, s)
+    }
+
+    /// Calls `f(w, s)` with [`ScaledKernel::value_radial`] of every squared distance `r2`
+    /// yields, evaluated four at a time ([`ScaledKernel::value_radial4`], the same bits): for
+    /// pair loops over a neighbour row that need the kernel of each pair, so that its square
+    /// root and division run packed and the loop's sums keep their order. Per-thread buffers,
+    /// reused; `f` must not call it again.
+    #[inline]
+    pub fn radial_row<R>(
+        &self,
+        r2: impl Iterator<Item = f64>,
+        f: impl FnOnce(&[f64], &[f64]) -> R,
+    ) -> R {
+        ROW_VALUES.with_borrow_mut(|(d2, w, s)| {
+            d2.clear();
+            d2.extend(r2);
+            let len = d2.len();
+            // padding lanes lie outside the support (W = s = 0) and are not handed to f
+            d2.resize(len.div_ceil(4) * 4, self.radius_sq);
+            w.resize(d2.len(), 0.0);
+            s.resize(d2.len(), 0.0);
+            for ((d2, w), s) in d2
+                .chunks_exact(4)
+                .zip(w.chunks_exact_mut(4))
+                .zip(s.chunks_exact_mut(4))
+            {
+                let (w4, s4) = self.value_radial4(f64x4::new([d2[0], d2[1], d2[2], d2[3]]));
+                w.copy_from_slice(&w4.to_array());
+                s.copy_from_slice(&s4.to_array());
+            }
+            f(&w[..len], &s[..len])
+        })
     }
 
     /// [`ScaledKernel::value_radial`] of four squared distances at once, equal lane by lane.

@@ -198,6 +198,34 @@ fn check_packed_matches_scalar<K: Kernel>() {
     }
 }
 
+/// A row evaluated packed, with a length that leaves a partial chunk, equals the scalar kernel
+/// bitwise entry by entry.
+fn check_row_matches_scalar<K: Kernel>() {
+    let k = ScaledKernel::<K, 2>::new(0.7);
+    let radius = K::SUPPORT * 0.7;
+    let r2: Vec<f64> = (0..=42)
+        .map(|i| (f64::from(i) / 33.0 * radius).powi(2))
+        .collect();
+    assert_eq!(r2.len() % 4, 3);
+    k.radial_row(r2.iter().copied(), |w, s| {
+        assert_eq!((w.len(), s.len()), (r2.len(), r2.len()));
+        for (i, &d2) in r2.iter().enumerate() {
+            let (w1, s1) = k.value_radial(d2);
+            assert_eq!(w[i].to_bits(), w1.to_bits(), "W at r² = {d2}");
+            assert_eq!(s[i].to_bits(), s1.to_bits(), "s at r² = {d2}");
+        }
+    });
+}
+
+#[test]
+fn kernel_rows_equal_scalar_kernels_bitwise() {
+    check_row_matches_scalar::<CubicSpline>();
+    check_row_matches_scalar::<QuinticSpline>();
+    check_row_matches_scalar::<WendlandC2>();
+    check_row_matches_scalar::<WendlandC4>();
+    check_row_matches_scalar::<TruncatedGaussian>();
+}
+
 #[test]
 fn packed_kernels_equal_scalar_kernels_bitwise() {
     check_packed_matches_scalar::<CubicSpline>();

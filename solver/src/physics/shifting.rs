@@ -167,23 +167,28 @@ pub fn shift_displacements<K: Kernel>(
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
         .map(|i| {
-            let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
-            let mut g = V2::zeros();
-            for &j in nbrs.row(i) {
-                let j = j as usize;
-                let r = pos[i] - pos[j];
-                let (w, grad) = kernel.value_gradient(&r);
-                let vw = vol[j] * w;
-                s0 += vw;
-                s1 -= r * vw;
-                s2[0] += vw * r.x * r.x;
-                s2[1] += vw * r.x * r.y;
-                s2[2] += vw * r.y * r.y;
-                let q = w / w_dx;
-                g += grad * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
-            }
-            let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
-            (-g * scale, lambda, n)
+            let row = nbrs.row(i);
+            let r2 = row
+                .iter()
+                .map(|&j| (pos[i] - pos[j as usize]).norm_squared());
+            kernel.radial_row(r2, |w, s| {
+                let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
+                let mut g = V2::zeros();
+                for ((&j, &w), &s) in row.iter().zip(w).zip(s) {
+                    let j = j as usize;
+                    let r = pos[i] - pos[j];
+                    let vw = vol[j] * w;
+                    s0 += vw;
+                    s1 -= r * vw;
+                    s2[0] += vw * r.x * r.x;
+                    s2[1] += vw * r.x * r.y;
+                    s2[2] += vw * r.y * r.y;
+                    let q = w / w_dx;
+                    g += r * s * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
+                }
+                let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
+                (-g * scale, lambda, n)
+            })
         })
         .collect_into_vec(rows);
     let rows = &rows[..];

@@ -47,6 +47,7 @@
 
 mod checkpoint;
 pub mod conditioning;
+pub mod memory;
 pub mod pass_times;
 pub mod passes;
 pub mod safeguards;

@@ -67,6 +67,16 @@ pub struct WallParticles {
 }
 
 impl WallParticles {
+    /// Heap bytes of the per-particle arrays (the wall list itself is left out).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::simulation::memory::vec_bytes;
+        vec_bytes(&self.positions)
+            + vec_bytes(&self.normals)
+            + vec_bytes(&self.depth)
+            + vec_bytes(&self.measure)
+            + vec_bytes(&self.slip)
+    }
+
     pub fn len(&self) -> usize {
         self.positions.len()
     }

@@ -91,6 +91,16 @@ pub struct EnergyBudget {
     before_shift: f64,
 }
 
+impl EnergyBudget {
+    /// Heap bytes of the per-node buffers.
+    pub(in crate::simulation) fn heap_bytes(&self) -> usize {
+        use crate::simulation::memory::vec_bytes;
+        vec_bytes(&self.artificial_viscosity)
+            + vec_bytes(&self.hourglass)
+            + vec_bytes(&self.density_diffusion)
+    }
+}
+
 /// A pass whose contribution to the accelerations the budget records.
 #[derive(Clone, Copy)]
 pub(in crate::simulation) enum AccelerationTerm {

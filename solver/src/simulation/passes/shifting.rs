@@ -23,7 +23,7 @@ use crate::kernel::Kernel;
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 use crate::simulation::safeguards::splash_density;
-use crate::simulation::shapes::{PairShape, ShapeMode};
+use crate::simulation::shapes::{PairShape, ShapeMode, Shapes};
 use crate::simulation::{Simulation, T2, V2};
 use rayon::prelude::*;
 
@@ -35,6 +35,9 @@ pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulati
     }
     let nf = sim.n_fluid;
     let (rho, vel, shapes) = (&sim.rho, &sim.vel, shapes!(sim));
+    // the density diffusion, when on, has just taken ∇ρ^k from the same shape functions and
+    // densities (the drift comes after both): it is not taken twice
+    let density_gradient_fresh = sim.passes.density_diffusion.is_some();
     sim.grad_rho.resize(nf, V2::zeros());
     sim.vel_grad.resize(nf, T2::zeros());
     sim.grad_rho
@@ -43,11 +46,24 @@ pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulati
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, (g, l))| {
-            let (ri, mut sum) = (rho[i], V2::zeros());
-            S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
-            *g = sum;
+            if !density_gradient_fresh {
+                *g = density_gradient::<S>(&shapes, rho, i);
+            }
             *l = velocity_gradient::<S>(&shapes, vel, i);
         });
+}
+
+/// ∇ρ_i = Σ_j (ρ_j − ρ_i) ∇N_j(x_i) from this step's shape functions (exact for a linear ρ
+/// under MLS); the density diffusion and the shift's Taylor correction read it.
+#[inline]
+pub(in crate::simulation) fn density_gradient<S: ShapeMode>(
+    shapes: &Shapes<'_>,
+    rho: &[f64],
+    i: usize,
+) -> V2 {
+    let (ri, mut sum) = (rho[i], V2::zeros());
+    S::own(shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
+    sum
 }
 
 /// Shifts the fluid particles after the drift of a step of length `dt` (s), with the

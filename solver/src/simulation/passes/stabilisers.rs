@@ -12,6 +12,7 @@
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
 use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
+use super::shifting::density_gradient;
 use super::velocity_gradient::velocity_gradient;
 use crate::kernel::Kernel;
 use crate::par::ROW_BLOCK;
@@ -19,7 +20,7 @@ use crate::physics::{
     add_artificial_viscosity, add_density_diffusion, add_hourglass_control, DiffusionNodes,
     HourglassNodes, PairNodes,
 };
-use crate::simulation::shapes::{PairShape, ShapeMode};
+use crate::simulation::shapes::ShapeMode;
 use crate::simulation::{Simulation, V2};
 use rayon::prelude::*;
 
@@ -84,11 +85,7 @@ pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Sim
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, g)| {
-            let (ri, mut sum) = (rho[i], V2::zeros());
-            S::own(&shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
-            *g = sum;
-        });
+        .for_each(|(i, g)| *g = density_gradient::<S>(&shapes, rho, i));
     with_density_term(sim, pass);
 }
 

@@ -1,0 +1,87 @@
+//! Does memory locality decay as particles mix? The dam break (Martin & Moyce, linear MLS W_V,
+//! dummy walls, recommended scheme) is run to τ = t √(2g/a) = 0, 0.8, 1.6 and 2.4, and at each
+//! the wall time of the next `STEPS` steps is measured (the median of five tries from the same
+//! state), per pair, without the neighbour pass (the
+//! rebuilds grow more frequent as the flow speeds up), together with how far apart in memory
+//! neighbours lie: the median over the fluid pairs of |i − j|.
+//!
+//! `cargo run --release -p galsph-bench --example locality -- [A_OVER_DX] [STEPS] [THREADS]`
+//! (defaults 80, 100, all threads).
+
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::simulation::pass_times::Pass;
+use galsph::walls::WallTreatment;
+use galsph_bench::pool;
+use galsph_verify::cases::dam_break::DamBreakCase;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.into());
+    let resolution: usize = arg(0, "80").parse().expect("A_OVER_DX: a count");
+    let steps: u64 = arg(1, "100").parse().expect("STEPS: a count");
+    let threads: usize = arg(2, "0").parse().expect("THREADS: a count (0 = all)");
+    let case = DamBreakCase::standard(
+        resolution,
+        ApproxKind::MlsLinear,
+        WeightingKind::Volume,
+        WallTreatment::Dummy,
+    );
+    let p = pool(threads);
+    let mut sim = case.build();
+    let tau = |t: f64| case.front_time(t);
+    println!(
+        "dam break a/dx = {resolution}: {} particles, {} threads",
+        sim.pos.len(),
+        p.current_num_threads()
+    );
+    println!("   τ    ms/step  ns/pair (no neighbours)  median |i − j|  pairs/node");
+    for target in [0.0, 0.8, 1.6, 2.4] {
+        while tau(sim.time) < target {
+            p.install(|| sim.step().expect("dam break step"));
+        }
+        // the median of five windows from the same state (the machine is shared and noisy)
+        let snapshot = galsph::run::Snapshot::take(&sim);
+        let mut windows = Vec::new();
+        for _ in 0..5 {
+            snapshot.restore(&mut sim);
+            let before = sim.pass_times().clone();
+            let start = std::time::Instant::now();
+            for _ in 0..steps {
+                p.install(|| sim.step().expect("dam break step"));
+            }
+            let wall = start.elapsed().as_secs_f64();
+            windows.push((wall, before, sim.pass_times().clone()));
+        }
+        windows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (wall, before, after) = windows.swap_remove(2);
+        let after = &after;
+        let search = after.get(Pass::Neighbours) - before.get(Pass::Neighbours);
+        let pairs = sim.memory().pairs as f64;
+        let nbrs = sim.neighbours();
+        let mut gaps: Vec<usize> = (0..sim.n_fluid)
+            .flat_map(|i| {
+                nbrs.row(i)
+                    .iter()
+                    .filter(|&&j| (j as usize) < sim.n_fluid)
+                    .map(move |&j| i.abs_diff(j as usize))
+            })
+            .collect();
+        gaps.sort_unstable();
+        println!(
+            "{:5.2} {:9.3} {:12.2} {:>24} {:11.1}",
+            tau(sim.time),
+            1e3 * wall / steps as f64,
+            1e9 * (wall - search) / (steps as f64 * pairs),
+            gaps.get(gaps.len() / 2).copied().unwrap_or(0),
+            pairs / sim.pos.len() as f64
+        );
+        let passes: Vec<String> = after
+            .iter()
+            .zip(before.iter())
+            .map(|((name, s), (_, s0))| (name, 1e3 * (s - s0) / steps as f64))
+            .filter(|(_, ms)| *ms > 0.5)
+            .map(|(name, ms)| format!("{name} {ms:.1}"))
+            .collect();
+        println!("        ms/step by pass: {}", passes.join(", "));
+    }
+}

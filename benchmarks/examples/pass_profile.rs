@@ -1,0 +1,66 @@
+//! Wall time per pass of the rotating-drop step (the `step` bench's scene):
+//! `cargo run --release -p galsph-bench --example pass_profile -- PARTICLES APPROX STEPS [THREADS]`,
+//! e.g. `-- 100000 mls_linear 50 2`. Prints each pass's share, the throughput, the arrays' bytes
+//! per node and per pair, and the peak resident memory.
+
+use galsph::approx::ApproxKind;
+use galsph_bench::{pool, rotating_drop};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.into());
+    let n: usize = arg(0, "100000").parse().expect("PARTICLES: a count");
+    let approx: ApproxKind = serde_json::from_value(serde_json::json!(arg(1, "mls_linear")))
+        .expect("APPROX: an approximation name (classic_sph, mls_linear, ...)");
+    let steps: u64 = arg(2, "50").parse().expect("STEPS: a count");
+    let threads: usize = arg(3, "0").parse().expect("THREADS: a count (0 = all)");
+    let p = pool(threads);
+    let mut sim = p.install(|| rotating_drop(n, approx));
+    p.install(|| sim.step().expect("step"));
+    let before = sim.pass_times().clone();
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        p.install(|| sim.step().expect("step"));
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let total: f64 = sim.pass_times().total() - before.total();
+    println!(
+        "{} particles, {}, {} threads: {:.3e} particle-steps/s ({:.2} ms a step)",
+        sim.pos.len(),
+        approx.name(),
+        p.current_num_threads(),
+        sim.pos.len() as f64 * steps as f64 / wall,
+        1e3 * wall / steps as f64
+    );
+    let m = sim.memory();
+    println!(
+        "  memory: {:.0} B/node, {:.1} B/pair ({} pairs), {:.1} MiB of arrays; peak RSS {:.1} MiB",
+        m.bytes_per_node(),
+        m.bytes_per_pair(),
+        m.pairs,
+        m.total() as f64 / (1 << 20) as f64,
+        peak_rss_kib() as f64 / 1024.0
+    );
+    for ((name, s), (_, s0)) in sim.pass_times().iter().zip(before.iter()) {
+        let d = s - s0;
+        if d > 0.001 * total {
+            println!(
+                "  {name:22} {:7.3} ms  {:5.1} %",
+                1e3 * d / steps as f64,
+                100.0 * d / total
+            );
+        }
+    }
+}
+
+/// The process's peak resident set (KiB), from /proc (0 where there is none).
+fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
