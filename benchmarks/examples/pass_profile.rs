@@ -4,7 +4,7 @@
 //! per node and per pair, and the peak resident memory.
 
 use galsph::approx::ApproxKind;
-use galsph_bench::{pool, rotating_drop};
+use galsph_bench::{peak_rss_kib, pool, rotating_drop};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -51,16 +51,4 @@ fn main() {
             );
         }
     }
-}
-
-/// The process's peak resident set (KiB), from /proc (0 where there is none).
-fn peak_rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
-        })
-        .unwrap_or(0)
 }

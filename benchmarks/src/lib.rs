@@ -89,3 +89,15 @@ pub fn rotating_drop(
     .build()
     .expect("bench scene is valid")
 }
+
+/// The process's peak resident set (KiB), from /proc (0 where there is none).
+pub fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}

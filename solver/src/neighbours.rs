@@ -230,7 +230,7 @@ impl NeighbourList {
             self.offsets[k + 1] += self.offsets[k];
         }
         self.indices.clear();
-        self.indices.resize(self.offsets[n], 0);
+        crate::par::resize_exact(&mut self.indices, self.offsets[n], 0);
         let mut rest = &mut self.indices[..];
         let mut parts = Vec::with_capacity(self.blocks.len());
         for buf in &self.blocks {
@@ -295,7 +295,7 @@ impl NeighbourList {
         let cursor = rank;
         cursor.clear();
         cursor.extend(self.offsets[..self.len()].iter().map(|&o| o as u32));
-        out.resize(self.pairs(), 0);
+        crate::par::resize_exact(out, self.pairs(), 0);
         assert!(
             self.pairs() < u32::MAX as usize,
             "too many pairs for u32 slots"

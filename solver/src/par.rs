@@ -8,6 +8,16 @@
 /// Rows per sequential leaf task.
 pub const ROW_BLOCK: usize = 128;
 
+/// `v.resize(n, value)` without `Vec`'s amortised doubling: the per-pair arrays grow by a few
+/// per cent when a rebuild finds more pairs, and doubling their capacity then would hold up to
+/// twice the memory they need for the rest of the run. A growth reallocates once, exactly.
+pub fn resize_exact<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
+    if n > v.capacity() {
+        v.reserve_exact(n - v.len());
+    }
+    v.resize(n, value);
+}
+
 /// Σ_{i < n} f(i), summed in fixed blocks of [`ROW_BLOCK`] and then in block order, so that it
 /// has the same bits for any thread count.
 pub fn fixed_sum<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {

@@ -117,8 +117,8 @@ impl<const D: usize> ShapeFunctions<D> {
             nbrs.len(),
             "one neighbour row per evaluation point"
         );
-        self.n.resize(nbrs.pairs(), 0.0);
-        self.grad.resize(nbrs.pairs(), Vector::zeros());
+        crate::par::resize_exact(&mut self.n, nbrs.pairs(), 0.0);
+        crate::par::resize_exact(&mut self.grad, nbrs.pairs(), Vector::zeros());
     }
 
     /// Recomputes in place, reusing the allocations (the per-step path of the solver).

@@ -120,7 +120,10 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// yields, evaluated four at a time ([`ScaledKernel::value_radial4`], the same bits): for
     /// pair loops over a neighbour row that need the kernel of each pair, so that its square
     /// root and division run packed and the loop's sums keep their order. Per-thread buffers,
-    /// reused; `f` must not call it again.
+    /// reused; `f` must not call it again. It pays where a pair does much besides its kernel
+    /// (the shift's moment sums: about 8 % faster on the a/dx = 80 dam break); in the hourglass
+    /// and density-diffusion loops the two sweeps over the row cost more than they saved
+    /// (30 % slower there, measured on the same runs), so those call the scalar kernel inline.
     #[inline]
     pub fn radial_row<R>(
         &self,

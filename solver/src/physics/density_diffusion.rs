@@ -66,20 +66,16 @@ pub fn add_density_diffusion<K: Kernel>(
         .enumerate()
         .for_each(|(i, d)| {
             let (xi, ri, gi) = (pos[i], rho[i], grad[i]);
-            let row = nbrs.row(i);
-            let r2 = row.iter().map(|&j| (pos[j as usize] - xi).norm_squared());
-            let sum = kernel.radial_row(r2, |_, s| {
-                let mut sum = 0.0;
-                for (&j, &s) in row.iter().zip(s) {
-                    let j = j as usize;
-                    if j >= nf {
-                        continue; // no flux through walls
-                    }
-                    let r = pos[j] - xi;
-                    sum -= s * (2.0 * (rho[j] - ri) - (gi + grad[j]).dot(&r)) * vol[j];
+            let mut sum = 0.0;
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                if j >= nf {
+                    continue; // no flux through walls
                 }
-                sum
-            });
+                let r = pos[j] - xi;
+                let (_, s) = kernel.value_radial(r.norm_squared());
+                sum -= s * (2.0 * (rho[j] - ri) - (gi + grad[j]).dot(&r)) * vol[j];
+            }
             *d += scale * sum;
         });
 }

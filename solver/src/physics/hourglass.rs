@@ -66,26 +66,21 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
         .enumerate()
         .for_each(|(i, a)| {
             let ci = sound[i];
-            let row = nbrs.row(i);
-            let r2 = row
-                .iter()
-                .map(|&j| (pos[i] - pos[j as usize]).norm_squared());
-            *a += kernel.radial_row(r2, |_, s| {
-                let mut sum = V2::zeros();
-                for (&j, &s) in row.iter().zip(s) {
-                    let j = j as usize;
-                    if j >= nf || j == i {
-                        continue;
-                    }
-                    let r = pos[i] - pos[j];
-                    let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
-                    let c = 0.5 * (ci + sound[j]);
-                    let u = residual.dot(&r);
-                    let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho[i] + rho[j]);
-                    sum -= r * s * (mass[j] * pi);
+            let mut sum = V2::zeros();
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                if j >= nf || j == i {
+                    continue;
                 }
-                sum
-            });
+                let r = pos[i] - pos[j];
+                let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
+                let c = 0.5 * (ci + sound[j]);
+                let u = residual.dot(&r);
+                let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho[i] + rho[j]);
+                let (_, grad) = kernel.value_gradient(&r);
+                sum -= grad * (mass[j] * pi);
+            }
+            *a += sum;
         });
 }
 

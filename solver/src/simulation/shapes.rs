@@ -36,7 +36,7 @@ pub(super) fn radial_rows<K: Kernel>(
     radial: &mut Vec<[f64; 2]>,
 ) {
     let kernel = ScaledKernel::<K, 2>::new(h);
-    radial.resize(nbrs.pairs(), [0.0; 2]);
+    crate::par::resize_exact(radial, nbrs.pairs(), [0.0; 2]);
     let _ = try_fill_rows2(
         &nbrs.offsets,
         radial,
