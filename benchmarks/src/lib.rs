@@ -60,8 +60,8 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
 
 /// A 2D drop of about `particles` particles in rigid rotation (1 rad/s), no gravity, no walls:
 /// a flow that moves the particles (so neighbour lists are rebuilt as in a real run) without
-/// ever becoming violent, for timing whole steps, with the studies' h/dx for the approximation. The paper's scheme, without stabilisers (the
-/// stabilisers bench times those).
+/// ever becoming violent, for timing whole steps, with the studies' h/dx for the approximation.
+/// The paper's scheme, without stabilisers (the stabilisers bench times those).
 pub fn rotating_drop(
     particles: usize,
     approximation: ApproxKind,

@@ -1,5 +1,6 @@
 //! The README as a newcomer pastes it: every `cargo run` line in a code block parses as a
-//! `galsph` command line, and the scene files it names exist.
+//! `galsph` command line, and the scene files it names exist; a line that runs a package's
+//! example names one that exists.
 
 use clap::Parser;
 use galsph_verify::cli::Cli;
@@ -20,7 +21,34 @@ fn every_cargo_run_line_of_the_readme_parses() {
         if !in_block || !line.starts_with("cargo run") {
             continue;
         }
+        // a trailing shell comment is not part of the command
+        let line = line.split(" #").next().unwrap_or(line).trim();
         let words: Vec<&str> = line.split_whitespace().collect();
+        // an example of a package (`-p galsph-bench --example performance`) is not a `galsph`
+        // command line: its source must exist
+        if let Some(k) = words.iter().position(|w| *w == "--example") {
+            let example = words.get(k + 1).expect("--example names an example");
+            let package = match words.iter().position(|w| *w == "-p") {
+                Some(p) => words[p + 1],
+                None => "galsph-verify",
+            };
+            let dir = match package {
+                "galsph-bench" => "benchmarks",
+                "galsph" => "solver",
+                _ => "verification",
+            };
+            let source = root
+                .join(dir)
+                .join("examples")
+                .join(format!("{example}.rs"));
+            assert!(
+                source.exists(),
+                "README runs {line}, but {} does not exist",
+                source.display()
+            );
+            checked += 1;
+            continue;
+        }
         let args = match words.iter().position(|w| *w == "--") {
             Some(i) => &words[i + 1..],
             None => &[][..],

@@ -121,7 +121,7 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// pair loops over a neighbour row that need the kernel of each pair, so that its square
     /// root and division run packed and the loop's sums keep their order. Per-thread buffers,
     /// reused; `f` must not call it again. It pays where a pair does much besides its kernel
-    /// (the shift's moment sums: about 8 % faster on the a/dx = 80 dam break); in the hourglass
+    /// (the shift's moment sums: about 8 % faster on the a/dx = 80 dam break, two runs each); in the hourglass
     /// and density-diffusion loops the two sweeps over the row cost more than they saved
     /// (30 % slower there, measured on the same runs), so those call the scalar kernel inline.
     #[inline]

@@ -34,49 +34,49 @@ impl Memory {
     }
 }
 
-/// Heap bytes of a vector's allocation.
-fn bytes<T>(v: &Vec<T>) -> usize {
+/// Heap bytes of a vector's allocation (its capacity), for this module's and the others' counts.
+pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * std::mem::size_of::<T>()
 }
 
 impl Simulation {
     /// The heap bytes of the arrays this simulation holds now.
     pub fn memory(&self) -> Memory {
-        let per_node = bytes(&self.pos)
-            + bytes(&self.vel)
-            + bytes(&self.rho)
-            + bytes(&self.mass)
-            + bytes(&self.acc)
-            + bytes(&self.grid_positions)
-            + bytes(&self.rank)
-            + bytes(&self.vol)
-            + bytes(&self.body_weight)
-            + bytes(&self.pressure)
-            + bytes(&self.stress)
-            + bytes(&self.vstar)
-            + bytes(&self.drho)
-            + bytes(&self.vhat)
-            + bytes(&self.grad_rho)
-            + bytes(&self.vel_grad)
-            + bytes(&self.sound_speed)
-            + bytes(&self.shift)
-            + bytes(&self.shift_rows)
-            + bytes(&self.near_wall)
-            + bytes(&self.row_mass)
-            + bytes(&self.node_scratch)
+        let per_node = vec_bytes(&self.pos)
+            + vec_bytes(&self.vel)
+            + vec_bytes(&self.rho)
+            + vec_bytes(&self.mass)
+            + vec_bytes(&self.acc)
+            + vec_bytes(&self.grid_positions)
+            + vec_bytes(&self.rank)
+            + vec_bytes(&self.vol)
+            + vec_bytes(&self.body_weight)
+            + vec_bytes(&self.pressure)
+            + vec_bytes(&self.stress)
+            + vec_bytes(&self.vstar)
+            + vec_bytes(&self.drho)
+            + vec_bytes(&self.vhat)
+            + vec_bytes(&self.grad_rho)
+            + vec_bytes(&self.vel_grad)
+            + vec_bytes(&self.sound_speed)
+            + vec_bytes(&self.shift)
+            + vec_bytes(&self.shift_rows)
+            + vec_bytes(&self.near_wall)
+            + vec_bytes(&self.row_mass)
+            + vec_bytes(&self.node_scratch)
             + self.cg.heap_bytes()
-            + bytes(&self.force)
-            + bytes(&self.mass_solution)
-            + bytes(&self.dummy_state)
+            + vec_bytes(&self.force)
+            + vec_bytes(&self.mass_solution)
+            + vec_bytes(&self.dummy_state)
             + self.walls.heap_bytes()
             + self.budget.heap_bytes()
             + self.inlets.as_ref().map_or(0, |i| i.heap_bytes())
             + self.nbrs.row_bytes();
         let per_pair = self.nbrs.pair_bytes()
-            + bytes(&self.transpose)
-            + bytes(&self.sf.n)
-            + bytes(&self.sf.grad)
-            + bytes(&self.radial);
+            + vec_bytes(&self.transpose)
+            + vec_bytes(&self.sf.n)
+            + vec_bytes(&self.sf.grad)
+            + vec_bytes(&self.radial);
         Memory {
             per_node,
             per_pair,
@@ -84,11 +84,6 @@ impl Simulation {
             pairs: self.nbrs.pairs(),
         }
     }
-}
-
-/// Heap bytes of a vector's allocation, for the other modules' counts.
-pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
-    bytes(v)
 }
 
 #[cfg(test)]
