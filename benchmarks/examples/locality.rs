@@ -76,9 +76,9 @@ fn main() {
             pairs / sim.pos.len() as f64
         );
         let passes: Vec<String> = after
+            .since(&before)
             .iter()
-            .zip(before.iter())
-            .map(|((name, s), (_, s0))| (name, 1e3 * (s - s0) / steps as f64))
+            .map(|(name, s)| (name, 1e3 * s / steps as f64))
             .filter(|(_, ms)| *ms > 0.5)
             .map(|(name, ms)| format!("{name} {ms:.1}"))
             .collect();

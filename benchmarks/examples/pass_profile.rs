@@ -41,8 +41,7 @@ fn main() {
         m.total() as f64 / (1 << 20) as f64,
         peak_rss_kib() as f64 / 1024.0
     );
-    for ((name, s), (_, s0)) in sim.pass_times().iter().zip(before.iter()) {
-        let d = s - s0;
+    for (name, d) in sim.pass_times().since(&before).iter() {
         if d > 0.001 * total {
             println!(
                 "  {name:22} {:7.3} ms  {:5.1} %",

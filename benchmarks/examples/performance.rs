@@ -226,9 +226,9 @@ fn measure(
         particle_steps_per_second: sim.pos.len() as f64 / spread[0],
         memory: sim.memory(),
         passes: after
+            .since(&before)
             .iter()
-            .zip(before.iter())
-            .map(|((name, s), (_, s0))| (name, (s - s0) / steps as f64))
+            .map(|(name, s)| (name, s / steps as f64))
             .collect(),
     }
 }
@@ -253,9 +253,9 @@ fn dam_break_passes(threads: usize, steps: u64) -> serde_json::Value {
     let wall = start.elapsed().as_secs_f64() / steps as f64;
     let passes: Vec<(&str, f64)> = sim
         .pass_times()
+        .since(&before)
         .iter()
-        .zip(before.iter())
-        .map(|((name, s), (_, s0))| (name, (s - s0) / steps as f64))
+        .map(|(name, s)| (name, s / steps as f64))
         .collect();
     serde_json::json!({
         "particles": sim.pos.len(),

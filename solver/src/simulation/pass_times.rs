@@ -97,6 +97,15 @@ impl PassTimes {
         Pass::ALL.iter().map(|&p| (p.name(), self.get(p)))
     }
 
+    /// The seconds spent in each pass since `earlier`, a reading of the same simulation.
+    pub fn since(&self, earlier: &PassTimes) -> PassTimes {
+        let mut d = self.clone();
+        for (s, e) in d.seconds.iter_mut().zip(earlier.seconds) {
+            *s -= e;
+        }
+        d
+    }
+
     fn add(&mut self, pass: Pass, d: Duration) {
         self.seconds[pass as usize] += d.as_secs_f64();
     }
@@ -144,5 +153,10 @@ mod tests {
         assert!(t.get(Pass::Shift) >= 2e-3);
         assert_eq!(t.get(Pass::Drift), 0.0);
         assert_eq!(t.total(), t.get(Pass::Shift));
+        let earlier = t.clone();
+        lap.lap(&mut t, Pass::Drift);
+        let d = t.since(&earlier);
+        assert_eq!(d.get(Pass::Shift), 0.0);
+        assert_eq!(d.get(Pass::Drift), t.get(Pass::Drift));
     }
 }
