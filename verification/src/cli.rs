@@ -1,7 +1,12 @@
 //! The command line of the `galsph` binary, here in the library so that tests can check that
 //! every command the README shows parses.
 
+use crate::compare::plan::StabiliserChoice;
 use clap::{Parser, Subcommand};
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
+use galsph::walls::WallTreatment;
 use std::path::PathBuf;
 
 /// How often `galsph run` writes a checkpoint.
@@ -83,6 +88,58 @@ pub enum Command {
         #[arg(long, value_name = "DIR", conflicts_with = "out")]
         resume: Option<PathBuf>,
     },
+    /// Run every combination of the given variants of a case at every resolution and write
+    /// reports/compare/<case>/ (README with the tables, metrics.json, work-precision plots):
+    /// the case's error against its reference, wall time, particle-steps per second, wall time
+    /// per simulated second, and why a run did not complete.
+    Compare {
+        /// elliptical_drop, hydrostatic or dam_break.
+        case: String,
+        /// Approximations (classic_sph, symmetric_sph, corrected_sph, mls_linear,
+        /// mls_quadratic), comma-separated. With no axis given, a default set of variants.
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<ApproxKind>)]
+        approx: Vec<ApproxKind>,
+        /// MLS weightings (kernel = W, eq. 8; volume = W_V, eq. 7).
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<WeightingKind>)]
+        weighting: Vec<WeightingKind>,
+        /// Kernels (cubic_spline, quintic_spline, wendland_c2, wendland_c4,
+        /// truncated_gaussian).
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<KernelKind>)]
+        kernel: Vec<KernelKind>,
+        /// Mass matrices (lumped, row_sum, consistent).
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<MassTreatment>)]
+        mass: Vec<MassTreatment>,
+        /// Wall treatments (dummy, particle).
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<WallTreatment>)]
+        walls: Vec<WallTreatment>,
+        /// Stabiliser configurations (recommended, paper, paper_alpha, former, no_hourglass,
+        /// no_shifting, no_diffusion).
+        #[arg(long, value_delimiter = ',', value_parser = parse_name::<StabiliserChoice>)]
+        stabiliser: Vec<StabiliserChoice>,
+        /// Resolutions, comma-separated: dx in m for the drop, H/dx for the column, a/dx for
+        /// the dam break (default: three per case; --quick and --full choose others).
+        #[arg(long, value_delimiter = ',')]
+        resolutions: Vec<f64>,
+        /// The quick resolutions (those of the default `galsph report variants`).
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// The heavier resolutions and, with no axis given, more variants.
+        #[arg(long)]
+        full: bool,
+        /// Output folder; the case's report goes in OUT/<case>/.
+        #[arg(long, default_value = "reports/compare")]
+        out: PathBuf,
+        /// Other codes' runs to add to the plots (written by benchmarks/peers/pysph/run.sh;
+        /// ignored when missing).
+        #[arg(long, default_value = "reports/performance/peers.json")]
+        peers: PathBuf,
+    },
     /// List the studies.
     List,
+}
+
+/// A variant name as a scene file spells it ("mls_linear", "wendland_c2", ...).
+pub fn parse_name<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
+    T::deserialize(serde::de::value::StrDeserializer::<serde::de::value::Error>::new(text.trim()))
+        .map_err(|e| e.to_string())
 }

@@ -7,6 +7,7 @@
 
 pub mod cases;
 pub mod cli;
+pub mod compare;
 pub mod output;
 pub mod report;
 pub mod run_scene;

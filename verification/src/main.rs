@@ -2,9 +2,12 @@
 
 use clap::Parser;
 use galsph_verify::cli::{Cli, Command};
+use galsph_verify::compare::plan::{case_named, default_variants, Axes, Plan};
+use galsph_verify::compare::{load_peers, write::write_comparison};
 use galsph_verify::report::{write_index, write_study, Level};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
 use galsph_verify::studies::{find, STUDIES};
+use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -12,6 +15,72 @@ use std::time::Instant;
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("galsph: error: {msg}");
     ExitCode::from(2)
+}
+
+/// `galsph compare`: the plan from the arguments, its runs, and its report.
+fn compare(
+    case: &str,
+    axes: &Axes,
+    resolutions: Vec<f64>,
+    quick: bool,
+    full: bool,
+    out: &Path,
+    peers: &Path,
+) -> ExitCode {
+    let kind = match case_named(case) {
+        Ok(k) => k,
+        Err(e) => return fail(e),
+    };
+    let level = if full {
+        Level::Full
+    } else if quick {
+        Level::Quick
+    } else {
+        Level::Default
+    };
+    let variants = if axes.is_empty() {
+        default_variants(kind, full)
+    } else {
+        axes.combinations(kind)
+    };
+    let mut plan = Plan::new(kind, level, variants);
+    if !resolutions.is_empty() {
+        if let Some(bad) = resolutions.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+            return fail(format!("--resolutions: {bad} is not a positive number"));
+        }
+        plan.resolutions = resolutions;
+    }
+    let peers = match load_peers(peers, kind) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    let runs = plan.runs();
+    eprintln!(
+        "galsph: comparing {} variants of the {} at {} resolutions ({runs} runs at most)",
+        plan.variants.len(),
+        kind.name(),
+        plan.resolutions.len()
+    );
+    let start = Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let progress = |line: &str| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        eprintln!(
+            "  [{:7.1} s] {k}/{runs} {line}",
+            start.elapsed().as_secs_f64()
+        );
+    };
+    let mut comparison = galsph_verify::compare::run(&plan, &progress);
+    comparison.peers = peers;
+    let command: Vec<String> = std::env::args().skip(1).collect();
+    let command = format!("galsph {}", command.join(" "));
+    match write_comparison(&out.join(kind.stem()), &comparison, &command) {
+        Ok(path) => {
+            eprintln!("galsph: wrote {}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
 }
 
 fn main() -> ExitCode {
@@ -54,6 +123,30 @@ fn main() -> ExitCode {
                     ExitCode::from(1)
                 }
             }
+        }
+        Command::Compare {
+            case,
+            approx,
+            weighting,
+            kernel,
+            mass,
+            walls,
+            stabiliser,
+            resolutions,
+            quick,
+            full,
+            out,
+            peers,
+        } => {
+            let axes = Axes {
+                approximations: approx,
+                weightings: weighting,
+                kernels: kernel,
+                masses: mass,
+                walls,
+                stabilisers: stabiliser,
+            };
+            compare(&case, &axes, resolutions, quick, full, &out, &peers)
         }
         Command::List => {
             for s in STUDIES {

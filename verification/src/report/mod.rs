@@ -4,9 +4,11 @@
 
 mod heatmap;
 mod particles;
+#[macro_use]
 mod plot;
 mod self_convergence;
 mod table;
+mod work_precision;
 mod write;
 
 pub use heatmap::{Cell, ColumnGroup, HeatMap};
@@ -14,6 +16,7 @@ pub use particles::{viridis, ParticlePlot};
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use self_convergence::{self_convergence_series, self_convergence_table, Differences};
 pub use table::{col, table_of, Column, Table};
+pub use work_precision::{WorkLine, WorkPrecisionPlot};
 pub use write::{write_atomic, write_index, write_study};
 
 use serde::Serialize;

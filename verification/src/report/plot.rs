@@ -29,7 +29,7 @@ pub struct LogLogPlot {
 }
 
 /// Pixel size of every plot.
-const SIZE: (u32, u32) = (900, 640);
+pub(super) const SIZE: (u32, u32) = (900, 640);
 
 /// Draws `$plot` (anything with `stem` and a generic `draw`) into `<dir>/<stem>.png` and
 /// `<dir>/<stem>.svg` with the same drawing code.
@@ -293,6 +293,7 @@ pub enum Plot {
     /// A particle picture (PNG only).
     Particles(super::particles::ParticlePlot),
     Heat(super::heatmap::HeatMap),
+    WorkPrecision(super::work_precision::WorkPrecisionPlot),
 }
 
 impl Plot {
@@ -302,6 +303,7 @@ impl Plot {
             Plot::Xy(p) => &p.stem,
             Plot::Particles(p) => &p.stem,
             Plot::Heat(p) => &p.stem,
+            Plot::WorkPrecision(p) => &p.stem,
         }
     }
     pub fn title(&self) -> &str {
@@ -310,6 +312,7 @@ impl Plot {
             Plot::Xy(p) => &p.title,
             Plot::Particles(p) => &p.title,
             Plot::Heat(p) => &p.title,
+            Plot::WorkPrecision(p) => &p.title,
         }
     }
     /// Line plots are written as SVG too; particle pictures as PNG only.
@@ -322,6 +325,7 @@ impl Plot {
             Plot::Xy(p) => p.write(dir),
             Plot::Particles(p) => p.write(dir),
             Plot::Heat(p) => p.write(dir),
+            Plot::WorkPrecision(p) => p.write(dir),
         }
     }
 }

@@ -8,6 +8,7 @@ pub mod mls_consistency;
 pub mod mould_filling;
 pub mod runner;
 pub mod stability;
+pub mod variants;
 
 use crate::report::{Gate, Level, Plot, StudyReport};
 use serde::Serialize;
@@ -98,6 +99,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<drop_impact::DropImpact>(),
     StudyDef::of::<mould_filling::MouldFilling>(),
     StudyDef::of::<stability::Stability>(),
+    StudyDef::of::<variants::Variants>(),
 ];
 
 /// The study called `name`.

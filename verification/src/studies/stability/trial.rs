@@ -15,10 +15,11 @@
 
 use crate::cases::dam_break::{deviation, experiment, front, DamBreakCase};
 use crate::cases::elliptical_drop::{self, DropCase};
-use crate::cases::h_over_dx;
 use crate::cases::hydrostatic::{self, ColumnCase};
+use crate::cases::{h_over_dx, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
 use galsph::run::{run_resumable, RunError, Schedule};
 use galsph::scene::Scene;
 use galsph::simulation::Simulation;
@@ -141,6 +142,16 @@ pub struct Knobs {
     pub c0_factor: Option<f64>,
     /// Dynamic viscosity (Pa·s; the case's own when None).
     pub mu: Option<f64>,
+    /// c₀ as a multiple of the case's own c₀ (applied after `c0_factor`): the weakly
+    /// compressible model's O(Ma²) error shows as the change of the error with it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub c0_multiple: Option<f64>,
+    /// The mass matrix (the case's, lumped, when None).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass: Option<MassTreatment>,
+    /// The stabilisers and the wall clearance (the case's, the recommended scheme, when None).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stabilisers: Option<Stabilisers>,
 }
 
 /// How a trial ended.
@@ -150,6 +161,8 @@ pub struct Trial {
     pub failure: Option<String>,
     /// The case's error (NaN unless the run completed).
     pub error: f64,
+    /// Fluid particles at the end (0 when refused).
+    pub particles: usize,
     pub steps: u64,
     /// Simulated time reached (s).
     pub end_time: f64,
@@ -215,6 +228,16 @@ pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Scene {
     }
     if let Some(mu) = knobs.mu {
         scene.material.mu = Some(mu);
+    }
+    if let (Some(m), Some(c0)) = (knobs.c0_multiple, scene.material.c0) {
+        scene.material.c0 = Some(m * c0);
+    }
+    if let Some(mass) = knobs.mass {
+        scene.method.mass = mass;
+    }
+    if let Some(s) = knobs.stabilisers {
+        scene.method = s.apply(scene.method);
+        scene.safeguards.wall_clearance = s.clearance;
     }
     scene
 }
@@ -355,6 +378,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     Trial {
         failure,
         error,
+        particles: sim.n_fluid,
         steps: sim.steps,
         end_time: sim.time,
         fallback_rows: sim.counts.fallback_rows,

@@ -1,0 +1,209 @@
+"""Measures PySPH runs with galsph's error measures, and writes the side-by-side table.
+
+    python measure.py drop OUTPUT_DIR        one JSON line: the elliptical drop's error
+    python measure.py dam OUTPUT_DIR DX      one JSON line: the dam break's front error
+    python measure.py table PEERS_JSON COMPARE_DIR OUT_MD
+
+The measures are those of galsph's cases (verification/src/cases/): for the drop, b from the
+second moments, R sqrt(<(y - cy)^2> / <y0^2>), against the exact semi-axis (RK4 on Monaghan's
+ODE, 20 000 steps), and from the extreme particle, R max|y| / max|y0|; for the dam break, the
+RMS relative deviation of the surge front Z = x/a from Martin & Moyce for T <= 2.5, the front
+being the largest x of fluid particles within 2h (h = 1.3 dx) of the floor that have another
+fluid particle within 2h.
+"""
+import glob
+import json
+import math
+import os
+import re
+import sys
+
+import numpy as np
+from pysph.solver.utils import load
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+A, G, HDX = 0.05715, 9.81, 1.3
+
+
+def outputs(directory):
+    files = [f for f in glob.glob(os.path.join(directory, "*"))
+             if re.search(r"_\d+\.(hdf5|npz)$", f)]
+    return sorted(files, key=lambda f: int(re.findall(r"_(\d+)\.", f)[-1]))
+
+
+def run_seconds(directory):
+    """The solver's own wall time ('Run took'), without PySPH's setup and compilation."""
+    log = glob.glob(os.path.join(directory, "*.log"))[0]
+    run = setup = None
+    for line in open(log):
+        m = re.search(r"Run took: ([0-9.]+) secs", line)
+        if m:
+            run = float(m.group(1))
+        m = re.search(r"Setup took: ([0-9.]+) secs", line)
+        if m:
+            setup = float(m.group(1))
+    return run, setup
+
+
+def exact_b(t, radius=1.0, a0=100.0, steps=20000):
+    r4 = radius ** 4
+
+    def f(y):
+        a, b, big_a = y
+        return np.array([-big_a * a, big_a * b,
+                         big_a * big_a * (a ** 4 - r4) / (a ** 4 + r4)])
+
+    y = np.array([radius, radius, a0])
+    dt = t / steps
+    for _ in range(steps):
+        k1 = f(y)
+        k2 = f(y + 0.5 * dt * k1)
+        k3 = f(y + 0.5 * dt * k2)
+        k4 = f(y + dt * k3)
+        y = y + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y[1]
+
+
+def drop(directory):
+    files = outputs(directory)
+    first, last = load(files[0]), load(files[-1])
+    y0 = first["arrays"]["fluid"].y
+    pa = last["arrays"]["fluid"]
+    t = float(last["solver_data"]["t"])
+    b = exact_b(t)
+    y = pa.y
+    b_m = math.sqrt(np.mean((y - y.mean()) ** 2) / np.mean(y0 ** 2))
+    b_e = np.abs(y).max() / np.abs(y0).max()
+    run, setup = run_seconds(directory)
+    return dict(particles=int(pa.get_number_of_particles()),
+                steps=int(last["solver_data"]["count"]), end_time=t,
+                wall_seconds=run, setup_seconds=setup,
+                error=abs(b_m - b) / b, error_extreme=abs(b_e - b) / b)
+
+
+def front(x, y, dx):
+    reach = 2.0 * HDX * dx
+    cand = np.argsort(-x)
+    for i in cand:
+        if y[i] >= reach:
+            continue
+        d2 = (x - x[i]) ** 2 + (y - y[i]) ** 2
+        d2[i] = np.inf
+        if d2.min() < reach * reach:
+            return x[i] / A
+    return float("nan")
+
+
+def interpolate(series, t):
+    if t <= series[0][0]:
+        return series[0][1]
+    for (t0, v0), (t1, v1) in zip(series, series[1:]):
+        if t <= t1:
+            return v0 + (t - t0) / (t1 - t0) * (v1 - v0)
+    return float("nan")
+
+
+def experiment():
+    path = os.path.join(ROOT, "references", "dam_break", "martin_moyce_1952_n2.csv")
+    out = []
+    for line in open(path):
+        f = line.strip().split(",")
+        if len(f) == 3 and f[0] == "front":
+            out.append((float(f[1]), float(f[2])))
+    return out
+
+
+def dam(directory, dx):
+    series = []
+    last = None
+    for f in outputs(directory):
+        d = load(f)
+        pa = d["arrays"]["fluid"]
+        t = float(d["solver_data"]["t"])
+        series.append((t * math.sqrt(2 * G / A), front(pa.x, pa.y, dx)))
+        last = d
+    devs = [(interpolate(series, t) - z) / z for t, z in experiment() if t <= 2.5]
+    rms = math.sqrt(sum(d * d for d in devs) / len(devs))
+    run, setup = run_seconds(directory)
+    return dict(particles=int(last["arrays"]["fluid"].get_number_of_particles()),
+                steps=int(last["solver_data"]["count"]),
+                end_time=float(last["solver_data"]["t"]),
+                wall_seconds=run, setup_seconds=setup, error=rms)
+
+
+def fmt(x):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "—"
+    if x == 0:
+        return "0"
+    a = abs(x)
+    if 1e-3 <= a < 1e4:
+        return f"{x:.{max(0, 2 - int(math.floor(math.log10(a))))}f}"
+    return f"{x:.2e}"
+
+
+def table(peers_json, compare_dir, out_md):
+    peers = json.load(open(peers_json))
+    rows = []
+    lines = ["# galsph and PySPH side by side", "",
+             "Generated by `benchmarks/peers/pysph/run.sh` (the README names it): PySPH's runs "
+             "and galsph's `compare` runs of the same cases, one after the other on the same "
+             "machine, each on one thread pinned to the same core. Errors are galsph's measures "
+             "for both codes (`benchmarks/peers/pysph/measure.py`); PySPH's wall time is its "
+             "solver's ('Run took', without its setup and compilation, listed apart), galsph's "
+             "that of building the scene and running it.", ""]
+    meta = peers[0].get("environment", {}) if peers else {}
+    if meta:
+        lines += ["PySPH: " + ", ".join(f"{k} {v}" for k, v in meta.items()), ""]
+    header = ["code", "case", "run", "particles", "steps", "wall (s)", "particle-steps/s",
+              "wall s per simulated s", "error", "galsph's cheapest run at that error",
+              "wall-time ratio galsph / PySPH"]
+    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for case in ["elliptical_drop", "dam_break"]:
+        metrics = os.path.join(compare_dir, case, "metrics.json")
+        galsph = []
+        if os.path.exists(metrics):
+            m = json.load(open(metrics))
+            c = m["comparison"]
+            for p in c["points"]:
+                tr = p["trial"]
+                if p["c0_multiple"] != 1.0 or tr["failure"] is not None or tr["error"] is None:
+                    continue
+                galsph.append(dict(label=c["labels"][p["variant"]],
+                                   resolution=p["resolution"], **tr))
+        for p in [q for q in peers if q["case"] == case]:
+            ok = [g for g in galsph if g["error"] <= p["error"]]
+            best = min(ok, key=lambda g: g["wall_seconds"]) if ok else None
+            cells = [p["code"], case, p["label"], str(p["particles"]), str(p["steps"]),
+                     fmt(p["wall_seconds"]),
+                     fmt(p["particles"] * p["steps"] / p["wall_seconds"]),
+                     fmt(p["wall_seconds"] / p["end_time"]), fmt(p["error"]),
+                     f"{best['label']}, resolution {best['resolution']}: "
+                     f"{fmt(best['wall_seconds'])} s, error {fmt(best['error'])}"
+                     if best else "none reaches it",
+                     fmt(best["wall_seconds"] / p["wall_seconds"]) if best else "—"]
+            lines.append("| " + " | ".join(cells) + " |")
+        for g in sorted(galsph, key=lambda g: (g["label"], g["wall_seconds"])):
+            if not g["label"].startswith(("MLS W_V · cubic spline", "symmetric SPH")):
+                continue
+            cells = ["galsph", case, f"{g['label']}, resolution {g['resolution']}",
+                     str(g["particles"]), str(g["steps"]), fmt(g["wall_seconds"]),
+                     fmt(g["particles"] * g["steps"] / g["wall_seconds"]),
+                     fmt(g["wall_seconds"] / g["end_time"]), fmt(g["error"]), "", ""]
+            lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "PySPH's setup (code generation and compilation, before its first step): "
+              + ", ".join(f"{p['label']} {fmt(p.get('setup_seconds'))} s" for p in peers), ""]
+    open(out_md, "w").write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    what = sys.argv[1]
+    if what == "drop":
+        print(json.dumps(drop(sys.argv[2])))
+    elif what == "dam":
+        print(json.dumps(dam(sys.argv[2], float(sys.argv[3]))))
+    elif what == "table":
+        table(sys.argv[2], sys.argv[3], sys.argv[4])
+    else:
+        sys.exit(f"measure.py: unknown command {what}")

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# galsph and PySPH side by side, in one invocation on this machine:
+#   benchmarks/peers/pysph/run.sh            (from the repository root or anywhere)
+# 1. creates benchmarks/peers/pysph/.venv with PySPH 1.0b2 (setup.sh; compiles for minutes once);
+# 2. runs PySPH's elliptical_drop example at nx = 20, 40, 80 and a Martin & Moyce dam break
+#    (dam_break_mm.py, galsph's column and tank) at a/dx = 20 and 40, one thread on core 0;
+# 3. measures them with galsph's error measures (measure.py) into reports/performance/peers.json;
+# 4. runs `galsph --threads 1 compare` of both cases on the same core, which adds PySPH's points
+#    to reports/compare/<case>/ (tables and work-precision plots);
+# 5. writes reports/performance/peers.md, the side-by-side table.
+# Not part of `cargo test` or CI. Takes about 30 minutes on the project's 2-core machine.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../../.." && pwd)"
+cd "$root"
+"$here/setup.sh"
+py="$here/.venv/bin/python"
+work="$root/target/peers/pysph"
+rm -rf "$work"
+mkdir -p "$work" reports/performance
+pin="taskset -c 0"
+export OMP_NUM_THREADS=1
+version="$("$py" -c 'import pysph; print(pysph.__version__)')"
+points="$work/points.jsonl"
+: > "$points"
+for nx in 20 40 80; do
+    echo "pysph: elliptical_drop --nx $nx"
+    $pin "$py" -m pysph.examples.elliptical_drop --nx "$nx" -d "$work/ed_$nx" \
+        --pfreq 100000000 > "$work/ed_$nx.out" 2>&1
+    "$py" "$here/measure.py" drop "$work/ed_$nx" |
+        "$py" -c "import json,sys; p=json.load(sys.stdin); p.update(code='PySPH $version', case='elliptical_drop', label='WCSPH (its elliptical_drop example), nx = $nx'); print(json.dumps(p))" >> "$points"
+done
+a=0.05715
+for n in 20 40; do
+    dx="$("$py" -c "print($a / $n)")"
+    echo "pysph: dam_break_mm.py --dx $dx (a/dx = $n)"
+    $pin "$py" "$here/dam_break_mm.py" --dx "$dx" -d "$work/db_$n" \
+        --pfreq 100000000 > "$work/db_$n.out" 2>&1
+    "$py" "$here/measure.py" dam "$work/db_$n" "$dx" |
+        "$py" -c "import json,sys; p=json.load(sys.stdin); p.update(code='PySPH $version', case='dam_break', label='WCSPH (dam_break_mm.py), a/dx = $n'); print(json.dumps(p))" >> "$points"
+done
+"$py" - "$points" reports/performance/peers.json <<PY
+import json, sys, platform, numpy, cython
+points = [json.loads(l) for l in open(sys.argv[1])]
+env = {"PySPH": "$version", "numpy": numpy.__version__, "Cython": cython.__version__,
+       "Python": platform.python_version(), "options": "OMP_NUM_THREADS=1, no --openmp, "
+       "taskset -c 0, default schemes of the examples (WCSPH, Gaussian kernel for the drop, "
+       "Wendland quintic for the dam break)"}
+for p in points:
+    p["environment"] = env
+json.dump(points, open(sys.argv[2], "w"), indent=2)
+PY
+echo "galsph: building"
+cargo build --release --quiet
+$pin target/release/galsph --threads 1 compare elliptical_drop
+# the dam break's nine default variants at a/dx = 40 and 4c0 on one thread would take an hour:
+# the classic-SPH baseline and the default variant
+$pin target/release/galsph --threads 1 compare dam_break --approx mls_linear,symmetric_sph
+"$py" "$here/measure.py" table reports/performance/peers.json reports/compare reports/performance/peers.md
+echo "wrote reports/performance/peers.json, reports/performance/peers.md and reports/compare/"

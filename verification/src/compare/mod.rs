@@ -1,0 +1,222 @@
+//! Run time against error (`galsph compare CASE`, `galsph report variants`): every variant of
+//! a plan at every resolution through the stability map's trial (the one run loop, judged on
+//! completion the same way: [`crate::studies::stability::trial`]), with the case's error against
+//! its exact or experimental reference, its wall time, particle-steps per second and wall time
+//! per simulated second; the finest resolution again at 2× and 4× c₀ to separate the weakly
+//! compressible model's error from the discretisation's; and the points of other codes run on
+//! the same machine (`benchmarks/peers/`), read from a file.
+//!
+//! The runs go one after the other, each on the whole thread pool, so that their wall times are
+//! comparable (the studies run theirs two at a time).
+
+pub mod analysis;
+pub mod plan;
+pub mod write;
+
+use crate::studies::stability::trial::{run_trial, CaseKind, Knobs, Trial};
+use crate::studies::Progress;
+use analysis::{observed_order, pareto_front, ModelError, Order, Point};
+use plan::Plan;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A run of another code on the same case, from `reports/performance/peers.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PeerPoint {
+    /// "PySPH 1.0b2".
+    pub code: String,
+    /// The case as `galsph compare` names it.
+    pub case: String,
+    /// Its scheme and resolution ("WCSPH, nx = 40").
+    pub label: String,
+    pub particles: usize,
+    pub steps: u64,
+    /// Simulated time (s).
+    pub end_time: f64,
+    /// Wall time (s) of the run, without the code's setup (compilation).
+    pub wall_seconds: f64,
+    /// The same error measure as galsph's for the case.
+    pub error: f64,
+}
+
+/// The peers' points of `case` in `file` (none when the file does not exist).
+pub fn load_peers(file: &Path, case: CaseKind) -> Result<Vec<PeerPoint>, String> {
+    let text = match std::fs::read_to_string(file) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(format!("{}: {e}", file.display())),
+    };
+    let all: Vec<PeerPoint> =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+    Ok(all
+        .into_iter()
+        .filter(|p| plan::case_named(&p.case) == Ok(case))
+        .collect())
+}
+
+/// A comparison's plan and every run of it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub plan: Plan,
+    /// The variants' labels, in the plan's order.
+    pub labels: Vec<String>,
+    pub points: Vec<Point>,
+    pub peers: Vec<PeerPoint>,
+    /// Worker threads of the runs.
+    pub threads: usize,
+}
+
+/// Why a c₀-multiple run was not made.
+const NOT_RUN: &str = "not run: the run at the case's c₀ did not complete";
+
+/// Runs every variant of `plan` at every resolution, then at the finest resolution with each
+/// c₀ multiple (only where the run at c₀ completed: a run that failed at c₀ says so instead).
+pub fn run(plan: &Plan, progress: Progress) -> Comparison {
+    let mut points = Vec::new();
+    let finest = plan.finest();
+    for (vi, variant) in plan.variants.iter().enumerate() {
+        let label = variant.label(plan.case);
+        let run_one = |resolution: f64, multiple: f64| {
+            let knobs = Knobs {
+                c0_multiple: (multiple != 1.0).then_some(multiple),
+                ..variant.knobs()
+            };
+            let trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
+            progress(&format!(
+                "{label}, {}, c₀ × {multiple}: {} ({:.1} s)",
+                plan.resolution_label(resolution),
+                trial
+                    .failure
+                    .clone()
+                    .unwrap_or_else(|| format!("error {:.3e}", trial.error)),
+                trial.wall_seconds
+            ));
+            trial
+        };
+        let mut finest_completed = false;
+        for &resolution in &plan.resolutions {
+            let trial = run_one(resolution, 1.0);
+            if resolution == finest {
+                finest_completed = trial.completed();
+            }
+            points.push(Point {
+                variant: vi,
+                resolution,
+                dx: plan.dx(resolution),
+                c0_multiple: 1.0,
+                trial,
+            });
+        }
+        let multiples = if plan.c0_variants.is_none_or(|n| vi < n) {
+            &plan.c0_multiples[..]
+        } else {
+            &[]
+        };
+        for &multiple in multiples {
+            let trial = if finest_completed {
+                run_one(finest, multiple)
+            } else {
+                Trial {
+                    failure: Some(NOT_RUN.into()),
+                    error: f64::NAN,
+                    ..Trial::default()
+                }
+            };
+            points.push(Point {
+                variant: vi,
+                resolution: finest,
+                dx: plan.dx(finest),
+                c0_multiple: multiple,
+                trial,
+            });
+        }
+    }
+    Comparison {
+        labels: plan.variants.iter().map(|v| v.label(plan.case)).collect(),
+        plan: plan.clone(),
+        points,
+        peers: Vec::new(),
+        threads: rayon::current_num_threads(),
+    }
+}
+
+impl Comparison {
+    /// The resolution series of variant `v` (c₀ multiple 1), coarse to fine.
+    pub fn series(&self, v: usize) -> Vec<&Point> {
+        self.points
+            .iter()
+            .filter(|p| p.variant == v && p.c0_multiple == 1.0)
+            .collect()
+    }
+
+    /// Variant `v`'s observed order.
+    pub fn order(&self, v: usize) -> Order {
+        let s = self.series(v);
+        let dx: Vec<f64> = s.iter().map(|p| p.dx).collect();
+        let err: Vec<f64> = s
+            .iter()
+            .map(|p| p.cost_and_error().map_or(f64::NAN, |c| c.1))
+            .collect();
+        observed_order(&dx, &err)
+    }
+
+    /// Variant `v`'s model error at the finest resolution (None without c₀ multiples).
+    pub fn model_error(&self, v: usize) -> Option<ModelError> {
+        let mut errors: Vec<(f64, f64)> = self
+            .points
+            .iter()
+            .filter(|p| p.variant == v && p.resolution == self.plan.finest())
+            .map(|p| {
+                let e = if p.completed() {
+                    p.trial.error
+                } else {
+                    f64::NAN
+                };
+                (p.c0_multiple, e)
+            })
+            .collect();
+        errors.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (errors.len() >= 2 && errors[0].0 == 1.0).then(|| ModelError::from_errors(errors))
+    }
+
+    /// The points of the resolution series (c₀ multiple 1) as (cost, error) where completed.
+    pub fn series_costs(&self) -> Vec<(usize, Option<(f64, f64)>)> {
+        self.points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.c0_multiple == 1.0)
+            .map(|(i, p)| (i, p.cost_and_error()))
+            .collect()
+    }
+
+    /// Indices into `points` of the Pareto front of the resolution series, by wall time.
+    pub fn front(&self) -> Vec<usize> {
+        let costs = self.series_costs();
+        let pairs: Vec<Option<(f64, f64)>> = costs.iter().map(|c| c.1).collect();
+        pareto_front(&pairs)
+            .into_iter()
+            .map(|k| costs[k].0)
+            .collect()
+    }
+
+    /// Index into `points` of the cheapest run of the resolution series with error ≤ target.
+    pub fn cheapest(&self, target: f64) -> Option<usize> {
+        let costs = self.series_costs();
+        let pairs: Vec<Option<(f64, f64)>> = costs.iter().map(|c| c.1).collect();
+        analysis::cheapest(&pairs, target).map(|k| costs[k].0)
+    }
+
+    /// The median model part over the variants that show one (NaN when none does).
+    pub fn model_floor(&self) -> f64 {
+        let mut parts: Vec<f64> = (0..self.plan.variants.len())
+            .filter_map(|v| self.model_error(v))
+            .map(|m| m.model_part)
+            .filter(|m| m.is_finite() && *m > 0.0)
+            .collect();
+        if parts.is_empty() {
+            return f64::NAN;
+        }
+        parts.sort_by(f64::total_cmp);
+        parts[parts.len() / 2]
+    }
+}

@@ -1,0 +1,443 @@
+//! What `galsph compare` runs: the case, its variants (approximation, MLS weighting, kernel,
+//! mass matrix, walls, stabiliser), its resolutions, the sound-speed multiples that expose the
+//! weakly compressible model's error, and the error targets of the cheapest-variant table.
+
+use crate::cases::Stabilisers;
+use crate::report::Level;
+use crate::studies::stability::trial::{self, CaseKind, Setting};
+use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
+use galsph::walls::WallTreatment;
+use serde::{Deserialize, Serialize};
+
+/// The stabiliser configurations a comparison can name (`--stabiliser`), each a set of the
+/// scene's stabiliser keys ([`Stabilisers`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StabiliserChoice {
+    /// The default scheme: hourglass control, shifting and δ-SPH, clearance off.
+    Recommended,
+    /// The paper's scheme: no stabiliser.
+    Paper,
+    /// The paper's scheme with Monaghan's α = 0.1.
+    PaperAlpha,
+    /// The studies' former gate: the paper's scheme, α = 0.1 and the wall clearance constraint.
+    Former,
+    /// The recommended scheme without its hourglass control.
+    NoHourglass,
+    /// The recommended scheme without particle shifting.
+    NoShifting,
+    /// The recommended scheme without δ-SPH density diffusion.
+    NoDiffusion,
+}
+
+impl StabiliserChoice {
+    pub const ALL: [StabiliserChoice; 7] = [
+        StabiliserChoice::Recommended,
+        StabiliserChoice::Paper,
+        StabiliserChoice::PaperAlpha,
+        StabiliserChoice::Former,
+        StabiliserChoice::NoHourglass,
+        StabiliserChoice::NoShifting,
+        StabiliserChoice::NoDiffusion,
+    ];
+
+    /// The scene keys of the choice.
+    pub fn stabilisers(self) -> Stabilisers {
+        let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion] =
+            Stabilisers::comparisons();
+        match self {
+            StabiliserChoice::Recommended => Stabilisers::recommended(),
+            StabiliserChoice::Paper => paper,
+            StabiliserChoice::PaperAlpha => paper_alpha,
+            StabiliserChoice::Former => former,
+            StabiliserChoice::NoHourglass => no_hourglass,
+            StabiliserChoice::NoShifting => no_shifting,
+            StabiliserChoice::NoDiffusion => no_diffusion,
+        }
+    }
+}
+
+/// One line of a comparison: a variant of the case's method.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Variant {
+    /// Approximation, MLS weighting, kernel and walls (the stability map's row).
+    pub base: trial::Variant,
+    pub mass: MassTreatment,
+    pub stabiliser: StabiliserChoice,
+}
+
+impl Variant {
+    /// The default: linear MLS W_V, cubic spline, dummy walls, lumped mass, recommended scheme.
+    pub fn default_for(approximation: ApproxKind) -> Self {
+        Self {
+            base: trial::Variant {
+                approximation,
+                weighting: WeightingKind::Volume,
+                kernel: KernelKind::CubicSpline,
+                walls: WallTreatment::Dummy,
+            },
+            mass: MassTreatment::Lumped,
+            stabiliser: StabiliserChoice::Recommended,
+        }
+    }
+
+    /// "MLS W_V · cubic spline · dummy", with the mass matrix and stabiliser when they are not
+    /// the defaults.
+    pub fn label(&self, case: CaseKind) -> String {
+        let mut label = self.base.label(case);
+        if self.mass != MassTreatment::Lumped {
+            label += &format!(" · {} mass", galsph::scene::scene_name(&self.mass));
+        }
+        if self.stabiliser != StabiliserChoice::Recommended {
+            label += &format!(" · {}", galsph::scene::scene_name(&self.stabiliser));
+        }
+        label
+    }
+
+    /// The trial knobs that turn the case's scene into this variant's.
+    pub fn knobs(&self) -> trial::Knobs {
+        trial::Knobs {
+            mass: Some(self.mass),
+            stabilisers: Some(self.stabiliser.stabilisers()),
+            ..trial::Knobs::default()
+        }
+    }
+}
+
+/// The axes a user can give (`--approx`, `--weighting`, `--kernel`, `--mass`, `--walls`,
+/// `--stabiliser`); an empty axis takes the default variant's value.
+#[derive(Clone, Debug, Default)]
+pub struct Axes {
+    pub approximations: Vec<ApproxKind>,
+    pub weightings: Vec<WeightingKind>,
+    pub kernels: Vec<KernelKind>,
+    pub masses: Vec<MassTreatment>,
+    pub walls: Vec<WallTreatment>,
+    pub stabilisers: Vec<StabiliserChoice>,
+}
+
+impl Axes {
+    pub fn is_empty(&self) -> bool {
+        self.approximations.is_empty()
+            && self.weightings.is_empty()
+            && self.kernels.is_empty()
+            && self.masses.is_empty()
+            && self.walls.is_empty()
+            && self.stabilisers.is_empty()
+    }
+
+    /// Every combination of the given values (the default's where an axis is empty). The MLS
+    /// weighting applies to MLS only, and walls not to the drop: combinations that differ only
+    /// there are one variant.
+    pub fn combinations(&self, case: CaseKind) -> Vec<Variant> {
+        let d = Variant::default_for(ApproxKind::MlsLinear);
+        fn or<T: Copy>(v: &[T], x: T) -> Vec<T> {
+            if v.is_empty() {
+                vec![x]
+            } else {
+                v.to_vec()
+            }
+        }
+        let mut out: Vec<Variant> = Vec::new();
+        for &approximation in &or(&self.approximations, d.base.approximation) {
+            for &weighting in &or(&self.weightings, d.base.weighting) {
+                for &kernel in &or(&self.kernels, d.base.kernel) {
+                    for &walls in &or(&self.walls, d.base.walls) {
+                        for &mass in &or(&self.masses, d.mass) {
+                            for &stabiliser in &or(&self.stabilisers, d.stabiliser) {
+                                let mls = matches!(
+                                    approximation,
+                                    ApproxKind::MlsLinear | ApproxKind::MlsQuadratic
+                                );
+                                let v = Variant {
+                                    base: trial::Variant {
+                                        approximation,
+                                        weighting: if mls { weighting } else { d.base.weighting },
+                                        kernel,
+                                        walls: if case.has_walls() {
+                                            walls
+                                        } else {
+                                            d.base.walls
+                                        },
+                                    },
+                                    mass,
+                                    stabiliser,
+                                };
+                                if !out.contains(&v) {
+                                    out.push(v);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The variants a comparison runs when no axis is given: the classic-SPH baseline (the
+/// symmetric form SPH codes run), every approximation of the Galerkin form, the MLS weighting,
+/// a second kernel, the row-sum mass and the paper's scheme; with `full`, the other kernels,
+/// the stabilisers one at a time and the paper's particle walls too.
+pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
+    use ApproxKind::*;
+    let base = Variant::default_for(MlsLinear);
+    let with_base = |f: &dyn Fn(&mut trial::Variant)| {
+        let mut v = base;
+        f(&mut v.base);
+        v
+    };
+    let mut out = vec![
+        base,
+        Variant::default_for(SymmetricSph),
+        Variant::default_for(ClassicSph),
+        Variant::default_for(CorrectedSph),
+        Variant::default_for(MlsQuadratic),
+        with_base(&|b| b.weighting = WeightingKind::Kernel),
+        with_base(&|b| b.kernel = KernelKind::WendlandC2),
+        Variant {
+            mass: MassTreatment::RowSum,
+            ..base
+        },
+        Variant {
+            stabiliser: StabiliserChoice::Paper,
+            ..base
+        },
+    ];
+    if full {
+        for kernel in [
+            KernelKind::QuinticSpline,
+            KernelKind::WendlandC4,
+            KernelKind::TruncatedGaussian,
+        ] {
+            out.push(with_base(&|b| b.kernel = kernel));
+        }
+        out.push(Variant {
+            stabiliser: StabiliserChoice::Paper,
+            ..Variant::default_for(SymmetricSph)
+        });
+        for stabiliser in [
+            StabiliserChoice::Former,
+            StabiliserChoice::NoHourglass,
+            StabiliserChoice::NoShifting,
+            StabiliserChoice::NoDiffusion,
+        ] {
+            out.push(Variant { stabiliser, ..base });
+        }
+        if case.has_walls() {
+            out.push(with_base(&|b| b.walls = WallTreatment::Particle));
+        }
+    }
+    out
+}
+
+/// A comparison: a case, its variants and resolutions.
+#[derive(Clone, Debug, Serialize)]
+pub struct Plan {
+    pub case: CaseKind,
+    pub variants: Vec<Variant>,
+    /// The case's resolutions, coarse to fine: dx (m) for the drop, H/dx for the column, a/dx
+    /// for the dam break.
+    pub resolutions: Vec<f64>,
+    /// c₀ multiples at which the finest resolution runs again (besides 1).
+    pub c0_multiples: Vec<f64>,
+    /// How many of the first variants run the c₀ multiples (all of them when None): the
+    /// model's error is the model's, not a variant's, so a quick comparison measures it on
+    /// the first few.
+    pub c0_variants: Option<usize>,
+    /// Simulated time of every run (s).
+    pub end_time: f64,
+    /// Error targets of the cheapest-variant table, in the case's error measure.
+    pub targets: Vec<f64>,
+}
+
+/// The cases `galsph compare` knows, by command-line name, with why the others are not there.
+pub fn case_named(name: &str) -> Result<CaseKind, String> {
+    match name {
+        "elliptical_drop" => Ok(CaseKind::EllipticalDrop),
+        "hydrostatic" | "hydrostatic_column" => Ok(CaseKind::HydrostaticColumn),
+        "dam_break" => Ok(CaseKind::DamBreak),
+        "drop_impact" | "mould_filling" => Err(format!(
+            "'{name}' has no exact or experimental reference, only self-convergence, which \
+             `galsph compare` does not measure yet (its study does: galsph report {name})"
+        )),
+        _ => Err(format!(
+            "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break)"
+        )),
+    }
+}
+
+/// The dam break's column width a (m), from its case.
+fn dam_width() -> f64 {
+    crate::cases::dam_break::DamBreakCase::standard(
+        1,
+        ApproxKind::MlsLinear,
+        WeightingKind::Volume,
+        WallTreatment::Dummy,
+    )
+    .a
+}
+
+impl Plan {
+    /// The case at `level`'s resolutions with `variants`: the quick level is what the default
+    /// `galsph report` and the tests run, the default level what `galsph compare` runs.
+    pub fn new(case: CaseKind, level: Level, variants: Vec<Variant>) -> Self {
+        let (resolutions, end_time, targets) = match case {
+            CaseKind::EllipticalDrop => (
+                match level {
+                    Level::Quick => vec![0.2, 0.1, 0.05],
+                    Level::Default => vec![0.1, 0.05, 0.025],
+                    Level::Full => vec![0.1, 0.05, 0.025, 0.0125],
+                },
+                crate::studies::elliptical_drop::END_TIME,
+                vec![1e-2, 3e-3, 1e-3],
+            ),
+            CaseKind::HydrostaticColumn => (
+                match level {
+                    Level::Quick => vec![10.0, 15.0, 20.0],
+                    Level::Default => vec![10.0, 20.0, 40.0],
+                    Level::Full => vec![10.0, 20.0, 40.0, 80.0],
+                },
+                1.0,
+                vec![1e-2, 3e-3, 1e-3],
+            ),
+            CaseKind::DamBreak => (
+                match level {
+                    Level::Quick => vec![10.0, 15.0, 20.0],
+                    Level::Default => vec![10.0, 20.0, 40.0],
+                    Level::Full => vec![10.0, 20.0, 40.0, 80.0],
+                },
+                // τ = 2.4, the dam-break study's end
+                crate::studies::dam_break::HEIGHT_T_MAX
+                    / (crate::cases::dam_break::G / dam_width()).sqrt(),
+                vec![0.15, 0.12, 0.10],
+            ),
+        };
+        Self {
+            case,
+            variants,
+            resolutions,
+            // the quick level estimates the model's part from one extra run
+            c0_multiples: if level == Level::Quick {
+                vec![2.0]
+            } else {
+                vec![2.0, 4.0]
+            },
+            c0_variants: (level == Level::Quick).then_some(2),
+            end_time,
+            targets,
+        }
+    }
+
+    /// The runs of the plan: every variant at every resolution, and the c₀ multiples.
+    pub fn runs(&self) -> usize {
+        let with_c0 = self
+            .c0_variants
+            .map_or(self.variants.len(), |n| n.min(self.variants.len()));
+        self.variants.len() * self.resolutions.len() + with_c0 * self.c0_multiples.len()
+    }
+
+    /// The particle spacing (m) at `resolution`.
+    pub fn dx(&self, resolution: f64) -> f64 {
+        match self.case {
+            CaseKind::EllipticalDrop => resolution,
+            CaseKind::HydrostaticColumn => 1.0 / resolution,
+            CaseKind::DamBreak => dam_width() / resolution,
+        }
+    }
+
+    /// Where a run at `resolution` is set.
+    pub fn setting(&self, resolution: f64) -> Setting {
+        Setting {
+            case: self.case,
+            resolution,
+            end_time: self.end_time,
+        }
+    }
+
+    /// The finest resolution (the smallest dx).
+    pub fn finest(&self) -> f64 {
+        *self
+            .resolutions
+            .iter()
+            .min_by(|a, b| self.dx(**a).total_cmp(&self.dx(**b)))
+            .expect("a plan has resolutions")
+    }
+
+    /// "dx = 0.025 m", "H/dx = 40", "a/dx = 40".
+    pub fn resolution_label(&self, resolution: f64) -> String {
+        match self.case {
+            CaseKind::EllipticalDrop => format!("dx = {resolution} m"),
+            CaseKind::HydrostaticColumn => format!("H/dx = {resolution}"),
+            CaseKind::DamBreak => format!("a/dx = {resolution}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_scheme_is_the_recommended_one() {
+        assert_eq!(
+            StabiliserChoice::Recommended.stabilisers(),
+            Stabilisers::recommended()
+        );
+        assert_eq!(StabiliserChoice::Paper.stabilisers(), Stabilisers::paper());
+        assert_eq!(
+            StabiliserChoice::Former.stabilisers(),
+            Stabilisers::former()
+        );
+        // every choice is a different set of keys
+        for (i, a) in StabiliserChoice::ALL.iter().enumerate() {
+            for b in &StabiliserChoice::ALL[i + 1..] {
+                assert_ne!(a.stabilisers(), b.stabilisers(), "{a:?} = {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn combinations_are_the_product_without_duplicates() {
+        let axes = Axes {
+            approximations: vec![ApproxKind::SymmetricSph, ApproxKind::MlsLinear],
+            weightings: vec![WeightingKind::Kernel, WeightingKind::Volume],
+            walls: vec![WallTreatment::Dummy, WallTreatment::Particle],
+            ..Axes::default()
+        };
+        // symmetric SPH has no weighting: 2 wall treatments; MLS: 2 × 2
+        assert_eq!(axes.combinations(CaseKind::DamBreak).len(), 6);
+        // the drop has no walls: 1 + 2
+        assert_eq!(axes.combinations(CaseKind::EllipticalDrop).len(), 3);
+        assert!(Axes::default().is_empty());
+        assert_eq!(Axes::default().combinations(CaseKind::DamBreak).len(), 1);
+    }
+
+    #[test]
+    fn default_variants_are_distinct_and_at_least_six() {
+        for case in [
+            CaseKind::EllipticalDrop,
+            CaseKind::HydrostaticColumn,
+            CaseKind::DamBreak,
+        ] {
+            for full in [false, true] {
+                let v = default_variants(case, full);
+                assert!(v.len() >= 6);
+                let labels: std::collections::BTreeSet<String> =
+                    v.iter().map(|v| v.label(case)).collect();
+                assert_eq!(labels.len(), v.len(), "labels name the variants apart");
+            }
+        }
+    }
+
+    #[test]
+    fn cases_without_a_reference_say_why() {
+        assert!(case_named("dam_break").is_ok());
+        let e = case_named("mould_filling").unwrap_err();
+        assert!(e.contains("self-convergence"), "{e}");
+        assert!(case_named("nope").unwrap_err().contains("known:"));
+    }
+}

@@ -1,0 +1,136 @@
+//! Run time against error: `galsph compare` as a user meets it (a refused combination is a row
+//! that says why, bad input is one line and exit status 2, the report folder holds its tables,
+//! plots and metrics), and the `variants` study at its quick level (its gates are evaluated and
+//! pass, the runs' errors converge on the drop, the Pareto front is a front).
+
+use galsph_verify::report::{failing_gates, verdicts, Level};
+use galsph_verify::studies::variants::{gates, run_all, Config};
+use std::process::Command;
+
+fn galsph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_galsph"))
+}
+
+fn stderr_and_code(args: &[&str]) -> (i32, String) {
+    let o = galsph().args(args).output().unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn bad_compare_input_is_one_line_and_exit_status_2() {
+    for (args, says) in [
+        (&["compare", "nope"][..], "unknown case 'nope'"),
+        (&["compare", "mould_filling"][..], "self-convergence"),
+        (
+            &["compare", "elliptical_drop", "--approx", "sph"][..],
+            "unknown variant",
+        ),
+        (
+            &["compare", "dam_break", "--resolutions", "0,10"][..],
+            "not a positive number",
+        ),
+    ] {
+        let (code, err) = stderr_and_code(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_comparison_writes_its_table_plots_and_metrics_with_refusals_as_rows() {
+    let out = std::env::temp_dir().join(format!("galsph-compare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let (code, err) = stderr_and_code(&[
+        "--threads",
+        "1",
+        "compare",
+        "elliptical_drop",
+        "--mass",
+        "lumped,consistent",
+        "--resolutions",
+        "0.2,0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let dir = out.join("elliptical_drop");
+    for f in [
+        "README.md",
+        "metrics.json",
+        "work_precision.png",
+        "work_precision.svg",
+        "convergence.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing: {err}");
+    }
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    // the consistent mass is refused by the scene, at every resolution, and says why
+    let refused = readme
+        .lines()
+        .filter(|l| l.contains("consistent mass") && l.contains("refused: "))
+        .count();
+    assert_eq!(refused, 2, "{readme}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let points = m["comparison"]["points"].as_array().unwrap();
+    // 2 variants × 2 resolutions, the lumped one also at 2 and 4 c₀ on the finest; the
+    // refused one's multiples are not run, and say so
+    assert_eq!(points.len(), 8);
+    let not_run = points
+        .iter()
+        .filter(|p| {
+            p["trial"]["failure"]
+                .as_str()
+                .is_some_and(|f| f.starts_with("not run: "))
+        })
+        .count();
+    assert_eq!(not_run, 2);
+    for p in points.iter().filter(|p| p["trial"]["failure"].is_null()) {
+        assert!(p["trial"]["error"].as_f64().unwrap() > 0.0);
+        assert!(p["trial"]["wall_seconds"].as_f64().unwrap() > 0.0);
+        assert!(p["trial"]["particles"].as_u64().unwrap() > 0);
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn the_variants_study_runs_every_case_and_its_front_is_a_front() {
+    let cfg = Config::for_level(Level::Quick);
+    let runs = run_all(&cfg, &|_| {});
+    let g = gates(&cfg, &runs);
+    for gate in &g {
+        assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
+    }
+    let failing = failing_gates(&g);
+    assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));
+    for c in &runs.comparisons {
+        let front = c.front();
+        assert!(!front.is_empty(), "{:?}", c.plan.case);
+        // along the front, wall time rises and error falls, and no completed run beats a
+        // point of it in both
+        for w in front.windows(2) {
+            let (a, b) = (&c.points[w[0]], &c.points[w[1]]);
+            assert!(a.wall_seconds() <= b.wall_seconds());
+            assert!(a.trial.error > b.trial.error);
+        }
+        for &f in &front {
+            let (fw, fe) = c.points[f].cost_and_error().unwrap();
+            assert!(!c.points.iter().filter(|p| p.c0_multiple == 1.0).any(|p| {
+                p.cost_and_error()
+                    .is_some_and(|(w, e)| w <= fw && e <= fe && (w < fw || e < fe))
+            }));
+        }
+    }
+    // the drop converges for both variants (orders measured 1.9 and 2.3 at this level)
+    let drop = &runs.comparisons[0];
+    for v in 0..drop.labels.len() {
+        let o = drop.order(v);
+        assert_eq!(o.used, 3, "{}", drop.labels[v]);
+        assert!(o.order > 1.0, "{}: order {}", drop.labels[v], o.order);
+    }
+    insta::assert_json_snapshot!("variants_quick_verdicts", verdicts(&g));
+}
