@@ -14,6 +14,27 @@ pub fn error_name(case: CaseKind) -> &'static str {
     case.error_name()
 }
 
+/// What a case's error measure does and does not say.
+pub fn error_note(case: CaseKind) -> &'static str {
+    match case {
+        CaseKind::EllipticalDrop => {
+            "The error is a magnitude: one that changes sign as the resolution changes can be \
+             small at one resolution by chance, so read a variant's line, not one point."
+        }
+        CaseKind::HydrostaticColumn => {
+            "The exact pressure does not depend on c₀; the error here is the discretisation's \
+             (the free surface's quadrature error and the particle-scale modes the stabilisers \
+             damp)."
+        }
+        CaseKind::DamBreak => {
+            "The reference is an experiment: the raw deviation holds the experiment's own \
+             delayed start (the dam-break study finds the front best matched with a time shift \
+             of its own), so it need not fall as dx does; a coarse run whose numerical \
+             dissipation slows the front can lie closer to the experiment than a fine one."
+        }
+    }
+}
+
 fn status(p: &Point) -> String {
     match &p.trial.failure {
         None => "ok".into(),
@@ -297,6 +318,8 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
         fmt_num(c.plan.end_time),
         c.threads
     );
+    md += error_note(c.plan.case);
+    md += "\n\n";
     md += &format!("{heading} Cheapest variant per error target\n\n");
     md += &cheapest_table(c);
     md += &format!("\n{heading} Observed order of every variant\n\n");
