@@ -1,6 +1,6 @@
 //! The README as a newcomer pastes it: every `cargo run` line in a code block parses as a
 //! `galsph` command line, and the scene files it names exist; a line that runs a package's
-//! example names one that exists.
+//! example names one that exists; a script it runs exists and is executable.
 
 use clap::Parser;
 use galsph_verify::cli::Cli;
@@ -18,6 +18,17 @@ fn every_cargo_run_line_of_the_readme_parses() {
             continue;
         }
         let line = line.trim();
+        // a script of the project's (the peers' side-by-side run) exists and can be run
+        if in_block && line.ends_with(".sh") && !line.contains(' ') {
+            let script = root.join(line);
+            let mode = std::fs::metadata(&script)
+                .unwrap_or_else(|e| panic!("README runs {line}: {e}"))
+                .permissions();
+            use std::os::unix::fs::PermissionsExt;
+            assert!(mode.mode() & 0o111 != 0, "README runs {line}, not executable");
+            checked += 1;
+            continue;
+        }
         if !in_block || !line.starts_with("cargo run") {
             continue;
         }
