@@ -120,6 +120,10 @@ pub enum Command {
         /// the dam break (default: three per case; --quick and --full choose others).
         #[arg(long, value_delimiter = ',')]
         resolutions: Vec<f64>,
+        /// Courant number of every run (default: the scene's). `galsph report stability`
+        /// gives each variant's largest stable one.
+        #[arg(long)]
+        cfl: Option<f64>,
         /// The quick resolutions (those of the default `galsph report variants`).
         #[arg(long, conflicts_with = "full")]
         quick: bool,

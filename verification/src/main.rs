@@ -22,8 +22,8 @@ fn compare(
     case: &str,
     axes: &Axes,
     resolutions: Vec<f64>,
-    quick: bool,
-    full: bool,
+    cfl: Option<f64>,
+    (quick, full): (bool, bool),
     out: &Path,
     peers: &Path,
 ) -> ExitCode {
@@ -49,6 +49,12 @@ fn compare(
             return fail(format!("--resolutions: {bad} is not a positive number"));
         }
         plan.resolutions = resolutions;
+    }
+    if let Some(c) = cfl {
+        if !(c.is_finite() && c > 0.0) {
+            return fail(format!("--cfl: {c} is not a positive number"));
+        }
+        plan.cfl = Some(c);
     }
     let peers = match load_peers(peers, kind) {
         Ok(p) => p,
@@ -133,6 +139,7 @@ fn main() -> ExitCode {
             walls,
             stabiliser,
             resolutions,
+            cfl,
             quick,
             full,
             out,
@@ -146,7 +153,8 @@ fn main() -> ExitCode {
                 walls,
                 stabilisers: stabiliser,
             };
-            compare(&case, &axes, resolutions, quick, full, &out, &peers)
+            let levels = (quick, full);
+            compare(&case, &axes, resolutions, cfl, levels, &out, &peers)
         }
         Command::List => {
             for s in STUDIES {

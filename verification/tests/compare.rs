@@ -32,6 +32,10 @@ fn bad_compare_input_is_one_line_and_exit_status_2() {
             &["compare", "dam_break", "--resolutions", "0,10"][..],
             "not a positive number",
         ),
+        (
+            &["compare", "hydrostatic", "--cfl", "0"][..],
+            "--cfl: 0 is not a positive number",
+        ),
     ] {
         let (code, err) = stderr_and_code(args);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -25,7 +25,10 @@ fn every_cargo_run_line_of_the_readme_parses() {
                 .unwrap_or_else(|e| panic!("README runs {line}: {e}"))
                 .permissions();
             use std::os::unix::fs::PermissionsExt;
-            assert!(mode.mode() & 0o111 != 0, "README runs {line}, not executable");
+            assert!(
+                mode.mode() & 0o111 != 0,
+                "README runs {line}, not executable"
+            );
             checked += 1;
             continue;
         }

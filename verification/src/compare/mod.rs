@@ -79,6 +79,7 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
         let run_one = |resolution: f64, multiple: f64| {
             let knobs = Knobs {
                 c0_multiple: (multiple != 1.0).then_some(multiple),
+                cfl: plan.cfl,
                 ..variant.knobs()
             };
             let trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);

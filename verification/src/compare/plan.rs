@@ -250,6 +250,9 @@ pub struct Plan {
     pub c0_variants: Option<usize>,
     /// Simulated time of every run (s).
     pub end_time: f64,
+    /// Courant number of every run (the scene's default, 0.2, when None): the stability map's
+    /// largest stable one is part of a variant's cost.
+    pub cfl: Option<f64>,
     /// Error targets of the cheapest-variant table, in the case's error measure.
     pub targets: Vec<f64>,
 }
@@ -328,6 +331,7 @@ impl Plan {
             },
             c0_variants: (level == Level::Quick).then_some(2),
             end_time,
+            cfl: None,
             targets,
         }
     }
