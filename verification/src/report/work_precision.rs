@@ -55,7 +55,13 @@ impl WorkPrecisionPlot {
         if x0 > x1 || y0 > y1 {
             return (0.1, 1.0, 0.1, 1.0);
         }
-        (x0 / 1.5, x1 * 1.5, y0 / 2.0, y1 * 2.0)
+        // the data in the lower part, the legend above it (about 1.2 lines of legend per
+        // entry of 45 px on a 640 px plot)
+        let (lo, hi) = (y0 / 2.0, y1 * 2.0);
+        let entries = self.lines.len() + 3;
+        let legend_share = (entries as f64 * 18.0 / 560.0).min(0.6);
+        let decades = (hi / lo).log10() / (1.0 - legend_share);
+        (x0 / 1.5, x1 * 1.5, lo, lo * 10f64.powf(decades))
     }
 
     fn draw<DB: DrawingBackend>(
@@ -125,18 +131,21 @@ impl WorkPrecisionPlot {
                 .label("at the model's floor")
                 .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(2)));
         }
-        if self.front.len() > 1 {
+        if !self.front.is_empty() {
             // the front as a staircase: each point is the best error for any cost up to the next
             let mut stair = Vec::new();
             for w in self.front.windows(2) {
                 stair.push(w[0]);
                 stair.push((w[1].0, w[0].1));
             }
-            stair.push(*self.front.last().expect("two points"));
+            stair.push(*self.front.last().expect("a point"));
+            chart.draw_series(LineSeries::new(stair, BLACK.stroke_width(1)))?;
             chart
-                .draw_series(LineSeries::new(stair, BLACK.stroke_width(1)))?
+                .draw_series(self.front.iter().map(|&p| {
+                    EmptyElement::at(p) + Rectangle::new([(-6, -6), (6, 6)], BLACK.stroke_width(1))
+                }))?
                 .label("Pareto front")
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+                .legend(|(x, y)| Rectangle::new([(x + 2, y - 6), (x + 14, y + 6)], BLACK));
         }
         chart
             .configure_series_labels()
