@@ -120,6 +120,10 @@ pub enum Command {
         /// the dam break (default: three per case; --quick and --full choose others).
         #[arg(long, value_delimiter = ',')]
         resolutions: Vec<f64>,
+        /// The error measure: b_moments (default) or b_extreme for the drop; l2_pressure for
+        /// the column; front (default), front_shifted or height for the dam break.
+        #[arg(long)]
+        measure: Option<String>,
         /// Courant number of every run (default: the scene's). `galsph report stability`
         /// gives each variant's largest stable one.
         #[arg(long)]

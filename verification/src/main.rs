@@ -21,8 +21,7 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
 fn compare(
     case: &str,
     axes: &Axes,
-    resolutions: Vec<f64>,
-    cfl: Option<f64>,
+    (resolutions, measure, cfl): (Vec<f64>, Option<String>, Option<f64>),
     (quick, full): (bool, bool),
     out: &Path,
     peers: &Path,
@@ -50,13 +49,18 @@ fn compare(
         }
         plan.resolutions = resolutions;
     }
+    if let Some(name) = measure {
+        if let Err(e) = plan.set_measure(&name) {
+            return fail(e);
+        }
+    }
     if let Some(c) = cfl {
         if !(c.is_finite() && c > 0.0) {
             return fail(format!("--cfl: {c} is not a positive number"));
         }
         plan.cfl = Some(c);
     }
-    let peers = match load_peers(peers, kind) {
+    let peers = match load_peers(peers, &plan) {
         Ok(p) => p,
         Err(e) => return fail(e),
     };
@@ -139,6 +143,7 @@ fn main() -> ExitCode {
             walls,
             stabiliser,
             resolutions,
+            measure,
             cfl,
             quick,
             full,
@@ -154,7 +159,8 @@ fn main() -> ExitCode {
                 stabilisers: stabiliser,
             };
             let levels = (quick, full);
-            compare(&case, &axes, resolutions, cfl, levels, &out, &peers)
+            let choices = (resolutions, measure, cfl);
+            compare(&case, &axes, choices, levels, &out, &peers)
         }
         Command::List => {
             for s in STUDIES {

@@ -33,6 +33,10 @@ fn bad_compare_input_is_one_line_and_exit_status_2() {
             "not a positive number",
         ),
         (
+            &["compare", "dam_break", "--measure", "nope"][..],
+            "has no measure 'nope' (known: front, front_shifted, height)",
+        ),
+        (
             &["compare", "hydrostatic", "--cfl", "0"][..],
             "--cfl: 0 is not a positive number",
         ),

@@ -76,10 +76,11 @@ def drop(directory):
     b_m = math.sqrt(np.mean((y - y.mean()) ** 2) / np.mean(y0 ** 2))
     b_e = np.abs(y).max() / np.abs(y0).max()
     run, setup = run_seconds(directory)
+    err_m, err_e = abs(b_m - b) / b, abs(b_e - b) / b
     return dict(particles=int(pa.get_number_of_particles()),
                 steps=int(last["solver_data"]["count"]), end_time=t,
-                wall_seconds=run, setup_seconds=setup,
-                error=abs(b_m - b) / b, error_extreme=abs(b_e - b) / b)
+                wall_seconds=run, setup_seconds=setup, error=err_m,
+                measures=dict(b_moments=err_m, b_extreme=err_e))
 
 
 def front(x, y, dx):
@@ -104,32 +105,63 @@ def interpolate(series, t):
     return float("nan")
 
 
-def experiment():
+def experiment(series):
     path = os.path.join(ROOT, "references", "dam_break", "martin_moyce_1952_n2.csv")
     out = []
     for line in open(path):
         f = line.strip().split(",")
-        if len(f) == 3 and f[0] == "front":
+        if len(f) == 3 and f[0] == series:
             out.append((float(f[1]), float(f[2])))
     return out
 
 
+def height(x, y, dx):
+    """H = h/(n^2 a): the highest fluid particle within 0.1a of the left wall that has another
+    fluid particle within 2h."""
+    reach = 2.0 * HDX * dx
+    for i in np.argsort(-y):
+        if x[i] >= 0.1 * A:
+            continue
+        d2 = (x - x[i]) ** 2 + (y - y[i]) ** 2
+        d2[i] = np.inf
+        if d2.min() < reach * reach:
+            return y[i] / (2.0 * A)
+    return float("nan")
+
+
+def deviation(series, exp, t_max, shift=0.0):
+    devs = [(interpolate(series, t + shift) - v) / v for t, v in exp if t <= t_max]
+    if not devs or any(math.isnan(d) for d in devs):
+        return float("nan")
+    return math.sqrt(sum(d * d for d in devs) / len(devs))
+
+
+def best_shift(series, exp, t_max, limit=1.0):
+    """The smallest RMS deviation over time shifts in [-limit, limit], step 0.001."""
+    steps = int(round(limit / 1e-3))
+    rms = [deviation(series, exp, t_max, k * 1e-3) for k in range(-steps, steps + 1)]
+    rms = [r for r in rms if not math.isnan(r)]
+    return min(rms) if rms else float("nan")
+
+
 def dam(directory, dx):
-    series = []
+    fronts, heights = [], []
     last = None
     for f in outputs(directory):
         d = load(f)
         pa = d["arrays"]["fluid"]
         t = float(d["solver_data"]["t"])
-        series.append((t * math.sqrt(2 * G / A), front(pa.x, pa.y, dx)))
+        fronts.append((t * math.sqrt(2 * G / A), front(pa.x, pa.y, dx)))
+        heights.append((t * math.sqrt(G / A), height(pa.x, pa.y, dx)))
         last = d
-    devs = [(interpolate(series, t) - z) / z for t, z in experiment() if t <= 2.5]
-    rms = math.sqrt(sum(d * d for d in devs) / len(devs))
+    raw = deviation(fronts, experiment("front"), 2.5)
+    measures = dict(front=raw, front_shifted=best_shift(fronts, experiment("front"), 2.5),
+                    height=deviation(heights, experiment("height"), 2.4))
     run, setup = run_seconds(directory)
     return dict(particles=int(last["arrays"]["fluid"].get_number_of_particles()),
                 steps=int(last["solver_data"]["count"]),
                 end_time=float(last["solver_data"]["t"]),
-                wall_seconds=run, setup_seconds=setup, error=rms)
+                wall_seconds=run, setup_seconds=setup, error=raw, measures=measures)
 
 
 def fmt(x):
@@ -168,12 +200,21 @@ def table(peers_json, compare_dir, out_md):
             c = m["comparison"]
             for p in c["points"]:
                 tr = p["trial"]
-                if p["c0_multiple"] != 1.0 or tr["failure"] is not None or tr["error"] is None:
+                if p["c0_multiple"] != 1.0:
                     continue
-                galsph.append(dict(label=c["labels"][p["variant"]],
-                                   resolution=p["resolution"], **tr))
+                g = dict(label=c["labels"][p["variant"]], dx=p["dx"],
+                         resolution=p["resolution"], **tr)
+                if tr["failure"] is not None or tr["error"] is None:
+                    g["error"] = float("inf")  # a failed run holds no error
+                galsph.append(g)
+        # a run holds an error when it and every finer run of its variant are within it
+        # (as galsph's own cheapest-variant tables count it)
+
+        def holds(g, error):
+            return all(h["error"] <= error for h in galsph
+                       if h["label"] == g["label"] and h["dx"] <= g["dx"])
         for p in [q for q in peers if q["case"] == case]:
-            ok = [g for g in galsph if g["error"] <= p["error"]]
+            ok = [g for g in galsph if holds(g, p["error"])]
             best = min(ok, key=lambda g: g["wall_seconds"]) if ok else None
             cells = [p["code"], case, p["label"], str(p["particles"]), str(p["steps"]),
                      fmt(p["wall_seconds"]),
@@ -185,7 +226,7 @@ def table(peers_json, compare_dir, out_md):
                      fmt(best["wall_seconds"] / p["wall_seconds"]) if best else "—"]
             lines.append("| " + " | ".join(cells) + " |")
         for g in sorted(galsph, key=lambda g: (g["label"], g["wall_seconds"])):
-            if not g["label"].startswith(("MLS W_V · cubic spline", "symmetric SPH")):
+            if math.isinf(g["error"]) or not g["label"].startswith(("MLS W_V · cubic spline", "symmetric SPH")):
                 continue
             cells = ["galsph", case, f"{g['label']}, resolution {g['resolution']}",
                      str(g["particles"]), str(g["steps"]), fmt(g["wall_seconds"]),

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # galsph and PySPH side by side, in one invocation on this machine:
-#   benchmarks/peers/pysph/run.sh            (from the repository root or anywhere)
+#   benchmarks/peers/pysph/run.sh [CASE...]   (from the repository root or anywhere)
+# CASE is elliptical_drop or dam_break (default: both); a case not named keeps its points in
+# reports/performance/peers.json from the run before.
 # 1. creates benchmarks/peers/pysph/.venv with PySPH 1.0b2 (setup.sh; compiles for minutes once);
 # 2. runs PySPH's elliptical_drop example at nx = 20, 40, 80 and a Martin & Moyce dam break
 #    (dam_break_mm.py, galsph's column and tank) at a/dx = 20 and 40, one thread on core 0;
@@ -23,7 +25,16 @@ export OMP_NUM_THREADS=1
 version="$("$py" -c 'import pysph; print(pysph.__version__)')"
 points="$work/points.jsonl"
 : > "$points"
+cases="${*:-elliptical_drop dam_break}"
+for case in $cases; do
+    case "$case" in
+        elliptical_drop | dam_break) ;;
+        *) echo "run.sh: unknown case '$case' (elliptical_drop, dam_break)" >&2; exit 2 ;;
+    esac
+done
+wants() { [[ " $cases " == *" $1 "* ]]; }
 for nx in 20 40 80; do
+    wants elliptical_drop || break
     echo "pysph: elliptical_drop --nx $nx"
     $pin "$py" -m pysph.examples.elliptical_drop --nx "$nx" -d "$work/ed_$nx" \
         --pfreq 100000000 > "$work/ed_$nx.out" 2>&1
@@ -32,6 +43,7 @@ for nx in 20 40 80; do
 done
 a=0.05715
 for n in 20 40; do
+    wants dam_break || break
     dx="$("$py" -c "print($a / $n)")"
     echo "pysph: dam_break_mm.py --dx $dx (a/dx = $n)"
     $pin "$py" "$here/dam_break_mm.py" --dx "$dx" -d "$work/db_$n" \
@@ -40,21 +52,28 @@ for n in 20 40; do
         "$py" -c "import json,sys; p=json.load(sys.stdin); p.update(code='PySPH $version', case='dam_break', label='WCSPH (dam_break_mm.py), a/dx = $n'); print(json.dumps(p))" >> "$points"
 done
 "$py" - "$points" reports/performance/peers.json <<PY
-import json, sys, platform, numpy, cython
+import json, os, sys, platform, numpy, cython
 points = [json.loads(l) for l in open(sys.argv[1])]
+rerun = {p["case"] for p in points}
+if os.path.exists(sys.argv[2]):
+    points = [p for p in json.load(open(sys.argv[2])) if p["case"] not in rerun] + points
 env = {"PySPH": "$version", "numpy": numpy.__version__, "Cython": cython.__version__,
        "Python": platform.python_version(), "options": "OMP_NUM_THREADS=1, no --openmp, "
        "taskset -c 0, default schemes of the examples (WCSPH, Gaussian kernel for the drop, "
        "Wendland quintic for the dam break)"}
 for p in points:
-    p["environment"] = env
+    p.setdefault("environment", env)
 json.dump(points, open(sys.argv[2], "w"), indent=2)
 PY
 echo "galsph: building"
 cargo build --release --quiet
-$pin target/release/galsph --threads 1 compare elliptical_drop
+if wants elliptical_drop; then
+    $pin target/release/galsph --threads 1 compare elliptical_drop
+fi
 # the dam break's nine default variants at a/dx = 40 and 4c0 on one thread would take an hour:
 # the classic-SPH baseline and the default variant
-$pin target/release/galsph --threads 1 compare dam_break --approx mls_linear,symmetric_sph
+if wants dam_break; then
+    $pin target/release/galsph --threads 1 compare dam_break --approx mls_linear,symmetric_sph
+fi
 "$py" "$here/measure.py" table reports/performance/peers.json reports/compare reports/performance/peers.md
 echo "wrote reports/performance/peers.json, reports/performance/peers.md and reports/compare/"

@@ -13,7 +13,7 @@ pub mod analysis;
 pub mod plan;
 pub mod write;
 
-use crate::studies::stability::trial::{run_trial, CaseKind, Knobs, Trial};
+use crate::studies::stability::trial::{run_trial, Knobs, Trial};
 use crate::studies::Progress;
 use analysis::{observed_order, pareto_front, ModelError, Order, Point};
 use plan::Plan;
@@ -35,12 +35,16 @@ pub struct PeerPoint {
     pub end_time: f64,
     /// Wall time (s) of the run, without the code's setup (compilation).
     pub wall_seconds: f64,
-    /// The same error measure as galsph's for the case.
+    /// The same error measure as galsph's for the case (its default measure).
     pub error: f64,
+    /// Every measure by name, as galsph's [`Trial::measures`].
+    #[serde(default)]
+    pub measures: std::collections::BTreeMap<String, f64>,
 }
 
-/// The peers' points of `case` in `file` (none when the file does not exist).
-pub fn load_peers(file: &Path, case: CaseKind) -> Result<Vec<PeerPoint>, String> {
+/// The peers' points of the plan's case in `file` (none when the file does not exist), their
+/// error in the plan's measure (left out where a point lacks it).
+pub fn load_peers(file: &Path, plan: &Plan) -> Result<Vec<PeerPoint>, String> {
     let text = match std::fs::read_to_string(file) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -48,9 +52,16 @@ pub fn load_peers(file: &Path, case: CaseKind) -> Result<Vec<PeerPoint>, String>
     };
     let all: Vec<PeerPoint> =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+    let measure = plan.error_measure().0;
     Ok(all
         .into_iter()
-        .filter(|p| plan::case_named(&p.case) == Ok(case))
+        .filter(|p| plan::case_named(&p.case) == Ok(plan.case))
+        .filter_map(|mut p| {
+            if plan.measure.is_some() {
+                p.error = *p.measures.get(measure)?;
+            }
+            Some(p)
+        })
         .collect())
 }
 
@@ -82,7 +93,12 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
                 cfl: plan.cfl,
                 ..variant.knobs()
             };
-            let trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
+            let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
+            // the plan's measure is the error of the comparison (every measure stays recorded)
+            let name = plan.error_measure().0;
+            if let Some(m) = trial.measures.iter().find(|m| m.0 == name) {
+                trial.error = m.1;
+            }
             progress(&format!(
                 "{label}, {}, c₀ × {multiple}: {} ({:.1} s)",
                 plan.resolution_label(resolution),
@@ -200,10 +216,26 @@ impl Comparison {
             .collect()
     }
 
-    /// Index into `points` of the cheapest run of the resolution series with error ≤ target.
+    /// Whether point `i` holds `target`: its error and that of every finer run of its variant
+    /// are at most `target` (a failed finer run does not hold it). A run that is under the
+    /// target by chance, with its variant's finer runs above it (an error that changes sign,
+    /// or grows with resolution), does not reach the target.
+    pub fn holds(&self, i: usize, target: f64) -> bool {
+        let p = &self.points[i];
+        self.series(p.variant)
+            .iter()
+            .filter(|q| q.dx <= p.dx)
+            .all(|q| q.cost_and_error().is_some_and(|(_, e)| e <= target))
+    }
+
+    /// Index into `points` of the cheapest run of the resolution series that holds `target`
+    /// ([`Comparison::holds`]).
     pub fn cheapest(&self, target: f64) -> Option<usize> {
         let costs = self.series_costs();
-        let pairs: Vec<Option<(f64, f64)>> = costs.iter().map(|c| c.1).collect();
+        let pairs: Vec<Option<(f64, f64)>> = costs
+            .iter()
+            .map(|&(i, c)| c.filter(|_| self.holds(i, target)))
+            .collect();
         analysis::cheapest(&pairs, target).map(|k| costs[k].0)
     }
 

@@ -250,6 +250,8 @@ pub struct Plan {
     pub c0_variants: Option<usize>,
     /// Simulated time of every run (s).
     pub end_time: f64,
+    /// The error measure ([`CaseKind::measures`]; the case's first when None).
+    pub measure: Option<&'static str>,
     /// Courant number of every run (the scene's default, 0.2, when None): the stability map's
     /// largest stable one is part of a variant's cost.
     pub cfl: Option<f64>,
@@ -331,6 +333,7 @@ impl Plan {
             },
             c0_variants: (level == Level::Quick).then_some(2),
             end_time,
+            measure: None,
             cfl: None,
             targets,
         }
@@ -342,6 +345,31 @@ impl Plan {
             .c0_variants
             .map_or(self.variants.len(), |n| n.min(self.variants.len()));
         self.variants.len() * self.resolutions.len() + with_c0 * self.c0_multiples.len()
+    }
+
+    /// The measure called `name`, or why there is none.
+    pub fn set_measure(&mut self, name: &str) -> Result<(), String> {
+        let known = self.case.measures();
+        match known.iter().find(|m| m.0 == name) {
+            Some(m) => {
+                self.measure = Some(m.0);
+                Ok(())
+            }
+            None => Err(format!(
+                "--measure: the {} has no measure '{name}' (known: {})",
+                self.case.name(),
+                known.iter().map(|m| m.0).collect::<Vec<_>>().join(", ")
+            )),
+        }
+    }
+
+    /// (name, description) of the plan's error measure.
+    pub fn error_measure(&self) -> (&'static str, &'static str) {
+        let known = self.case.measures();
+        *known
+            .iter()
+            .find(|m| Some(m.0) == self.measure)
+            .unwrap_or(&known[0])
     }
 
     /// The particle spacing (m) at `resolution`.

@@ -9,11 +9,6 @@ use crate::report::{
 use crate::studies::stability::trial::CaseKind;
 use std::path::{Path, PathBuf};
 
-/// The error measure of a case, for table headers and axes.
-pub fn error_name(case: CaseKind) -> &'static str {
-    case.error_name()
-}
-
 /// What a case's error measure does and does not say.
 pub fn error_note(case: CaseKind) -> &'static str {
     match case {
@@ -27,10 +22,13 @@ pub fn error_note(case: CaseKind) -> &'static str {
              damp)."
         }
         CaseKind::DamBreak => {
-            "The reference is an experiment: the raw deviation holds the experiment's own \
+            "The reference is an experiment: the raw front deviation holds the experiment's own \
              delayed start (the dam-break study finds the front best matched with a time shift \
              of its own), so it need not fall as dx does; a coarse run whose numerical \
-             dissipation slows the front can lie closer to the experiment than a fine one."
+             dissipation slows the front can lie closer to the experiment than a fine one. \
+             `--measure front_shifted` (after the best time shift) and `--measure height` (the \
+             residual column height) are the other measures; every run's three are in \
+             metrics.json."
         }
     }
 }
@@ -119,7 +117,8 @@ pub fn orders_table(c: &Comparison) -> String {
     t.to_markdown()
 }
 
-/// For each error target, the cheapest run that reaches it.
+/// For each error target, the cheapest run that holds it (it and its variant's finer runs
+/// are within it).
 pub fn cheapest_table(c: &Comparison) -> String {
     let mut t = Table::new(["error target", "cheapest variant", "resolution", "wall (s)"]);
     for &target in &c.plan.targets {
@@ -266,7 +265,7 @@ pub fn work_precision_plot(c: &Comparison, stem: &str) -> Plot {
     Plot::WorkPrecision(WorkPrecisionPlot {
         stem: stem.into(),
         title: format!("{}: error against wall time", c.plan.case.name()),
-        y_label: error_name(c.plan.case).into(),
+        y_label: c.plan.error_measure().1.into(),
         lines,
         front: c
             .front()
@@ -300,7 +299,7 @@ pub fn convergence_plot(c: &Comparison, stem: &str) -> Plot {
         stem: stem.into(),
         title: format!("{}: error against resolution", c.plan.case.name()),
         x_label: "dx (m)".into(),
-        y_label: error_name(c.plan.case).into(),
+        y_label: c.plan.error_measure().1.into(),
         series,
     })
 }
@@ -314,7 +313,7 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
          correction, and a bounded kinetic energy), one run at a time on {} thread(s); wall \
          times include building the scene and are of one run each on a shared machine \
          (expect ±20 %).\n\n",
-        error_name(c.plan.case),
+        c.plan.error_measure().1,
         fmt_num(c.plan.end_time),
         c.plan
             .cfl
@@ -326,7 +325,12 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
     );
     md += error_note(c.plan.case);
     md += "\n\n";
-    md += &format!("{heading} Cheapest variant per error target\n\n");
+    md += &format!(
+        "{heading} Cheapest variant per error target\n\n\
+         The cheapest run whose error, and that of every finer run of its variant, is within \
+         the target (a run under it by chance, with its variant's finer runs above it, does not \
+         count).\n\n"
+    );
     md += &cheapest_table(c);
     md += &format!("\n{heading} Observed order of every variant\n\n");
     md += &orders_table(c);

@@ -73,7 +73,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             let mut c = run(plan, progress);
             // the peers' points, when benchmarks/peers/ has written them (relative to where
             // `galsph report` runs, the repository root)
-            c.peers = load_peers(Path::new(PEERS), plan.case).unwrap_or_default();
+            c.peers = load_peers(Path::new(PEERS), plan).unwrap_or_default();
             c
         })
         .collect();

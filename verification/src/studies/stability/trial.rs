@@ -13,7 +13,7 @@
 //!
 //! The run stops at the first of these, so a failing trial costs only the steps up to it.
 
-use crate::cases::dam_break::{deviation, experiment, front, DamBreakCase};
+use crate::cases::dam_break::{best_shift, deviation, experiment, front, height, DamBreakCase};
 use crate::cases::elliptical_drop::{self, DropCase};
 use crate::cases::hydrostatic::{self, ColumnCase};
 use crate::cases::{h_over_dx, Stabilisers};
@@ -66,13 +66,43 @@ impl CaseKind {
         self != CaseKind::EllipticalDrop
     }
 
-    /// What the case's error measures.
-    pub fn error_name(self) -> &'static str {
+    /// The names of the case's error measures, the first the default ([`Trial::measures`]),
+    /// with what each measures.
+    pub fn measures(self) -> &'static [(&'static str, &'static str)] {
         match self {
-            CaseKind::EllipticalDrop => "relative error of b (second moments) at the end",
-            CaseKind::HydrostaticColumn => "L2 pressure error over ρ₀gH at the end",
-            CaseKind::DamBreak => "RMS relative deviation of the front from experiment, T ≤ 2.5",
+            CaseKind::EllipticalDrop => &[
+                (
+                    "b_moments",
+                    "relative error of b (second moments) at the end",
+                ),
+                (
+                    "b_extreme",
+                    "relative error of b (extreme particle) at the end",
+                ),
+            ],
+            CaseKind::HydrostaticColumn => {
+                &[("l2_pressure", "L2 pressure error over ρ₀gH at the end")]
+            }
+            CaseKind::DamBreak => &[
+                (
+                    "front",
+                    "RMS relative deviation of the front from experiment, T ≤ 2.5",
+                ),
+                (
+                    "front_shifted",
+                    "RMS front deviation after the best time shift (|ΔT| ≤ 1), T ≤ 2.5",
+                ),
+                (
+                    "height",
+                    "RMS relative deviation of the residual height from experiment, τ ≤ 2.4",
+                ),
+            ],
         }
+    }
+
+    /// What the case's default error measures.
+    pub fn error_name(self) -> &'static str {
+        self.measures()[0].1
     }
 }
 
@@ -159,8 +189,11 @@ pub struct Knobs {
 pub struct Trial {
     /// None when the run completed; otherwise "refused: …" or why it stopped, one line.
     pub failure: Option<String>,
-    /// The case's error (NaN unless the run completed).
+    /// The case's error (NaN unless the run completed): the first of `measures`.
     pub error: f64,
+    /// Every error measure of the case by name ([`CaseKind::measures`]; empty unless the run
+    /// completed).
+    pub measures: Vec<(String, f64)>,
     /// Fluid particles at the end (0 when refused).
     pub particles: usize,
     pub steps: u64,
@@ -314,7 +347,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let datum = x0.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let (_, e0) = energies(&sim, datum);
     let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
-    let mut front_series = Vec::new();
+    let (mut front_series, mut height_series) = (Vec::new(), Vec::new());
     let mut collapse = CollapseJudge::default();
     let sched = Schedule {
         end_time: setting.end_time,
@@ -329,6 +362,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
         |s| {
             if let Some(case) = &dam {
                 front_series.push((case.front_time(s.time), front(case, s)));
+                height_series.push((case.height_time(s.time), height(case, s)));
             }
             let (kinetic, _) = energies(s, datum);
             if kinetic > 2.0 * e0 {
@@ -354,30 +388,39 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
         RunError::Step { error, .. } => error.to_string(),
         RunError::Output(msg) => msg,
     });
-    let error = if failure.is_some() {
-        f64::NAN
+    let measures = if failure.is_some() {
+        Vec::new()
     } else {
         match setting.case {
             CaseKind::EllipticalDrop => {
-                elliptical_drop::measure(&drop_case(setting, variant), &x0, &sim).rel_err_b_moments
+                let m = elliptical_drop::measure(&drop_case(setting, variant), &x0, &sim);
+                vec![
+                    ("b_moments", m.rel_err_b_moments),
+                    ("b_extreme", m.rel_err_b_extreme),
+                ]
             }
             CaseKind::HydrostaticColumn => {
-                hydrostatic::measure(&column_case(setting, variant), &sim, top0).l2_pressure
+                let m = hydrostatic::measure(&column_case(setting, variant), &sim, top0);
+                vec![("l2_pressure", m.l2_pressure)]
             }
             CaseKind::DamBreak => {
-                deviation(
-                    &front_series,
-                    &experiment("front"),
-                    crate::studies::dam_break::FRONT_T_MAX,
-                    0.0,
-                )
-                .0
+                use crate::studies::dam_break::{FRONT_T_MAX, HEIGHT_T_MAX, SHIFT_SEARCH};
+                let front_exp = experiment("front");
+                let raw = deviation(&front_series, &front_exp, FRONT_T_MAX, 0.0).0;
+                let shifted = best_shift(&front_series, &front_exp, FRONT_T_MAX, SHIFT_SEARCH).1;
+                let h = deviation(&height_series, &experiment("height"), HEIGHT_T_MAX, 0.0).0;
+                vec![("front", raw), ("front_shifted", shifted), ("height", h)]
             }
         }
     };
+    let error = measures.first().map_or(f64::NAN, |m| m.1);
     Trial {
         failure,
         error,
+        measures: measures
+            .into_iter()
+            .map(|(name, value)| (name.to_string(), value))
+            .collect(),
         particles: sim.n_fluid,
         steps: sim.steps,
         end_time: sim.time,
