@@ -4,7 +4,8 @@
 //! pass, the runs' errors converge on the drop, the Pareto front is a front).
 
 use galsph_verify::report::{failing_gates, verdicts, Level};
-use galsph_verify::studies::variants::{gates, run_all, Config};
+use galsph_verify::studies::variants::{Config, Variants};
+use galsph_verify::studies::Study;
 use std::process::Command;
 
 fn galsph() -> Command {
@@ -108,8 +109,8 @@ fn a_comparison_writes_its_table_plots_and_metrics_with_refusals_as_rows() {
 #[test]
 fn the_variants_study_runs_every_case_and_its_front_is_a_front() {
     let cfg = Config::for_level(Level::Quick);
-    let runs = run_all(&cfg, &|_| {});
-    let g = gates(&cfg, &runs);
+    let runs = Variants::run_all(&cfg, &|_| {});
+    let g = Variants::gates(&cfg, &runs);
     for gate in &g {
         assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
     }

@@ -65,43 +65,11 @@ pub struct Runs {
     pub comparisons: Vec<Comparison>,
 }
 
-pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
-    let comparisons = cfg
-        .plans
-        .iter()
-        .map(|plan| {
-            let mut c = run(plan, progress);
-            // the peers' points, when benchmarks/peers/ has written them (relative to where
-            // `galsph report` runs, the repository root)
-            c.peers = load_peers(Path::new(PEERS), plan).unwrap_or_default();
-            c
-        })
-        .collect();
-    Runs { comparisons }
-}
-
 /// Variants of `c` that completed every resolution.
 pub fn complete_variants(c: &Comparison) -> usize {
     (0..c.labels.len())
         .filter(|&v| c.series(v).iter().all(|p| p.completed()))
         .count()
-}
-
-pub fn gates(_cfg: &Config, runs: &Runs) -> Vec<Gate> {
-    runs.comparisons
-        .iter()
-        .map(|c| {
-            Gate::at_least(
-                format!(
-                    "{}: variants completing all {} resolutions",
-                    c.plan.case.name(),
-                    c.plan.resolutions.len()
-                ),
-                complete_variants(c) as f64,
-                MIN_VARIANTS.min(c.labels.len()) as f64,
-            )
-        })
-        .collect()
 }
 
 /// The one-page summary: the cheapest variant per case and target, the observed orders.
@@ -164,28 +132,6 @@ fn summary(runs: &Runs) -> String {
     md
 }
 
-pub fn body(_cfg: &Config, runs: &Runs) -> String {
-    let mut md = summary(runs);
-    for c in &runs.comparisons {
-        md += &format!("\n## {}\n\n", c.plan.case.name());
-        md += &sections(c, "###");
-    }
-    md
-}
-
-pub fn plots(_cfg: &Config, runs: &Runs) -> Vec<Plot> {
-    runs.comparisons
-        .iter()
-        .flat_map(|c| {
-            let stem = c.plan.case.stem();
-            [
-                work_precision_plot(c, &format!("{stem}_work_precision")),
-                convergence_plot(c, &format!("{stem}_convergence")),
-            ]
-        })
-        .collect()
-}
-
 pub struct Variants;
 
 impl Study for Variants {
@@ -210,18 +156,56 @@ impl Study for Variants {
     }
 
     fn run_all(cfg: &Config, progress: Progress) -> Runs {
-        run_all(cfg, progress)
+        let comparisons = cfg
+            .plans
+            .iter()
+            .map(|plan| {
+                let mut c = run(plan, progress);
+                // the peers' points, when benchmarks/peers/ has written them (relative to where
+                // `galsph report` runs, the repository root)
+                c.peers = load_peers(Path::new(PEERS), plan).unwrap_or_default();
+                c
+            })
+            .collect();
+        Runs { comparisons }
     }
 
-    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
-        gates(cfg, runs)
+    fn gates(_cfg: &Config, runs: &Runs) -> Vec<Gate> {
+        runs.comparisons
+            .iter()
+            .map(|c| {
+                Gate::at_least(
+                    format!(
+                        "{}: variants completing all {} resolutions",
+                        c.plan.case.name(),
+                        c.plan.resolutions.len()
+                    ),
+                    complete_variants(c) as f64,
+                    MIN_VARIANTS.min(c.labels.len()) as f64,
+                )
+            })
+            .collect()
     }
 
-    fn body(cfg: &Config, runs: &Runs) -> String {
-        body(cfg, runs)
+    fn body(_cfg: &Config, runs: &Runs) -> String {
+        let mut md = summary(runs);
+        for c in &runs.comparisons {
+            md += &format!("\n## {}\n\n", c.plan.case.name());
+            md += &sections(c, "###");
+        }
+        md
     }
 
-    fn plots(cfg: &Config, runs: &Runs) -> Vec<Plot> {
-        plots(cfg, runs)
+    fn plots(_cfg: &Config, runs: &Runs) -> Vec<Plot> {
+        runs.comparisons
+            .iter()
+            .flat_map(|c| {
+                let stem = c.plan.case.stem();
+                [
+                    work_precision_plot(c, &format!("{stem}_work_precision")),
+                    convergence_plot(c, &format!("{stem}_convergence")),
+                ]
+            })
+            .collect()
     }
 }
