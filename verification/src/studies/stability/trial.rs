@@ -189,7 +189,8 @@ pub struct Knobs {
 pub struct Trial {
     /// None when the run completed; otherwise "refused: …" or why it stopped, one line.
     pub failure: Option<String>,
-    /// The case's error (NaN unless the run completed): the first of `measures`.
+    /// The case's error (NaN unless the run completed): the first of `measures`, or the one a
+    /// comparison chose ([`crate::compare::plan::Plan::measure`]).
     pub error: f64,
     /// Every error measure of the case by name ([`CaseKind::measures`]; empty unless the run
     /// completed).
