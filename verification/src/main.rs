@@ -30,13 +30,7 @@ fn compare(
         Ok(k) => k,
         Err(e) => return fail(e),
     };
-    let level = if full {
-        Level::Full
-    } else if quick {
-        Level::Quick
-    } else {
-        Level::Default
-    };
+    let level = Level::from_flags(quick, full);
     let variants = if axes.is_empty() {
         default_variants(kind, full)
     } else {
@@ -175,13 +169,7 @@ fn main() -> ExitCode {
             out,
             strict,
         } => {
-            let level = if full {
-                Level::Full
-            } else if quick {
-                Level::Quick
-            } else {
-                Level::Default
-            };
+            let level = Level::from_flags(quick, full);
             let mut chosen = Vec::new();
             for name in &studies {
                 match find(name) {

@@ -82,6 +82,19 @@ pub enum Level {
     Full,
 }
 
+impl Level {
+    /// The level of the command line's `--quick` and `--full` flags (`--full` wins).
+    pub fn from_flags(quick: bool, full: bool) -> Self {
+        if full {
+            Level::Full
+        } else if quick {
+            Level::Quick
+        } else {
+            Level::Default
+        }
+    }
+}
+
 /// Everything one study produced, ready to be written.
 #[derive(Clone, Debug)]
 pub struct StudyReport {
