@@ -19,10 +19,12 @@
 //! λ_i = min(M₀₀ / M₀₀ᵉ, λ_min(C) / Cᵉ), is 1 in the bulk and drops where the support is cut.
 //! Below [`SURFACE`] only the tangential part (I − n nᵀ) δr_i is kept, with the particle's own
 //! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; so it is for a particle with such a surface
-//! particle at a lattice spacing or closer (Sun et al.'s surface region), and in part for one
-//! further away, by the weight W_ij/W(dx) of the nearest one (the part taken off ramps from 1 at
+//! particle within [`SURFACE_REGION`] of the kernel's radius, at most [`SURFACE_REGION_DEPTH`]
+//! lattice spacings (Sun et al.'s surface region, the support of a surface particle), and in
+//! part for one further away, by the taper W_ij / W(r_full) of the nearest one (the part taken off ramps from 1 at
 //! λ = [`SURFACE`] to 0 at [`SURFACE_END`], so the shift is continuous in the positions); below
-//! [`ISOLATED`] (a splash, a filament) the particle is not shifted. The thresholds are choices, calibrated on a lattice under a flat surface with the
+//! [`ISOLATED`] (a splash, a filament) the particle is not shifted. Where the offset |x̄ − x_i| is
+//! under [`NORMAL_OFFSET`] dx its direction is noise, and the part taken off falls with it. The thresholds are choices, calibrated on a lattice under a flat surface with the
 //! cubic spline and h = 1.3 dx, where λ = 0.35, 0.93 and 1 in the first three rows (tested: the
 //! first row is treated as surface, the second is not; a threshold between 0.93 and 1 would
 //! also flag bulk particles that a close neighbour has moved, and keep them from being pushed
@@ -49,6 +51,22 @@ pub const SURFACE: f64 = 0.75;
 pub const SURFACE_END: f64 = 0.85;
 /// λ below which a particle is not shifted at all.
 pub const ISOLATED: f64 = 0.15;
+/// The part of the kernel's support around a surface particle (a fraction of its radius, at
+/// most [`SURFACE_REGION_DEPTH`] dx) in which a neighbour's normal shift is taken off in full,
+/// as in Sun et al.'s surface region; beyond it the part taken off falls with the kernel,
+/// W_ij / W(r_full), to zero at the support's edge, so that the shift stays continuous in the
+/// positions.
+pub const SURFACE_REGION: f64 = 0.75;
+/// The full part of the surface region is at most this many lattice spacings deep (the surface
+/// row and the two under it), so that a wide support (h = 2 dx, quadratic MLS) does not hold a
+/// thick layer to tangential shifts.
+pub const SURFACE_REGION_DEPTH: f64 = 2.0;
+/// The centroid offset |x̄ − x_i| (in units of dx) below which the part of the normal shift taken
+/// off falls in proportion: the offset is 0.32 dx in the surface row of a lattice under a flat
+/// surface (cubic spline, h = 1.3 dx), 0.019 dx in the second and zero below, and the
+/// direction of a smaller one is set by the neighbours' disorder or by round-off more than by a
+/// surface.
+pub const NORMAL_OFFSET: f64 = 0.01;
 /// The largest shift in one step, in units of dx.
 pub const MAX_SHIFT: f64 = 0.05;
 
@@ -136,9 +154,10 @@ fn surface_weight(lambda: f64) -> f64 {
     ((SURFACE_END - lambda) / (SURFACE_END - SURFACE)).clamp(0.0, 1.0)
 }
 
-/// A particle's raw shift, surface indicator λ and outward normal, the first of the shift's two
+/// A particle's raw shift, surface indicator λ, outward normal and centroid offset |x̄ − x_i|
+/// (m), the first of the shift's two
 /// passes.
-pub type ShiftRow = (V2, f64, V2);
+pub type ShiftRow = (V2, f64, V2, f64);
 
 /// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): two
 /// parallel loops over particles, each writing only its own entry (deterministic for any thread
@@ -155,6 +174,9 @@ pub fn shift_displacements<K: Kernel>(
     let kernel = ScaledKernel::<K, 2>::new(h);
     let reference = LatticeMoments::of::<K>(h, dx);
     let w_dx = kernel.value(&V2::new(dx, 0.0));
+    // the kernel at the edge of the surface region's full part, where the taper reaches 1
+    let full_region = (SURFACE_REGION * kernel.radius()).min(SURFACE_REGION_DEPTH * dx);
+    let w_region = kernel.value(&V2::new(full_region, 0.0));
     let max_shift = MAX_SHIFT * dx;
     let ShiftNodes {
         positions: pos,
@@ -187,7 +209,8 @@ pub fn shift_displacements<K: Kernel>(
                     g += r * s * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
                 }
                 let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
-                (-g * scale, lambda, n)
+                let offset = if s0 > 0.0 { s1.norm() / s0 } else { 0.0 };
+                (-g * scale, lambda, n, offset)
             })
         })
         .collect_into_vec(rows);
@@ -199,9 +222,9 @@ pub fn shift_displacements<K: Kernel>(
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .map(|(i, out)| {
-            let (mut d, lambda, n) = rows[i];
-            // how much of the normal part goes: all of it at the surface, and next to it as
-            // much as the nearest surface particle's weight W_ij/W(dx) says (continuous in the
+            let (mut d, lambda, n, offset) = rows[i];
+            // how much of the normal part goes: all of it at the surface and within the full
+            // part of a surface particle's region, less towards its edge (continuous in the
             // positions, so that a round-off change of a neighbour's λ changes the shift only
             // by round-off)
             let mut normal_part = surface_weight(lambda);
@@ -215,10 +238,14 @@ pub fn shift_displacements<K: Kernel>(
                     0.0
                 };
                 if weight > 0.0 {
-                    let w = kernel.value(&(pos[i] - pos[j])) / w_dx;
-                    normal_part = normal_part.max(weight * w.min(1.0));
+                    let taper = kernel.value(&(pos[i] - pos[j])) / w_region;
+                    normal_part = normal_part.max(weight * taper.min(1.0));
                 }
             }
+            // the normal is the direction of the particle's centroid offset, which the cut
+            // support sets; where the offset is too small to say (the support is whole), so
+            // is the part taken off, which keeps the noise of that direction out of the shift
+            normal_part *= (offset / (NORMAL_OFFSET * dx)).min(1.0);
             let mut counts = ShiftCounts::default();
             if lambda < ISOLATED {
                 d = V2::zeros();
@@ -362,6 +389,33 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A particle pushed down towards the row below is pushed back up in the bulk, but not in
+    /// the surface region under a flat free surface, where it moves only along the surface
+    /// (here not at all, by the mirror symmetry about its column): Sun et al.'s surface region,
+    /// its normal taken from the surface particles' (vertical) and not from the particle's own
+    /// nearly balanced centroid offset.
+    #[test]
+    fn the_surface_region_shifts_only_tangentially() {
+        let n = 12;
+        let col = n / 2;
+        let pushed = |row: usize| {
+            let mut pos = lattice(n);
+            pos[row * n + col].y -= 0.2 * DX;
+            let (d, _) = shifts(&pos, 1e-3 * DX * DX);
+            d[row * n + col]
+        };
+        let bulk = pushed(n / 2);
+        assert!(bulk.y > 0.0, "{bulk:?}");
+        // the second row, a lattice spacing (here 1.2) under the surface row, is well within
+        // the region's full part
+        assert!(1.2 * DX < SURFACE_REGION * ScaledKernel::<CubicSpline, 2>::new(H).radius());
+        let region = pushed(n - 2);
+        assert!(
+            region.norm() <= 1e3 * f64::EPSILON * bulk.norm(),
+            "{region:?} against {bulk:?} in the bulk"
+        );
     }
 
     /// Under a flat free surface the second row, whose support is cut but which is not itself a

@@ -98,8 +98,18 @@ impl WorkPrecisionPlot {
                 .label("model error (Ma²) at the finest resolution")
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], grey));
         }
+        // the peers' crosses in strong dark colours of their own, so that they read against
+        // the variants' palette
+        const PEER_COLOURS: [RGBColor; 3] =
+            [RGBColor(0, 0, 0), RGBColor(190, 0, 0), RGBColor(0, 70, 170)];
+        let mut peers = 0;
         for (i, line) in self.lines.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
+            let color = if line.peer {
+                peers += 1;
+                PEER_COLOURS[(peers - 1) % PEER_COLOURS.len()].to_rgba()
+            } else {
+                Palette99::pick(i).to_rgba()
+            };
             let pts: Vec<(f64, f64)> = line
                 .points
                 .iter()
