@@ -54,6 +54,10 @@ pub mod defaults {
     pub fn walls() -> WallTreatment {
         WALLS
     }
+    /// `method.shifting_region`: one lattice spacing ([`crate::physics::shifting`]).
+    pub fn shifting_region() -> f64 {
+        1.0
+    }
     pub fn h_over_dx() -> f64 {
         H_OVER_DX
     }
@@ -180,6 +184,12 @@ pub struct MethodSection {
     /// regulariser the paper does not use. Default: the scheme's ([`Scheme::shifting`]).
     #[serde(default)]
     pub shifting: Option<f64>,
+    /// How deep under a surface particle the shift keeps only its tangential part in full, in
+    /// lattice spacings (–, ≥ 1; at most ¾ of the kernel's radius is used): 1, the default,
+    /// holds thin sheets along walls best; 2 is Sun et al.'s region and the more accurate for
+    /// a free surface away from walls (see [`crate::physics::shifting`]).
+    #[serde(default = "defaults::shifting_region")]
+    pub shifting_region: f64,
     /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use;
     /// Antuono et al. (2010) use 0.1. Default: the scheme's ([`Scheme::density_diffusion`]).
     #[serde(default)]
@@ -469,6 +479,7 @@ impl MethodSection {
             scheme: Scheme::default(),
             hourglass: None,
             shifting: None,
+            shifting_region: defaults::shifting_region(),
             density_diffusion: None,
             negative_pressure: NegativePressure::default(),
         }
@@ -1156,6 +1167,12 @@ impl Scene {
         if !(m.shifting().is_finite() && m.shifting() >= 0.0) {
             return err("method.shifting", "must be ≥ 0");
         }
+        if !(m.shifting_region.is_finite() && m.shifting_region >= 1.0) {
+            return err(
+                "method.shifting_region",
+                "must be ≥ 1 (lattice spacings under a surface particle)",
+            );
+        }
         positive("method.h_over_dx", m.h_over_dx)?;
         let support = m.h_over_dx * m.kernel.support();
         let need = min_support_dx(m.approximation);
@@ -1447,6 +1464,7 @@ impl Scene {
             artificial_viscosity: self.method.artificial_viscosity,
             hourglass: self.method.hourglass(),
             shifting: self.method.shifting(),
+            shifting_region: self.method.shifting_region,
             density_diffusion: self.method.density_diffusion(),
             negative_pressure: self.method.negative_pressure,
             safeguards: self.safeguards,

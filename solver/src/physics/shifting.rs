@@ -19,8 +19,8 @@
 //! λ_i = min(M₀₀ / M₀₀ᵉ, λ_min(C) / Cᵉ), is 1 in the bulk and drops where the support is cut.
 //! Below [`SURFACE`] only the tangential part (I − n nᵀ) δr_i is kept, with the particle's own
 //! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; so it is for a particle with such a surface
-//! particle within [`SURFACE_REGION`] of the kernel's radius, at most [`SURFACE_REGION_DEPTH`]
-//! lattice spacings (Sun et al.'s surface region, the support of a surface particle), and in
+//! particle within `method.shifting_region` lattice spacings, at most [`SURFACE_REGION`] of the
+//! kernel's radius (Sun et al.'s surface region is the support of a surface particle), and in
 //! part for one further away, by the taper W_ij / W(r_full) of the nearest one (the part taken off ramps from 1 at
 //! λ = [`SURFACE`] to 0 at [`SURFACE_END`], so the shift is continuous in the positions); below
 //! [`ISOLATED`] (a splash, a filament) the particle is not shifted. Where the offset |x̄ − x_i| is
@@ -51,21 +51,18 @@ pub const SURFACE: f64 = 0.75;
 pub const SURFACE_END: f64 = 0.85;
 /// λ below which a particle is not shifted at all.
 pub const ISOLATED: f64 = 0.15;
-/// The part of the kernel's support around a surface particle (a fraction of its radius, at
-/// most [`SURFACE_REGION_DEPTH`] dx) in which a neighbour's normal shift is taken off in full,
-/// as in Sun et al.'s surface region; beyond it the part taken off falls with the kernel,
-/// W_ij / W(r_full), to zero at the support's edge, so that the shift stays continuous in the
-/// positions.
+/// The most of the kernel's support around a surface particle (a fraction of its radius) in
+/// which a neighbour's normal shift is taken off in full, as in Sun et al.'s surface region,
+/// whatever depth the scene asks (`method.shifting_region`); beyond it the part taken off falls
+/// with the kernel, W_ij / W(r_full), to zero at the support's edge, so that the shift stays
+/// continuous in the positions.
 pub const SURFACE_REGION: f64 = 0.75;
-/// The full part of the surface region is at most this many lattice spacings deep (the surface
-/// row and the two under it), so that a wide support (h = 2 dx, quadratic MLS) does not hold a
-/// thick layer to tangential shifts.
-pub const SURFACE_REGION_DEPTH: f64 = 2.0;
 /// The centroid offset |x̄ − x_i| (in units of dx) below which the part of the normal shift taken
-/// off falls in proportion: the offset is 0.32 dx in the surface row of a lattice under a flat
-/// surface (cubic spline, h = 1.3 dx), 0.019 dx in the second and zero below, and the
-/// direction of a smaller one is set by the neighbours' disorder or by round-off more than by a
-/// surface.
+/// off falls in proportion, where the region reaches deeper than one lattice spacing: the
+/// offset is 0.32 dx in the surface row of a lattice under a flat surface (cubic spline,
+/// h = 1.3 dx), 0.019 dx in the second and zero below, and the direction of a smaller one is
+/// set by the neighbours' disorder or by round-off more than by a surface (without this the
+/// two-spacing region broke the neighbour-skin invariance).
 pub const NORMAL_OFFSET: f64 = 0.01;
 /// The largest shift in one step, in units of dx.
 pub const MAX_SHIFT: f64 = 0.05;
@@ -168,6 +165,7 @@ pub fn shift_displacements<K: Kernel>(
     h: f64,
     dx: f64,
     scale: f64,
+    region_depth: f64,
     rows: &mut Vec<ShiftRow>,
     shift: &mut [Shift],
 ) -> ShiftCounts {
@@ -175,8 +173,16 @@ pub fn shift_displacements<K: Kernel>(
     let reference = LatticeMoments::of::<K>(h, dx);
     let w_dx = kernel.value(&V2::new(dx, 0.0));
     // the kernel at the edge of the surface region's full part, where the taper reaches 1
-    let full_region = (SURFACE_REGION * kernel.radius()).min(SURFACE_REGION_DEPTH * dx);
+    let full_region = (SURFACE_REGION * kernel.radius()).min(region_depth * dx);
     let w_region = kernel.value(&V2::new(full_region, 0.0));
+    // the offset's ramp where the region reaches below the second row; a region of one spacing
+    // keeps its part whole (an infinite scale: min(∞·offset, 1) = 1, also for a zero offset,
+    // whose NaN product f64::min passes over), the rule its measurements were made with
+    let offset_scale = if region_depth > 1.0 {
+        1.0 / (NORMAL_OFFSET * dx)
+    } else {
+        f64::INFINITY
+    };
     let max_shift = MAX_SHIFT * dx;
     let ShiftNodes {
         positions: pos,
@@ -245,7 +251,7 @@ pub fn shift_displacements<K: Kernel>(
             // the normal is the direction of the particle's centroid offset, which the cut
             // support sets; where the offset is too small to say (the support is whole), so
             // is the part taken off, which keeps the noise of that direction out of the shift
-            normal_part *= (offset / (NORMAL_OFFSET * dx)).min(1.0);
+            normal_part *= (offset * offset_scale).min(1.0);
             let mut counts = ShiftCounts::default();
             if lambda < ISOLATED {
                 d = V2::zeros();
@@ -287,12 +293,17 @@ mod tests {
             .collect()
     }
 
+    /// The shifts with the default surface region (one lattice spacing).
     fn shifts(pos: &[V2], scale: f64) -> (Vec<V2>, ShiftCounts) {
-        let (out, counts) = shifts_flagged(pos, scale);
+        shifts_in(pos, scale, crate::scene::defaults::shifting_region())
+    }
+
+    fn shifts_in(pos: &[V2], scale: f64, depth: f64) -> (Vec<V2>, ShiftCounts) {
+        let (out, counts) = shifts_flagged(pos, scale, depth);
         (out.iter().map(|s| s.displacement).collect(), counts)
     }
 
-    fn shifts_flagged(pos: &[V2], scale: f64) -> (Vec<Shift>, ShiftCounts) {
+    fn shifts_flagged(pos: &[V2], scale: f64, depth: f64) -> (Vec<Shift>, ShiftCounts) {
         let nbrs = NeighbourList::of_particles(pos, 2.0 * H);
         let vol = vec![DX * DX; pos.len()];
         let nodes = ShiftNodes {
@@ -302,8 +313,15 @@ mod tests {
             n_fluid: pos.len(),
         };
         let mut out = vec![Shift::default(); pos.len()];
-        let counts =
-            shift_displacements::<CubicSpline>(&nodes, H, DX, scale, &mut Vec::new(), &mut out);
+        let counts = shift_displacements::<CubicSpline>(
+            &nodes,
+            H,
+            DX,
+            scale,
+            depth,
+            &mut Vec::new(),
+            &mut out,
+        );
         (out, counts)
     }
 
@@ -391,30 +409,36 @@ mod tests {
         }
     }
 
-    /// A particle pushed down towards the row below is pushed back up in the bulk, but not in
-    /// the surface region under a flat free surface, where it moves only along the surface
-    /// (here not at all, by the mirror symmetry about its column): Sun et al.'s surface region,
-    /// its normal taken from the surface particles' (vertical) and not from the particle's own
-    /// nearly balanced centroid offset.
+    /// A particle pushed down towards the row below is pushed back up in the bulk, but with a
+    /// two-spacing surface region not under a flat free surface, where it moves only along the
+    /// surface (here not at all, by the mirror symmetry about its column): Sun et al.'s surface
+    /// region. The default one-spacing region keeps part of its push (its taper is below 1
+    /// 1.2 dx from the surface particle above).
     #[test]
     fn the_surface_region_shifts_only_tangentially() {
         let n = 12;
         let col = n / 2;
-        let pushed = |row: usize| {
+        let pushed = |row: usize, depth: f64| {
             let mut pos = lattice(n);
             pos[row * n + col].y -= 0.2 * DX;
-            let (d, _) = shifts(&pos, 1e-3 * DX * DX);
+            let (d, _) = shifts_in(&pos, 1e-3 * DX * DX, depth);
             d[row * n + col]
         };
-        let bulk = pushed(n / 2);
+        let bulk = pushed(n / 2, 2.0);
         assert!(bulk.y > 0.0, "{bulk:?}");
-        // the second row, a lattice spacing (here 1.2) under the surface row, is well within
-        // the region's full part
+        assert_eq!(bulk, pushed(n / 2, 1.0), "the bulk is not in either region");
+        // the second row, 1.2 lattice spacings under the surface row, is well within the
+        // two-spacing region's full part
         assert!(1.2 * DX < SURFACE_REGION * ScaledKernel::<CubicSpline, 2>::new(H).radius());
-        let region = pushed(n - 2);
+        let region = pushed(n - 2, 2.0);
         assert!(
             region.norm() <= 1e3 * f64::EPSILON * bulk.norm(),
             "{region:?} against {bulk:?} in the bulk"
+        );
+        let default = pushed(n - 2, 1.0);
+        assert!(
+            default.y > 0.1 * bulk.y,
+            "{default:?} against {bulk:?} in the bulk"
         );
     }
 

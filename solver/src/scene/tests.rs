@@ -107,6 +107,10 @@ fn invalid_scenes_name_the_key() {
             "method.h_over_dx",
         ),
         (
+            TANK.replace("dx = 0.05", "dx = 0.05\nshifting_region = 0.5"),
+            "method.shifting_region",
+        ),
+        (
             TANK.replace("max = [0.5, 0.5]", "max = [1.5, 0.5]"),
             "overlaps wall[0]",
         ),

@@ -128,6 +128,9 @@ pub struct Params {
     /// A of the particle shift δr = −A h U Δt ∇C (–), a regulariser the paper does not use
     /// (0 = off): see [`crate::physics::shifting`].
     pub shifting: f64,
+    /// The depth of the shift's surface region, in lattice spacings
+    /// ([`crate::physics::shifting::SURFACE_REGION`]).
+    pub shifting_region: f64,
     /// Tension kept (the paper's scheme) or clipped to zero.
     pub negative_pressure: NegativePressure,
     /// The safeguards the paper does not have, each switchable ([`safeguards`]).

@@ -77,14 +77,20 @@ fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
 fn the_neighbour_skin_changes_nothing_but_round_off() {
     let (column, impact) = column_and_impact();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
-        for (scene, steps) in [(&column, 100), (&impact, 300)] {
-            let scene = variant(
+        // the default surface region of the shift and Sun et al.'s two spacings
+        for (scene, steps, region) in [
+            (&column, 100, 1.0),
+            (&impact, 300, 1.0),
+            (&impact, 300, 2.0),
+        ] {
+            let mut scene = variant(
                 scene,
                 ApproxKind::MlsLinear,
                 WeightingKind::Volume,
                 walls,
                 1.0e-3,
             );
+            scene.method.shifting_region = region;
             let mut a = scene.build().expect("builds");
             let mut b = scene.build().expect("builds");
             b.set_skin(0.25);
@@ -113,7 +119,7 @@ fn the_neighbour_skin_changes_nothing_but_round_off() {
             let tol = 1e3 * f64::EPSILON * steps as f64;
             assert!(
                 dpos <= tol * dx,
-                "{walls:?}: positions differ by {dpos:e} m"
+                "{walls:?}, region {region}: positions differ by {dpos:e} m"
             );
             assert!(
                 drho <= tol * a.params.material.rho0,

@@ -172,5 +172,14 @@ pub(in crate::simulation) fn shifting<K: Kernel>(
         neighbours: &sim.nbrs,
         n_fluid: sim.n_fluid,
     };
-    shift_displacements::<K>(&nodes, sim.params.h, sim.params.dx, scale, rows, shift)
+    let region = sim.params.shifting_region;
+    shift_displacements::<K>(
+        &nodes,
+        sim.params.h,
+        sim.params.dx,
+        scale,
+        region,
+        rows,
+        shift,
+    )
 }
