@@ -503,6 +503,9 @@ fn variant_line(scene: &Scene) -> String {
     }
     if m.shifting() > 0.0 {
         line += &format!(" / particle shifting A = {}", m.shifting());
+        if m.shifting_region != galsph::scene::defaults::shifting_region() {
+            line += &format!(" (surface region {} dx)", m.shifting_region);
+        }
     }
     if m.density_diffusion() > 0.0 {
         line += &format!(" / density diffusion δ = {}", m.density_diffusion());
