@@ -21,10 +21,12 @@
 //! outward normal n = −(x̄ − x_i)/|x̄ − x_i|; so it is for a particle with such a surface
 //! particle within `method.shifting_region` lattice spacings, at most [`SURFACE_REGION`] of the
 //! kernel's radius (Sun et al.'s surface region is the support of a surface particle), and in
-//! part for one further away, by the taper W_ij / W(r_full) of the nearest one (the part taken off ramps from 1 at
-//! λ = [`SURFACE`] to 0 at [`SURFACE_END`], so the shift is continuous in the positions); below
-//! [`ISOLATED`] (a splash, a filament) the particle is not shifted. Where the offset |x̄ − x_i| is
-//! under [`NORMAL_OFFSET`] dx its direction is noise, and the part taken off falls with it. The thresholds are choices, calibrated on a lattice under a flat surface with the
+//! part for one further away, by the taper W_ij / W(r_full) of the nearest one (the part taken
+//! off ramps from 1 at λ = [`SURFACE`] to 0 at [`SURFACE_END`], so the shift is continuous in
+//! the positions); below [`ISOLATED`] (a splash, a filament) the particle is not shifted. Where
+//! the region reaches deeper than one spacing and the offset |x̄ − x_i| is under
+//! [`NORMAL_OFFSET`] dx, its direction is noise, and the part taken off falls with it. The
+//! thresholds are choices, calibrated on a lattice under a flat surface with the
 //! cubic spline and h = 1.3 dx, where λ = 0.35, 0.93 and 1 in the first three rows (tested: the
 //! first row is treated as surface, the second is not; a threshold between 0.93 and 1 would
 //! also flag bulk particles that a close neighbour has moved, and keep them from being pushed
@@ -152,11 +154,11 @@ fn surface_weight(lambda: f64) -> f64 {
 }
 
 /// A particle's raw shift, surface indicator λ, outward normal and centroid offset |x̄ − x_i|
-/// (m), the first of the shift's two
-/// passes.
+/// (m): the first of the shift's two passes.
 pub type ShiftRow = (V2, f64, V2, f64);
 
-/// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²): two
+/// The shift δr_i of every fluid particle into `shift` (m), with `scale` = A h U Δt (m²) and the
+/// surface region `region_depth` lattice spacings deep (`method.shifting_region`): two
 /// parallel loops over particles, each writing only its own entry (deterministic for any thread
 /// count); `rows` is the work buffer between them, kept by the caller so that a step does not
 /// allocate. Returns what the free-surface treatment and the cap did.
@@ -412,7 +414,7 @@ mod tests {
     /// A particle pushed down towards the row below is pushed back up in the bulk, but with a
     /// two-spacing surface region not under a flat free surface, where it moves only along the
     /// surface (here not at all, by the mirror symmetry about its column): Sun et al.'s surface
-    /// region. The default one-spacing region keeps part of its push (its taper is below 1
+    /// region. The default one-spacing region keeps part of its push (its taper is below 1 at
     /// 1.2 dx from the surface particle above).
     #[test]
     fn the_surface_region_shifts_only_tangentially() {
