@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::walls::WallTreatment;
-use galsph_bench::pool;
+use galsph_bench::{pool, CyclingRun};
 use galsph_verify::cases::dam_break::DamBreakCase;
 use galsph_verify::cases::Stabilisers;
 
@@ -52,18 +52,10 @@ fn stabilisers(c: &mut Criterion) {
                 WallTreatment::Dummy,
             )
         };
-        let mut sim = case.build();
-        p.install(|| sim.step().expect("bench step"));
-        g.throughput(Throughput::Elements(sim.pos.len() as u64));
-        let start = galsph::run::Snapshot::take(&sim);
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                if sim.steps >= start.step + 200 {
-                    start.restore(&mut sim);
-                }
-                p.install(|| sim.step().expect("bench step"))
-            })
-        });
+        let mut run = CyclingRun::new(case.build());
+        run.step(&p);
+        g.throughput(Throughput::Elements(run.sim.pos.len() as u64));
+        g.bench_function(name, |b| b.iter(|| run.step(&p)));
     }
     g.finish();
 }

@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use galsph::approx::ApproxKind;
-use galsph_bench::{bench_sizes, pool, rotating_drop, thread_counts};
+use galsph_bench::{bench_sizes, pool, rotating_drop, thread_counts, CyclingRun};
 
 fn step(c: &mut Criterion) {
     for approx in [
@@ -21,13 +21,14 @@ fn step(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("step/{}", approx.name()));
         g.sample_size(10);
         for n in bench_sizes() {
-            let mut sim = rotating_drop(n, approx);
+            // Galerkin classic SPH is not stable for long (see the solver notes)
+            let mut run = CyclingRun::new(rotating_drop(n, approx));
             for &t in &thread_counts() {
                 let p = pool(t);
                 // warm the neighbour lists and buffers outside the timed loop
-                p.install(|| sim.step().expect("bench step"));
+                run.step(&p);
                 if t == 1 {
-                    let m = sim.memory();
+                    let m = run.sim.memory();
                     eprintln!(
                         "step/{}/{n}: {} nodes, {} pairs; {:.0} B/node, {:.1} B/pair, {:.1} MiB in all",
                         approx.name(),
@@ -38,17 +39,9 @@ fn step(c: &mut Criterion) {
                         m.total() as f64 / (1 << 20) as f64
                     );
                 }
-                g.throughput(Throughput::Elements(sim.pos.len() as u64));
-                // Galerkin classic SPH is not stable for long (see the solver notes): restart
-                // from the initial state every 200 steps (a copy, negligible against a step)
-                let start = galsph::run::Snapshot::take(&sim);
+                g.throughput(Throughput::Elements(run.sim.pos.len() as u64));
                 g.bench_with_input(BenchmarkId::new(format!("{t}t"), n), &n, |b, _| {
-                    b.iter(|| {
-                        if sim.steps >= start.step + 200 {
-                            start.restore(&mut sim);
-                        }
-                        p.install(|| sim.step().expect("bench step"))
-                    })
+                    b.iter(|| run.step(&p))
                 });
             }
         }

@@ -101,3 +101,28 @@ pub fn peak_rss_kib() -> u64 {
         })
         .unwrap_or(0)
 }
+
+/// Steps a benched run whose state is kept from `start` to 200 steps after it: it is put back
+/// to `start` when it gets there (a copy, negligible against a step), so that a scheme that is
+/// not stable for long (Galerkin classic SPH, the paper's scheme in an impact) is timed on
+/// states like its first ones.
+pub struct CyclingRun {
+    pub sim: galsph::simulation::Simulation,
+    start: galsph::run::Snapshot,
+}
+
+impl CyclingRun {
+    /// Takes `sim`'s state as the start.
+    pub fn new(sim: galsph::simulation::Simulation) -> Self {
+        let start = galsph::run::Snapshot::take(&sim);
+        Self { sim, start }
+    }
+
+    /// One step on `pool`.
+    pub fn step(&mut self, pool: &rayon::ThreadPool) {
+        if self.sim.steps >= self.start.step + 200 {
+            self.start.restore(&mut self.sim);
+        }
+        pool.install(|| self.sim.step().expect("bench step"));
+    }
+}

@@ -303,10 +303,11 @@ pub struct FluidRegion {
     /// Initial velocity gradient G (1/s), rows: [[∂vx/∂x, ∂vx/∂y], [∂vy/∂x, ∂vy/∂y]].
     #[serde(default, deserialize_with = "exact::matrix")]
     pub velocity_gradient: [[f64; 2]; 2],
-    /// Height of the free surface (m) for the hydrostatic initial density of eq. 17; default:
-    /// the top of the region. Ignored without gravity.
+    /// Height of the free surface (m) for the hydrostatic initial densities; default: the top
+    /// of the region. Ignored without gravity.
     pub surface_level: Option<f64>,
-    /// "hydrostatic" (eq. 17, the default under gravity) or "reference" (ρ = ρ₀).
+    /// "hydrostatic" (eq. 17, the default under gravity), "equilibrium" (the weakly
+    /// compressible fluid at rest, dp/dz = −ρg; not in the paper) or "reference" (ρ = ρ₀).
     #[serde(default)]
     pub initial_density: Option<InitialDensity>,
     /// Random displacement of the particles from their lattice sites, a fraction of dx in
@@ -333,7 +334,12 @@ pub enum RegionShape {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialDensity {
+    /// Eq. 17: the density whose pressure is ρ₀g × depth (the incompressible profile).
     Hydrostatic,
+    /// The weakly compressible fluid's own equilibrium, dp/dz = −ρg (not in the paper;
+    /// [`crate::physics::Material::equilibrium_density`]).
+    Equilibrium,
+    /// ρ = ρ₀.
     Reference,
 }
 
@@ -1294,10 +1300,10 @@ impl Scene {
                 ((hi.y / dx).ceil() as i64).saturating_add(1),
             );
             let surface = region.surface_level.unwrap_or(hi.y);
-            let hydrostatic = match region.initial_density {
-                Some(InitialDensity::Reference) => false,
-                Some(InitialDensity::Hydrostatic) => true,
-                None => g != V2::zeros(),
+            let profile = match region.initial_density {
+                None if g != V2::zeros() => InitialDensity::Hydrostatic,
+                None => InitialDensity::Reference,
+                Some(d) => d,
             };
             let grad = nalgebra::Matrix2::new(
                 region.velocity_gradient[0][0],
@@ -1338,11 +1344,16 @@ impl Scene {
                             );
                         }
                     }
-                    let rho = if hydrostatic {
-                        // depth along gravity below the surface level, eq. 17
-                        material.hydrostatic_density(g.norm(), (surface - p.y).max(0.0))
-                    } else {
-                        material.rho0
+                    // depth along gravity below the surface level
+                    let depth = (surface - p.y).max(0.0);
+                    let rho = match profile {
+                        InitialDensity::Hydrostatic => {
+                            material.hydrostatic_density(g.norm(), depth) // eq. 17
+                        }
+                        InitialDensity::Equilibrium => {
+                            material.equilibrium_density(g.norm(), depth)
+                        }
+                        InitialDensity::Reference => material.rho0,
                     };
                     fluid.positions.push(p);
                     fluid.velocities.push(v2(region.velocity) + grad * p);

@@ -5,13 +5,17 @@
 //! ```sh
 //! cargo run --release --example column_ke -- HOURGLASS SHIFTING DELTA [END_TIME]
 //! CFL=0.1 APPROX=symmetric_sph KERNEL=wendland_c2 WALLS=particle cargo run --release --example column_ke -- 0.5 4 0.1 10
+//! INIT=equilibrium cargo run --release --example column_ke -- 0.5 4 0.1 10
 //! ```
+//!
+//! `INIT=equilibrium` starts from the weakly compressible equilibrium instead of eq. 17.
 //!
 //! Prints the mean KE/(M g H) over each eighth of the run and the hydrostatic study's gate
 //! figure, the mean over the last quarter over the mean over the third.
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
+use galsph::scene::InitialDensity;
 use galsph::walls::WallTreatment;
 use galsph_verify::cases::hydrostatic::{measure, ColumnCase};
 use galsph_verify::cases::Stabilisers;
@@ -58,7 +62,11 @@ fn main() {
     let mut history = Vec::new();
     let (run, _) = run_case(
         || {
-            let mut sim = case.build();
+            let mut scene = case.scene();
+            if std::env::var("INIT").as_deref() == Ok("equilibrium") {
+                scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
+            }
+            let mut sim = scene.build().expect("the column scene is valid");
             sim.params.cfl = cfl;
             sim
         },

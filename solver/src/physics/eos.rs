@@ -47,6 +47,18 @@ impl Material {
         self.rho0 * (1.0 + self.rho0 * g * depth / self.kappa).powf(1.0 / self.gamma)
     }
 
+    /// The density at depth `depth` (m) below the free surface under gravity `g` (m/s²) of the
+    /// weakly compressible fluid at rest, dp/dz = −ρg with eq. 16 (not in the paper): since
+    /// dp/dρ = γκρ^{γ−1}/ρ₀^γ, integrating ρ^{γ−2} dρ gives
+    /// ρ = ρ₀(1 + (γ − 1) g depth / c₀²)^{1/(γ−1)}, c₀² = γκ/ρ₀. Eq. 17 gives the pressure
+    /// ρ₀g·depth instead, which leaves the weight ρg unbalanced by (ρ − ρ₀)g, a fraction
+    /// ≈ g·depth/c₀² of it.
+    pub fn equilibrium_density(&self, g: f64, depth: f64) -> f64 {
+        let gm1 = self.gamma - 1.0;
+        let c2 = self.gamma * self.kappa / self.rho0;
+        self.rho0 * (1.0 + gm1 * g * depth / c2).powf(1.0 / gm1)
+    }
+
     /// Wave celerity (m/s) at density ρ, eq. 38: c = √(γκ/ρ).
     #[inline]
     pub fn sound_speed(&self, rho: f64) -> f64 {
@@ -146,6 +158,25 @@ mod tests {
         // other exponents go to powf unchanged
         assert_eq!(power(1.01, 7.5), 1.01f64.powf(7.5));
         assert_eq!(power(1.01, -2.0), 1.01f64.powf(-2.0));
+    }
+
+    #[test]
+    fn the_equilibrium_density_balances_the_weight() {
+        // dp/dz = −ρg by central differences, to their O(δ²) truncation
+        let m = water();
+        let g = 9.81;
+        for depth in [0.3, 1.0, 2.0] {
+            let d = 1e-3;
+            let p = |z: f64| m.pressure(m.equilibrium_density(g, z));
+            let dp = (p(depth + d) - p(depth - d)) / (2.0 * d);
+            let weight = m.equilibrium_density(g, depth) * g;
+            assert!((dp / weight - 1.0).abs() < 1e-8, "{dp} vs {weight}");
+            // eq. 17's pressure gradient falls short of the weight by (ρ − ρ₀)/ρ
+            let rho17 = m.hydrostatic_density(g, depth);
+            let short = 1.0 - m.rho0 * g / (rho17 * g);
+            assert!(short > 0.5 * g * depth / m.c0().powi(2), "{short}");
+        }
+        assert_eq!(m.equilibrium_density(g, 0.0), m.rho0);
     }
 
     #[test]

@@ -51,6 +51,39 @@ fn tank_scene_builds_with_defaults() {
     assert!(sim.rho[deepest] > sim.rho[top]);
 }
 
+/// Each initial-density key gives its profile: eq. 17, the weakly compressible equilibrium
+/// (denser than eq. 17's at depth, by the weight eq. 17 leaves unbalanced), or ρ₀.
+#[test]
+fn initial_density_keys_give_their_profiles() {
+    let with = |key: &str| {
+        let text = TANK.replace(
+            "max = [0.5, 0.5]",
+            &format!("max = [0.5, 0.5]\ninitial_density = \"{key}\""),
+        );
+        Scene::from_toml(&text).unwrap().build().unwrap()
+    };
+    let (eq17, equilibrium, reference) =
+        (with("hydrostatic"), with("equilibrium"), with("reference"));
+    let m = eq17.params.material;
+    let g = 9.81;
+    let default = Scene::from_toml(TANK).unwrap().build().unwrap();
+    assert_eq!(default.rho, eq17.rho);
+    for i in 0..eq17.n_fluid {
+        let depth = 0.5 - eq17.pos[i].y;
+        assert_eq!(eq17.rho[i], m.hydrostatic_density(g, depth));
+        assert_eq!(equilibrium.rho[i], m.equilibrium_density(g, depth));
+        assert!(equilibrium.rho[i] > eq17.rho[i]);
+        assert_eq!(equilibrium.mass[i], equilibrium.rho[i] * 0.05 * 0.05);
+        assert_eq!(reference.rho[i], m.rho0);
+    }
+    assert!(error_of(&TANK.replace(
+        "max = [0.5, 0.5]",
+        "max = [0.5, 0.5]\ninitial_density = \"balanced\""
+    ))
+    .to_string()
+    .contains("unknown variant `balanced`"));
+}
+
 fn error_of(text: &str) -> SceneError {
     match Scene::from_toml(text) {
         Err(e) => e,

@@ -8,6 +8,7 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod indicator;
 pub mod mould_filling;
+pub mod surface_quadrature;
 pub mod uniform_pressure;
 
 use galsph::approx::ApproxKind;

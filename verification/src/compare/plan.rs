@@ -30,10 +30,16 @@ pub enum StabiliserChoice {
     NoShifting,
     /// The recommended scheme without δ-SPH density diffusion.
     NoDiffusion,
+    /// The recommended scheme with Sun et al.'s surface region for the shift,
+    /// `method.shifting_region = 2` ([`WIDE_SURFACE_REGION`]).
+    WideSurfaceRegion,
 }
 
+/// The shift's surface region of [`StabiliserChoice::WideSurfaceRegion`] (lattice spacings).
+pub const WIDE_SURFACE_REGION: f64 = 2.0;
+
 impl StabiliserChoice {
-    pub const ALL: [StabiliserChoice; 7] = [
+    pub const ALL: [StabiliserChoice; 8] = [
         StabiliserChoice::Recommended,
         StabiliserChoice::Paper,
         StabiliserChoice::PaperAlpha,
@@ -41,14 +47,22 @@ impl StabiliserChoice {
         StabiliserChoice::NoHourglass,
         StabiliserChoice::NoShifting,
         StabiliserChoice::NoDiffusion,
+        StabiliserChoice::WideSurfaceRegion,
     ];
 
-    /// The scene keys of the choice.
+    /// `method.shifting_region` where the choice sets it (the scene's default otherwise).
+    pub fn shifting_region(self) -> Option<f64> {
+        (self == StabiliserChoice::WideSurfaceRegion).then_some(WIDE_SURFACE_REGION)
+    }
+
+    /// The scene keys of the choice, but `method.shifting_region` ([`Self::shifting_region`]).
     pub fn stabilisers(self) -> Stabilisers {
         let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion] =
             Stabilisers::comparisons();
         match self {
-            StabiliserChoice::Recommended => Stabilisers::recommended(),
+            StabiliserChoice::Recommended | StabiliserChoice::WideSurfaceRegion => {
+                Stabilisers::recommended()
+            }
             StabiliserChoice::Paper => paper,
             StabiliserChoice::PaperAlpha => paper_alpha,
             StabiliserChoice::Former => former,
@@ -101,6 +115,7 @@ impl Variant {
         trial::Knobs {
             mass: Some(self.mass),
             stabilisers: Some(self.stabiliser.stabilisers()),
+            shifting_region: self.stabiliser.shifting_region(),
             ..trial::Knobs::default()
         }
     }
@@ -427,7 +442,11 @@ mod tests {
         // every choice is a different set of keys
         for (i, a) in StabiliserChoice::ALL.iter().enumerate() {
             for b in &StabiliserChoice::ALL[i + 1..] {
-                assert_ne!(a.stabilisers(), b.stabilisers(), "{a:?} = {b:?}");
+                assert_ne!(
+                    (a.stabilisers(), a.shifting_region()),
+                    (b.stabilisers(), b.shifting_region()),
+                    "{a:?} = {b:?}"
+                );
             }
         }
     }

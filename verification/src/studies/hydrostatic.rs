@@ -2,6 +2,7 @@
 //! profile p = ρ₀g(H − z), v = 0, over resolutions, variants, and a long run.
 
 use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
+use crate::cases::surface_quadrature::{surface_rows, RowForce};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
 use crate::cases::{Stabilisers, STABILISER_ALPHA};
 use crate::report::{
@@ -12,6 +13,7 @@ use crate::studies::runner::{run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
+use galsph::scene::InitialDensity;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
 
@@ -213,6 +215,33 @@ pub struct Runs {
     pub approximations: Vec<ColumnRun>,
     /// The uniform-pressure patch tests.
     pub uniform_pressure: Vec<PatchResidual>,
+    /// The top rows' forces at t = 0 at every resolution of the configuration
+    /// ([`crate::cases::surface_quadrature`]), as (H/dx, row), from eq. 17's densities.
+    pub surface_rows: Vec<(usize, RowForce)>,
+    /// The same from the weakly compressible equilibrium's (`initial_density =
+    /// "equilibrium"`).
+    pub surface_rows_equilibrium: Vec<(usize, RowForce)>,
+}
+
+/// How many of the top rows the free-surface quadrature table shows, and how many are
+/// measured (the rest are the bulk, whose supports the surface does not cut).
+const SURFACE_ROWS: usize = 4;
+const MEASURED_ROWS: usize = 8;
+
+/// The top rows at t = 0 at every resolution of `cfg`, with the initial densities of `profile`.
+fn surface_table(
+    cfg: &Config,
+    primary: &dyn Fn(usize) -> ColumnCase,
+    profile: InitialDensity,
+) -> Vec<(usize, RowForce)> {
+    cfg.resolutions
+        .iter()
+        .flat_map(|&res| {
+            surface_rows(&primary(res), profile, MEASURED_ROWS)
+                .into_iter()
+                .map(move |r| (res, r))
+        })
+        .collect()
 }
 
 /// The resolution of the variant runs.
@@ -346,6 +375,8 @@ fn run_others(
         long_run: None,
         approximations,
         uniform_pressure: patch_tests(cfg),
+        surface_rows: surface_table(cfg, primary, InitialDensity::Hydrostatic),
+        surface_rows_equilibrium: surface_table(cfg, primary, InitialDensity::Equilibrium),
     }
 }
 
@@ -567,6 +598,79 @@ fn patch_columns() -> Vec<Column<PatchResidual>> {
     ]
 }
 
+/// The free-surface quadrature section: the top rows' vertical accelerations at t = 0.
+fn surface_section(rows: &[(usize, RowForce)], equilibrium: &[(usize, RowForce)]) -> String {
+    type Row = (usize, RowForce);
+    let bulk = |rows: &[Row]| {
+        worst(
+            rows.iter()
+                .filter(|r| r.1.row >= SURFACE_ROWS)
+                .map(|r| r.1.accel_over_g.abs()),
+        )
+    };
+    let shown: Vec<Row> = rows
+        .iter()
+        .copied()
+        .filter(|r| r.1.row < SURFACE_ROWS)
+        .collect();
+    let cols = [
+        col("H/dx", |r: &Row| r.0.to_string()),
+        col("row (0 = top)", |r: &Row| r.1.row.to_string()),
+        col("nodes", |r: &Row| r.1.nodes.to_string()),
+        col("a_z / g", |r: &Row| fmt_num(r.1.accel_over_g)),
+        col("a_z / g, constant VCI", |r: &Row| fmt_num(r.1.vci_over_g)),
+        col("Σ_k ∂_z N_i V_k / dx", |r: &Row| {
+            fmt_num(r.1.divergence_over_dx)
+        }),
+        col("surface quadrature b_z / dx", |r: &Row| {
+            fmt_num(r.1.surface_integral_over_dx)
+        }),
+        col("b_z / dx for a_z = 0", |r: &Row| {
+            fmt_num(r.1.exact_target_over_dx)
+        }),
+    ];
+    let top = |row: usize| {
+        worst(
+            rows.iter()
+                .filter(|r| r.1.row == row)
+                .map(|r| r.1.accel_over_g.abs()),
+        )
+    };
+    format!(
+        "\n## Free-surface quadrature at t = 0\n\n\
+         The column's state from eq. 17 (p linear in depth and zero at the surface, which linear \
+         MLS reproduces exactly), one zero-length step, nodes in the middle third of the tank \
+         (`verification/src/cases/surface_quadrature.rs`). Below the rows whose support the \
+         surface cuts, the scheme balances the weight to the model's own residual: eq. 17 gives \
+         p = ρ₀g(H − z) where the weight is ρg, so a_z/g ≈ −g(H − z)/c₀², at most gH/c₀² = 1 % \
+         at the floor ({bulk17} g at most in rows {SURFACE_ROWS}–{last} here). The weakly \
+         compressible fluid's own equilibrium, dp/dz = −ρg (`initial_density = \"equilibrium\"` \
+         in a scene, not in the paper), balances those rows to {bulk_eq} g; the top rows \
+         barely change with it. **In the top two rows the nodal quadrature of eq. 32 is off by up to {worst} \
+         g, with opposite signs in the two rows and the same at every resolution**: the error \
+         does not fall with dx, it only lives in a thinner layer. The constant-order \
+         variationally consistent correction (VCI, Chen, Hillman & Rüter 2013), with the \
+         surface integral b = ∮N_i n dΓ taken on the known flat surface (one point per top-row \
+         particle, N_i there from its row's Taylor expansion), does not remove it (the top row \
+         keeps most of its error and the third row gains one of the same size): the b the top \
+         row would need for a_z = 0 differs from the surface integral by {gap} of it, so the \
+         defect is of linear order (the integrand ∇N_i p varies on the particle scale), and a \
+         correction of constant order with an estimated surface cannot take it off. It is \
+         measured here, not in the scheme: a free surface in general has no boundary \
+         quadrature.\n\n",
+        worst = fmt_num(top(0).max(top(1))),
+        bulk17 = fmt_num(bulk(rows)),
+        bulk_eq = fmt_num(bulk(equilibrium)),
+        last = MEASURED_ROWS - 1,
+        gap = rows
+            .iter()
+            .rfind(|r| r.1.row == 0)
+            .map_or("—".into(), |r| fmt_num(
+                r.1.exact_target_over_dx / r.1.surface_integral_over_dx - 1.0
+            )),
+    ) + &table_of(&cols, &shown).to_markdown()
+}
+
 /// The uniform-pressure patch test (one zero-length step each) at the study's resolutions,
 /// both wall treatments, linear MLS with the two kernels of the variants; then the particle
 /// walls again with their consistency correction switched off.
@@ -752,6 +856,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         uncorrected = uncorrected_range(patch),
     );
     body += &table_of(&patch_columns(), patch).to_markdown();
+    body += &surface_section(&runs.surface_rows, &runs.surface_rows_equilibrium);
     if let Some(l) = long {
         body +=
             &format!(

@@ -182,6 +182,10 @@ pub struct Knobs {
     /// The stabilisers and the wall clearance (the case's, the recommended scheme, when None).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stabilisers: Option<Stabilisers>,
+    /// `method.shifting_region`, the depth of the shift's free-surface region in lattice
+    /// spacings (the scene's default when None).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shifting_region: Option<f64>,
 }
 
 /// How a trial ended.
@@ -272,6 +276,9 @@ pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Scene {
     if let Some(s) = knobs.stabilisers {
         scene.method = s.apply(scene.method);
         scene.safeguards.wall_clearance = s.clearance;
+    }
+    if let Some(region) = knobs.shifting_region {
+        scene.method.shifting_region = region;
     }
     scene
 }
