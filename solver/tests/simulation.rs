@@ -332,3 +332,50 @@ fn particle_walls_start_with_the_hydrostatic_pressure() {
         );
     }
 }
+
+/// A tank filled to its lid, at rest under gravity (the recommended scheme, dummy walls): with
+/// `safeguards.wall_mirrors_tension` the lid's dummies mirror the fluid below them, slight
+/// tension included, and the water stays at rest. With the default wall tension floor, which
+/// clamps every wall node to p ≥ 0, the lid's dummies take p = 0 where their hydrostatic
+/// extrapolation is slightly negative, and the fluid under the lid goes into tension (ρ_min
+/// 0.99926 ρ₀ at t = 1.5 s, 0.82 ρ₀ and KE/(M g H) ≈ 0.1 at 3 s): asserted too, so that this
+/// test says when the default changes.
+#[test]
+fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
+    let (h, w) = (1.0, 1.0);
+    let run = |mirror: bool| {
+        let mut scene = Scene::new(
+            RunSection::new(1.5, 0.1),
+            MethodSection::new(0.05),
+            MaterialSection::new(1000.0, 31.32, 0.0),
+        )
+        .with_fluid(FluidRegion {
+            initial_density: Some(InitialDensity::Equilibrium),
+            ..FluidRegion::rectangle([0.0, 0.0], [w, h])
+        })
+        .with_wall(
+            WallSpec::polyline(
+                vec![[0.0, h], [0.0, 0.0], [w, 0.0], [w, h], [0.0, h]],
+                Side::Left,
+            )
+            .with_slip(Slip::FreeSlip),
+        );
+        scene.safeguards.wall_mirrors_tension = mirror;
+        let mut sim = scene.build().unwrap();
+        let mut rho_min = f64::INFINITY;
+        while sim.time < 1.5 {
+            sim.step().unwrap();
+            rho_min = rho_min.min(sim.diagnostics().rho_min);
+        }
+        (rho_min, sim.diagnostics().kinetic)
+    };
+    let (rho0, mgh) = (1000.0, 1000.0 * w * h * 9.81 * h);
+    let (rho_min, kinetic) = run(true);
+    assert!(rho_min > rho0 * (1.0 - 1e-4), "ρ_min {rho_min}");
+    assert!(kinetic < 1e-6 * mgh, "KE/(M g H) {:e}", kinetic / mgh);
+    let (rho_min, _) = run(false);
+    assert!(
+        rho_min < rho0 * (1.0 - 1e-4),
+        "default floor: ρ_min {rho_min}"
+    );
+}

@@ -8,15 +8,17 @@
 //! INIT=equilibrium cargo run --release --example column_ke -- 0.5 4 0.1 10
 //! ```
 //!
-//! `INIT=equilibrium` starts from the weakly compressible equilibrium instead of eq. 17.
+//! `INIT=equilibrium` starts from the weakly compressible equilibrium instead of eq. 17;
+//! `LID=1` closes the tank at the fluid's top (no free surface; with
+//! `safeguards.wall_mirrors_tension`, without which a full tank blows up).
 //!
 //! Prints the mean KE/(M g H) over each eighth of the run and the hydrostatic study's gate
 //! figure, the mean over the last quarter over the mean over the third.
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::scene::InitialDensity;
-use galsph::walls::WallTreatment;
+use galsph::scene::{InitialDensity, WallSpec};
+use galsph::walls::{Side, Slip, WallTreatment};
 use galsph_verify::cases::hydrostatic::{measure, ColumnCase};
 use galsph_verify::cases::Stabilisers;
 use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, mean_kinetic};
@@ -65,6 +67,17 @@ fn main() {
             let mut scene = case.scene();
             if std::env::var("INIT").as_deref() == Ok("equilibrium") {
                 scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
+            }
+            if std::env::var("LID").is_ok() {
+                // a closed box: the tank with a lid at the fluid's top, so no free surface
+                let (w, d) = (case.width, case.depth);
+                scene.walls = vec![WallSpec::polyline(
+                    vec![[0.0, d], [0.0, 0.0], [w, 0.0], [w, d], [0.0, d]],
+                    Side::Left,
+                )
+                .with_slip(Slip::FreeSlip)];
+                // with the default tension floor a full tank blows up (see the README)
+                scene.safeguards.wall_mirrors_tension = true;
             }
             let mut sim = scene.build().expect("the column scene is valid");
             sim.params.cfl = cfl;

@@ -9,7 +9,7 @@
 //! |---|---|---|---|---|---|
 //! | Shepard fallback | a row whose moment matrix is singular, or has κ > [`CONDITION_LIMIT`], is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner, a jet tip) would otherwise stop the run, or blow up from its ill-conditioned gradients | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
 //! | dry dummies weightless | a dummy particle whose extrapolated pressure is not positive carries no body weight ([`dummy_body_weight`]) | dummies are ghost fluid whose weight balances the hydrostatic part of their pressure; above a free surface there is none to balance | `safeguards.dry_dummies_weightless` | on | [`super::passes::shape_functions`] |
-//! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension | `safeguards.wall_tension_floor` | on | [`super::passes::wall_state`] |
+//! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says; with `wall_mirrors_tension`, only where the node faces no fluid (no fluid node within [`super::passes::wall_state::FACING`] dx of its mirror point), so that a node facing fluid mirrors it, tension included | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension. Clamped everywhere, a lid's dummies take p = 0 where the fluid under it is at a slight tension: a tank full to its lid at rest blows up within 3 s (H/dx = 20), and holds with `wall_mirrors_tension` (tested) | `safeguards.wall_tension_floor`, `safeguards.wall_mirrors_tension` | on; mirroring off (it costs the mould filling at c₀ = 1000 m/s and stable CFL in the stability map, see the README) | [`super::passes::wall_state`] |
 //! | particle-wall consistency correction | the force on a fluid node with a particle-wall node within its support is corrected so that a uniform pressure gives none ([`WallConsistency`], with the limited [`reference_pressure`] ≥ 0) | the eq. 33 boundary quadrature does not match the nodal quadrature of the domain term: 0.12 p/(ρ dx) in the uniform-pressure patch test without it | `safeguards.particle_wall_correction` | on (particle walls only) | [`super::passes::internal_force`] |
 //! | splash tension release | a fluid particle the particle shift finds isolated (its surface indicator λ below [`crate::physics::shifting::ISOLATED`]: a splash, a droplet) carries no tension: its density is raised to ρ₀ where it is below ([`splash_density`]), and counted ([`super::Counters::splash_releases`]) | a particle in flight keeps the tension of eq. 16 as its neighbours leave, and its density falls through zero (the mould slug of `scenes/` did so at t = 1.1 ms) | `safeguards.splash_tension_release` | on; acts where the shift runs, which computes λ | [`super::passes::shifting`] |
 //! | wall clearance | a fluid particle that ends a step closer than dx/4 to a wall line, or up to a support radius behind it, is put back at dx/4 and its velocity into the wall removed; counted ([`super::Counters::wall_corrections`]) | without a particle shift the wall treatments alone let thin fast layers reach a wall; the recommended scheme's walls hold without it, and the studies gate them with it off | `safeguards.wall_clearance` | off | [`wall_clearance`], after the drift |
@@ -22,7 +22,7 @@ use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
 
 /// The `[safeguards]` switches of a scene (each `true` = on, the default but for the wall
-/// clearance). See the module table for what each does.
+/// clearance and the wall's mirrored tension). See the module table for what each does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Safeguards {
@@ -32,6 +32,9 @@ pub struct Safeguards {
     pub dry_dummies_weightless: bool,
     /// The pressure extrapolated to wall nodes is clamped to p ≥ 0.
     pub wall_tension_floor: bool,
+    /// With the tension floor on, a wall node that faces fluid mirrors it, tension included
+    /// (only the nodes facing none are clamped); off by default.
+    pub wall_mirrors_tension: bool,
     /// The particle-wall boundary-consistency correction of the force pass.
     pub particle_wall_correction: bool,
     /// Isolated particles carry no tension (counted in [`super::Counters::splash_releases`]).
@@ -47,6 +50,7 @@ impl Default for Safeguards {
             shepard_fallback: true,
             dry_dummies_weightless: true,
             wall_tension_floor: true,
+            wall_mirrors_tension: false,
             particle_wall_correction: true,
             splash_tension_release: true,
             wall_clearance: false,
@@ -61,6 +65,7 @@ impl Safeguards {
             ("shepard_fallback", self.shepard_fallback),
             ("dry_dummies_weightless", self.dry_dummies_weightless),
             ("wall_tension_floor", self.wall_tension_floor),
+            ("wall_mirrors_tension", self.wall_mirrors_tension),
             ("particle_wall_correction", self.particle_wall_correction),
             ("splash_tension_release", self.splash_tension_release),
             ("wall_clearance", self.wall_clearance),
@@ -294,6 +299,7 @@ mod tests {
             shepard_fallback: false,
             dry_dummies_weightless: false,
             wall_tension_floor: false,
+            wall_mirrors_tension: false,
             particle_wall_correction: false,
             splash_tension_release: false,
             wall_clearance: false,

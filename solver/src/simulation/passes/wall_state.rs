@@ -8,6 +8,13 @@ use crate::simulation::{Simulation, V2};
 use crate::walls::Slip;
 use rayon::prelude::*;
 
+/// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a fluid node lies within this
+/// many lattice spacings of its mirror point x_w + 2 depth n (the point in front of the wall
+/// that it stands for; a particle wall's own position): 0.75 takes the lattice's fluid node
+/// in front of a dummy (distance 0) or beside a particle-wall node (0.5), and leaves out the
+/// wall nodes above a free surface (1 and more).
+pub(in crate::simulation) const FACING: f64 = 0.75;
+
 /// What the extrapolation did at a wall node, for the counts of the run summary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Extrapolation {
@@ -59,6 +66,9 @@ fn extrapolate_to_walls<K: Kernel>(
     let params = &sim.params;
     let g = sim.params.gravity;
     let tension_floor = sim.params.safeguards.wall_tension_floor;
+    let mirrors_tension = sim.params.safeguards.wall_mirrors_tension;
+    // a wall node faces fluid when a fluid node lies within FACING of its mirror point
+    let facing2 = (FACING * sim.params.dx).powi(2);
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
     let mut state = std::mem::take(&mut sim.dummy_state);
@@ -90,9 +100,20 @@ fn extrapolate_to_walls<K: Kernel>(
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros(), Extrapolation::NoFluid);
             }
-            // the wall tension floor (a safeguard): a wall does not pull on the fluid
+            // the wall tension floor (a safeguard): a wall does not pull on the fluid; with
+            // `wall_mirrors_tension`, only where it faces none (above a free surface that meets
+            // it), and where it does it mirrors the fluid, tension included (a lid on a full
+            // tank)
             let extrapolated = (sp + g.dot(&sr)) / sw;
-            let p = wall_pressure(extrapolated, tension_floor);
+            let faces_fluid = || {
+                let mirror = pos[w] + normal * (2.0 * depth);
+                nbrs.row(w).iter().any(|&f| {
+                    let f = f as usize;
+                    f < nf && (pos[f] - mirror).norm_squared() < facing2
+                })
+            };
+            let clamp = tension_floor && !(mirrors_tension && extrapolated < 0.0 && faces_fluid());
+            let p = wall_pressure(extrapolated, clamp);
             let what = if p != extrapolated {
                 Extrapolation::TensionClamped
             } else {
