@@ -8,11 +8,12 @@ use crate::simulation::{Simulation, V2};
 use crate::walls::Slip;
 use rayon::prelude::*;
 
-/// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a fluid node lies within this
-/// many lattice spacings of its mirror point x_w + 2 depth n (the point in front of the wall
-/// that it stands for; a particle wall's own position): 0.75 takes the lattice's fluid node
-/// in front of a dummy (distance 0) or beside a particle-wall node (0.5), and leaves out the
-/// wall nodes above a free surface (1 and more).
+/// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a
+/// fluid node lies within this many lattice spacings of its mirror point x_w + 2 depth n (the
+/// point in front of the wall that it stands for; a particle wall's own position): 0.75 takes
+/// the lattice's fluid node in front of a dummy (distance 0) or beside a particle-wall node
+/// (0.5), and leaves out the wall nodes above a free surface (1 and more). Looked for only
+/// where the extrapolated pressure is a tension and the key is on.
 pub(in crate::simulation) const FACING: f64 = 0.75;
 
 /// What the extrapolation did at a wall node, for the counts of the run summary.
