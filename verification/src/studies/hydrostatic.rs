@@ -636,6 +636,25 @@ fn surface_section(rows: &[(usize, RowForce)], equilibrium: &[(usize, RowForce)]
                 .map(|r| r.1.accel_over_g.abs()),
         )
     };
+    // the row's a_z/g (or its VCI value) over the resolutions, as "lo … hi"
+    let range = |row: usize, vci: bool| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.1.row == row)
+            .map(|r| {
+                if vci {
+                    r.1.vci_over_g
+                } else {
+                    r.1.accel_over_g
+                }
+            })
+            .collect();
+        format!(
+            "{} … {}",
+            fmt_num(least(v.iter().copied())),
+            fmt_num(worst(v.iter().copied()))
+        )
+    };
     format!(
         "\n## Free-surface quadrature at t = 0\n\n\
          The column's state from eq. 17 (p linear in depth and zero at the surface, which linear \
@@ -647,18 +666,22 @@ fn surface_section(rows: &[(usize, RowForce)], equilibrium: &[(usize, RowForce)]
          compressible fluid's own equilibrium, dp/dz = −ρg (`initial_density = \"equilibrium\"` \
          in a scene, not in the paper), balances those rows to {bulk_eq} g; the top rows \
          barely change with it. **In the top two rows the nodal quadrature of eq. 32 is off by up to {worst} \
-         g, with opposite signs in the two rows and the same at every resolution**: the error \
-         does not fall with dx, it only lives in a thinner layer. The constant-order \
+         g**: over the resolutions the top row's a_z/g is {row0}, the second's {row1}, so the \
+         error does not fall with dx, it only lives in a thinner layer. The constant-order \
          variationally consistent correction (VCI, Chen, Hillman & Rüter 2013), with the \
          surface integral b = ∮N_i n dΓ taken on the known flat surface (one point per top-row \
          particle, N_i there from its row's Taylor expansion), does not remove it (the top row \
-         keeps most of its error and the third row gains one of the same size): the b the top \
+         keeps {vci0} g, the third row gets {vci2} g): the b the top \
          row would need for a_z = 0 differs from the surface integral by {gap} of it, so the \
          defect is of linear order (the integrand ∇N_i p varies on the particle scale), and a \
          correction of constant order with an estimated surface cannot take it off. It is \
          measured here, not in the scheme: a free surface in general has no boundary \
          quadrature.\n\n",
         worst = fmt_num(top(0).max(top(1))),
+        row0 = range(0, false),
+        row1 = range(1, false),
+        vci0 = range(0, true),
+        vci2 = range(2, true),
         bulk17 = fmt_num(bulk(rows)),
         bulk_eq = fmt_num(bulk(equilibrium)),
         last = MEASURED_ROWS - 1,
