@@ -6,7 +6,9 @@
 //!    ([`passes::neighbours`]);
 //! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
 //!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
-//!    free-slip particle walls ([`passes::wall_state`]);
+//!    free-slip particle walls ([`passes::wall_state`]); the velocities are taken again from
+//!    the predicted velocities (step 4, with viscosity) and after the kick (step 9), so that each
+//!    pass mirrors the fluid velocities it is used with;
 //! 3. volumes V = M/ρ, body-force weights and shape functions N_j(x_k), ∇N_j(x_k) at every node
 //!    (eq. 1–10, [`passes::shape_functions`]); classic SPH with lumped masses stores only the
 //!    kernel values of each pair instead ([`shapes`]);
@@ -69,7 +71,7 @@ pub use passes::leapfrog::{drift, kick};
 use passes::shifting::shifting;
 use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_control};
 pub use passes::time_step::stable_time_step;
-use passes::wall_state::{update_dummies, update_particle_walls};
+use passes::wall_state::{update_dummies, update_particle_walls, wall_velocities, Velocities};
 pub use safeguards::Safeguards;
 use step::{step, Galerkin, SymmetricSph};
 
@@ -577,6 +579,8 @@ impl Simulation {
 type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList, f64) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
+/// The wall nodes' velocities again from the fluid's ([`passes::wall_state::wall_velocities`]).
+type WallVelocityFn = fn(&mut Simulation, Velocities);
 /// A pass that adds pair accelerations to the fluid particles' accelerations.
 type PairFn = fn(&Simulation, &mut [V2]);
 /// A pass that adds pair density rates to the fluid particles' density rates.
@@ -599,6 +603,7 @@ struct StepPasses {
     step: StepFn,
     shape: ShapeFn,
     wall_state: WallFn,
+    wall_velocities: WallVelocityFn,
     /// Monaghan's artificial viscosity, when the scene asks for it.
     artificial_viscosity: Option<PairFn>,
     /// Hourglass control, when the scene asks for it.
@@ -642,6 +647,15 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
             crate::with_kernel!(v.kernel, K => update_particle_walls::<K>)
         }
     };
+    let wall_velocities: WallVelocityFn = match (has_walls, v.walls) {
+        (false, _) => |_, _| {},
+        (true, WallTreatment::Dummy) => {
+            crate::with_kernel!(v.kernel, K => wall_velocities::<K, true>)
+        }
+        (true, WallTreatment::Particle) => {
+            crate::with_kernel!(v.kernel, K => wall_velocities::<K, false>)
+        }
+    };
     macro_rules! by_physics {
         ($B:ty, $S:ty, $F:ty) => {
             match (viscous, gravity) {
@@ -676,6 +690,7 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         step,
         shape,
         wall_state,
+        wall_velocities,
         artificial_viscosity,
         hourglass,
         density_diffusion,

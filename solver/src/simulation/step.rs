@@ -19,6 +19,7 @@ use super::passes::symmetric_sph::{symmetric_accelerations, symmetric_continuity
 use super::passes::time_step::next_time_step;
 use super::passes::velocity_gradient::continuity_and_interpolated_velocity;
 use super::passes::wall_penetrations::count_penetrations;
+use super::passes::wall_state::Velocities;
 use super::safeguards::wall_clearance;
 use super::shapes::ShapeMode;
 use super::{Simulation, StepError, WallModel};
@@ -93,6 +94,7 @@ pub(super) fn step<
     lap.lap(&mut sim.pass_times, Pass::ShapeFunctions);
     if VISCOUS {
         predicted_velocities(sim);
+        (sim.passes.wall_velocities)(sim, Velocities::Predicted);
         viscous_stress::<B, S>(sim); // eq. 14–16
         energy_budget::record_viscous_rate(sim);
     } else {
@@ -113,6 +115,9 @@ pub(super) fn step<
     kick_velocities(sim, dt); // eq. 34
     energy_budget::record_kick(sim, dt);
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
+    // the wall nodes' velocities from v^{k+½}, for the continuity rate and eq. 36
+    (sim.passes.wall_velocities)(sim, Velocities::Current);
+    lap.lap(&mut sim.pass_times, Pass::WallState);
     F::continuity::<S>(sim); // eq. 29, 36
     lap.lap(&mut sim.pass_times, Pass::Continuity);
     apply_density_diffusion::<S>(sim); // not in the paper

@@ -1,5 +1,19 @@
 //! The state of the wall nodes each step, taken from the fluid around them (Adami, Hu & Adams
 //! 2012 for both treatments; the paper leaves open how a wall particle's pressure is found).
+//!
+//! Pressure and density come from the fluid at x^k, ρ^k at the start of the step, for the forces
+//! of that step. The velocities come from the fluid velocities they are used with: v^{k−½} at the
+//! start (the hourglass control and the artificial viscosity read them with the fluid's
+//! v^{k−½}), again from the predicted v* for the viscous stress, and again from v^{k+½} after the
+//! kick, for the continuity rate and the interpolated velocity (eq. 29, 36) ([`wall_velocities`]).
+//! Without the last refresh the continuity rate of the fluid next to a wall mixed the fluid's
+//! v^{k+½} with the wall nodes' velocities from v^{k−½}: a lag of one step in part of the
+//! discrete divergence, which fed the acoustic modes of a column at rest. Measured on the
+//! hydrostatic column (free-slip dummy walls, the recommended scheme, CFL 0.2), the kinetic
+//! energy grew by a factor 15 from the third quarter of 40 s to the last at H/dx = 20, with a
+//! rate that fell as Δt² (a fixed Δt of half the size gave 1.65, so it was the time
+//! integration's); with the refresh the factor is 1.8, and at H/dx = 10 over 20 s the kinetic
+//! energy falls (tested in `solver/tests/simulation.rs`).
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::par::ROW_BLOCK;
@@ -33,10 +47,96 @@ pub enum Extrapolation {
 /// ṽ = Σ_f v_f W_wf / Σ_f W_wf; the sums run over the fluid nodes in front of the node's wall
 /// line, (x_f − x_w)·n ≥ depth.
 pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
-    extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
+    extrapolate_to_walls::<K>(sim, dummy_velocity);
+}
+
+/// A dummy's velocity from the interpolated fluid velocity ṽ: mirrored about the wall.
+fn dummy_velocity(v: V2, n: V2, slip: Slip) -> V2 {
+    match slip {
         Slip::NoSlip => -v,
         Slip::FreeSlip => v - n * (2.0 * v.dot(&n)),
-    });
+    }
+}
+
+/// A particle-wall node's velocity from ṽ: the wall's (at rest) or ṽ's tangential part.
+fn particle_wall_velocity(v: V2, n: V2, slip: Slip) -> V2 {
+    match slip {
+        Slip::NoSlip => V2::zeros(),
+        Slip::FreeSlip => v - n * v.dot(&n),
+    }
+}
+
+/// The fluid velocities a wall refresh mirrors ([`wall_velocities`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(in crate::simulation) enum Velocities {
+    /// `vel`: after the kick, v^{k+½}.
+    Current,
+    /// `vstar`: the predicted velocities v* of the viscous stress.
+    Predicted,
+}
+
+/// The wall nodes' velocities again from the fluid velocities `which` (at the positions of the
+/// step's start), by the treatment's rule: ṽ = Σ_f v_f W_wf / Σ_f W_wf over the fluid in front
+/// of the node's wall line, then mirrored (dummies) or its tangential part (free-slip particle
+/// walls); zero for a node without fluid. Each wall node writes only its own entry.
+pub(in crate::simulation) fn wall_velocities<K: Kernel, const DUMMY: bool>(
+    sim: &mut Simulation,
+    which: Velocities,
+) {
+    let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
+    let nf = sim.n_fluid;
+    let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
+    let field = match which {
+        Velocities::Current => &mut sim.vel,
+        Velocities::Predicted => &mut sim.vstar,
+    };
+    let (fluid, wall) = field.split_at_mut(nf);
+    let fluid = &*fluid;
+    wall.par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(w, vw)| {
+            let w = nf + w;
+            let (mut sw, mut sv) = (0.0, V2::zeros());
+            for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
+                let wk = kernel.value(&r);
+                sw += wk;
+                sv += fluid[f] * wk;
+            });
+            let (n, slip) = (walls.normals[w - nf], walls.slip[w - nf]);
+            *vw = match (sw > 0.0, DUMMY) {
+                (false, _) => V2::zeros(),
+                (true, true) => dummy_velocity(sv / sw, n, slip),
+                (true, false) => particle_wall_velocity(sv / sw, n, slip),
+            };
+        });
+}
+
+/// Calls `visit(f, x_w − x_f)` for every fluid node f in wall node w's row that lies in front of
+/// w's wall line, (x_f − x_w)·n ≥ depth: fluid on the far side of a thin wall, or behind the
+/// wall's line (an inlet's particles below the wall beside its gate, a particle that got
+/// through), is not the fluid this wall bounds.
+#[inline(always)]
+fn for_fluid_in_front(
+    pos: &[V2],
+    nbrs: &crate::neighbours::NeighbourList,
+    walls: &crate::walls::WallParticles,
+    nf: usize,
+    w: usize,
+    mut visit: impl FnMut(usize, V2),
+) {
+    let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
+    for &f in nbrs.row(w) {
+        let f = f as usize;
+        if f >= nf {
+            continue;
+        }
+        let r = pos[w] - pos[f];
+        if -r.dot(&normal) < depth {
+            continue;
+        }
+        visit(f, r);
+    }
 }
 
 /// Particle walls take their pressure (and the density it implies, which sets their volume in
@@ -48,19 +148,13 @@ pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
 /// hydrostatic column within 0.3 s at H/dx = 40: a pressure checkerboard grew where the floor
 /// meets the side walls and at the wall nodes above the free surface.
 pub(in crate::simulation) fn update_particle_walls<K: Kernel>(sim: &mut Simulation) {
-    extrapolate_to_walls::<K>(sim, |v, n, slip| match slip {
-        Slip::NoSlip => V2::zeros(),
-        Slip::FreeSlip => v - n * v.dot(&n),
-    });
+    extrapolate_to_walls::<K>(sim, particle_wall_velocity);
 }
 
 /// Pressure, density and velocity of every wall node from the fluid around it (the sums of
 /// [`update_dummies`]); `wall_velocity(ṽ, n, slip)` turns the interpolated fluid velocity ṽ
 /// into the node's velocity for its treatment.
-fn extrapolate_to_walls<K: Kernel>(
-    sim: &mut Simulation,
-    wall_velocity: impl Fn(V2, V2, Slip) -> V2 + Sync,
-) {
+fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V2, Slip) -> V2) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     let m = sim.params.material;
@@ -79,25 +173,13 @@ fn extrapolate_to_walls<K: Kernel>(
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
-            for &f in nbrs.row(w) {
-                let f = f as usize;
-                // fluid nodes only, and only those in front of this node's wall: fluid on the
-                // far side of a thin wall, or behind the wall's line (an inlet's particles
-                // below the wall beside its gate, a particle that got through), is not the
-                // fluid this wall bounds
-                if f >= nf {
-                    continue;
-                }
-                let r = pos[w] - pos[f];
-                if -r.dot(&normal) < depth {
-                    continue;
-                }
+            for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
-            }
+            });
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros(), Extrapolation::NoFluid);
             }
