@@ -198,6 +198,10 @@ pub struct MethodSection {
     /// p = max(p, 0), a stabiliser the paper does not use.
     #[serde(default)]
     pub negative_pressure: NegativePressure,
+    /// When the wall nodes take their velocities from the fluid: "step_start" (default) or
+    /// "after_kick" ([`crate::walls::WallVelocities`], with the measured trade-off).
+    #[serde(default)]
+    pub wall_velocities: crate::walls::WallVelocities,
 }
 
 pub use crate::mass::MassTreatment;
@@ -488,6 +492,7 @@ impl MethodSection {
             shifting_region: defaults::shifting_region(),
             density_diffusion: None,
             negative_pressure: NegativePressure::default(),
+            wall_velocities: crate::walls::WallVelocities::default(),
         }
     }
 
@@ -1478,6 +1483,7 @@ impl Scene {
             shifting_region: self.method.shifting_region,
             density_diffusion: self.method.density_diffusion(),
             negative_pressure: self.method.negative_pressure,
+            wall_velocities: self.method.wall_velocities,
             safeguards: self.safeguards,
             variant: self.variant(),
         };

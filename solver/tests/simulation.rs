@@ -7,7 +7,7 @@ use galsph::scene::{
     FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
 };
 use galsph::simulation::Simulation;
-use galsph::walls::{Side, Slip, WallTreatment};
+use galsph::walls::{Side, Slip, WallTreatment, WallVelocities};
 use galsph::Vector;
 
 /// A viscous elliptical patch without gravity or walls, moving with a uniform velocity plus a
@@ -381,45 +381,56 @@ fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
 }
 
 /// The hydrostatic column of eq. 17 at H/dx = 10 (1 m of water, c₀ = 10√(gH), free-slip dummy
-/// walls, the recommended scheme, CFL 0.2) loses kinetic energy from its start-up over 20 s:
-/// the mean over the last eighth stays below the mean over the second. The wall nodes'
-/// velocities are taken again from v^{k+½} after the kick ([`galsph::simulation`], step 2);
-/// when they lagged by a step (mirrored from v^{k−½} while the fluid's continuity used
-/// v^{k+½}), an acoustic mode of the column grew at a rate that fell as Δt², and this ratio was
-/// 9.7 (0.47 with the refresh).
+/// walls, the recommended scheme, CFL 0.2) loses kinetic energy from its start-up over 20 s
+/// with `method.wall_velocities = "after_kick"`: the mean over the last eighth stays below the
+/// mean over the second (0.47). With the default, the wall nodes' velocities of the step's
+/// start, mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an acoustic mode of
+/// the column grows at a rate that falls as Δt² (the same ratio 9.9): asserted too, so that this
+/// test says when the default changes.
 #[test]
-fn a_column_at_rest_does_not_gain_kinetic_energy() {
+fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
     let (h, w, end) = (1.0, 1.0, 20.0);
-    let mut sim = Scene::new(
-        RunSection::new(end, 1.0),
-        MethodSection::new(0.1),
-        MaterialSection::new(1000.0, 31.32, 0.0),
-    )
-    .with_fluid(FluidRegion {
-        surface_level: Some(h),
-        ..FluidRegion::rectangle([0.0, 0.0], [w, h])
-    })
-    .with_wall(
-        WallSpec::polyline(
-            vec![[0.0, 1.5 * h], [0.0, 0.0], [w, 0.0], [w, 1.5 * h]],
-            Side::Left,
+    let run = |wall_velocities: WallVelocities| {
+        let mut sim = Scene::new(
+            RunSection::new(end, 1.0),
+            MethodSection {
+                wall_velocities,
+                ..MethodSection::new(0.1)
+            },
+            MaterialSection::new(1000.0, 31.32, 0.0),
         )
-        .with_slip(Slip::FreeSlip),
-    )
-    .build()
-    .unwrap();
-    // time-weighted mean kinetic energy over each eighth of the run
-    let mut eighths = [0.0; 8];
-    while sim.time < end {
-        let t0 = sim.time;
-        sim.step().unwrap();
-        let slot = ((0.5 * (t0 + sim.time) / end * 8.0) as usize).min(7);
-        eighths[slot] += sim.diagnostics().kinetic * (sim.time - t0) / (end / 8.0);
-    }
-    let mgh = 1000.0 * w * h * 9.81 * h;
-    let [second, last] = [eighths[1], eighths[7]].map(|k| k / mgh);
+        .with_fluid(FluidRegion {
+            surface_level: Some(h),
+            ..FluidRegion::rectangle([0.0, 0.0], [w, h])
+        })
+        .with_wall(
+            WallSpec::polyline(
+                vec![[0.0, 1.5 * h], [0.0, 0.0], [w, 0.0], [w, 1.5 * h]],
+                Side::Left,
+            )
+            .with_slip(Slip::FreeSlip),
+        )
+        .build()
+        .unwrap();
+        // time-weighted mean kinetic energy over each eighth of the run
+        let mut eighths = [0.0; 8];
+        while sim.time < end {
+            let t0 = sim.time;
+            sim.step().unwrap();
+            let slot = ((0.5 * (t0 + sim.time) / end * 8.0) as usize).min(7);
+            eighths[slot] += sim.diagnostics().kinetic * (sim.time - t0) / (end / 8.0);
+        }
+        let mgh = 1000.0 * w * h * 9.81 * h;
+        [eighths[1], eighths[7]].map(|k| k / mgh)
+    };
+    let [second, last] = run(WallVelocities::AfterKick);
     assert!(
         last <= second,
-        "mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
+        "after the kick, mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
+    );
+    let [second, last] = run(WallVelocities::StepStart);
+    assert!(
+        last > second,
+        "the step's start, mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
     );
 }

@@ -513,5 +513,8 @@ fn variant_line(scene: &Scene) -> String {
     if m.negative_pressure == galsph::physics::NegativePressure::Clip {
         line += " / tension clipped";
     }
+    if m.wall_velocities == galsph::walls::WallVelocities::AfterKick {
+        line += " / wall velocities after the kick";
+    }
     line
 }

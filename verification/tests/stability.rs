@@ -68,9 +68,7 @@ fn stability_map_gates_pass_and_its_trials_can_fail() {
 }
 
 /// The energy criterion stops a run: the column at a Courant number far past the leapfrog's
-/// limit blows up, and the trial says why and where. (At CFL 1 the column now completes, with
-/// a pressure error of 163 %, since the wall nodes' velocities are taken again after the kick;
-/// before, it blew up there, so this trial asked for CFL 1.)
+/// limit blows up, and the trial says why and where.
 #[test]
 fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     let cfg = Config::for_level(Level::Quick);
@@ -85,7 +83,7 @@ fn a_trial_that_blows_up_does_not_complete_and_says_why() {
         &setting,
         &variant,
         &Knobs {
-            cfl: Some(2.0),
+            cfl: Some(1.0),
             ..Knobs::default()
         },
     );

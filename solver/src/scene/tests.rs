@@ -144,6 +144,10 @@ fn invalid_scenes_name_the_key() {
             "method.shifting_region",
         ),
         (
+            TANK.replace("dx = 0.05", "dx = 0.05\nwall_velocities = \"late\""),
+            "unknown variant `late`",
+        ),
+        (
             TANK.replace("max = [0.5, 0.5]", "max = [1.5, 0.5]"),
             "overlaps wall[0]",
         ),
@@ -316,6 +320,24 @@ fn scene_names_are_the_serde_spellings() {
     assert_eq!(
         Scene::from_toml(&text).unwrap().method.walls,
         WallTreatment::Particle
+    );
+    // the wall velocities' timing: the step's start unless the key asks
+    use crate::walls::WallVelocities;
+    assert_eq!(
+        Scene::from_toml(TANK).unwrap().method.wall_velocities,
+        WallVelocities::StepStart
+    );
+    let text = TANK.replace(
+        "dx = 0.05",
+        &format!(
+            "dx = 0.05\nwall_velocities = \"{}\"",
+            scene_name(&WallVelocities::AfterKick)
+        ),
+    );
+    assert_eq!(scene_name(&WallVelocities::AfterKick), "after_kick");
+    assert_eq!(
+        Scene::from_toml(&text).unwrap().method.wall_velocities,
+        WallVelocities::AfterKick
     );
 }
 

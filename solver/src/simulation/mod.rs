@@ -6,9 +6,10 @@
 //!    ([`passes::neighbours`]);
 //! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
 //!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
-//!    free-slip particle walls ([`passes::wall_state`]); the velocities are taken again from
-//!    the predicted velocities (step 4, with viscosity) and after the kick (step 9), so that each
-//!    pass mirrors the fluid velocities it is used with;
+//!    free-slip particle walls ([`passes::wall_state`]); with `method.wall_velocities =
+//!    "after_kick"` the velocities are taken again from the predicted velocities (step 4, with
+//!    viscosity) and after the kick (step 9), so that each pass mirrors the fluid velocities it
+//!    is used with ([`crate::walls::WallVelocities`]);
 //! 3. volumes V = M/ρ, body-force weights and shape functions N_j(x_k), ∇N_j(x_k) at every node
 //!    (eq. 1–10, [`passes::shape_functions`]); classic SPH with lumped masses stores only the
 //!    kernel values of each pair instead ([`shapes`]);
@@ -135,6 +136,8 @@ pub struct Params {
     pub shifting_region: f64,
     /// Tension kept (the paper's scheme) or clipped to zero.
     pub negative_pressure: NegativePressure,
+    /// When the wall nodes take their velocities from the fluid's.
+    pub wall_velocities: crate::walls::WallVelocities,
     /// The safeguards the paper does not have, each switchable ([`safeguards`]).
     pub safeguards: Safeguards,
     pub variant: Variant,
@@ -647,7 +650,8 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
             crate::with_kernel!(v.kernel, K => update_particle_walls::<K>)
         }
     };
-    let wall_velocities: WallVelocityFn = match (has_walls, v.walls) {
+    let refresh = has_walls && params.wall_velocities == crate::walls::WallVelocities::AfterKick;
+    let wall_velocities: WallVelocityFn = match (refresh, v.walls) {
         (false, _) => |_, _| {},
         (true, WallTreatment::Dummy) => {
             crate::with_kernel!(v.kernel, K => wall_velocities::<K, true>)

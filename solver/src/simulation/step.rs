@@ -115,7 +115,8 @@ pub(super) fn step<
     kick_velocities(sim, dt); // eq. 34
     energy_budget::record_kick(sim, dt);
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
-    // the wall nodes' velocities from v^{k+½}, for the continuity rate and eq. 36
+    // with `method.wall_velocities = "after_kick"`, the wall nodes' velocities from v^{k+½},
+    // for the continuity rate and eq. 36 (a no-op by default)
     (sim.passes.wall_velocities)(sim, Velocities::Current);
     lap.lap(&mut sim.pass_times, Pass::WallState);
     F::continuity::<S>(sim); // eq. 29, 36

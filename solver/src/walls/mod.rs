@@ -40,6 +40,29 @@ pub enum Slip {
     FreeSlip,
 }
 
+/// `method.wall_velocities`: when the wall nodes take their velocities from the fluid's.
+///
+/// The wall state pass mirrors the fluid's v^{k−½} into the wall nodes at the start of a step;
+/// the continuity rate and eq. 36 then run after the kick, on the fluid's v^{k+½}. With
+/// [`WallVelocities::StepStart`] (the default) they use the wall velocities of the step's start,
+/// a step behind the fluid's; with [`WallVelocities::AfterKick`] the wall velocities are taken
+/// again from v^{k+½} after the kick (and from the predicted v* for the viscous stress), so
+/// that every pass mirrors the fluid velocities it is used with. Measured (README, "Where the
+/// current code stands"): the lag feeds the acoustic modes of a tank at rest (a column's
+/// kinetic energy grew 15× from the third quarter of 40 s to the last at H/dx = 20, 1.8× after
+/// the kick), but it also stiffens the walls against an impact (the mould filling at w/dx = 8,
+/// c₀ = 1 000 m/s: no fluid particle behind a wall at the step's start, 2 159 particle-steps
+/// after the kick), so the default stays the step's start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallVelocities {
+    /// The velocities of the step's start, from v^{k−½}, for every pass of the step.
+    #[default]
+    StepStart,
+    /// Taken again from v* for the viscous stress and from v^{k+½} after the kick.
+    AfterKick,
+}
+
 /// A wall: a shape and its slip condition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {

@@ -813,9 +813,9 @@ fn body(cfg: &Config, runs: &Runs) -> String {
          do not explain, after Ganzenmüller 2015), particle shifting A = {shift} with its \
          free-surface treatment, δ-SPH density diffusion δ = {delta} (Antuono et al. 2010), no \
          artificial viscosity, tension kept, and the wall clearance constraint off. The \
-         variant rows give the paper's scheme (`method.scheme = \"paper\"`, no stabiliser: \
-         the Galerkin operators with nodal integration do not see particle-scale velocity \
-         modes, and its row says what they have done by t = 1 s), alone and with \
+         variant rows give the paper's scheme (`method.scheme = \"paper\"`), which grows \
+         particle-scale velocity modes from the free surface after about a second (the \
+         Galerkin operators with nodal integration do not see those modes), alone and with \
          Monaghan's α = {alpha}, the latter also with the clearance constraint (the \
          configuration gated before), then the recommended scheme less each of its \
          stabilisers, then other approximations, kernels and walls with the recommended \

@@ -2,18 +2,20 @@
 //! 2012 for both treatments; the paper leaves open how a wall particle's pressure is found).
 //!
 //! Pressure and density come from the fluid at x^k, ρ^k at the start of the step, for the forces
-//! of that step. The velocities come from the fluid velocities they are used with: v^{k−½} at the
-//! start (the hourglass control and the artificial viscosity read them with the fluid's
-//! v^{k−½}), again from the predicted v* for the viscous stress, and again from v^{k+½} after the
-//! kick, for the continuity rate and the interpolated velocity (eq. 29, 36) ([`wall_velocities`]).
-//! Without the last refresh the continuity rate of the fluid next to a wall mixed the fluid's
-//! v^{k+½} with the wall nodes' velocities from v^{k−½}: a lag of one step in part of the
-//! discrete divergence, which fed the acoustic modes of a column at rest. Measured on the
-//! hydrostatic column (free-slip dummy walls, the recommended scheme, CFL 0.2), the kinetic
-//! energy grew by a factor 15 from the third quarter of 40 s to the last at H/dx = 20, with a
-//! rate that fell as Δt² (a fixed Δt of half the size gave 1.65, so it was the time
-//! integration's); with the refresh the factor is 1.8, and at H/dx = 10 over 20 s the kinetic
-//! energy falls (tested in `solver/tests/simulation.rs`).
+//! of that step, and so do the velocities, from the fluid's v^{k−½} (the hourglass control and
+//! the artificial viscosity read them with the fluid's v^{k−½}). The continuity rate and the
+//! interpolated velocity (eq. 29, 36) run after the kick, on the fluid's v^{k+½}: by default
+//! they read the wall velocities of the step's start, a step behind; with
+//! `method.wall_velocities = "after_kick"` ([`crate::walls::WallVelocities`]) the velocities are
+//! taken again from v^{k+½} after the kick, and from the predicted v* for the viscous stress
+//! ([`wall_velocities`]). The lag fed the acoustic modes of a column at rest (free-slip dummy
+//! walls, the recommended scheme, CFL 0.2: the kinetic energy grew by a factor 15 from the
+//! third quarter of 40 s to the last at H/dx = 20, at a rate that fell as Δt², so the time
+//! integration's; 1.8 after the kick, and at H/dx = 10 over 20 s the kinetic energy falls,
+//! tested in `solver/tests/simulation.rs`), but it also holds the walls against an impact:
+//! in the mould filling at w/dx = 8 no fluid particle got behind a wall with the default, 3 423
+//! particle-steps after the kick (133 with only the after-kick refresh, 0 with only the v* one;
+//! 2 159 against 0 at c₀ = 1 000 m/s with only the after-kick one).
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::par::ROW_BLOCK;
