@@ -47,12 +47,12 @@ pub enum Slip {
 /// [`WallVelocities::StepStart`] (the default) they use the wall velocities of the step's start,
 /// a step behind the fluid's; with [`WallVelocities::AfterKick`] the wall velocities are taken
 /// again from v^{k+½} after the kick (and from the predicted v* for the viscous stress), so
-/// that every pass mirrors the fluid velocities it is used with. Measured (README, "Where the
-/// current code stands"): the lag feeds the acoustic modes of a tank at rest (a column's
-/// kinetic energy grew 15× from the third quarter of 40 s to the last at H/dx = 20, 1.8× after
-/// the kick), but it also stiffens the walls against an impact (the mould filling at w/dx = 8,
-/// c₀ = 1 000 m/s: no fluid particle behind a wall at the step's start, 2 159 particle-steps
-/// after the kick), so the default stays the step's start.
+/// that every pass mirrors the fluid velocities it is used with. Measured (README, "Known
+/// limitations"): the lag feeds the acoustic modes of a tank at rest (a column's kinetic
+/// energy grew 15× from the third quarter of 40 s to the last at H/dx = 20, 1.8× after the
+/// kick), but it also stiffens the walls against an impact (the mould filling's run at
+/// w/dx = 8 and c₀ = 1 000 m/s: no fluid particle behind a wall with the step's start, 1 348
+/// particle-steps after the kick), so the default stays the step's start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum WallVelocities {
