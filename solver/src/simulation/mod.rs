@@ -72,7 +72,9 @@ pub use passes::leapfrog::{drift, kick};
 use passes::shifting::shifting;
 use passes::stabilisers::{artificial_viscosity, density_diffusion, hourglass_control};
 pub use passes::time_step::stable_time_step;
-use passes::wall_state::{update_dummies, update_particle_walls, wall_velocities, Velocities};
+use passes::wall_state::{
+    dummy_velocities, particle_wall_velocities, update_dummies, update_particle_walls, Velocities,
+};
 pub use safeguards::Safeguards;
 use step::{step, Galerkin, SymmetricSph};
 
@@ -582,7 +584,7 @@ impl Simulation {
 type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList, f64) -> usize;
 /// The wall-state update of the chosen kernel and wall treatment.
 type WallFn = fn(&mut Simulation);
-/// The wall nodes' velocities again from the fluid's ([`passes::wall_state::wall_velocities`]).
+/// The wall nodes' velocities again from the fluid's ([`passes::wall_state::dummy_velocities`]).
 type WallVelocityFn = fn(&mut Simulation, Velocities);
 /// A pass that adds pair accelerations to the fluid particles' accelerations.
 type PairFn = fn(&Simulation, &mut [V2]);
@@ -654,10 +656,10 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
     let wall_velocities: WallVelocityFn = match (refresh, v.walls) {
         (false, _) => |_, _| {},
         (true, WallTreatment::Dummy) => {
-            crate::with_kernel!(v.kernel, K => wall_velocities::<K, true>)
+            crate::with_kernel!(v.kernel, K => dummy_velocities::<K>)
         }
         (true, WallTreatment::Particle) => {
-            crate::with_kernel!(v.kernel, K => wall_velocities::<K, false>)
+            crate::with_kernel!(v.kernel, K => particle_wall_velocities::<K>)
         }
     };
     macro_rules! by_physics {

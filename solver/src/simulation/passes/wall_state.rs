@@ -8,7 +8,7 @@
 //! they read the wall velocities of the step's start, a step behind; with
 //! `method.wall_velocities = "after_kick"` ([`crate::walls::WallVelocities`]) the velocities are
 //! taken again from v^{k+½} after the kick, and from the predicted v* for the viscous stress
-//! ([`wall_velocities`]). The lag fed the acoustic modes of a column at rest (free-slip dummy
+//! ([`dummy_velocities`], [`particle_wall_velocities`]). The lag fed the acoustic modes of a column at rest (free-slip dummy
 //! walls, the recommended scheme, CFL 0.2: the kinetic energy grew by a factor 15 from the
 //! third quarter of 40 s to the last at H/dx = 20, at a rate that fell as Δt², so the time
 //! integration's; 1.8 after the kick, and at H/dx = 10 over 20 s the kinetic energy falls,
@@ -68,7 +68,7 @@ fn particle_wall_velocity(v: V2, n: V2, slip: Slip) -> V2 {
     }
 }
 
-/// The fluid velocities a wall refresh mirrors ([`wall_velocities`]).
+/// The fluid velocities a wall refresh mirrors ([`mirror_velocities`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(in crate::simulation) enum Velocities {
     /// `vel`: after the kick, v^{k+½}.
@@ -77,13 +77,28 @@ pub(in crate::simulation) enum Velocities {
     Predicted,
 }
 
-/// The wall nodes' velocities again from the fluid velocities `which` (at the positions of the
-/// step's start), by the treatment's rule: ṽ = Σ_f v_f W_wf / Σ_f W_wf over the fluid in front
-/// of the node's wall line, then mirrored (dummies) or its tangential part (free-slip particle
-/// walls); zero for a node without fluid. Each wall node writes only its own entry.
-pub(in crate::simulation) fn wall_velocities<K: Kernel, const DUMMY: bool>(
+/// The dummies' velocities again from the fluid velocities `which` ([`mirror_velocities`] with
+/// the dummies' rule).
+pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities) {
+    mirror_velocities::<K>(sim, which, dummy_velocity);
+}
+
+/// The particle-wall nodes' velocities again from the fluid velocities `which`.
+pub(in crate::simulation) fn particle_wall_velocities<K: Kernel>(
     sim: &mut Simulation,
     which: Velocities,
+) {
+    mirror_velocities::<K>(sim, which, particle_wall_velocity);
+}
+
+/// The wall nodes' velocities again from the fluid velocities `which` (at the positions of the
+/// step's start): ṽ = Σ_f v_f W_wf / Σ_f W_wf over the fluid in front of the node's wall line,
+/// turned into the node's velocity by the treatment's `wall_velocity(ṽ, n, slip)`; zero for a
+/// node without fluid. Each wall node writes only its own entry.
+fn mirror_velocities<K: Kernel>(
+    sim: &mut Simulation,
+    which: Velocities,
+    wall_velocity: fn(V2, V2, Slip) -> V2,
 ) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
@@ -105,11 +120,10 @@ pub(in crate::simulation) fn wall_velocities<K: Kernel, const DUMMY: bool>(
                 sw += wk;
                 sv += fluid[f] * wk;
             });
-            let (n, slip) = (walls.normals[w - nf], walls.slip[w - nf]);
-            *vw = match (sw > 0.0, DUMMY) {
-                (false, _) => V2::zeros(),
-                (true, true) => dummy_velocity(sv / sw, n, slip),
-                (true, false) => particle_wall_velocity(sv / sw, n, slip),
+            *vw = if sw > 0.0 {
+                wall_velocity(sv / sw, walls.normals[w - nf], walls.slip[w - nf])
+            } else {
+                V2::zeros()
             };
         });
 }
