@@ -123,7 +123,9 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     /// reused; `f` must not call it again. It pays where a pair does much besides its kernel
     /// (the shift's moment sums: about 8 % faster on the a/dx = 80 dam break, two runs each); in the hourglass
     /// and density-diffusion loops the two sweeps over the row cost more than they saved
-    /// (30 % slower there, measured on the same runs), so those call the scalar kernel inline.
+    /// (30 % slower there, measured on the same runs): the density diffusion calls the scalar
+    /// kernel inline, and the hourglass loop packs its whole pair term with
+    /// [`ScaledKernel::value_radial4`] in one sweep.
     #[inline]
     pub fn radial_row<R>(
         &self,

@@ -25,8 +25,8 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
-use crate::physics::artificial_viscosity::monaghan_pi;
 use rayon::prelude::*;
+use wide::f64x4;
 
 type V2 = Vector<2>;
 
@@ -65,23 +65,93 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, a)| {
-            let ci = sound[i];
+            let row = nbrs.row(i);
+            let (xi, vi, gi, ci, ri) = (pos[i], vel[i], grad_v[i], sound[i], rho[i]);
             let mut sum = V2::zeros();
-            for &j in nbrs.row(i) {
-                let j = j as usize;
-                if j >= nf || j == i {
+            // four pairs at a time: the divisions and the square root, which bound this loop,
+            // run packed, with the operations of the scalar pair term lane by lane
+            // ([`pair_term`]); the terms are then summed in row order, as before (the same bits)
+            for js in row.chunks(4) {
+                // lanes past the row's end and pairs that take no part (wall nodes, the node
+                // itself) read node i and are not added
+                let lane = |l: usize| match js.get(l) {
+                    Some(&j) if (j as usize) < nf && j as usize != i => Some(j as usize),
+                    _ => None,
+                };
+                let lanes = [lane(0), lane(1), lane(2), lane(3)];
+                if lanes.iter().all(Option::is_none) {
                     continue;
                 }
-                let r = pos[i] - pos[j];
-                let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
-                let c = 0.5 * (ci + sound[j]);
-                let u = residual.dot(&r);
-                let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho[i] + rho[j]);
-                let (_, grad) = kernel.value_gradient(&r);
-                sum -= grad * (mass[j] * pi);
+                let js = lanes.map(|l| l.unwrap_or(i));
+                let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
+                let rx = f64x4::splat(xi.x) - at(&|j| pos[j].x);
+                let ry = f64x4::splat(xi.y) - at(&|j| pos[j].y);
+                // (G_i + G_j) r, row by row: (G00 rx + G01 ry, G10 rx + G11 ry)
+                let g = |r: usize, c: usize| f64x4::splat(gi[(r, c)]) + at(&|j| grad_v[j][(r, c)]);
+                let half = f64x4::splat(0.5);
+                let ex =
+                    (f64x4::splat(vi.x) - at(&|j| vel[j].x)) - (g(0, 0) * rx + g(0, 1) * ry) * half;
+                let ey =
+                    (f64x4::splat(vi.y) - at(&|j| vel[j].y)) - (g(1, 0) * rx + g(1, 1) * ry) * half;
+                let c = half * (f64x4::splat(ci) + at(&|j| sound[j]));
+                let u = ex * rx + ey * ry;
+                let r2 = rx * rx + ry * ry;
+                let pi = monaghan_pi4(beta, h, eps, u, r2, c, f64x4::splat(ri) + at(&|j| rho[j]));
+                let (_, s) = kernel.value_radial4(r2);
+                let f = at(&|j| mass[j]) * pi;
+                let (tx, ty) = ((rx * s) * f, (ry * s) * f);
+                let (tx, ty) = (tx.to_array(), ty.to_array());
+                for l in 0..4 {
+                    if lanes[l].is_some() {
+                        sum -= V2::new(tx[l], ty[l]);
+                    }
+                }
             }
             *a += sum;
         });
+}
+
+/// [`crate::physics::artificial_viscosity::monaghan_pi`] of four pairs, the same operations lane by lane.
+#[inline(always)]
+fn monaghan_pi4(
+    alpha: f64,
+    h: f64,
+    eps: f64,
+    u_dot_r: f64x4,
+    r2: f64x4,
+    c_mean: f64x4,
+    rho_sum: f64x4,
+) -> f64x4 {
+    let mu = f64x4::splat(h) * u_dot_r / (r2 + f64x4::splat(eps));
+    f64x4::splat(-alpha) * c_mean * mu / (f64x4::splat(0.5) * rho_sum)
+}
+
+/// The hourglass acceleration node i takes from fluid node j ≠ i, one pair at a time: the term
+/// [`add_hourglass_control`] sums four at a time in packed arithmetic (the reference its test
+/// compares with, bit for bit).
+#[cfg(test)]
+fn pair_term<K: Kernel>(
+    nodes: &HourglassNodes,
+    kernel: &ScaledKernel<K, 2>,
+    (beta, h, eps): (f64, f64, f64),
+    i: usize,
+    j: usize,
+) -> V2 {
+    use crate::physics::artificial_viscosity::monaghan_pi;
+    let (pos, vel, grad_v, sound) = (
+        nodes.positions,
+        nodes.velocities,
+        nodes.gradients,
+        nodes.sound_speeds,
+    );
+    let r = pos[i] - pos[j];
+    let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
+    let c = 0.5 * (sound[i] + sound[j]);
+    let u = residual.dot(&r);
+    let rho_sum = nodes.densities[i] + nodes.densities[j];
+    let pi = monaghan_pi(beta, h, eps, u, r.norm_squared(), c, rho_sum);
+    let (_, grad) = kernel.value_gradient(&r);
+    grad * (nodes.masses[j] * pi)
 }
 
 #[cfg(test)]
@@ -133,6 +203,47 @@ mod tests {
         let mut acc = vec![V2::zeros(); pos.len()];
         add_hourglass_control::<CubicSpline>(&nodes, 1.0, *h, &mut acc);
         acc
+    }
+
+    /// The packed loop sums the terms of [`pair_term`] in row order: the same bits as the pair
+    /// loop it replaced, on random velocities and gradients, with the last nodes of the patch
+    /// standing for wall nodes (in the rows, without gradients: they take no part).
+    #[test]
+    fn the_packed_pair_loop_gives_the_bits_of_the_scalar_one() {
+        let mut rng = Rng::new(11);
+        let (pos, _, rho, mass, _, nbrs, h) = setup(|_| V2::zeros(), Tensor::<2>::zeros());
+        let vel: Vec<V2> = pos
+            .iter()
+            .map(|_| V2::new(rng.next(), rng.next()))
+            .collect();
+        let nf = pos.len() - 20;
+        let grads: Vec<Tensor<2>> = (0..nf)
+            .map(|_| Tensor::<2>::new(rng.next(), rng.next(), rng.next(), rng.next()) * 10.0)
+            .collect();
+        let sound: Vec<f64> = (0..nf).map(|_| 20.0 + rng.next()).collect();
+        let nodes = HourglassNodes {
+            positions: &pos,
+            velocities: &vel,
+            densities: &rho,
+            masses: &mass,
+            gradients: &grads,
+            sound_speeds: &sound,
+            neighbours: &nbrs,
+        };
+        let mut acc = vec![V2::new(0.25, -1.0); nf];
+        add_hourglass_control::<CubicSpline>(&nodes, 0.5, h, &mut acc);
+        let kernel = ScaledKernel::<CubicSpline, 2>::new(h);
+        for (i, a) in acc.iter().enumerate() {
+            let mut sum = V2::zeros();
+            for &j in nbrs.row(i) {
+                let j = j as usize;
+                if j < nf && j != i {
+                    sum -= pair_term(&nodes, &kernel, (0.5, h, 0.01 * h * h), i, j);
+                }
+            }
+            let expected = V2::new(0.25, -1.0) + sum;
+            assert_eq!(a.map(f64::to_bits), expected.map(f64::to_bits), "node {i}");
+        }
     }
 
     /// A linear velocity field with its exact gradient (a rigid rotation plus a stretch) has no
