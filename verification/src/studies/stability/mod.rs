@@ -86,10 +86,12 @@ impl Config {
                 viscosities: vec![10.0],
                 sweep_kernels: vec![CubicSpline],
             },
+            // the quintic spline's rows (its 3h support: 38 % of the map's run time with it)
+            // run with `--full`, for the report's 20 minutes
             Level::Default => Self {
                 settings: settings(0.1, 10.0, 10.0),
                 approximations,
-                kernels: vec![CubicSpline, QuinticSpline, WendlandC2],
+                kernels: vec![CubicSpline, WendlandC2],
                 walls,
                 cfl_bisections: 5,
                 h_over_dx: vec![1.0, 1.25, 1.5, 1.75, 2.0],
