@@ -10,8 +10,9 @@
 //!   threads: the median of three windows, its spread, each pass's share, the arrays' bytes per
 //!   node and per pair;
 //! - the recommended scheme's passes on the dam break (a/dx = 80), what each stabiliser costs;
-//! - a roofline-style line: the bytes a step must move at the least (a model, stated in the
-//!   report) against the measured bandwidth.
+//! - a roofline-style line: the bytes a step must move at the least and the floating-point
+//!   operations of its pair loops (models, stated in the report) against the measured bandwidth
+//!   and peak.
 //!
 //! Options: `--quick` (10k and 100k only, fewer steps), `--out DIR` (default reports/performance).
 
@@ -281,10 +282,39 @@ fn pair_bytes_model(approx: &str) -> f64 {
     }
 }
 
+/// Floating-point operations per pair of the bench's step (the paper's scheme, inviscid, no
+/// gravity, no walls), by a hand count of its pair loops: each add, subtract, multiply, divide
+/// and square root is one operation (comparisons, max and negation none); per-node work (the
+/// moment solve, the equation of state, kick and drift, ≈ 100–200 a node against 20–37 pairs)
+/// is left out, so, like the bytes, a lower bound.
+///
+/// - The kernel of a pair from its separation (cubic spline, [`galsph::kernel`]): r 2, r² 3, √
+///   1, q 1, the profile's two B-spline terms and their derivatives 13, W 1, s = W′/|r| 3: 24.
+/// - Linear MLS, the 2D row ([`galsph::approx`]'s `mls_linear_2d`): the kernel 24, w, ∇w and
+///   the centroid sums 9, the six moments of M, ∂ₓM and ∂ᵧM 43 (18 multiply-adds and the
+///   basis), N and ∇N from γ, γₓ, γᵧ 23: 99. The force gather (eq. 32, ∇N p V summed) 6 and the
+///   continuity and v̂ pass (eq. 29, 36) 10: **115**.
+/// - Quadratic MLS, the generic row: the kernel and the centroid sums 36, the 21 entries of
+///   M, ∂ₓM, ∂ᵧM (7 each) and the basis 156, N and ∇N 49: 241; forces 6, continuity 10:
+///   **257**.
+/// - Classic SPH in the Galerkin forms (kernel values per pair): the kernel 24; the force pass
+///   forms ∇N = V r s again (r 2, 4) and sums ∇N p V (6): 12; continuity and v̂ 17: **53**.
+/// - Symmetric SPH: the kernel 24; the force's ∇W (6) and (p_i/ρ_i² + p_j/ρ_j²) ρ_j ∇W (8): 14;
+///   the continuity's (v_i − v_j)·∇W ρ_j with its ∇W: 13: **51**.
+fn pair_flops_model(approx: &str) -> f64 {
+    match approx {
+        "mls_linear" => 115.0,
+        "mls_quadratic" => 257.0,
+        "classic_sph" => 53.0,
+        _ => 51.0,
+    }
+}
+
 fn report(machine: &Machine, rows: &[StepRow], dam: &serde_json::Value, sizes: &[usize]) -> String {
     let mut s = String::new();
     let all = *machine.triad_gb_per_s.last().map(|(t, _)| t).unwrap_or(&1);
     let bw = machine.triad_gb_per_s.last().map_or(1.0, |x| x.1);
+    let peak = machine.peak_gflop_per_s.last().map_or(1.0, |x| x.1);
     let _ = writeln!(s, "# Performance\n");
     let _ = writeln!(
         s,
@@ -432,26 +462,39 @@ fn report(machine: &Machine, rows: &[StepRow], dam: &serde_json::Value, sizes: &
          so a lower bound), against the triad's {bw:.1} GB/s on {all} threads. *bound*: the time \
          that traffic would take at that bandwidth; *of step*: that over the measured step. A \
          step far above its bound is limited by arithmetic or latency, not by bandwidth. \
-         Floating-point operations are not counted (no hardware counters on this machine; \
-         not yet counted by hand), so the arithmetic side of the roofline is left open.\n"
+         The arithmetic side, with no hardware counters on this machine, is a hand count of \
+         the pair loops (`pair_flops_model` in the example: 115 operations a pair for linear \
+         MLS, 257 for quadratic MLS, 53 for classic SPH in the Galerkin forms, 51 for \
+         symmetric SPH; per-node work left out, so again a lower bound), against the packed \
+         multiply-add peak of {peak:.1} GFLOP/s on {all} threads. *GFLOP/s*: the model's \
+         operations over the measured step; *of peak*: that over the peak. The peak is packed \
+         arithmetic as this build compiles it (no target-cpu flag: two-lane SSE2, a multiply \
+         and an add, no fused multiply-add), and much of the pair arithmetic is scalar, whose \
+         ceiling is half of it; the peak itself moves between runs on this shared machine \
+         (20–37 GFLOP/s on two threads in the last runs), and so does this column.\n"
     );
     let _ = writeln!(
         s,
-        "| variant | particles | pairs/node | model GB/step | bound (ms) | step (ms) | of step |\n|---|---|---|---|---|---|---|"
+        "| variant | particles | pairs/node | model GB/step | bound (ms) | step (ms) | of step | model GFLOP/step | GFLOP/s | of peak |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows.iter().filter(|r| r.threads == all) {
         let gb = pair_bytes_model(r.approximation) * r.memory.pairs as f64 / 1e9;
         let bound = gb / bw;
+        let gflop = pair_flops_model(r.approximation) * r.memory.pairs as f64 / 1e9;
+        let rate = gflop / r.seconds_per_step[0];
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} | {:.3} | {:.2} | {:.2} | {:.0} % |",
+            "| {} | {} | {:.1} | {:.3} | {:.2} | {:.2} | {:.0} % | {:.3} | {:.2} | {:.0} % |",
             r.approximation,
             r.particles,
             r.memory.pairs as f64 / r.memory.nodes as f64,
             gb,
             1e3 * bound,
             1e3 * r.seconds_per_step[0],
-            100.0 * bound / r.seconds_per_step[0]
+            100.0 * bound / r.seconds_per_step[0],
+            gflop,
+            rate,
+            100.0 * rate / peak
         );
     }
     s
