@@ -83,6 +83,9 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
                     continue;
                 }
                 let js = lanes.map(|l| l.unwrap_or(i));
+                // a gather through `&dyn Fn`: a generic `gather(js, impl Fn)` instead, which
+                // looks cheaper, made the pass 1.7x slower (the a/dx = 80 dam break, three
+                // alternated runs: 3.6 s against 2.15 s), so it stays as measured
                 let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
                 let rx = f64x4::splat(xi.x) - at(&|j| pos[j].x);
                 let ry = f64x4::splat(xi.y) - at(&|j| pos[j].y);
