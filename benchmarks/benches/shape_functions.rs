@@ -1,12 +1,13 @@
 //! Neighbour search and the shape-function pass, 2D jittered clouds of 10k, 100k and 1M particles
 //! (or `GALSPH_BENCH_SIZES`),
 //! linear and quadratic MLS (cubic spline, W_V), one thread and all threads. Throughput is
-//! reported in particles per second. Brute-force neighbour search at 10k is the baseline.
+//! reported in particles per second. Brute-force neighbour search at 10k is the baseline. The
+//! neighbour search is a rebuild as a run does it: a fresh grid and the list's rows in place.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use galsph::approx::{Linear, Mls, Quadratic, VolumeWeight};
 use galsph::kernel::CubicSpline;
-use galsph::{Approximation, Cloud, Kernel, NeighbourList, ShapeFunctions};
+use galsph::{Approximation, CellGrid, Cloud, Kernel, NeighbourList, ShapeFunctions};
 use galsph_bench::{bench_sizes, jittered_cloud, pool, thread_counts};
 use std::hint::black_box;
 
@@ -20,11 +21,20 @@ fn neighbours(c: &mut Criterion) {
         g.throughput(Throughput::Elements(pts.len() as u64));
         for threads in thread_counts() {
             let p = pool(threads);
+            // as a run rebuilds its rows: a fresh grid, the list's buffers reused (a fresh
+            // list would add the first touch of its buffers, which a run pays once)
+            let mut list = NeighbourList::of_particles(&pts, radius);
             g.bench_with_input(
                 BenchmarkId::new(format!("cell_list/{threads}t"), n),
                 &n,
                 |b, _| {
-                    b.iter(|| p.install(|| black_box(NeighbourList::of_particles(&pts, radius))))
+                    b.iter(|| {
+                        p.install(|| {
+                            let grid = CellGrid::new(&pts, radius);
+                            list.rebuild(&grid, &pts, radius);
+                        });
+                        black_box(&list);
+                    })
                 },
             );
         }

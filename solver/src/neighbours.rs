@@ -9,6 +9,10 @@
 use crate::math::Vector;
 use crate::par::ROW_BLOCK;
 use rayon::prelude::*;
+use std::ops::Range;
+
+/// Particles per task of the grid's parallel loops.
+const BUILD_BLOCK: usize = 4096;
 
 /// Particles binned into a uniform grid of cells, sorted by cell.
 #[derive(Clone, Debug)]
@@ -24,11 +28,32 @@ pub struct CellGrid<const D: usize> {
     sorted_pos: Vec<Vector<D>>,
 }
 
+impl<const D: usize> Default for CellGrid<D> {
+    /// A grid of no particles.
+    fn default() -> Self {
+        Self {
+            origin: Vector::<D>::repeat(0.0),
+            cell: 1.0,
+            dims: [1; D],
+            starts: vec![0, 0],
+            sorted: Vec::new(),
+            sorted_pos: Vec::new(),
+        }
+    }
+}
+
 impl<const D: usize> CellGrid<D> {
     /// Bins `positions` into cells of side at least `radius` (m). The cell side grows beyond the
     /// radius only when a sparse, spread-out cloud would otherwise need more than about 4 cells
     /// per particle; queries stay exact either way.
     pub fn new(positions: &[Vector<D>], radius: f64) -> Self {
+        let mut grid = Self::default();
+        grid.build(positions, radius);
+        grid
+    }
+
+    /// Bins `positions` into an empty grid (see [`Self::new`]).
+    fn build(&mut self, positions: &[Vector<D>], radius: f64) {
         assert!(
             radius > 0.0 && radius.is_finite(),
             "search radius must be positive"
@@ -37,15 +62,26 @@ impl<const D: usize> CellGrid<D> {
             positions.len() < u32::MAX as usize,
             "too many particles for u32 indices"
         );
-        let (mut lo, mut hi) = (Vector::<D>::repeat(0.0), Vector::<D>::repeat(0.0));
-        if let Some(first) = positions.first() {
-            lo = *first;
-            hi = *first;
-            for p in positions {
-                lo = lo.inf(p);
-                hi = hi.sup(p);
-            }
-        }
+        // the bounding box: min and max are exact (and pass over NaN), so the box is the same
+        // whatever order the reduction takes
+        let (lo, hi) = positions
+            .par_iter()
+            .with_min_len(BUILD_BLOCK)
+            .fold(
+                || None,
+                |acc: Option<(Vector<D>, Vector<D>)>, p| {
+                    Some(acc.map_or((*p, *p), |(lo, hi)| (lo.inf(p), hi.sup(p))))
+                },
+            )
+            .reduce(
+                || None,
+                |a, b| match (a, b) {
+                    (Some((l1, h1)), Some((l2, h2))) => Some((l1.inf(&l2), h1.sup(&h2))),
+                    (a, None) => a,
+                    (None, b) => b,
+                },
+            )
+            .unwrap_or((Vector::<D>::repeat(0.0), Vector::<D>::repeat(0.0)));
         let max_cells = 4 * positions.len() + 64;
         let mut cell = radius;
         let mut dims = [1usize; D];
@@ -61,36 +97,86 @@ impl<const D: usize> CellGrid<D> {
             cell *= 2.0;
         }
         let ncells: usize = dims.iter().product();
-        let mut grid = Self {
-            origin: lo,
-            cell,
-            dims,
-            starts: vec![0; ncells + 1],
-            sorted: Vec::with_capacity(positions.len()),
-            sorted_pos: Vec::with_capacity(positions.len()),
-        };
-        let cells: Vec<usize> = positions.iter().map(|p| grid.cell_of(p)).collect();
-        for &c in &cells {
-            grid.starts[c + 1] += 1;
-        }
+        (self.origin, self.cell, self.dims) = (lo, cell, dims);
+        self.starts.clear();
+        self.starts.resize(ncells + 1, 0);
+        let grid = &*self;
+        let cells: Vec<usize> = positions
+            .par_iter()
+            .with_min_len(BUILD_BLOCK)
+            .map(|p| grid.cell_of(p))
+            .collect();
+        self.sort_by_cell(positions, &cells);
+    }
+
+    /// The counting sort of the particles by cell (stable: by index within a cell) into
+    /// `starts`, `sorted` and `sorted_pos`. The cells are split into one block per thread:
+    /// each block counts its own cells, then, after the prefix sum, writes its own particles
+    /// (a contiguous part of the sorted order; the blocks are cut so that the parts are about
+    /// equal). The sort is unique, so the result is the same for any number of blocks.
+    fn sort_by_cell(&mut self, positions: &[Vector<D>], cells: &[usize]) {
+        let (n, ncells) = (positions.len(), self.starts.len() - 1);
+        let blocks = rayon::current_num_threads().clamp(1, n.div_ceil(BUILD_BLOCK).max(1));
+        // counts: starts[c + 1] = particles in cell c
+        let per_block = ncells.div_ceil(blocks).max(1);
+        self.starts[1..]
+            .par_chunks_mut(per_block)
+            .enumerate()
+            .for_each(|(b, counts)| {
+                let first = b * per_block;
+                for &c in cells {
+                    if let Some(k) = c.checked_sub(first).filter(|&k| k < counts.len()) {
+                        counts[k] += 1;
+                    }
+                }
+            });
         for c in 0..ncells {
-            grid.starts[c + 1] += grid.starts[c];
+            self.starts[c + 1] += self.starts[c];
         }
-        let mut next = grid.starts.clone();
-        grid.sorted.resize(positions.len(), 0);
-        for (i, &c) in cells.iter().enumerate() {
-            grid.sorted[next[c]] = i as u32;
-            next[c] += 1;
+        // the blocks' cell ranges, cut where the sorted order passes b·n/blocks
+        let starts = &self.starts;
+        let bounds: Vec<usize> = (0..=blocks)
+            .map(|b| {
+                if b == blocks {
+                    ncells
+                } else {
+                    starts[..ncells].partition_point(|&s| s < b * n / blocks)
+                }
+            })
+            .collect();
+        self.sorted.clear();
+        self.sorted.resize(n, 0);
+        self.sorted_pos.clear();
+        self.sorted_pos.resize(n, Vector::<D>::repeat(0.0));
+        let (mut ids, mut xs) = (&mut self.sorted[..], &mut self.sorted_pos[..]);
+        let mut parts = Vec::with_capacity(blocks);
+        for w in bounds.windows(2) {
+            let len = starts[w[1]] - starts[w[0]];
+            let (id, id_rest) = ids.split_at_mut(len);
+            let (x, x_rest) = xs.split_at_mut(len);
+            parts.push((w[0]..w[1], id, x));
+            (ids, xs) = (id_rest, x_rest);
         }
-        grid.sorted_pos = grid.sorted.iter().map(|&i| positions[i as usize]).collect();
-        grid
+        parts.into_par_iter().for_each(|(range, ids, xs)| {
+            let base = starts[range.start];
+            let mut next: Vec<usize> = starts[range.clone()].iter().map(|s| s - base).collect();
+            for (i, &c) in cells.iter().enumerate() {
+                if range.contains(&c) {
+                    let slot = &mut next[c - range.start];
+                    ids[*slot] = i as u32;
+                    xs[*slot] = positions[i];
+                    *slot += 1;
+                }
+            }
+        });
     }
 
     /// Integer cell coordinates of a point, clamped into the grid.
     fn coords(&self, p: &Vector<D>) -> [usize; D] {
         let mut c = [0usize; D];
         for a in 0..D {
-            let x = ((p[a] - self.origin[a]) / self.cell).floor();
+            // truncation is the floor for x > 0 (and a NaN goes to cell 0, as it would)
+            let x = (p[a] - self.origin[a]) / self.cell;
             c[a] = if x <= 0.0 {
                 0
             } else {
@@ -123,30 +209,56 @@ impl<const D: usize> CellGrid<D> {
         radius: f64,
         mut visit: impl FnMut(u32, &Vector<D>),
     ) {
+        let r2 = radius * radius;
+        self.for_each_run(x, radius, |s| {
+            for (&j, xj) in self.sorted[s.clone()].iter().zip(&self.sorted_pos[s]) {
+                if (x - xj).norm_squared() < r2 {
+                    visit(j, xj);
+                }
+            }
+        });
+    }
+
+    /// Appends to `out` every particle j with |x − x_j| < radius, in the order of
+    /// [`Self::for_each_within`]. Branch-free: each candidate is written and the length moves
+    /// on only for those within reach (about a third of the candidates of the 3^D cells, whose
+    /// taken-or-not branch the processor cannot predict).
+    #[inline]
+    pub fn collect_within(&self, x: &Vector<D>, radius: f64, out: &mut Vec<u32>) {
+        let r2 = radius * radius;
+        let mut candidates = 0;
+        self.for_each_run(x, radius, |s| candidates += s.len());
+        let mut len = out.len();
+        out.resize(len + candidates, 0);
+        let buf = &mut out[..];
+        self.for_each_run(x, radius, |s| {
+            for (&j, xj) in self.sorted[s.clone()].iter().zip(&self.sorted_pos[s]) {
+                buf[len] = j;
+                len += usize::from((x - xj).norm_squared() < r2);
+            }
+        });
+        out.truncate(len);
+    }
+
+    /// Calls `run(s)` for every run of `sorted` indices s holding the particles of the cells
+    /// that overlap the box [x − r, x + r] along axis 0, in cell order; a point outside the
+    /// grid still finds the particles of the border cells within reach.
+    #[inline]
+    fn for_each_run(&self, x: &Vector<D>, radius: f64, mut run: impl FnMut(Range<usize>)) {
         if self.sorted.is_empty() {
             return;
         }
-        let r2 = radius * radius;
-        // Cells overlapping the box [x − r, x + r]; a query point outside the grid still finds
-        // the particles of the border cells within reach.
         let lo = self.coords(&x.add_scalar(-radius));
         let hi = self.coords(&x.add_scalar(radius));
         let mut c = lo;
         loop {
-            // visit the run of cells along axis 0 in one contiguous slice
+            // the run of cells along axis 0 is one contiguous slice
             let mut base = 0;
             for a in (1..D).rev() {
                 base = base * self.dims[a] + c[a];
             }
             base *= self.dims[0];
-            let start = self.starts[base + lo[0]];
-            let end = self.starts[base + hi[0] + 1];
-            for s in start..end {
-                let xj = &self.sorted_pos[s];
-                if (x - xj).norm_squared() < r2 {
-                    visit(self.sorted[s], xj);
-                }
-            }
+            run(self.starts[base + lo[0]]..self.starts[base + hi[0] + 1]);
             // advance the odometer over axes 1..D
             let mut a = 1;
             loop {
@@ -222,7 +334,7 @@ impl NeighbourList {
                 buf.clear();
                 for (r, count) in counts.iter_mut().enumerate() {
                     let before = buf.len();
-                    grid.for_each_within(&points[b * ROW_BLOCK + r], radius, |j, _| buf.push(j));
+                    grid.collect_within(&points[b * ROW_BLOCK + r], radius, buf);
                     *count = buf.len() - before;
                 }
             });

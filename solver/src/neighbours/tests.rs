@@ -114,9 +114,69 @@ fn neighbour_rows_do_not_depend_on_thread_count() {
         .num_threads(2)
         .build()
         .unwrap();
+    let three = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
     let a = one.install(|| NeighbourList::of_particles(&pts, 0.02));
     let b = two.install(|| NeighbourList::of_particles(&pts, 0.02));
+    let c = three.install(|| NeighbourList::of_particles(&pts, 0.02));
     assert_eq!(a, b);
+    assert_eq!(a, c);
+}
+
+/// The grid's parallel counting sort is the stable sort by cell: every cell's particles are
+/// contiguous, in index order, with their positions beside them, for any number of blocks.
+#[test]
+fn the_grid_is_the_stable_sort_by_cell() {
+    let mut rng = Pcg64::seed_from_u64(11);
+    // a clustered cloud: most cells empty, a few crowded, so the blocks' cuts are uneven
+    let cloud = |rng: &mut Pcg64, n: usize| -> Vec<Vector<2>> {
+        (0..n)
+            .map(|k| {
+                let centre = if k % 3 == 0 { 0.1 } else { 0.8 };
+                Vector::<2>::new(
+                    centre + rng.gen_range(-0.05..0.05),
+                    rng.gen_range(0.0..1.0) * if k % 2 == 0 { 1.0 } else { 0.2 },
+                )
+            })
+            .collect()
+    };
+    let second = cloud(&mut rng, 17_001);
+    let r = 0.013;
+    for threads in [1, 2, 3, 5] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let grid = pool.install(|| CellGrid::new(&second, r));
+        let mut order: Vec<u32> = (0..second.len() as u32).collect();
+        order.sort_by_key(|&i| (grid.cell_of(&second[i as usize]), i));
+        assert_eq!(grid.sorted_indices(), &order[..], "{threads} threads");
+        for (s, &i) in order.iter().enumerate() {
+            assert_eq!(grid.sorted_pos[s], second[i as usize]);
+            let c = grid.cell_of(&second[i as usize]);
+            assert!((grid.starts[c]..grid.starts[c + 1]).contains(&s));
+        }
+    }
+}
+
+/// The branch-free collection of a query finds what the visitor finds, in the same order.
+#[test]
+fn collecting_a_query_matches_visiting_it() {
+    let mut rng = Pcg64::seed_from_u64(13);
+    let pts: Vec<Vector<2>> = (0..5_000)
+        .map(|_| Vector::<2>::new(rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)))
+        .collect();
+    let grid = CellGrid::new(&pts, 0.04);
+    let mut out = vec![7u32];
+    for x in pts.iter().step_by(7) {
+        let mut visited = vec![7u32];
+        grid.for_each_within(x, 0.03, |j, _| visited.push(j));
+        out.truncate(1);
+        grid.collect_within(x, 0.03, &mut out);
+        assert_eq!(out, visited);
+    }
 }
 
 #[test]
