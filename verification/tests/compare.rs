@@ -24,7 +24,10 @@ fn stderr_and_code(args: &[&str]) -> (i32, String) {
 fn bad_compare_input_is_one_line_and_exit_status_2() {
     for (args, says) in [
         (&["compare", "nope"][..], "unknown case 'nope'"),
-        (&["compare", "mould_filling"][..], "self-convergence"),
+        (
+            &["compare", "mould_filling", "--measure", "nope"][..],
+            "(known: front_right, front_left, jet_front)",
+        ),
         (
             &["compare", "elliptical_drop", "--approx", "sph"][..],
             "unknown variant",
@@ -102,6 +105,86 @@ fn a_comparison_writes_its_table_plots_and_metrics_with_refusals_as_rows() {
         assert!(p["trial"]["error"].as_f64().unwrap() > 0.0);
         assert!(p["trial"]["wall_seconds"].as_f64().unwrap() > 0.0);
         assert!(p["trial"]["particles"].as_u64().unwrap() > 0);
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The drop impact has no reference: each run's error is its RMS difference, output by output,
+/// to the same variant's finest run, which is the reference and has none. Recomputed here from
+/// the runs' recorded series.
+#[test]
+fn a_self_converging_case_is_measured_against_its_finest_run() {
+    let out = std::env::temp_dir().join(format!("galsph-compare-sc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let (code, err) = stderr_and_code(&[
+        "--threads",
+        "1",
+        "compare",
+        "drop_impact",
+        "--approx",
+        "mls_linear",
+        "--quick",
+        "--resolutions",
+        "6,8,10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let dir = out.join("drop_impact");
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    assert!(readme.contains("| ok (the reference) |"), "{readme}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let points = m["comparison"]["points"].as_array().unwrap();
+    // one variant (the default), three resolutions, no c₀ multiples
+    assert_eq!(points.len(), 3);
+    let series = |p: &serde_json::Value, name: &str| -> Vec<f64> {
+        let s = p["trial"]["series"].as_array().unwrap();
+        let (_, v) = s
+            .iter()
+            .map(|e| (e[0].as_str().unwrap(), &e[1]))
+            .find(|e| e.0 == name)
+            .unwrap();
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap_or(f64::NAN))
+            .collect()
+    };
+    let finest = &points[2];
+    assert!(finest["trial"]["failure"].is_null(), "{err}");
+    assert!(
+        finest["trial"]["error"].is_null(),
+        "the reference has no error"
+    );
+    for p in &points[..2] {
+        assert!(p["trial"]["failure"].is_null(), "{err}");
+        for name in ["drop_penetration", "crater_depth", "crown_height"] {
+            let (a, r) = (series(p, name), series(finest, name));
+            assert_eq!(a.len(), r.len(), "the same outputs");
+            let d: Vec<f64> = a
+                .iter()
+                .zip(&r)
+                .map(|(x, y)| x - y)
+                .filter(|d| d.is_finite())
+                .collect();
+            let rms = (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt();
+            let measured = p["trial"]["measures"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| m[0] == name)
+                .unwrap()[1]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (measured - rms).abs() <= 8.0 * f64::EPSILON * rms,
+                "{name}: {measured} against {rms}"
+            );
+        }
+        // the default measure is the drop's penetration, which differs between resolutions
+        let e = p["trial"]["error"].as_f64().unwrap();
+        assert!(e > 0.0 && e == p["trial"]["measures"][0][1].as_f64().unwrap());
     }
     let _ = std::fs::remove_dir_all(&out);
 }

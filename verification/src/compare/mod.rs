@@ -13,7 +13,7 @@ pub mod analysis;
 pub mod plan;
 pub mod write;
 
-use crate::studies::stability::trial::{run_trial, Knobs, Trial};
+use crate::studies::stability::trial::{run_trial, series_difference, Knobs, Trial};
 use crate::studies::Progress;
 use analysis::{observed_order, pareto_front, ModelError, Order, Point};
 use plan::Plan;
@@ -105,12 +105,17 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
                 trial
                     .failure
                     .clone()
-                    .unwrap_or_else(|| format!("error {:.3e}", trial.error)),
+                    .unwrap_or_else(|| if plan.case.self_converging() {
+                        "completed (its error against the finest run comes after that)".into()
+                    } else {
+                        format!("error {:.3e}", trial.error)
+                    }),
                 trial.wall_seconds
             ));
             trial
         };
         let mut finest_completed = false;
+        let first = points.len();
         for &resolution in &plan.resolutions {
             let trial = run_one(resolution, 1.0);
             if resolution == finest {
@@ -123,6 +128,9 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
                 c0_multiple: 1.0,
                 trial,
             });
+        }
+        if plan.case.self_converging() {
+            against_finest(plan, &mut points[first..]);
         }
         let multiples = if plan.c0_variants.is_none_or(|n| vi < n) {
             &plan.c0_multiples[..]
@@ -154,6 +162,39 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
         points,
         peers: Vec::new(),
         threads: rayon::current_num_threads(),
+    }
+}
+
+/// A self-converging case's errors: every measure of each completed run of one variant's
+/// resolution series (`series`, at c₀) as its difference to the variant's finest run, which
+/// is the reference and has none; none at all where the finest did not complete.
+fn against_finest(plan: &Plan, series: &mut [Point]) {
+    let finest = plan.finest();
+    let Some(reference) = series
+        .iter()
+        .find(|p| p.resolution == finest && p.completed())
+        .map(|p| p.trial.series.clone())
+    else {
+        return;
+    };
+    let name = plan.error_measure().0;
+    for p in series
+        .iter_mut()
+        .filter(|p| p.resolution != finest && p.completed())
+    {
+        p.trial.measures = p
+            .trial
+            .series
+            .iter()
+            .zip(&reference)
+            .map(|((m, a), (_, r))| (m.clone(), series_difference(a, r)))
+            .collect();
+        p.trial.error = p
+            .trial
+            .measures
+            .iter()
+            .find(|m| m.0 == name)
+            .map_or(f64::NAN, |m| m.1);
     }
 }
 
@@ -219,13 +260,21 @@ impl Comparison {
     /// Whether point `i` holds `target`: its error and that of every finer run of its variant
     /// are at most `target` (a failed finer run does not hold it). A run that is under the
     /// target by chance, with its variant's finer runs above it (an error that changes sign,
-    /// or grows with resolution), does not reach the target.
+    /// or grows with resolution), does not reach the target. A self-converging case's finest
+    /// run, the reference, has no error: it must only have completed.
     pub fn holds(&self, i: usize, target: f64) -> bool {
         let p = &self.points[i];
+        let reference = self.plan.case.self_converging().then(|| self.plan.finest());
         self.series(p.variant)
             .iter()
             .filter(|q| q.dx <= p.dx)
-            .all(|q| q.cost_and_error().is_some_and(|(_, e)| e <= target))
+            .all(|q| {
+                if Some(q.resolution) == reference && q.resolution != p.resolution {
+                    q.completed()
+                } else {
+                    q.cost_and_error().is_some_and(|(_, e)| e <= target)
+                }
+            })
     }
 
     /// Index into `points` of the cheapest run of the resolution series that holds `target`

@@ -274,20 +274,29 @@ pub struct Plan {
     pub targets: Vec<f64>,
 }
 
-/// The cases `galsph compare` knows, by command-line name, with why the others are not there.
+/// The cases `galsph compare` knows, by command-line name.
 pub fn case_named(name: &str) -> Result<CaseKind, String> {
     match name {
         "elliptical_drop" => Ok(CaseKind::EllipticalDrop),
         "hydrostatic" | "hydrostatic_column" => Ok(CaseKind::HydrostaticColumn),
         "dam_break" => Ok(CaseKind::DamBreak),
-        "drop_impact" | "mould_filling" => Err(format!(
-            "'{name}' has no exact or experimental reference, only self-convergence, which \
-             `galsph compare` does not measure yet (its study does: galsph report {name})"
-        )),
+        "drop_impact" => Ok(CaseKind::DropImpact),
+        "mould_filling" => Ok(CaseKind::MouldFilling),
         _ => Err(format!(
-            "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break)"
+            "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break, \
+             drop_impact, mould_filling)"
         )),
     }
+}
+
+/// The drop impact's drop diameter D (m), from its case.
+fn impact_diameter() -> f64 {
+    crate::cases::drop_impact::ImpactCase::paper(1.0).diameter
+}
+
+/// The mould's gate width w (m), from its case.
+fn gate_width() -> f64 {
+    crate::cases::mould_filling::MouldCase::paper(1.0).gate_width
 }
 
 /// The dam break's column width a (m), from its case.
@@ -335,13 +344,45 @@ impl Plan {
                     / (crate::cases::dam_break::G / dam_width()).sqrt(),
                 vec![0.15, 0.12, 0.10],
             ),
+            // the finest run is the reference: one more resolution than the lines' points
+            CaseKind::DropImpact => (
+                match level {
+                    Level::Quick => vec![6.0, 8.0, 10.0, 12.0],
+                    Level::Default => vec![10.0, 14.0, 20.0, 28.0],
+                    Level::Full => vec![10.0, 14.0, 20.0, 28.0, 40.0],
+                },
+                if level == Level::Quick {
+                    // past the impact (at 5 ms) and the crater's first growth
+                    0.015
+                } else {
+                    crate::studies::drop_impact::Config::for_level(Level::Default).end_time
+                },
+                vec![3e-2, 1e-2, 5e-3],
+            ),
+            CaseKind::MouldFilling => (
+                match level {
+                    Level::Quick => vec![8.0, 9.0, 10.0, 12.0],
+                    Level::Default => vec![8.0, 11.0, 16.0, 22.0],
+                    Level::Full => vec![8.0, 11.0, 16.0, 22.0, 28.0],
+                },
+                if level == Level::Quick {
+                    // past the impact on the core (at 1.9 ms)
+                    0.003
+                } else {
+                    crate::cases::mould_filling::END_TIME
+                },
+                vec![0.3, 0.1, 0.03],
+            ),
         };
         Self {
             case,
             variants,
             resolutions,
-            // the quick level estimates the model's part from one extra run
-            c0_multiples: if level == Level::Quick {
+            // the quick level estimates the model's part from one extra run; a self-converging
+            // case's reference is its own finest run at c₀, so it has no model's part to show
+            c0_multiples: if case.self_converging() {
+                Vec::new()
+            } else if level == Level::Quick {
                 vec![2.0]
             } else {
                 vec![2.0, 4.0]
@@ -393,6 +434,8 @@ impl Plan {
             CaseKind::EllipticalDrop => resolution,
             CaseKind::HydrostaticColumn => 1.0 / resolution,
             CaseKind::DamBreak => dam_width() / resolution,
+            CaseKind::DropImpact => impact_diameter() / resolution,
+            CaseKind::MouldFilling => gate_width() / resolution,
         }
     }
 
@@ -414,13 +457,9 @@ impl Plan {
             .expect("a plan has resolutions")
     }
 
-    /// "dx = 0.025 m", "H/dx = 40", "a/dx = 40".
+    /// "dx = 0.025 m", "H/dx = 40", "a/dx = 40", "D/dx = 25", "w/dx = 28".
     pub fn resolution_label(&self, resolution: f64) -> String {
-        match self.case {
-            CaseKind::EllipticalDrop => format!("dx = {resolution} m"),
-            CaseKind::HydrostaticColumn => format!("H/dx = {resolution}"),
-            CaseKind::DamBreak => format!("a/dx = {resolution}"),
-        }
+        self.case.resolution_label(resolution)
     }
 }
 
@@ -485,10 +524,27 @@ mod tests {
     }
 
     #[test]
-    fn cases_without_a_reference_say_why() {
-        assert!(case_named("dam_break").is_ok());
-        let e = case_named("mould_filling").unwrap_err();
-        assert!(e.contains("self-convergence"), "{e}");
+    fn every_case_is_known_by_name() {
+        for case in [
+            CaseKind::EllipticalDrop,
+            CaseKind::HydrostaticColumn,
+            CaseKind::DamBreak,
+            CaseKind::DropImpact,
+            CaseKind::MouldFilling,
+        ] {
+            let name = if case == CaseKind::HydrostaticColumn {
+                "hydrostatic"
+            } else {
+                case.stem()
+            };
+            assert_eq!(case_named(name), Ok(case));
+            // a self-converging case's finest run is its reference: its lines need one more
+            // resolution, and it has no c₀ multiples
+            let plan = Plan::new(case, Level::Default, default_variants(case, false));
+            let lines = plan.resolutions.len() - usize::from(case.self_converging());
+            assert!(lines >= 3, "{case:?}");
+            assert_eq!(plan.c0_multiples.is_empty(), case.self_converging());
+        }
         assert!(case_named("nope").unwrap_err().contains("known:"));
     }
 }

@@ -30,13 +30,57 @@ pub fn error_note(case: CaseKind) -> &'static str {
              residual column height) are the other measures; every run's three are in \
              metrics.json."
         }
+        CaseKind::DropImpact => {
+            "There is no exact or experimental reference: the error is each run's difference \
+             to the same variant's finest run (RMS over the outputs, over the drop's diameter D), \
+             which is the reference and has no error of its own, so a line has one point fewer \
+             than the resolutions, and its order is that of the difference between runs. A \
+             variant can converge to the wrong answer: compare the variants' finest runs in \
+             metrics.json (`series`) too. `--measure crater_depth` and `--measure \
+             crown_height` are the other measures."
+        }
+        CaseKind::MouldFilling => {
+            "There is no exact or experimental reference: the error is each run's difference \
+             to the same variant's finest run (the fronts' angles, RMS over the outputs, in \
+             radians), which is the reference and has no error of its own, so a line has one \
+             point fewer than the resolutions. The runs go on past a fluid particle behind a \
+             wall and count them (the status column; the mould study gates that count). c₀ is \
+             the study's 180 m/s (10 U). `--measure front_left` and `--measure jet_front` are \
+             the other measures."
+        }
     }
 }
 
-fn status(p: &Point) -> String {
+fn status(c: &Comparison, p: &Point) -> String {
     match &p.trial.failure {
-        None => "ok".into(),
         Some(f) => f.clone(),
+        None => {
+            let finest = c.plan.finest();
+            let reference_completed = || {
+                c.points.iter().any(|q| {
+                    q.variant == p.variant
+                        && q.c0_multiple == 1.0
+                        && q.resolution == finest
+                        && q.completed()
+                })
+            };
+            let mut s = if !c.plan.case.self_converging() {
+                "ok".to_string()
+            } else if p.resolution == finest {
+                "ok (the reference)".to_string()
+            } else if reference_completed() {
+                "ok".to_string()
+            } else {
+                "ok (no error: the finest run, the reference, did not complete)".to_string()
+            };
+            if p.trial.penetrations > 0 {
+                s += &format!(
+                    ", {} fluid particle-steps behind a wall",
+                    p.trial.penetrations
+                );
+            }
+            s
+        }
     }
 }
 
@@ -71,7 +115,7 @@ pub fn points_table(c: &Comparison) -> String {
                 p.trial.particles.to_string()
             },
             p.trial.steps.to_string(),
-            status(p),
+            status(c, p),
             fmt_num(p.trial.error),
             cost(p.wall_seconds()),
             cost(p.particle_steps_per_second()),
@@ -334,7 +378,36 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
     md += &cheapest_table(c);
     md += &format!("\n{heading} Observed order of every variant\n\n");
     md += &orders_table(c);
-    md += &format!(
+    if c.plan.c0_multiples.is_empty() {
+        md += &format!(
+            "\n{heading} The weakly compressible model's error\n\n\
+             Not measured: {}\n",
+            if c.plan.case.self_converging() {
+                "the reference is the variant's own finest run at the case's c₀, which holds \
+                 the same model error, so runs at other c₀ would not separate it."
+            } else {
+                "the comparison ran no c₀ multiples."
+            }
+        );
+    } else {
+        md += &model_section(c, heading);
+    }
+    if !c.peers.is_empty() {
+        md += &format!(
+            "\n{heading} Other codes on the same machine\n\n\
+             From `reports/performance/peers.json`, written by `benchmarks/peers/pysph/run.sh` \
+             (the same error measure; the peers' wall times leave out their compilation).\n\n"
+        );
+        md += &peers_table(c);
+    }
+    md += &format!("\n{heading} Every run\n\n");
+    md += &points_table(c);
+    md
+}
+
+/// The model-error section: the finest runs at the c₀ multiples.
+fn model_section(c: &Comparison, heading: &str) -> String {
+    let mut md = format!(
         "\n{heading} The weakly compressible model's error\n\n\
          At the finest resolution ({}) every variant that completed there runs again with c₀ \
          multiplied by {}. With e(c) ≈ e_d + K/c², the runs at c₀ and at the largest multiple M \
@@ -354,16 +427,6 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
         fmt_num(c.model_floor())
     );
     md += &model_error_table(c);
-    if !c.peers.is_empty() {
-        md += &format!(
-            "\n{heading} Other codes on the same machine\n\n\
-             From `reports/performance/peers.json`, written by `benchmarks/peers/pysph/run.sh` \
-             (the same error measure; the peers' wall times leave out their compilation).\n\n"
-        );
-        md += &peers_table(c);
-    }
-    md += &format!("\n{heading} Every run\n\n");
-    md += &points_table(c);
     md
 }
 

@@ -437,11 +437,7 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     let mut s = String::new();
     s.push_str("## Setup\n\n");
     for st in &cfg.settings {
-        let res = match st.case {
-            CaseKind::EllipticalDrop => format!("dx = {} m", st.resolution),
-            CaseKind::HydrostaticColumn => format!("H/dx = {}", st.resolution),
-            CaseKind::DamBreak => format!("a/dx = {}", st.resolution),
-        };
+        let res = st.case.resolution_label(st.resolution);
         s.push_str(&format!(
             "- **{}**: {res}, to t = {} s; error: {}.\n",
             st.case.name(),

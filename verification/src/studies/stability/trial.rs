@@ -1,22 +1,30 @@
 //! One trial of the stability map: a case's scene with a variant and a set of knobs (CFL, h/dx,
 //! initial jitter, sound speed, viscosity), run through the one run loop and judged on whether
-//! it completes, and if it does, its error against the case's exact or experimental reference.
+//! it completes, and if it does, its error against the case's exact or experimental reference
+//! (or, for the drop impact and the mould filling, which have none, the quantities whose
+//! difference to the finest run `galsph compare` takes).
 //!
 //! A run **completes** when it reaches its end time with
 //! - no step error: no NaN or non-physical state, no particle lost from the domain, no Δt
 //!   below the scene's floor (`StepError`);
 //! - no Δt collapse: no step shorter than [`DT_COLLAPSE`] times the first;
 //! - no penetration: no fluid particle behind a wall line, counted every step before any
-//!   correction ([`galsph::simulation::Counters::penetrations`]);
+//!   correction ([`galsph::simulation::Counters::penetrations`]; the mould filling's runs, which
+//!   `galsph compare` runs and its study gates by this count, go on and count them);
 //! - kinetic energy below twice the initial total energy (kinetic + potential above the lowest
-//!   fluid particle + elastic), checked at every output.
+//!   fluid particle + elastic), checked at every output (not where an inlet brings the energy
+//!   in: the mould filling starts empty).
 //!
 //! The run stops at the first of these, so a failing trial costs only the steps up to it.
 
 use crate::cases::dam_break::{best_shift, deviation, experiment, front, height, DamBreakCase};
+use crate::cases::drop_impact::{self, ImpactCase};
 use crate::cases::elliptical_drop::{self, DropCase};
 use crate::cases::hydrostatic::{self, ColumnCase};
+use crate::cases::mould_filling::{self as mould_case_mod, MouldCase};
 use crate::cases::{h_over_dx, Stabilisers};
+use crate::report::Level;
+use crate::studies::mould_filling;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -34,13 +42,17 @@ pub const JITTER_SEED: u64 = 2026;
 /// Outputs per trial (energy checks and the dam break's front samples).
 const OUTPUTS: usize = 40;
 
-/// The three cases of the map.
+/// The cases of the map (the first three) and of `galsph compare` (all five).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
     EllipticalDrop,
     HydrostaticColumn,
     DamBreak,
+    /// The paper's first example, measured by self-convergence.
+    DropImpact,
+    /// The paper's mould filling, measured by self-convergence.
+    MouldFilling,
 }
 
 impl CaseKind {
@@ -49,6 +61,8 @@ impl CaseKind {
             CaseKind::EllipticalDrop => "elliptical drop",
             CaseKind::HydrostaticColumn => "hydrostatic column",
             CaseKind::DamBreak => "dam break",
+            CaseKind::DropImpact => "drop impact",
+            CaseKind::MouldFilling => "mould filling",
         }
     }
 
@@ -58,12 +72,31 @@ impl CaseKind {
             CaseKind::EllipticalDrop => "elliptical_drop",
             CaseKind::HydrostaticColumn => "hydrostatic_column",
             CaseKind::DamBreak => "dam_break",
+            CaseKind::DropImpact => "drop_impact",
+            CaseKind::MouldFilling => "mould_filling",
         }
     }
 
-    /// Whether the case has walls (the drop has none).
+    /// Whether the case has walls (the drops have none: the impact's pool is free).
     pub fn has_walls(self) -> bool {
-        self != CaseKind::EllipticalDrop
+        !matches!(self, CaseKind::EllipticalDrop | CaseKind::DropImpact)
+    }
+
+    /// Whether the case has no exact or experimental reference, so that its error is the
+    /// difference to the same variant's finest run (its `series`, compared output by output).
+    pub fn self_converging(self) -> bool {
+        matches!(self, CaseKind::DropImpact | CaseKind::MouldFilling)
+    }
+
+    /// "dx = 0.025 m", "H/dx = 40", "a/dx = 40", "D/dx = 25", "w/dx = 28".
+    pub fn resolution_label(self, resolution: f64) -> String {
+        match self {
+            CaseKind::EllipticalDrop => format!("dx = {resolution} m"),
+            CaseKind::HydrostaticColumn => format!("H/dx = {resolution}"),
+            CaseKind::DamBreak => format!("a/dx = {resolution}"),
+            CaseKind::DropImpact => format!("D/dx = {resolution}"),
+            CaseKind::MouldFilling => format!("w/dx = {resolution}"),
+        }
     }
 
     /// The names of the case's error measures, the first the default ([`Trial::measures`]),
@@ -97,6 +130,40 @@ impl CaseKind {
                     "RMS relative deviation of the residual height from experiment, τ ≤ 2.4",
                 ),
             ],
+            CaseKind::DropImpact => &[
+                (
+                    "drop_penetration",
+                    "RMS difference of the drop's penetration to the variant's finest run over \
+                     the outputs, over D",
+                ),
+                (
+                    "crater_depth",
+                    "RMS difference of the crater depth to the variant's finest run over the \
+                     outputs, over D",
+                ),
+                (
+                    "crown_height",
+                    "RMS difference of the crown height to the variant's finest run over the \
+                     outputs, over D",
+                ),
+            ],
+            CaseKind::MouldFilling => &[
+                (
+                    "front_right",
+                    "RMS difference of the right front's angle φ_R to the variant's finest run \
+                     over the outputs (rad)",
+                ),
+                (
+                    "front_left",
+                    "RMS difference of the left front's angle φ_L to the variant's finest run \
+                     over the outputs (rad)",
+                ),
+                (
+                    "jet_front",
+                    "RMS difference of the jet front on the axis to the variant's finest run \
+                     over the outputs before the impact, over R",
+                ),
+            ],
         }
     }
 
@@ -110,7 +177,8 @@ impl CaseKind {
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Setting {
     pub case: CaseKind,
-    /// dx (m) for the drop, H/dx for the column, a/dx for the dam break.
+    /// dx (m) for the drop, H/dx for the column, a/dx for the dam break, D/dx for the drop
+    /// impact, w/dx for the mould.
     pub resolution: f64,
     /// Simulated time (s).
     pub end_time: f64,
@@ -207,6 +275,36 @@ pub struct Trial {
     pub fallback_rows: u64,
     /// Wall time (s), trials running two at a time: for the reader, not a benchmark.
     pub wall_seconds: f64,
+    /// The self-converging cases' measured quantities at every output, dimensionless (over D
+    /// or R; angles in radians), by measure name: what the difference to the finest run is
+    /// taken of ([`series_difference`]). Empty for the other cases.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub series: Vec<(String, Vec<f64>)>,
+    /// Fluid particles behind a wall line, counted every step before any correction
+    /// (particle × step), in a case whose runs go on past them (the mould filling, whose
+    /// study gates them instead); any other case's run stops at the first.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub penetrations: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
+/// The RMS over the outputs where both are finite of `a − reference` (NaN where there is
+/// none): a self-converging case's error against its finest run, whose outputs are at the
+/// same times.
+pub fn series_difference(a: &[f64], reference: &[f64]) -> f64 {
+    let d: Vec<f64> = a
+        .iter()
+        .zip(reference)
+        .map(|(x, r)| x - r)
+        .filter(|d| d.is_finite())
+        .collect();
+    if d.is_empty() {
+        return f64::NAN;
+    }
+    (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt()
 }
 
 impl Trial {
@@ -247,6 +345,14 @@ pub fn scene(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Scene {
             let u =
                 (2.0 * crate::cases::dam_break::G * crate::cases::dam_break::N2 * case.a).sqrt();
             (case.scene(), u)
+        }
+        CaseKind::DropImpact => {
+            let case = impact_case(setting, variant);
+            (case.scene(), case.speed)
+        }
+        CaseKind::MouldFilling => {
+            let case = mould_case(setting, variant);
+            (case.scene(), case.speed)
         }
     };
     scene.method.kernel = variant.kernel;
@@ -308,6 +414,59 @@ fn dam_case(setting: &Setting, variant: &Variant) -> DamBreakCase {
     )
 }
 
+/// The drop impact at the study's parameters (the reconstruction of the paper's).
+fn impact_case(setting: &Setting, variant: &Variant) -> ImpactCase {
+    ImpactCase {
+        approximation: variant.approximation,
+        weighting: variant.weighting,
+        kernel: variant.kernel,
+        ..ImpactCase::paper(setting.resolution)
+    }
+}
+
+/// The mould filling at the study's parameters (its c₀ of 10 U, not the paper's 1 000 m/s).
+fn mould_case(setting: &Setting, variant: &Variant) -> MouldCase {
+    MouldCase {
+        approximation: variant.approximation,
+        weighting: variant.weighting,
+        kernel: variant.kernel,
+        walls: variant.walls,
+        ..mould_filling::Config::for_level(Level::Default).case(setting.resolution)
+    }
+}
+
+/// The self-converging cases' quantities of a state, in the order of [`CaseKind::measures`].
+enum Shapes {
+    Impact(ImpactCase, usize),
+    Mould(MouldCase),
+}
+
+impl Shapes {
+    fn of(setting: &Setting, variant: &Variant) -> Option<Self> {
+        match setting.case {
+            CaseKind::DropImpact => {
+                let case = impact_case(setting, variant);
+                Some(Shapes::Impact(case, case.drop_particles()))
+            }
+            CaseKind::MouldFilling => Some(Shapes::Mould(mould_case(setting, variant))),
+            _ => None,
+        }
+    }
+
+    fn measure(&self, sim: &Simulation) -> [f64; 3] {
+        match self {
+            Shapes::Impact(case, n_drop) => {
+                let m = drop_impact::measure(case, sim, *n_drop);
+                [m.drop_penetration, m.crater_depth, m.crown_height].map(|x| x / case.diameter)
+            }
+            Shapes::Mould(case) => {
+                let m = mould_case_mod::measure(case, sim);
+                [m.front_right, m.front_left, m.jet_front / case.radius]
+            }
+        }
+    }
+}
+
 /// Kinetic and total (kinetic + potential above `datum` + elastic) energy of the fluid (J/m),
 /// from [`Simulation::diagnostics`] with its potential (measured from y = 0) moved to `datum`.
 fn energies(sim: &Simulation, datum: f64) -> (f64, f64) {
@@ -345,6 +504,8 @@ impl CollapseJudge {
 pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let start = Instant::now();
     let scene = scene(setting, variant, knobs);
+    // an inlet brings the energy in (the mould starts empty): no runaway bound from t = 0
+    let energy_bound = scene.inlets.is_empty();
     let mut sim = match scene.build() {
         Ok(sim) => sim,
         Err(e) => return Trial::refused_because(e.to_string()),
@@ -355,6 +516,10 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let datum = x0.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let (_, e0) = energies(&sim, datum);
     let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
+    let shapes = Shapes::of(setting, variant);
+    let mut series: [Vec<f64>; 3] = Default::default();
+    // the mould's runs go on past a penetration and count it (its study gates the count)
+    let stop_at_penetration = setting.case != CaseKind::MouldFilling;
     let (mut front_series, mut height_series) = (Vec::new(), Vec::new());
     let mut collapse = CollapseJudge::default();
     let sched = Schedule {
@@ -372,8 +537,13 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
                 front_series.push((case.front_time(s.time), front(case, s)));
                 height_series.push((case.height_time(s.time), height(case, s)));
             }
+            if let Some(shapes) = &shapes {
+                for (v, x) in series.iter_mut().zip(shapes.measure(s)) {
+                    v.push(x);
+                }
+            }
             let (kinetic, _) = energies(s, datum);
-            if kinetic > 2.0 * e0 {
+            if energy_bound && kinetic > 2.0 * e0 {
                 return Err(format!(
                     "kinetic energy {kinetic:.3e} J/m exceeds twice the initial total energy \
                      {e0:.3e} J/m at t = {:.4e} s",
@@ -383,7 +553,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
             Ok(())
         },
         |s, _| {
-            if s.counts.penetrations > 0 {
+            if stop_at_penetration && s.counts.penetrations > 0 {
                 return Err(format!(
                     "a fluid particle behind a wall at step {} (t = {:.4e} s)",
                     s.steps, s.time
@@ -419,6 +589,8 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
                 let h = deviation(&height_series, &experiment("height"), HEIGHT_T_MAX, 0.0).0;
                 vec![("front", raw), ("front_shifted", shifted), ("height", h)]
             }
+            // against the finest run, once it has run ([`crate::compare::run`])
+            CaseKind::DropImpact | CaseKind::MouldFilling => Vec::new(),
         }
     };
     let error = measures.first().map_or(f64::NAN, |m| m.1);
@@ -434,5 +606,21 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
         end_time: sim.time,
         fallback_rows: sim.counts.fallback_rows,
         wall_seconds: start.elapsed().as_secs_f64(),
+        series: if shapes.is_some() {
+            setting
+                .case
+                .measures()
+                .iter()
+                .zip(series)
+                .map(|(m, v)| (m.0.to_string(), v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        penetrations: if stop_at_penetration {
+            0
+        } else {
+            sim.counts.penetrations
+        },
     }
 }
