@@ -189,6 +189,38 @@ fn a_self_converging_case_is_measured_against_its_finest_run() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// The mould filling compares by self-convergence too, and starts empty: its runs are not
+/// judged by the runaway-energy bound of a case whose energy is there at t = 0.
+#[test]
+fn the_mould_compares_against_its_finest_run() {
+    let out = std::env::temp_dir().join(format!("galsph-compare-mf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let (code, err) = stderr_and_code(&[
+        "compare",
+        "mould_filling",
+        "--approx",
+        "mls_linear",
+        "--quick",
+        "--resolutions",
+        "8,9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("mould_filling").join("metrics.json")).unwrap(),
+    )
+    .unwrap();
+    let points = m["comparison"]["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for p in points {
+        assert!(p["trial"]["failure"].is_null(), "{err}");
+    }
+    let e = points[0]["trial"]["error"].as_f64().unwrap();
+    assert!(e.is_finite() && e > 0.0, "{e}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn the_variants_study_runs_every_case_and_its_front_is_a_front() {
     let cfg = Config::for_level(Level::Quick);
