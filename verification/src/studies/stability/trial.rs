@@ -436,30 +436,30 @@ fn mould_case(setting: &Setting, variant: &Variant) -> MouldCase {
 }
 
 /// The self-converging cases' quantities of a state, in the order of [`CaseKind::measures`].
-enum Shapes {
+enum Quantities {
     Impact(ImpactCase, usize),
     Mould(MouldCase),
 }
 
-impl Shapes {
+impl Quantities {
     fn of(setting: &Setting, variant: &Variant) -> Option<Self> {
         match setting.case {
             CaseKind::DropImpact => {
                 let case = impact_case(setting, variant);
-                Some(Shapes::Impact(case, case.drop_particles()))
+                Some(Quantities::Impact(case, case.drop_particles()))
             }
-            CaseKind::MouldFilling => Some(Shapes::Mould(mould_case(setting, variant))),
+            CaseKind::MouldFilling => Some(Quantities::Mould(mould_case(setting, variant))),
             _ => None,
         }
     }
 
     fn measure(&self, sim: &Simulation) -> [f64; 3] {
         match self {
-            Shapes::Impact(case, n_drop) => {
+            Quantities::Impact(case, n_drop) => {
                 let m = drop_impact::measure(case, sim, *n_drop);
                 [m.drop_penetration, m.crater_depth, m.crown_height].map(|x| x / case.diameter)
             }
-            Shapes::Mould(case) => {
+            Quantities::Mould(case) => {
                 let m = mould_case_mod::measure(case, sim);
                 [m.front_right, m.front_left, m.jet_front / case.radius]
             }
@@ -516,7 +516,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let datum = x0.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let (_, e0) = energies(&sim, datum);
     let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
-    let shapes = Shapes::of(setting, variant);
+    let quantities = Quantities::of(setting, variant);
     let mut series: [Vec<f64>; 3] = Default::default();
     // the mould's runs go on past a penetration and count it (its study gates the count)
     let stop_at_penetration = setting.case != CaseKind::MouldFilling;
@@ -537,8 +537,8 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
                 front_series.push((case.front_time(s.time), front(case, s)));
                 height_series.push((case.height_time(s.time), height(case, s)));
             }
-            if let Some(shapes) = &shapes {
-                for (v, x) in series.iter_mut().zip(shapes.measure(s)) {
+            if let Some(q) = &quantities {
+                for (v, x) in series.iter_mut().zip(q.measure(s)) {
                     v.push(x);
                 }
             }
@@ -606,7 +606,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
         end_time: sim.time,
         fallback_rows: sim.counts.fallback_rows,
         wall_seconds: start.elapsed().as_secs_f64(),
-        series: if shapes.is_some() {
+        series: if quantities.is_some() {
             setting
                 .case
                 .measures()
