@@ -28,32 +28,11 @@ pub struct CellGrid<const D: usize> {
     sorted_pos: Vec<Vector<D>>,
 }
 
-impl<const D: usize> Default for CellGrid<D> {
-    /// A grid of no particles.
-    fn default() -> Self {
-        Self {
-            origin: Vector::<D>::repeat(0.0),
-            cell: 1.0,
-            dims: [1; D],
-            starts: vec![0, 0],
-            sorted: Vec::new(),
-            sorted_pos: Vec::new(),
-        }
-    }
-}
-
 impl<const D: usize> CellGrid<D> {
     /// Bins `positions` into cells of side at least `radius` (m). The cell side grows beyond the
     /// radius only when a sparse, spread-out cloud would otherwise need more than about 4 cells
     /// per particle; queries stay exact either way.
     pub fn new(positions: &[Vector<D>], radius: f64) -> Self {
-        let mut grid = Self::default();
-        grid.build(positions, radius);
-        grid
-    }
-
-    /// Bins `positions` into an empty grid (see [`Self::new`]).
-    fn build(&mut self, positions: &[Vector<D>], radius: f64) {
         assert!(
             radius > 0.0 && radius.is_finite(),
             "search radius must be positive"
@@ -97,16 +76,21 @@ impl<const D: usize> CellGrid<D> {
             cell *= 2.0;
         }
         let ncells: usize = dims.iter().product();
-        (self.origin, self.cell, self.dims) = (lo, cell, dims);
-        self.starts.clear();
-        self.starts.resize(ncells + 1, 0);
-        let grid = &*self;
+        let mut grid = Self {
+            origin: lo,
+            cell,
+            dims,
+            starts: vec![0; ncells + 1],
+            sorted: Vec::new(),
+            sorted_pos: Vec::new(),
+        };
         let cells: Vec<usize> = positions
             .par_iter()
             .with_min_len(BUILD_BLOCK)
             .map(|p| grid.cell_of(p))
             .collect();
-        self.sort_by_cell(positions, &cells);
+        grid.sort_by_cell(positions, &cells);
+        grid
     }
 
     /// The counting sort of the particles by cell (stable: by index within a cell) into
@@ -144,10 +128,8 @@ impl<const D: usize> CellGrid<D> {
                 }
             })
             .collect();
-        self.sorted.clear();
-        self.sorted.resize(n, 0);
-        self.sorted_pos.clear();
-        self.sorted_pos.resize(n, Vector::<D>::repeat(0.0));
+        self.sorted = vec![0; n];
+        self.sorted_pos = vec![Vector::<D>::repeat(0.0); n];
         let (mut ids, mut xs) = (&mut self.sorted[..], &mut self.sorted_pos[..]);
         let mut parts = Vec::with_capacity(blocks);
         for w in bounds.windows(2) {
