@@ -13,7 +13,8 @@ pub mod analysis;
 pub mod plan;
 pub mod write;
 
-use crate::studies::stability::trial::{run_trial, series_difference, Knobs, Trial};
+use crate::report::rms_difference;
+use crate::studies::stability::trial::{run_trial, Knobs, Trial};
 use crate::studies::Progress;
 use analysis::{observed_order, pareto_front, ModelError, Order, Point};
 use plan::Plan;
@@ -187,7 +188,7 @@ fn against_finest(plan: &Plan, series: &mut [Point]) {
             .series
             .iter()
             .zip(&reference)
-            .map(|((m, a), (_, r))| (m.clone(), series_difference(a, r)))
+            .map(|((m, a), (_, r))| (m.clone(), rms_difference(a, r)))
             .collect();
         p.trial.error = p
             .trial

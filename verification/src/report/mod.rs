@@ -14,7 +14,9 @@ mod write;
 pub use heatmap::{Cell, ColumnGroup, HeatMap};
 pub use particles::{viridis, ParticlePlot};
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
-pub use self_convergence::{self_convergence_series, self_convergence_table, Differences};
+pub use self_convergence::{
+    rms_difference, self_convergence_series, self_convergence_table, Differences,
+};
 pub use table::{col, table_of, Column, Table};
 pub use work_precision::{WorkLine, WorkPrecisionPlot};
 pub use write::{write_atomic, write_index, write_study};

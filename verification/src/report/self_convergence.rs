@@ -6,6 +6,22 @@
 use super::{fit_order, fmt_num, Series, Table};
 use std::iter::once;
 
+/// The RMS over the outputs where both are finite of `a − reference` (NaN where there is
+/// none): a run's difference to the finest, whose outputs are at the same times (the longer
+/// series' extra outputs are left out).
+pub fn rms_difference(a: &[f64], reference: &[f64]) -> f64 {
+    let d: Vec<f64> = a
+        .iter()
+        .zip(reference)
+        .map(|(x, r)| x - r)
+        .filter(|d| d.is_finite())
+        .collect();
+    if d.is_empty() {
+        return f64::NAN;
+    }
+    (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt()
+}
+
 /// Per metric: its name and (resolution, difference to the finest run) of every coarser run.
 pub type Differences = Vec<(&'static str, Vec<(f64, f64)>)>;
 

@@ -8,8 +8,8 @@ pub mod run;
 use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
 use crate::cases::Stabilisers;
 use crate::report::{
-    col, fmt_num, self_convergence_series, self_convergence_table, table_of, Column, Curve,
-    Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
+    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
+    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
 };
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
@@ -223,14 +223,11 @@ const METRICS: [(&str, Measure); 3] = [
 
 /// The difference of a metric to the finest run: RMS over the outputs both reached, over D.
 pub fn difference_to_finest(r: &ImpactRun, finest: &ImpactRun, f: fn(&Sample) -> f64) -> f64 {
-    let n = r.samples.len().min(finest.samples.len());
-    if n == 0 || !r.run.completed() {
+    if !r.run.completed() {
         return f64::NAN;
     }
-    let sum: f64 = (0..n)
-        .map(|k| (f(&r.samples[k]) - f(&finest.samples[k])).powi(2))
-        .sum();
-    (sum / n as f64).sqrt() / r.case.diameter
+    let values = |run: &ImpactRun| run.samples.iter().map(f).collect::<Vec<f64>>();
+    rms_difference(&values(r), &values(finest)) / r.case.diameter
 }
 
 /// For each metric, (D/dx, difference to the finest) of every run coarser than the finest.

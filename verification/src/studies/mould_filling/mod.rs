@@ -10,8 +10,8 @@ pub mod run;
 use crate::cases::mould_filling::{MouldCase, MouldState, FIGURE6_AFTER_IMPACT, PAPER_RESOLUTION};
 use crate::cases::Stabilisers;
 use crate::report::{
-    col, fmt_num, self_convergence_series, self_convergence_table, table_of, Column, Curve,
-    Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
+    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
+    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
 };
 use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
@@ -199,15 +199,8 @@ fn difference_to_finest(r: &MouldRun, finest: &MouldRun, f: Measure, scale: Scal
     if !r.run.completed() {
         return f64::NAN;
     }
-    let n = r.samples.len().min(finest.samples.len());
-    let d: Vec<f64> = (0..n)
-        .map(|k| f(&r.samples[k]) - f(&finest.samples[k]))
-        .filter(|d| d.is_finite())
-        .collect();
-    if d.is_empty() {
-        return f64::NAN;
-    }
-    let rms = (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt();
+    let values = |run: &MouldRun| run.samples.iter().map(f).collect::<Vec<f64>>();
+    let rms = rms_difference(&values(r), &values(finest));
     match scale {
         Scale::Radius => rms / r.case.radius,
         Scale::Angle => rms,

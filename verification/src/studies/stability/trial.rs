@@ -88,6 +88,13 @@ impl CaseKind {
         matches!(self, CaseKind::DropImpact | CaseKind::MouldFilling)
     }
 
+    /// Whether a run stops at the first fluid particle behind a wall (every case but the
+    /// mould filling, whose runs go on and count them: its study gates that count, and
+    /// `galsph compare` shows it beside the fronts).
+    pub fn stops_at_penetration(self) -> bool {
+        self != CaseKind::MouldFilling
+    }
+
     /// "dx = 0.025 m", "H/dx = 40", "a/dx = 40", "D/dx = 25", "w/dx = 28".
     pub fn resolution_label(self, resolution: f64) -> String {
         match self {
@@ -277,7 +284,7 @@ pub struct Trial {
     pub wall_seconds: f64,
     /// The self-converging cases' measured quantities at every output, dimensionless (over D
     /// or R; angles in radians), by measure name: what the difference to the finest run is
-    /// taken of ([`series_difference`]). Empty for the other cases.
+    /// taken of ([`crate::report::rms_difference`]). Empty for the other cases.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub series: Vec<(String, Vec<f64>)>,
     /// Fluid particles behind a wall line, counted every step before any correction
@@ -289,22 +296,6 @@ pub struct Trial {
 
 fn is_zero(n: &u64) -> bool {
     *n == 0
-}
-
-/// The RMS over the outputs where both are finite of `a − reference` (NaN where there is
-/// none): a self-converging case's error against its finest run, whose outputs are at the
-/// same times.
-pub fn series_difference(a: &[f64], reference: &[f64]) -> f64 {
-    let d: Vec<f64> = a
-        .iter()
-        .zip(reference)
-        .map(|(x, r)| x - r)
-        .filter(|d| d.is_finite())
-        .collect();
-    if d.is_empty() {
-        return f64::NAN;
-    }
-    (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt()
 }
 
 impl Trial {
@@ -518,8 +509,7 @@ pub fn run_trial(setting: &Setting, variant: &Variant, knobs: &Knobs) -> Trial {
     let dam = (setting.case == CaseKind::DamBreak).then(|| dam_case(setting, variant));
     let quantities = Quantities::of(setting, variant);
     let mut series: [Vec<f64>; 3] = Default::default();
-    // the mould's runs go on past a penetration and count it (its study gates the count)
-    let stop_at_penetration = setting.case != CaseKind::MouldFilling;
+    let stop_at_penetration = setting.case.stops_at_penetration();
     let (mut front_series, mut height_series) = (Vec::new(), Vec::new());
     let mut collapse = CollapseJudge::default();
     let sched = Schedule {
