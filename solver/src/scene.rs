@@ -54,9 +54,10 @@ pub mod defaults {
     pub fn walls() -> WallTreatment {
         WALLS
     }
-    /// `method.shifting_region`: one lattice spacing ([`crate::physics::shifting`]).
+    /// `method.shifting_region`: two lattice spacings, Sun et al.'s surface region
+    /// ([`crate::physics::shifting`]).
     pub fn shifting_region() -> f64 {
-        1.0
+        2.0
     }
     pub fn h_over_dx() -> f64 {
         H_OVER_DX
@@ -185,9 +186,10 @@ pub struct MethodSection {
     #[serde(default)]
     pub shifting: Option<f64>,
     /// How deep under a surface particle the shift keeps only its tangential part in full, in
-    /// lattice spacings (–, ≥ 1; at most ¾ of the kernel's radius is used): 1, the default,
-    /// holds thin sheets along walls best; 2 is Sun et al.'s region and the more accurate for
-    /// a free surface away from walls (see [`crate::physics::shifting`]).
+    /// lattice spacings (–, ≥ 1; at most ¾ of the kernel's radius is used): 2, the default, is
+    /// Sun et al.'s region; 1 keeps part of the normal shift in the second row, which costs a
+    /// free surface accuracy and did not hold thin sheets along walls better once measured
+    /// over perturbed runs (see [`crate::physics::shifting`] and the README).
     #[serde(default = "defaults::shifting_region")]
     pub shifting_region: f64,
     /// δ ≥ 0 of the δ-SPH density diffusion (–), a stabiliser the paper does not use;

@@ -295,7 +295,7 @@ mod tests {
             .collect()
     }
 
-    /// The shifts with the default surface region (one lattice spacing).
+    /// The shifts with the default surface region (two lattice spacings).
     fn shifts(pos: &[V2], scale: f64) -> (Vec<V2>, ShiftCounts) {
         shifts_in(pos, scale, crate::scene::defaults::shifting_region())
     }
@@ -414,8 +414,8 @@ mod tests {
     /// A particle pushed down towards the row below is pushed back up in the bulk, but with a
     /// two-spacing surface region not under a flat free surface, where it moves only along the
     /// surface (here not at all, by the mirror symmetry about its column): Sun et al.'s surface
-    /// region. The default one-spacing region keeps part of its push (its taper is below 1 at
-    /// 1.2 dx from the surface particle above).
+    /// region (the default). A one-spacing region keeps part of its push (its taper is below 1
+    /// at 1.2 dx from the surface particle above).
     #[test]
     fn the_surface_region_shifts_only_tangentially() {
         let n = 12;
@@ -437,10 +437,10 @@ mod tests {
             region.norm() <= 1e3 * f64::EPSILON * bulk.norm(),
             "{region:?} against {bulk:?} in the bulk"
         );
-        let default = pushed(n - 2, 1.0);
+        let narrow = pushed(n - 2, 1.0);
         assert!(
-            default.y > 0.1 * bulk.y,
-            "{default:?} against {bulk:?} in the bulk"
+            narrow.y > 0.1 * bulk.y,
+            "{narrow:?} against {bulk:?} in the bulk"
         );
     }
 

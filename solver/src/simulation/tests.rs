@@ -77,7 +77,7 @@ fn classic_sph_kernel_values_give_the_bits_of_stored_shape_functions() {
 fn the_neighbour_skin_changes_nothing_but_round_off() {
     let (column, impact) = column_and_impact();
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
-        // the default surface region of the shift and Sun et al.'s two spacings
+        // the default surface region of the shift (Sun et al.'s two spacings) and one spacing
         for (scene, steps, region) in [
             (&column, 100, 1.0),
             (&impact, 300, 1.0),

@@ -30,13 +30,13 @@ pub enum StabiliserChoice {
     NoShifting,
     /// The recommended scheme without δ-SPH density diffusion.
     NoDiffusion,
-    /// The recommended scheme with Sun et al.'s surface region for the shift,
-    /// `method.shifting_region = 2` ([`WIDE_SURFACE_REGION`]).
-    WideSurfaceRegion,
+    /// The recommended scheme with a surface region for the shift one lattice spacing deep,
+    /// `method.shifting_region = 1` ([`NARROW_SURFACE_REGION`]; the default is Sun et al.'s two).
+    NarrowSurfaceRegion,
 }
 
-/// The shift's surface region of [`StabiliserChoice::WideSurfaceRegion`] (lattice spacings).
-pub const WIDE_SURFACE_REGION: f64 = 2.0;
+/// The shift's surface region of [`StabiliserChoice::NarrowSurfaceRegion`] (lattice spacings).
+pub const NARROW_SURFACE_REGION: f64 = 1.0;
 
 impl StabiliserChoice {
     pub const ALL: [StabiliserChoice; 8] = [
@@ -47,12 +47,12 @@ impl StabiliserChoice {
         StabiliserChoice::NoHourglass,
         StabiliserChoice::NoShifting,
         StabiliserChoice::NoDiffusion,
-        StabiliserChoice::WideSurfaceRegion,
+        StabiliserChoice::NarrowSurfaceRegion,
     ];
 
     /// `method.shifting_region` where the choice sets it (the scene's default otherwise).
     pub fn shifting_region(self) -> Option<f64> {
-        (self == StabiliserChoice::WideSurfaceRegion).then_some(WIDE_SURFACE_REGION)
+        (self == StabiliserChoice::NarrowSurfaceRegion).then_some(NARROW_SURFACE_REGION)
     }
 
     /// The scene keys of the choice, but `method.shifting_region` ([`Self::shifting_region`]).
@@ -60,7 +60,7 @@ impl StabiliserChoice {
         let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion] =
             Stabilisers::comparisons();
         match self {
-            StabiliserChoice::Recommended | StabiliserChoice::WideSurfaceRegion => {
+            StabiliserChoice::Recommended | StabiliserChoice::NarrowSurfaceRegion => {
                 Stabilisers::recommended()
             }
             StabiliserChoice::Paper => paper,

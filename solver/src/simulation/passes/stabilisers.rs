@@ -8,7 +8,7 @@
 //! | Monaghan's artificial viscosity | a pair force on approaching neighbours, after the mass treatment ([`crate::physics::add_artificial_viscosity`]) | `method.artificial_viscosity` (α) | 0 (off) | 0 (off) |
 //! | hourglass control | Monaghan's pair force on the part of each pair's relative velocity the nodal velocity gradients do not explain, zero for linear fields ([`crate::physics::add_hourglass_control`], after Ganzenmüller 2015) | `method.hourglass` (β) | 0.5 | 0 (off) |
 //! | δ-SPH density diffusion | a diffusive term in the continuity rate, with the gradient term of Antuono et al. 2010 ([`crate::physics::add_density_diffusion`]) | `method.density_diffusion` (δ) | 0.1 | 0 (off) |
-//! | particle shifting | a move down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v ([`crate::physics::shifting`], its own pass [`super::shifting`]) | `method.shifting` (A), `method.shifting_region` (its surface region's depth, 1 dx) | 4 | 0 (off) |
+//! | particle shifting | a move down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v ([`crate::physics::shifting`], its own pass [`super::shifting`]) | `method.shifting` (A), `method.shifting_region` (its surface region's depth, 2 dx) | 4 | 0 (off) |
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
 use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
