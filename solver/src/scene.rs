@@ -204,6 +204,12 @@ pub struct MethodSection {
     /// "after_kick" ([`crate::walls::WallVelocities`], with the measured trade-off).
     #[serde(default)]
     pub wall_velocities: crate::walls::WallVelocities,
+    /// The fluid acceleration in the wall pressure's extrapolation: "hydrostatic" (default,
+    /// Adami et al.'s eq. 27 for a fixed wall, g only) or "centripetal" (with that of fluid
+    /// sliding along a curved wall; [`crate::walls::WallPressure`]). The same along straight
+    /// walls.
+    #[serde(default)]
+    pub wall_pressure: crate::walls::WallPressure,
 }
 
 pub use crate::mass::MassTreatment;
@@ -495,6 +501,7 @@ impl MethodSection {
             density_diffusion: None,
             negative_pressure: NegativePressure::default(),
             wall_velocities: crate::walls::WallVelocities::default(),
+            wall_pressure: crate::walls::WallPressure::default(),
         }
     }
 
@@ -1486,6 +1493,7 @@ impl Scene {
             density_diffusion: self.method.density_diffusion(),
             negative_pressure: self.method.negative_pressure,
             wall_velocities: self.method.wall_velocities,
+            wall_pressure: self.method.wall_pressure,
             safeguards: self.safeguards,
             variant: self.variant(),
         };

@@ -516,5 +516,8 @@ fn variant_line(scene: &Scene) -> String {
     if m.wall_velocities == galsph::walls::WallVelocities::AfterKick {
         line += " / wall velocities after the kick";
     }
+    if m.wall_pressure == galsph::walls::WallPressure::Centripetal {
+        line += " / wall pressure with the fluid's centripetal acceleration";
+    }
     line
 }

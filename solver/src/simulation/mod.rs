@@ -140,6 +140,8 @@ pub struct Params {
     pub negative_pressure: NegativePressure,
     /// When the wall nodes take their velocities from the fluid's.
     pub wall_velocities: crate::walls::WallVelocities,
+    /// The fluid acceleration the wall pressure's extrapolation takes.
+    pub wall_pressure: crate::walls::WallPressure,
     /// The safeguards the paper does not have, each switchable ([`safeguards`]).
     pub safeguards: Safeguards,
     pub variant: Variant,

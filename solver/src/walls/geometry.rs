@@ -174,6 +174,21 @@ impl WallShape {
 }
 
 impl WallShape {
+    /// The signed curvature of the wall line (1/m): 1/R where the centre of curvature is on the
+    /// fluid's side (a cavity, concave as the fluid sees it), −1/R where it is behind the wall
+    /// (a core), 0 along a polyline's segments (a polyline's vertices are left out).
+    pub fn curvature(&self) -> f64 {
+        match self {
+            WallShape::Polyline { .. } => 0.0,
+            WallShape::Circle { radius, fluid, .. } | WallShape::Arc { radius, fluid, .. } => {
+                match fluid {
+                    Side::Inside | Side::Right => 1.0 / radius,
+                    Side::Outside | Side::Left => -1.0 / radius,
+                }
+            }
+        }
+    }
+
     /// Dummy particles that follow a curved wall: rings at (k + ½)dx behind the arc or circle,
     /// k = 0, 1, … while within `thickness`, each at spacing ≈ dx along its own radius, with
     /// the wall's normal (into the fluid). None for polylines, whose dummies are lattice sites

@@ -63,6 +63,34 @@ pub enum WallVelocities {
     AfterKick,
 }
 
+/// `method.wall_pressure`: what the pressure extrapolated to a wall node (Adami, Hu & Adams
+/// 2012, eq. 27) takes for the fluid's acceleration normal to the wall.
+///
+/// Eq. 27 integrates the normal momentum balance ∂p/∂n = ρ (g − a)·n from the fluid to the
+/// wall node with a the *wall's* acceleration (zero for a fixed wall). Fluid that slides along
+/// a curved wall accelerates towards the centre of curvature although the wall does not move:
+/// a_n = κ |v_t|² (κ the wall's signed curvature, [`WallShape::curvature`]; v_t the fluid's
+/// velocity along the wall), and a wall that leaves it out pushes only once the fluid has been
+/// squeezed against it. A jet running along the cavity of the mould filling at 18 m/s, R = 5 cm,
+/// needs 6 500 m/s² of it, 660 g. Along straight walls the two are the same to the bit.
+///
+/// Measured, the centripetal part is not the default: in a tank in rigid rotation (R = 1 m,
+/// ωR = 1 m/s, c₀ = 10 m/s, dx = R/20, free-slip, three turns) it held the pressure profile
+/// worse (L2 error 4.2 % of ρ₀ω²R²/2 at the end against 2.6 %) and lost more of the rotation
+/// (ω 0.907 against 0.923 of the initial); in the mould filling it counted fewer penetrations
+/// in three runs and more in two (README).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallPressure {
+    /// Eq. 27 as published for a fixed wall: the fluid's acceleration left out, only g (the
+    /// default).
+    #[default]
+    Hydrostatic,
+    /// p_w = [Σ_f p_f W_wf + Σ_f ρ_f (g − κ |v_t,f|² n)·(x_w − x_f) W_wf] / Σ_f W_wf: the
+    /// centripetal acceleration of the fluid in front of a curved wall.
+    Centripetal,
+}
+
 /// A wall: a shape and its slip condition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
@@ -83,6 +111,9 @@ pub struct WallParticles {
     /// Boundary length per unit depth A_k (m), for the eq. 33 term of particle walls; the lattice
     /// area dx² for dummy particles.
     pub measure: Vec<f64>,
+    /// The signed curvature of the particle's wall line (1/m, [`WallShape::curvature`]), for
+    /// the centripetal part of the extrapolated pressure ([`WallPressure::Centripetal`]).
+    pub curvature: Vec<f64>,
     pub slip: Vec<Slip>,
     /// The walls these particles represent, for the clearance constraint
     /// ([`WallParticles::keep_clear`]).
@@ -97,6 +128,7 @@ impl WallParticles {
             + vec_bytes(&self.normals)
             + vec_bytes(&self.depth)
             + vec_bytes(&self.measure)
+            + vec_bytes(&self.curvature)
             + vec_bytes(&self.slip)
     }
 
@@ -121,6 +153,8 @@ impl WallParticles {
         self.slip.retain(|_| *k.next().unwrap());
         let mut k = kept.iter();
         self.depth.retain(|_| *k.next().unwrap());
+        let mut k = kept.iter();
+        self.curvature.retain(|_| *k.next().unwrap());
     }
 
     /// One layer of particles on every wall line at spacing ≈ dx (the paper's particle walls).
@@ -135,6 +169,7 @@ impl WallParticles {
                 out.normals.push(n);
                 out.depth.push(0.0);
                 out.measure.push(a);
+                out.curvature.push(w.shape.curvature());
                 out.slip.push(w.slip);
             }
         }
@@ -164,6 +199,7 @@ impl WallParticles {
                     out.normals.push(n);
                     out.depth.push(depth);
                     out.measure.push(dx * dx);
+                    out.curvature.push(w.shape.curvature());
                     out.slip.push(w.slip);
                 }
                 continue;
@@ -183,6 +219,7 @@ impl WallParticles {
                         // the distance to the end point
                         out.depth.push((near - p).dot(&n));
                         out.measure.push(dx * dx);
+                        out.curvature.push(w.shape.curvature());
                         out.slip.push(w.slip);
                     }
                 }

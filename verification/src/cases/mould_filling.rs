@@ -21,7 +21,7 @@ use galsph::scene::{
     BoxSpec, InletSpec, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
 };
 use galsph::simulation::Simulation;
-use galsph::walls::{Side, Slip, WallTreatment};
+use galsph::walls::{Side, Slip, WallPressure, WallTreatment};
 use galsph::Vector;
 use rayon::prelude::*;
 
@@ -51,6 +51,9 @@ pub struct MouldCase {
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,
     pub walls: WallTreatment,
+    /// The fluid acceleration in the wall pressure's extrapolation (the scene's default: g
+    /// only, Adami et al.'s eq. 27 as published).
+    pub wall_pressure: WallPressure,
     pub stabilisers: Stabilisers,
     /// How far each runner wall turns out along the outer wall at the gate (m; 0: straight).
     pub runner_flange: f64,
@@ -90,6 +93,7 @@ impl MouldCase {
             approximation: ApproxKind::MlsLinear,
             weighting: WeightingKind::Volume,
             walls: WallTreatment::Dummy,
+            wall_pressure: WallPressure::default(),
             stabilisers: Stabilisers::recommended(),
             runner_flange: RUNNER_FLANGE,
         }
@@ -130,6 +134,7 @@ impl MouldCase {
             approximation: self.approximation,
             weighting: self.weighting,
             walls: self.walls,
+            wall_pressure: self.wall_pressure,
             ..MethodSection::new(self.dx())
         });
         let gap = self.gap_half_angle().to_degrees();

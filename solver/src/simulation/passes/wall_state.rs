@@ -21,7 +21,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::par::ROW_BLOCK;
 use crate::simulation::safeguards::wall_pressure;
 use crate::simulation::{Simulation, V2};
-use crate::walls::Slip;
+use crate::walls::{Slip, WallPressure};
 use rayon::prelude::*;
 
 /// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a
@@ -44,7 +44,10 @@ pub enum Extrapolation {
 }
 
 /// Dummy-particle state from the fluid, Adami, Hu & Adams (2012) eq. 27:
-/// p_w = [Σ_f p_f W_wf + g·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f W_wf, ρ_w from the inverse of eq. 16;
+/// p_w = [Σ_f p_f W_wf + g·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f W_wf (with `method.wall_pressure =
+/// "centripetal"`, along a curved wall, the fluid's centripetal acceleration κ |v_t|² n taken
+/// from g, [`WallPressure`]: + κ Σ_f ρ_f |v_t,f|² (x_f − x_w)·n W_wf / Σ_f W_wf); ρ_w from the
+/// inverse of eq. 16;
 /// velocity mirrored about the wall: −ṽ (no-slip) or ṽ with its normal part reversed (free-slip),
 /// ṽ = Σ_f v_f W_wf / Σ_f W_wf; the sums run over the fluid nodes in front of the node's wall
 /// line, (x_f − x_w)·n ≥ depth.
@@ -182,6 +185,7 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V
     let facing2 = (FACING * sim.params.dx).powi(2);
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
+    let centripetal = params.wall_pressure == WallPressure::Centripetal;
     let mut state = std::mem::take(&mut sim.dummy_state);
     (nf..pos.len())
         .into_par_iter()
@@ -189,12 +193,26 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
+            // the signed curvature of the node's wall line where its fluid's centripetal
+            // acceleration counts (0 along a straight wall: the sum below is then not taken)
+            let kappa = if centripetal {
+                walls.curvature[w - nf]
+            } else {
+                0.0
+            };
+            let mut sc = 0.0;
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
+                if kappa != 0.0 {
+                    // −a_f·(x_w − x_f) with a_f = κ |v_t|² n: |v_t|² (x_f − x_w)·n
+                    let v = vel_f[f];
+                    let vn = v.dot(&normal);
+                    sc += rho_f[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
+                }
             });
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros(), Extrapolation::NoFluid);
@@ -203,7 +221,11 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V
             // `wall_mirrors_tension`, only where it faces none (above a free surface that meets
             // it), and where it does it mirrors the fluid, tension included (a lid on a full
             // tank)
-            let extrapolated = (sp + g.dot(&sr)) / sw;
+            let extrapolated = if kappa != 0.0 {
+                (sp + g.dot(&sr) + kappa * sc) / sw
+            } else {
+                (sp + g.dot(&sr)) / sw
+            };
             let faces_fluid = || {
                 let mirror = pos[w] + normal * (2.0 * depth);
                 nbrs.row(w).iter().any(|&f| {
@@ -238,4 +260,62 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V
         }
     }
     sim.dummy_state = state;
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
+    use crate::simulation::V2;
+    use crate::walls::{Side, WallPressure};
+
+    /// Fluid in rigid rotation ω inside a circular cavity (no gravity) holds the pressure
+    /// p(r) = p₀ + ρ₀ ω² r² / 2, which the dummies behind the wall continue. Eq. 27 with only
+    /// g misses its rise from the fluid to the node, ρ₀ ω² R d over a distance d; with the
+    /// fluid's centripetal acceleration it is left with ρ₀ ω² d² / 2 of the quadratic and
+    /// ρ₀ ω² d (R − r_f) of taking the wall's curvature 1/R for that of the particle's path
+    /// 1/r_f: O(d/R) of the rise. Returns the worst error at a dummy of the first ring (those
+    /// behind it have no fluid in reach here), over ρ₀ ω² R dx.
+    fn wall_pressure_error(mode: WallPressure) -> f64 {
+        let (radius, dx, omega, p0) = (0.5, 0.02, 4.0, 1.0e3);
+        let rho0 = 1000.0;
+        let method = MethodSection {
+            wall_pressure: mode,
+            ..MethodSection::new(dx)
+        };
+        let scene = Scene::new(
+            RunSection::new(1.0, 1.0),
+            method,
+            MaterialSection::new(rho0, 40.0, 0.0),
+        )
+        .with_gravity([0.0, 0.0])
+        .with_fluid(FluidRegion::circle([0.0, 0.0], radius - dx))
+        .with_wall(WallSpec::circle([0.0, 0.0], radius, Side::Inside));
+        let mut sim = scene.build().expect("builds");
+        let exact = |x: &V2| p0 + 0.5 * rho0 * omega * omega * x.norm_squared();
+        let nf = sim.n_fluid;
+        for f in 0..nf {
+            let x = sim.pos[f];
+            sim.vel[f] = V2::new(-omega * x.y, omega * x.x);
+            sim.rho[f] = sim.params.material.density(exact(&x)).expect("p > −κ");
+        }
+        sim.accelerations().expect("a zero-length step");
+        let scale = rho0 * omega * omega * radius * dx;
+        (nf..sim.pos.len())
+            .filter(|&w| sim.walls().depth[w - nf] < dx)
+            .map(|w| (sim.pressure[w] - exact(&sim.pos[w])).abs() / scale)
+            .fold(0.0, f64::max)
+    }
+
+    /// Along a curved wall the fluid's centripetal acceleration sets the wall pressure: with it
+    /// the error is a small fraction of the rise eq. 27 misses without it.
+    #[test]
+    fn a_rotating_fluid_continues_its_pressure_into_a_curved_wall() {
+        let with = wall_pressure_error(WallPressure::Centripetal);
+        let without = wall_pressure_error(WallPressure::Hydrostatic);
+        // without: the first ring lies ≈ 2 dx behind the fluid's weighted centroid, so the
+        // missed rise is about 2 ρ₀ ω² R dx (measured 1.95); with: d/R ≈ 0.08 of it and the
+        // quadratic's ρ₀ ω² d²/2 (measured 0.18)
+        assert!(without > 1.0, "without the centripetal part: {without}");
+        assert!(with < 0.15 * without, "{with} against {without} without");
+    }
 }

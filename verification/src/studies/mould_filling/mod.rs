@@ -15,7 +15,7 @@ use crate::report::{
 };
 use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
-use galsph::walls::WallTreatment;
+use galsph::walls::{WallPressure, WallTreatment};
 use rayon::prelude::*;
 use run::{run_mould, MouldRun};
 use serde::Serialize;
@@ -30,7 +30,8 @@ pub struct Config {
     /// Sound speed of the runs (m/s): the paper's 1 000 m/s costs 5.5 times the steps of
     /// 10 U; [`Config::c0_check`] measures what that changes.
     pub c0: f64,
-    /// Variants (the paper's particle walls, symmetric SPH, the paper's scheme) at this w/dx.
+    /// Variants (the paper's particle walls, symmetric SPH, the paper's scheme, the centripetal
+    /// wall pressure) at this w/dx.
     pub variants_at: Option<f64>,
     /// A run at the paper's c₀ at this w/dx, against the same run at `c0`.
     pub c0_check: Option<f64>,
@@ -81,7 +82,8 @@ pub struct Runs {
     /// The gated configuration (linear MLS W_V, dummy walls, the recommended scheme) at every
     /// resolution.
     pub convergence: Vec<MouldRun>,
-    /// Variants: the paper's particle walls, symmetric SPH, the paper's scheme, c₀.
+    /// Variants: the paper's particle walls, symmetric SPH, the paper's scheme, the centripetal
+    /// wall pressure, c₀.
     pub variants: Vec<MouldRun>,
 }
 
@@ -102,6 +104,10 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
         });
         variants.push(MouldCase {
             stabilisers: Stabilisers::paper(),
+            ..base
+        });
+        variants.push(MouldCase {
+            wall_pressure: WallPressure::Centripetal,
             ..base
         });
     }
@@ -157,6 +163,9 @@ pub fn label(cfg: &Config, c: &MouldCase) -> String {
     );
     if c.stabilisers != Stabilisers::recommended() {
         s += &format!(", {} scheme", c.stabilisers.label());
+    }
+    if c.wall_pressure != WallPressure::default() {
+        s += ", centripetal wall pressure";
     }
     if c.c0 != cfg.c0 {
         s += &format!(", c₀ = {} m/s", c.c0);
@@ -383,7 +392,9 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     if !runs.variants.is_empty() {
         s += "\n## Variants\n\nThe paper's particle walls against dummy walls, classic SPH (its \
             symmetric form, which runs with dummy walls only) against linear MLS, the paper's \
-            scheme, and the paper's c₀:\n\n";
+            scheme, the wall pressure with the centripetal acceleration of the fluid along the \
+            cavity and the core (`method.wall_pressure = \"centripetal\"`; the default is \
+            Adami et al.'s eq. 27 as published, g only), and the paper's c₀:\n\n";
         s += &table_of(&columns(), &runs.variants).to_markdown();
     }
     s
