@@ -193,27 +193,30 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, wall_velocity: fn(V2, V
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
-            // the signed curvature of the node's wall line where its fluid's centripetal
-            // acceleration counts (0 along a straight wall: the sum below is then not taken)
-            let kappa = if centripetal {
-                walls.curvature[w - nf]
-            } else {
-                0.0
-            };
-            let mut sc = 0.0;
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
-                if kappa != 0.0 {
+            });
+            // the signed curvature of the node's wall line where its fluid's centripetal
+            // acceleration counts: 0 along a straight wall and by default, where its sum is
+            // not taken (a second sweep of the row, so that the default's has no branch)
+            let kappa = if centripetal {
+                walls.curvature[w - nf]
+            } else {
+                0.0
+            };
+            let mut sc = 0.0;
+            if kappa != 0.0 {
+                for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                     // −a_f·(x_w − x_f) with a_f = κ |v_t|² n: |v_t|² (x_f − x_w)·n
-                    let v = vel_f[f];
+                    let (v, wk) = (vel_f[f], kernel.value(&r));
                     let vn = v.dot(&normal);
                     sc += rho_f[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
-                }
-            });
+                });
+            }
             if sw <= 0.0 {
                 return (0.0, m.rho0, V2::zeros(), Extrapolation::NoFluid);
             }
