@@ -5,7 +5,9 @@
 //! rebuilds grow more frequent as the flow speeds up), together with how far apart in memory
 //! neighbours lie: the median over the fluid pairs of |i − j|. At τ = 0 the same state with its
 //! fluid particles in a random order is measured too: the most a decay of locality could cost,
-//! and so what a periodic re-sort by cell could win at most.
+//! and so what a periodic re-sort by cell could win at most. At every later τ the same state with
+//! its fluid particles sorted by cell (row-major cells of 2h, the old order kept within a cell)
+//! is measured beside it: what a re-sort would win there.
 //!
 //! `cargo run --release -p galsph-bench --example locality -- [A_OVER_DX] [STEPS] [THREADS]
 //! [LAST_TAU]` (defaults 80, 100, all threads, 2.4; LAST_TAU = 0 measures the start only, with
@@ -50,6 +52,10 @@ fn main() {
         }
         let label = format!("{:5.2}", tau(sim.time));
         measure(&mut sim, steps, &p, &label);
+        if target > 0.0 {
+            let mut sorted = by_cell(&sim);
+            measure(&mut sorted, steps, &p, &format!("{label} sorted"));
+        }
     }
 }
 
@@ -69,13 +75,35 @@ fn shuffled(sim: &Simulation) -> Simulation {
     for i in (1..nf).rev() {
         order.swap(i, (next() % (i as u64 + 1)) as usize);
     }
+    reordered(sim, &order)
+}
+
+/// The same simulation with its fluid particles sorted by the row-major cell of 2h they lie in
+/// (stable, so the old order stays within a cell), built anew from their state.
+fn by_cell(sim: &Simulation) -> Simulation {
+    let cell = 2.0 * sim.params.h;
+    let key = |i: usize| {
+        let x = sim.pos[i];
+        ((x.y / cell).floor() as i64, (x.x / cell).floor() as i64)
+    };
+    let mut order: Vec<usize> = (0..sim.n_fluid).collect();
+    order.sort_by_key(|&i| key(i));
+    reordered(sim, &order)
+}
+
+/// A simulation built anew from `sim`'s fluid particles in the order `order`, at `sim`'s time,
+/// with their last accelerations; walls and parameters as they are.
+fn reordered(sim: &Simulation, order: &[usize]) -> Simulation {
     let init = FluidInit {
         positions: order.iter().map(|&i| sim.pos[i]).collect(),
         velocities: order.iter().map(|&i| sim.vel[i]).collect(),
         densities: order.iter().map(|&i| sim.rho[i]).collect(),
         masses: order.iter().map(|&i| sim.mass[i]).collect(),
     };
-    Simulation::new(sim.params.clone(), init, sim.walls().clone())
+    let mut copy = Simulation::new(sim.params.clone(), init, sim.walls().clone());
+    copy.time = sim.time;
+    copy.acc = order.iter().map(|&i| sim.acc[i]).collect();
+    copy
 }
 
 /// Wall time of the next `steps` steps (the median of five windows from the same state; the

@@ -27,6 +27,11 @@ pub struct Checkpoint {
     /// The energy budget's sums, when the run keeps one.
     #[serde(default)]
     pub dissipation: Option<[u64; 5]>,
+    /// The energy budget's wall work, when the run keeps one.
+    #[serde(default)]
+    pub wall_work: Option<u64>,
+    #[serde(default)]
+    pub body_force_work: Option<u64>,
     /// The inlets' state, when the scene has inlets.
     #[serde(default)]
     pub inlets: Option<InletCheckpoint>,
@@ -75,6 +80,11 @@ impl Simulation {
             mass_solution: bits(&self.mass_solution),
             counters: self.counters(),
             dissipation: self.budget.on.then(|| self.budget.totals.to_bits()),
+            wall_work: self.budget.on.then(|| self.budget.wall_work.to_bits()),
+            body_force_work: self
+                .budget
+                .on
+                .then(|| self.budget.body_force_work.to_bits()),
             inlets: self.inlets.as_ref().map(|i| InletCheckpoint {
                 newest: bits(&i.columns.iter().map(|c| c.newest).collect::<Vec<_>>()),
                 buffer_columns: i.buffer.iter().map(|b| b.column).collect(),
@@ -163,6 +173,9 @@ impl Simulation {
         if let Some(b) = c.dissipation {
             self.budget.on = true;
             self.budget.totals = super::Dissipation::from_bits(b);
+            // a checkpoint from before the wall work was counted: NaN, not a wrong zero
+            self.budget.wall_work = c.wall_work.map_or(f64::NAN, f64::from_bits);
+            self.budget.body_force_work = c.body_force_work.map_or(f64::NAN, f64::from_bits);
         }
         Ok(())
     }

@@ -253,6 +253,12 @@ pub struct Diagnostics {
     /// The energy each non-conservative term has taken out since t = 0, when the run keeps an
     /// energy budget ([`Simulation::track_energy`]).
     pub dissipation: Option<Dissipation>,
+    /// The work the walls have done on the fluid since t = 0 (J per metre of depth), with the
+    /// energy budget; NaN where it is not counted ([`passes::energy_budget`]).
+    pub wall_work: Option<f64>,
+    /// The work of the body force beyond M g since t = 0 (J per metre of depth), with the
+    /// energy budget ([`passes::energy_budget`]).
+    pub body_force_work: Option<f64>,
 }
 
 type StepFn = fn(&mut Simulation) -> Result<(), StepError>;
@@ -547,6 +553,8 @@ impl Simulation {
         });
         (d.kappa_worst, d.kappa_p99) = (kappa.worst, kappa.p99);
         d.dissipation = self.budget.on.then_some(self.budget.totals);
+        d.wall_work = self.budget.on.then_some(self.budget.wall_work);
+        d.body_force_work = self.budget.on.then_some(self.budget.body_force_work);
         d
     }
 

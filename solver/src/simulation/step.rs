@@ -27,6 +27,8 @@ use super::{Simulation, StepError, WallModel};
 /// The momentum and continuity equations of a run, a type per form (chosen once, in
 /// [`super::select`]).
 pub(super) trait Form: 'static {
+    /// The energy budget counts the walls' work for this form ([`energy_budget`]).
+    const WALL_WORK_COUNTED: bool;
     /// a_i at every fluid node from the stresses and the body force; `radius` is the support
     /// radius.
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
@@ -44,6 +46,7 @@ pub(super) struct Galerkin;
 pub(super) struct SymmetricSph;
 
 impl Form for Galerkin {
+    const WALL_WORK_COUNTED: bool = true;
     #[inline(always)]
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
         sim: &mut Simulation,
@@ -58,6 +61,7 @@ impl Form for Galerkin {
 }
 
 impl Form for SymmetricSph {
+    const WALL_WORK_COUNTED: bool = false;
     #[inline(always)]
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
         sim: &mut Simulation,
@@ -114,6 +118,12 @@ pub(super) fn step<
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
     energy_budget::record_kick(sim, dt);
+    if F::WALL_WORK_COUNTED {
+        energy_budget::record_wall_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
+        energy_budget::record_body_force_work::<S, GRAVITY>(sim, dt);
+    } else {
+        energy_budget::wall_work_not_counted(sim);
+    }
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
     // with `method.wall_velocities = "after_kick"`, the wall nodes' velocities from v^{k+½},
     // for the continuity rate and eq. 36 (a no-op by default)
@@ -126,6 +136,10 @@ pub(super) fn step<
     shifting_gradients::<S>(sim); // not in the paper
     lap.lap(&mut sim.pass_times, Pass::ShiftGradients);
     energy_budget::record_density_term(sim, dt);
+    if F::WALL_WORK_COUNTED {
+        energy_budget::record_wall_continuity_work::<B, S>(sim, dt);
+    }
+    energy_budget::record_drift_gravity_work(sim, dt);
     drift_densities_and_positions(sim, dt); // eq. 35–36
     energy_budget::before_shift(sim);
     lap.lap(&mut sim.pass_times, Pass::Drift);

@@ -23,11 +23,15 @@ use crate::report::write_atomic;
 use galsph::simulation::Diagnostics;
 use std::path::Path;
 
-/// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D). The last six
+/// Header of `diagnostics.csv` (SI units; energies in J per metre of depth in 2D). The last eight
 /// columns are the energy budget (`run.energy_budget`): what viscosity and each stabiliser have
-/// taken out since t = 0, and kinetic + potential + elastic + those, the total that should stay
-/// at its initial value; NaN when the scene keeps no budget.
-pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3,angular_momentum_kg_m2_s,kappa_worst,kappa_p99,dissipated_viscous_J,dissipated_artificial_viscosity_J,dissipated_hourglass_J,dissipated_density_diffusion_J,dissipated_shifting_J,energy_with_dissipation_J";
+/// taken out since t = 0, kinetic + potential + elastic + those, the work the walls have done
+/// on the fluid (which an energy-neutral wall would not do; NaN for symmetric SPH, whose wall
+/// work is not counted), and the work of the body force beyond M g (its nodal quadrature and
+/// eq. 36's drift): kinetic + potential + elastic + dissipated − the two works should stay at
+/// its initial value to the time integration's error. All eight NaN when the scene keeps no
+/// budget.
+pub const DIAGNOSTICS_HEADER: &str = "t_s,step,dt_s,mass_kg,momentum_x_kg_m_s,momentum_y_kg_m_s,kinetic_J,potential_J,elastic_J,max_speed_m_s,rho_min_kg_m3,rho_max_kg_m3,angular_momentum_kg_m2_s,kappa_worst,kappa_p99,dissipated_viscous_J,dissipated_artificial_viscosity_J,dissipated_hourglass_J,dissipated_density_diffusion_J,dissipated_shifting_J,energy_with_dissipation_J,wall_work_J,body_force_work_J";
 
 /// One CSV row of diagnostics.
 pub fn diagnostics_row(d: &Diagnostics) -> String {
@@ -39,8 +43,10 @@ pub fn diagnostics_row(d: &Diagnostics) -> String {
             b.density_diffusion,
             b.shifting,
             d.kinetic + d.potential + d.elastic + b.total(),
+            d.wall_work.unwrap_or(f64::NAN),
+            d.body_force_work.unwrap_or(f64::NAN),
         ],
-        None => [f64::NAN; 6],
+        None => [f64::NAN; 8],
     }
     .map(|x| format!("{x:.12e}"))
     .join(",");

@@ -10,6 +10,23 @@
 //! | δ-SPH density diffusion | −Δt Σ_i M_i (p_i/ρ_i²) D_i^term, its change of the elastic energy in the drift |
 //! | particle shifting | the change of kinetic + potential + elastic energy across the shift pass (with the splash tension release it holds) |
 //!
+//! Beside these, the work the walls do on the fluid, W (not a term of [`Dissipation`]: an
+//! energy-neutral wall, at rest and free-slip or rigid, does none, so it measures the discrete
+//! wall's error): the work of the wall nodes' stresses and weight at their quadrature points of
+//! eq. 32 and the body force (dummy walls), or of the eq. 33 term (particle walls), over the
+//! kick's interval, Δt̄ Σ_i M_i v̄_i·a_i^walls, and the elastic energy the wall nodes' velocities
+//! bring through eq. 29 in the drift, −Δt Σ_i M_i (p_i/ρ_i²) D_i^walls with
+//! D_i^walls = −ρ_i Σ_w v_w·∇N_w(x_i). Kinetic + potential + elastic + D − W is what should stay
+//! at its initial value. Counted for the Galerkin forms; not for symmetric SPH's pair forms
+//! (NaN), nor for the particle-wall consistency correction (a safeguard).
+//!
+//! And the work of the body force beyond that of M_i g, whose potential the budget holds,
+//! W_g: the fluid nodes' nodal quadrature of the body force, g Σ_{k fluid} N_i(x_k) ρ_k V_k
+//! (eq. 32), is not M_i g, Δt̄ Σ_i v̄_i·g (M_i/m_i Σ_k N_i(x_k) ρ_k V_k − M_i) with m_i the mass
+//! a_i is divided by; and eq. 36 moves the particles with v̂, not with the v whose kinetic
+//! energy gravity feeds, −Δt Σ_i M_i g·(v̂_i − v_i^{k+½}). Kinetic + potential + elastic + D − W
+//! − W_g then stays at its initial value to the time integration's error (tested).
+//!
 //! Δt̄ = ½(Δt^k + Δt^{k+1}) is the kick's interval. The pressure part of the Galerkin forces and
 //! eq. 29 exchange kinetic and elastic energy without loss in the semi-discrete scheme when the
 //! shape-function gradients sum to zero (MLS, corrected SPH): the power of −Σ_k σ_k ∇N_i V_k
@@ -20,8 +37,10 @@
 //! blocks ([`crate::par::fixed_sum`]): the same bits for any thread count. Off, each hook is one
 //! branch per step.
 
+use crate::mass::MassTreatment;
 use crate::par::fixed_sum;
-use crate::simulation::{Simulation, V2};
+use crate::simulation::shapes::{PairShape, ShapeMode};
+use crate::simulation::{Simulation, WallModel, V2};
 
 /// Energy taken out of the fluid by each non-conservative term since t = 0 (J per metre of
 /// depth; negative where a term added energy).
@@ -89,6 +108,11 @@ pub struct EnergyBudget {
     density_diffusion: Vec<f64>,
     /// Kinetic + potential + elastic energy before the shift.
     before_shift: f64,
+    /// The work the walls have done on the fluid since t = 0 (J/m; NaN where it is not
+    /// counted).
+    pub(in crate::simulation) wall_work: f64,
+    /// The work of the body force beyond M g since t = 0 (J/m).
+    pub(in crate::simulation) body_force_work: f64,
 }
 
 impl EnergyBudget {
@@ -201,6 +225,135 @@ pub(in crate::simulation) fn record_kick(sim: &mut Simulation, dt: f64) {
     t.hourglass -= hg;
 }
 
+/// After the kick of a step of length `dt`: the work of the wall nodes' contributions to the
+/// force pass (eq. 32 and the body force at dummy nodes, eq. 33 at particle-wall nodes) over the
+/// kick's interval, gathered per fluid node as the force pass does.
+pub(in crate::simulation) fn record_wall_force_work<
+    B: WallModel,
+    S: ShapeMode,
+    const VISCOUS: bool,
+    const GRAVITY: bool,
+>(
+    sim: &mut Simulation,
+    dt: f64,
+) {
+    if !sim.budget.on || !(B::QUADRATURE || B::BOUNDARY_TERM) {
+        return;
+    }
+    let kick = 0.5 * (sim.dt_prev + dt);
+    let nf = sim.n_fluid;
+    let shapes = shapes!(sim);
+    let (vel, acc, mass, g) = (&sim.vel, &sim.acc, &sim.mass, sim.params.gravity);
+    let (stress, pressure, volumes, weights) =
+        (&sim.stress, &sim.pressure, &sim.vol, &sim.body_weight);
+    let (walls, row_mass) = (&sim.walls, &sim.row_mass);
+    // a_i = f_i / m_i with m_i = M_i (lumped) or the row sum (eq. 31): M_i a_i = f_i M_i / m_i
+    let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
+    let [w] = fixed_sum(nf, |i| {
+        let mut f = V2::zeros();
+        S::transposed(&shapes, i, |k, pair| {
+            if k < nf {
+                return;
+            }
+            if B::BOUNDARY_TERM {
+                let nda = walls.normals[k - nf] * (pair.n() * walls.measure[k - nf]);
+                if VISCOUS {
+                    f -= stress[k] * nda;
+                } else {
+                    f += nda * pressure[k];
+                }
+                return;
+            }
+            if VISCOUS {
+                f -= stress[k] * pair.grad() * volumes[k];
+            } else {
+                f += pair.grad() * (pressure[k] * volumes[k]);
+            }
+            if GRAVITY {
+                f += g * (pair.n() * weights[k]);
+            }
+        });
+        let scale = if row_sum { mass[i] / row_mass[i] } else { 1.0 };
+        let mid = vel[i] - acc[i] * (0.5 * kick);
+        [scale * mid.dot(&f)]
+    });
+    sim.budget.wall_work += w * kick;
+}
+
+/// Before the drift of a step of length `dt`: the elastic energy the wall nodes' velocities
+/// bring into the fluid through eq. 29, D_i^walls = −ρ_i Σ_w v_w·∇N_w(x_i).
+pub(in crate::simulation) fn record_wall_continuity_work<B: WallModel, S: ShapeMode>(
+    sim: &mut Simulation,
+    dt: f64,
+) {
+    if !sim.budget.on || !(B::QUADRATURE || B::BOUNDARY_TERM) {
+        return;
+    }
+    let nf = sim.n_fluid;
+    let shapes = shapes!(sim);
+    let (vel, rho, mass, params) = (&sim.vel, &sim.rho, &sim.mass, &sim.params);
+    let [de] = fixed_sum(nf, |i| {
+        let mut div = 0.0;
+        S::own(&shapes, i, |w, pair| {
+            if w >= nf {
+                div += vel[w].dot(&pair.grad());
+            }
+        });
+        let r = rho[i];
+        // M p/ρ² · (−ρ div)
+        [-mass[i] * params.material.pressure(r) / r * div]
+    });
+    sim.budget.wall_work += de * dt;
+}
+
+/// After the kick of a step of length `dt`: the work of the difference between the fluid nodes'
+/// quadrature of the body force and M_i g over the kick's interval (the Galerkin forms; symmetric
+/// SPH's body force is M_i g).
+pub(in crate::simulation) fn record_body_force_work<S: ShapeMode, const GRAVITY: bool>(
+    sim: &mut Simulation,
+    dt: f64,
+) {
+    if !sim.budget.on || !GRAVITY {
+        return;
+    }
+    let kick = 0.5 * (sim.dt_prev + dt);
+    let nf = sim.n_fluid;
+    let shapes = shapes!(sim);
+    let (vel, acc, mass, g) = (&sim.vel, &sim.acc, &sim.mass, sim.params.gravity);
+    let (weights, row_mass) = (&sim.body_weight, &sim.row_mass);
+    let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
+    let [w] = fixed_sum(nf, |i| {
+        let mut weight = 0.0;
+        S::transposed(&shapes, i, |k, pair| {
+            if k < nf {
+                weight += pair.n() * weights[k];
+            }
+        });
+        let scale = if row_sum { mass[i] / row_mass[i] } else { 1.0 };
+        let mid = vel[i] - acc[i] * (0.5 * kick);
+        [mid.dot(&g) * (scale * weight - mass[i])]
+    });
+    sim.budget.body_force_work += w * kick;
+}
+
+/// Before the drift of a step of length `dt`: the potential energy the drift with v̂ (eq. 36)
+/// releases beyond what gravity's work on v^{k+½} accounts for.
+pub(in crate::simulation) fn record_drift_gravity_work(sim: &mut Simulation, dt: f64) {
+    if !sim.budget.on {
+        return;
+    }
+    let (vel, vhat, mass, g) = (&sim.vel, &sim.vhat, &sim.mass, sim.params.gravity);
+    let [w] = fixed_sum(sim.n_fluid, |i| [mass[i] * g.dot(&(vhat[i] - vel[i]))]);
+    sim.budget.body_force_work -= w * dt;
+}
+
+/// The wall work is not counted for this form of the equations (symmetric SPH's pair forms).
+pub(in crate::simulation) fn wall_work_not_counted(sim: &mut Simulation) {
+    if sim.budget.on {
+        sim.budget.wall_work = f64::NAN;
+    }
+}
+
 /// Before the drift of a step of length `dt`: the elastic energy the density diffusion's rates
 /// change in it.
 pub(in crate::simulation) fn record_density_term(sim: &mut Simulation, dt: f64) {
@@ -310,6 +463,66 @@ mod tests {
             "closure {fine:e}, dissipated {total:e}"
         );
         assert!(fine.abs() < 0.6 * coarse.abs(), "{coarse:e} → {fine:e}");
+    }
+
+    /// A small dam break (a 0.5 m × 1 m column released in a 1.5 m wide tank, H/dx = 10,
+    /// free-slip dummy walls, the recommended scheme) at Courant number `cfl` to t = `end` s:
+    /// the closure error E + D − W − W_g − E₀ (J/m), and D, W and W_g.
+    fn dam_break(cfl: f64, end: f64) -> [f64; 4] {
+        use crate::scene::WallSpec;
+        use crate::walls::{Side, Slip};
+        let run = RunSection {
+            cfl,
+            energy_budget: true,
+            ..RunSection::new(end, 1.0)
+        };
+        let mut sim = Scene::new(
+            run,
+            MethodSection::new(0.1),
+            MaterialSection::new(1000.0, 31.32, 0.0),
+        )
+        .with_fluid(FluidRegion {
+            surface_level: Some(1.0),
+            ..FluidRegion::rectangle([0.0, 0.0], [0.5, 1.0])
+        })
+        .with_wall(
+            WallSpec::polyline(
+                vec![[0.0, 1.5], [0.0, 0.0], [1.5, 0.0], [1.5, 1.5]],
+                Side::Left,
+            )
+            .with_slip(Slip::FreeSlip),
+        )
+        .build()
+        .unwrap();
+        let e = |d: &crate::simulation::Diagnostics| d.kinetic + d.potential + d.elastic;
+        let e0 = e(&sim.diagnostics());
+        while sim.time < end {
+            sim.step().unwrap();
+        }
+        let d = sim.diagnostics();
+        let (diss, walls, body) = (
+            d.dissipation.unwrap().total(),
+            d.wall_work.unwrap(),
+            d.body_force_work.unwrap(),
+        );
+        [e(&d) + diss - walls - body - e0, diss, walls, body]
+    }
+
+    /// With walls and gravity the budget closes to the time integration's error only with the
+    /// walls' work and the body force's beyond M g: in a small dam break to t = 0.4 s (the surge
+    /// has hit the far wall) the walls took out 60 J/m and the body force's quadrature and drift
+    /// 39 J/m of the 1 200 J/m released (measured), while what is left falls with Δt (1.9 J/m at
+    /// CFL 0.1, 3.6 at 0.2: the walls' lagged velocities make it first order).
+    #[test]
+    fn the_wall_and_body_force_work_close_a_dam_break_to_the_time_step() {
+        let [coarse, ..] = dam_break(0.2, 0.4);
+        let [fine, _, walls, body] = dam_break(0.1, 0.4);
+        assert!(walls < 0.0 && body < 0.0, "W = {walls}, W_g = {body}");
+        assert!(
+            fine.abs() < 0.1 * (walls.abs() + body.abs()),
+            "closure {fine} J/m against W = {walls}, W_g = {body}"
+        );
+        assert!(fine.abs() < 0.7 * coarse.abs(), "{coarse} → {fine}");
     }
 
     /// Keeping the budget changes no bit of the state.

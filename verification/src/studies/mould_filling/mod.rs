@@ -657,7 +657,8 @@ impl Study for MouldFilling {
         front's speed, the impact time, the two fronts' angular positions, symmetry and meeting \
         time, the filled area against the injected volume, probe pressures and wall \
         penetrations over time; the fronts' self-convergence; the paper's particle walls, \
-        classic SPH and the paper's scheme as variants; pictures of the velocity magnitude.";
+        classic SPH, the paper's scheme, the centripetal wall pressure and the paper's c₀ as \
+        variants; pictures of the velocity magnitude.";
     type Config = Config;
     type Runs = Runs;
 
