@@ -174,7 +174,11 @@ fn load_checkpoint(
         .map_err(|e| format!("cannot read {}: {e}", csv_path.display()))?;
     let mut lines = old.lines();
     if lines.next() != Some(DIAGNOSTICS_HEADER) {
-        return Err(format!("{}: not galsph diagnostics", csv_path.display()));
+        return Err(format!(
+            "{}: its header is not this galsph's diagnostics header (another version's \
+             columns, or not galsph diagnostics); resume with the version that wrote it",
+            csv_path.display()
+        ));
     }
     let rows: Vec<&str> = lines.take(c.diagnostics_rows).collect();
     if rows.len() != c.diagnostics_rows {
