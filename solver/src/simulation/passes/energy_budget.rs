@@ -17,8 +17,10 @@
 //! kick's interval, Δt̄ Σ_i M_i v̄_i·a_i^walls, and the elastic energy the wall nodes' velocities
 //! bring through eq. 29 in the drift, −Δt Σ_i M_i (p_i/ρ_i²) D_i^walls with
 //! D_i^walls = −ρ_i Σ_w v_w·∇N_w(x_i). Kinetic + potential + elastic + D − W is what should stay
-//! at its initial value. Counted for the Galerkin forms; not for symmetric SPH's pair forms
-//! (NaN), nor for the particle-wall consistency correction (a safeguard).
+//! at its initial value. With viscosity the wall nodes' viscous stresses are part of W: the
+//! shear between the fluid and a no-slip wall's dummies dissipates there, not in the viscous
+//! term's sum over the fluid nodes. Counted for the Galerkin forms; not for symmetric SPH's pair
+//! forms (NaN), nor for the particle-wall consistency correction (a safeguard).
 //!
 //! And the work of the body force beyond that of M_i g, whose potential the budget holds,
 //! W_g: the fluid nodes' nodal quadrature of the body force, g Σ_{k fluid} N_i(x_k) ρ_k V_k
