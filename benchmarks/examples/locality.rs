@@ -5,9 +5,9 @@
 //! rebuilds grow more frequent as the flow speeds up), together with how far apart in memory
 //! neighbours lie: the median over the fluid pairs of |i − j|. At τ = 0 the same state with its
 //! fluid particles in a random order is measured too: the most a decay of locality could cost,
-//! and so what a periodic re-sort by cell could win at most. At every later τ the same state with
-//! its fluid particles sorted by cell (row-major cells of 2h, the old order kept within a cell)
-//! is measured beside it: what a re-sort would win there.
+//! and so what a periodic re-sort by cell could win at most. At every τ the same state with its
+//! fluid particles sorted by cell (row-major cells of 2h, the old order kept within a cell) is
+//! measured beside it: what a re-sort would win there.
 //!
 //! `cargo run --release -p galsph-bench --example locality -- [A_OVER_DX] [STEPS] [THREADS]
 //! [LAST_TAU]` (defaults 80, 100, all threads, 2.4; LAST_TAU = 0 measures the start only, with
@@ -52,7 +52,7 @@ fn main() {
         }
         let label = format!("{:5.2}", tau(sim.time));
         measure(&mut sim, steps, &p, &label);
-        if target > 0.0 {
+        {
             let mut sorted = by_cell(&sim);
             measure(&mut sorted, steps, &p, &format!("{label} sorted"));
         }
