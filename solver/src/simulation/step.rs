@@ -27,7 +27,8 @@ use super::{Simulation, StepError, WallModel};
 /// The momentum and continuity equations of a run, a type per form (chosen once, in
 /// [`super::select`]).
 pub(super) trait Form: 'static {
-    /// The energy budget counts the walls' work for this form ([`energy_budget`]).
+    /// The energy budget counts the walls' work for this form, and the body force's nodal
+    /// quadrature, which only the Galerkin form has ([`energy_budget`]).
     const WALL_WORK_COUNTED: bool;
     /// a_i at every fluid node from the stresses and the body force; `radius` is the support
     /// radius.
@@ -122,7 +123,7 @@ pub(super) fn step<
         energy_budget::record_wall_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
         energy_budget::record_body_force_work::<S, GRAVITY>(sim, dt);
     } else {
-        energy_budget::wall_work_not_counted(sim);
+        energy_budget::wall_work_not_counted::<B>(sim);
     }
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
     // with `method.wall_velocities = "after_kick"`, the wall nodes' velocities from v^{k+½},

@@ -349,9 +349,10 @@ pub(in crate::simulation) fn record_drift_gravity_work(sim: &mut Simulation, dt:
     sim.budget.body_force_work -= w * dt;
 }
 
-/// The wall work is not counted for this form of the equations (symmetric SPH's pair forms).
-pub(in crate::simulation) fn wall_work_not_counted(sim: &mut Simulation) {
-    if sim.budget.on {
+/// The wall work is not counted for this form of the equations (symmetric SPH's pair forms):
+/// NaN where there are walls.
+pub(in crate::simulation) fn wall_work_not_counted<B: WallModel>(sim: &mut Simulation) {
+    if sim.budget.on && (B::QUADRATURE || B::BOUNDARY_TERM) {
         sim.budget.wall_work = f64::NAN;
     }
 }
