@@ -19,8 +19,9 @@
 //! D_i^walls = −ρ_i Σ_w v_w·∇N_w(x_i). Kinetic + potential + elastic + D − W is what should stay
 //! at its initial value. With viscosity the wall nodes' viscous stresses are part of W: the
 //! shear between the fluid and a no-slip wall's dummies dissipates there, not in the viscous
-//! term's sum over the fluid nodes. Counted for the Galerkin forms; not for symmetric SPH's pair
-//! forms (NaN), nor for the particle-wall consistency correction (a safeguard).
+//! term's sum over the fluid nodes. The particle-wall consistency correction (a safeguard) is
+//! the walls' too and is counted with them. Counted for the Galerkin forms; not for symmetric
+//! SPH's pair forms (NaN where there are walls).
 //!
 //! And the work of the body force beyond that of M_i g, whose potential the budget holds,
 //! W_g: the fluid nodes' nodal quadrature of the body force, g Σ_{k fluid} N_i(x_k) ρ_k V_k
@@ -41,6 +42,7 @@
 
 use crate::mass::MassTreatment;
 use crate::par::fixed_sum;
+use crate::simulation::safeguards::WallConsistency;
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, WallModel, V2};
 
@@ -248,13 +250,27 @@ pub(in crate::simulation) fn record_wall_force_work<
     let (vel, acc, mass, g) = (&sim.vel, &sim.acc, &sim.mass, sim.params.gravity);
     let (stress, pressure, volumes, weights) =
         (&sim.stress, &sim.pressure, &sim.vol, &sim.body_weight);
-    let (walls, row_mass) = (&sim.walls, &sim.row_mass);
+    let (walls, row_mass, pos, near_wall) = (&sim.walls, &sim.row_mass, &sim.pos, &sim.near_wall);
     // a_i = f_i / m_i with m_i = M_i (lumped) or the row sum (eq. 31): M_i a_i = f_i M_i / m_i
     let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
+    // particle walls: the consistency correction the force pass subtracts is the walls' too
+    let correct_walls = B::BOUNDARY_TERM && sim.params.safeguards.particle_wall_correction;
+    let support2 = (sim.passes.support * sim.params.h).powi(2);
     let [w] = fixed_sum(nf, |i| {
         let mut f = V2::zeros();
+        let corrected = correct_walls && near_wall[i];
+        let mut wc = WallConsistency::new();
         S::transposed(&shapes, i, |k, pair| {
+            let within = (pos[i] - pos[k]).norm_squared() < support2;
             if k < nf {
+                if corrected && within {
+                    let p = if VISCOUS {
+                        -0.5 * stress[k].trace()
+                    } else {
+                        pressure[k]
+                    };
+                    wc.add_fluid(pair.grad() * volumes[k], pair.n() * volumes[k], p);
+                }
                 return;
             }
             if B::BOUNDARY_TERM {
@@ -264,6 +280,7 @@ pub(in crate::simulation) fn record_wall_force_work<
                 } else {
                     f += nda * pressure[k];
                 }
+                wc.add_wall(nda, within);
                 return;
             }
             if VISCOUS {
@@ -275,6 +292,9 @@ pub(in crate::simulation) fn record_wall_force_work<
                 f += g * (pair.n() * weights[k]);
             }
         });
+        if let Some(correction) = wc.correction().filter(|_| corrected) {
+            f -= correction;
+        }
         let scale = if row_sum { mass[i] / row_mass[i] } else { 1.0 };
         let mid = vel[i] - acc[i] * (0.5 * kick);
         [scale * mid.dot(&f)]
@@ -471,7 +491,7 @@ mod tests {
     /// A small dam break (a 0.5 m × 1 m column released in a 1.5 m wide tank, H/dx = 10,
     /// free-slip dummy walls, the recommended scheme) at Courant number `cfl` to t = `end` s:
     /// the closure error E + D − W − W_g − E₀ (J/m), and D, W and W_g.
-    fn dam_break(cfl: f64, end: f64) -> [f64; 4] {
+    fn dam_break(cfl: f64, end: f64, walls: crate::walls::WallTreatment) -> [f64; 4] {
         use crate::scene::WallSpec;
         use crate::walls::{Side, Slip};
         let run = RunSection {
@@ -479,24 +499,24 @@ mod tests {
             energy_budget: true,
             ..RunSection::new(end, 1.0)
         };
-        let mut sim = Scene::new(
-            run,
-            MethodSection::new(0.1),
-            MaterialSection::new(1000.0, 31.32, 0.0),
-        )
-        .with_fluid(FluidRegion {
-            surface_level: Some(1.0),
-            ..FluidRegion::rectangle([0.0, 0.0], [0.5, 1.0])
-        })
-        .with_wall(
-            WallSpec::polyline(
-                vec![[0.0, 1.5], [0.0, 0.0], [1.5, 0.0], [1.5, 1.5]],
-                Side::Left,
+        let method = MethodSection {
+            walls,
+            ..MethodSection::new(0.1)
+        };
+        let mut sim = Scene::new(run, method, MaterialSection::new(1000.0, 31.32, 0.0))
+            .with_fluid(FluidRegion {
+                surface_level: Some(1.0),
+                ..FluidRegion::rectangle([0.0, 0.0], [0.5, 1.0])
+            })
+            .with_wall(
+                WallSpec::polyline(
+                    vec![[0.0, 1.5], [0.0, 0.0], [1.5, 0.0], [1.5, 1.5]],
+                    Side::Left,
+                )
+                .with_slip(Slip::FreeSlip),
             )
-            .with_slip(Slip::FreeSlip),
-        )
-        .build()
-        .unwrap();
+            .build()
+            .unwrap();
         let e = |d: &crate::simulation::Diagnostics| d.kinetic + d.potential + d.elastic;
         let e0 = e(&sim.diagnostics());
         while sim.time < end {
@@ -513,19 +533,30 @@ mod tests {
 
     /// With walls and gravity the budget closes to the time integration's error only with the
     /// walls' work and the body force's beyond M g: in a small dam break to t = 0.4 s (the surge
-    /// has hit the far wall) the walls took out 60 J/m and the body force's quadrature and drift
-    /// 39 J/m of the 1 200 J/m released (measured), while what is left falls with Δt (1.9 J/m at
-    /// CFL 0.1, 3.6 at 0.2: the walls' lagged velocities make it first order).
+    /// has hit the far wall) the dummy walls took out 60 J/m and the body force's quadrature and
+    /// drift 39 J/m of the 1 200 J/m released (measured), the paper's particle walls 179 and
+    /// 56 J/m (24 of the 179 the consistency correction's: without it the closure stays at
+    /// 26–28 J/m), while what is left falls with Δt (1.9 J/m at CFL 0.1, 3.6–3.8 at 0.2: the
+    /// walls' lagged velocities make it first order).
     #[test]
     fn the_wall_and_body_force_work_close_a_dam_break_to_the_time_step() {
-        let [coarse, ..] = dam_break(0.2, 0.4);
-        let [fine, _, walls, body] = dam_break(0.1, 0.4);
-        assert!(walls < 0.0 && body < 0.0, "W = {walls}, W_g = {body}");
-        assert!(
-            fine.abs() < 0.1 * (walls.abs() + body.abs()),
-            "closure {fine} J/m against W = {walls}, W_g = {body}"
-        );
-        assert!(fine.abs() < 0.7 * coarse.abs(), "{coarse} → {fine}");
+        use crate::walls::WallTreatment;
+        for treatment in [WallTreatment::Dummy, WallTreatment::Particle] {
+            let [coarse, ..] = dam_break(0.2, 0.4, treatment);
+            let [fine, _, walls, body] = dam_break(0.1, 0.4, treatment);
+            assert!(
+                walls < 0.0 && body < 0.0,
+                "{treatment:?}: W = {walls}, W_g = {body}"
+            );
+            assert!(
+                fine.abs() < 0.1 * (walls.abs() + body.abs()),
+                "{treatment:?}: closure {fine} J/m against W = {walls}, W_g = {body}"
+            );
+            assert!(
+                fine.abs() < 0.7 * coarse.abs(),
+                "{treatment:?}: {coarse} → {fine}"
+            );
+        }
     }
 
     /// Keeping the budget changes no bit of the state.
