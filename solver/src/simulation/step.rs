@@ -121,7 +121,7 @@ pub(super) fn step<
     energy_budget::record_kick(sim, dt);
     if F::WALL_WORK_COUNTED {
         energy_budget::record_wall_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
-        energy_budget::record_body_force_work::<S, GRAVITY>(sim, dt);
+        energy_budget::record_body_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
     } else {
         energy_budget::wall_work_not_counted::<B>(sim);
     }

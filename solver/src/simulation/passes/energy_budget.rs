@@ -42,7 +42,7 @@
 
 use crate::mass::MassTreatment;
 use crate::par::fixed_sum;
-use crate::simulation::safeguards::WallConsistency;
+use crate::simulation::passes::internal_force::{force_inputs, gather, Gathered};
 use crate::simulation::shapes::{PairShape, ShapeMode};
 use crate::simulation::{Simulation, WallModel, V2};
 
@@ -230,8 +230,9 @@ pub(in crate::simulation) fn record_kick(sim: &mut Simulation, dt: f64) {
 }
 
 /// After the kick of a step of length `dt`: the work of the wall nodes' contributions to the
-/// force pass (eq. 32 and the body force at dummy nodes, eq. 33 at particle-wall nodes) over the
-/// kick's interval, gathered per fluid node as the force pass does.
+/// force pass (eq. 32 and the body force at dummy nodes, eq. 33 at particle-wall nodes, and the
+/// particle-wall consistency correction) over the kick's interval: the force pass's own gather
+/// with only its wall terms ([`gather`]).
 pub(in crate::simulation) fn record_wall_force_work<
     B: WallModel,
     S: ShapeMode,
@@ -244,62 +245,70 @@ pub(in crate::simulation) fn record_wall_force_work<
     if !sim.budget.on || !(B::QUADRATURE || B::BOUNDARY_TERM) {
         return;
     }
-    let kick = 0.5 * (sim.dt_prev + dt);
-    let nf = sim.n_fluid;
-    let shapes = shapes!(sim);
-    let (vel, acc, mass, g) = (&sim.vel, &sim.acc, &sim.mass, sim.params.gravity);
-    let (stress, pressure, volumes, weights) =
-        (&sim.stress, &sim.pressure, &sim.vol, &sim.body_weight);
-    let (walls, row_mass, pos, near_wall) = (&sim.walls, &sim.row_mass, &sim.pos, &sim.near_wall);
-    // a_i = f_i / m_i with m_i = M_i (lumped) or the row sum (eq. 31): M_i a_i = f_i M_i / m_i
-    let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
-    // particle walls: the consistency correction the force pass subtracts is the walls' too
-    let correct_walls = B::BOUNDARY_TERM && sim.params.safeguards.particle_wall_correction;
-    let support2 = (sim.passes.support * sim.params.h).powi(2);
-    let [w] = fixed_sum(nf, |i| {
-        let mut f = V2::zeros();
-        let corrected = correct_walls && near_wall[i];
-        let mut wc = WallConsistency::new();
-        S::transposed(&shapes, i, |k, pair| {
-            let within = (pos[i] - pos[k]).norm_squared() < support2;
-            if k < nf {
-                if corrected && within {
-                    let p = if VISCOUS {
-                        -0.5 * stress[k].trace()
-                    } else {
-                        pressure[k]
-                    };
-                    wc.add_fluid(pair.grad() * volumes[k], pair.n() * volumes[k], p);
-                }
-                return;
-            }
-            if B::BOUNDARY_TERM {
-                let nda = walls.normals[k - nf] * (pair.n() * walls.measure[k - nf]);
-                if VISCOUS {
-                    f -= stress[k] * nda;
-                } else {
-                    f += nda * pressure[k];
-                }
-                wc.add_wall(nda, within);
-                return;
-            }
-            if VISCOUS {
-                f -= stress[k] * pair.grad() * volumes[k];
-            } else {
-                f += pair.grad() * (pressure[k] * volumes[k]);
-            }
-            if GRAVITY {
-                f += g * (pair.n() * weights[k]);
-            }
-        });
-        if let Some(correction) = wc.correction().filter(|_| corrected) {
-            f -= correction;
+    let g = sim.params.gravity;
+    let w = gathered_work::<B, S, VISCOUS, GRAVITY, false, true>(sim, dt, |part| {
+        if GRAVITY {
+            part.force + g * part.weight
+        } else {
+            part.force
         }
+    });
+    sim.budget.wall_work += w;
+}
+
+/// After the kick of a step of length `dt`: the work of the difference between the fluid nodes'
+/// quadrature of the body force, g Σ_{k fluid} N_i(x_k) ρ_k V_k ([`gather`]'s fluid weight), and
+/// M_i g over the kick's interval (the Galerkin forms; symmetric SPH's body force is M_i g).
+pub(in crate::simulation) fn record_body_force_work<
+    B: WallModel,
+    S: ShapeMode,
+    const VISCOUS: bool,
+    const GRAVITY: bool,
+>(
+    sim: &mut Simulation,
+    dt: f64,
+) {
+    if !sim.budget.on || !GRAVITY {
+        return;
+    }
+    let g = sim.params.gravity;
+    let w = gathered_work::<B, S, VISCOUS, GRAVITY, true, false>(sim, dt, |part| g * part.weight);
+    // less gravity's work on M_i, whose potential the budget holds
+    let kick = 0.5 * (sim.dt_prev + dt);
+    let (vel, acc, mass) = (&sim.vel, &sim.acc, &sim.mass);
+    let [mg] = fixed_sum(sim.n_fluid, |i| {
+        let mid = vel[i] - acc[i] * (0.5 * kick);
+        [mass[i] * mid.dot(&g)]
+    });
+    sim.budget.body_force_work += w - mg * kick;
+}
+
+/// Δt̄ Σ_i (M_i / m_i) v̄_i·f_i over the fluid nodes, f_i = `force` of the force gather's part
+/// selected by `FLUID` and `WALLS` ([`gather`]), m_i the mass a_i is divided by (M_i, or the row
+/// sum of eq. 31): the work of that part of the accelerations over the kick's interval.
+fn gathered_work<
+    B: WallModel,
+    S: ShapeMode,
+    const VISCOUS: bool,
+    const GRAVITY: bool,
+    const FLUID: bool,
+    const WALLS: bool,
+>(
+    sim: &Simulation,
+    dt: f64,
+    force: impl Fn(&Gathered) -> V2 + Sync,
+) -> f64 {
+    let kick = 0.5 * (sim.dt_prev + dt);
+    let inputs = force_inputs::<B>(sim, sim.passes.support * sim.params.h);
+    let (vel, acc, mass, row_mass) = (&sim.vel, &sim.acc, &sim.mass, &sim.row_mass);
+    let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
+    let [w] = fixed_sum(sim.n_fluid, |i| {
+        let part = gather::<B, S, VISCOUS, GRAVITY, FLUID, WALLS>(&inputs, i);
         let scale = if row_sum { mass[i] / row_mass[i] } else { 1.0 };
         let mid = vel[i] - acc[i] * (0.5 * kick);
-        [scale * mid.dot(&f)]
+        [scale * mid.dot(&force(&part))]
     });
-    sim.budget.wall_work += w * kick;
+    w * kick
 }
 
 /// Before the drift of a step of length `dt`: the elastic energy the wall nodes' velocities
@@ -326,36 +335,6 @@ pub(in crate::simulation) fn record_wall_continuity_work<B: WallModel, S: ShapeM
         [-mass[i] * params.material.pressure(r) / r * div]
     });
     sim.budget.wall_work += de * dt;
-}
-
-/// After the kick of a step of length `dt`: the work of the difference between the fluid nodes'
-/// quadrature of the body force and M_i g over the kick's interval (the Galerkin forms; symmetric
-/// SPH's body force is M_i g).
-pub(in crate::simulation) fn record_body_force_work<S: ShapeMode, const GRAVITY: bool>(
-    sim: &mut Simulation,
-    dt: f64,
-) {
-    if !sim.budget.on || !GRAVITY {
-        return;
-    }
-    let kick = 0.5 * (sim.dt_prev + dt);
-    let nf = sim.n_fluid;
-    let shapes = shapes!(sim);
-    let (vel, acc, mass, g) = (&sim.vel, &sim.acc, &sim.mass, sim.params.gravity);
-    let (weights, row_mass) = (&sim.body_weight, &sim.row_mass);
-    let row_sum = sim.params.variant.mass == MassTreatment::RowSum;
-    let [w] = fixed_sum(nf, |i| {
-        let mut weight = 0.0;
-        S::transposed(&shapes, i, |k, pair| {
-            if k < nf {
-                weight += pair.n() * weights[k];
-            }
-        });
-        let scale = if row_sum { mass[i] / row_mass[i] } else { 1.0 };
-        let mid = vel[i] - acc[i] * (0.5 * kick);
-        [mid.dot(&g) * (scale * weight - mass[i])]
-    });
-    sim.budget.body_force_work += w * kick;
 }
 
 /// Before the drift of a step of length `dt`: the potential energy the drift with v̂ (eq. 36)

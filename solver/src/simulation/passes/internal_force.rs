@@ -19,7 +19,7 @@ use crate::walls::WallParticles;
 use rayon::prelude::*;
 
 /// What the force on one node reads, borrowed from the simulation for one pass.
-struct ForceInputs<'a> {
+pub(in crate::simulation) struct ForceInputs<'a> {
     shapes: Shapes<'a>,
     n_fluid: usize,
     gravity: V2,
@@ -49,7 +49,28 @@ pub(in crate::simulation) fn accelerations<
     sim: &mut Simulation,
     radius: f64,
 ) {
-    let inputs = ForceInputs {
+    let mut acc = std::mem::take(&mut sim.acc);
+    let inputs = force_inputs::<B>(sim, radius);
+    let clamps = acc
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .map(|(i, a)| {
+            let (acc, clamped) = acceleration::<B, S, VISCOUS, GRAVITY>(&inputs, i);
+            *a = acc;
+            u64::from(clamped)
+        })
+        .sum::<u64>();
+    sim.acc = acc;
+    sim.counts.reference_pressure_clamps += clamps;
+}
+
+/// What the force gather reads, borrowed from `sim`; `radius` is the support radius.
+pub(in crate::simulation) fn force_inputs<B: WallModel>(
+    sim: &Simulation,
+    radius: f64,
+) -> ForceInputs<'_> {
+    ForceInputs {
         shapes: shapes!(sim),
         n_fluid: sim.n_fluid,
         gravity: sim.params.gravity,
@@ -63,18 +84,7 @@ pub(in crate::simulation) fn accelerations<
         walls: &sim.walls,
         near_wall: &sim.near_wall,
         positions: &sim.pos,
-    };
-    sim.counts.reference_pressure_clamps += sim
-        .acc
-        .par_iter_mut()
-        .with_min_len(ROW_BLOCK)
-        .enumerate()
-        .map(|(i, a)| {
-            let (acc, clamped) = acceleration::<B, S, VISCOUS, GRAVITY>(&inputs, i);
-            *a = acc;
-            u64::from(clamped)
-        })
-        .sum::<u64>();
+    }
 }
 
 /// a_i of one fluid node, gathered over its row in order, and whether its consistency
@@ -84,15 +94,55 @@ fn acceleration<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: 
     c: &ForceInputs,
     i: usize,
 ) -> (V2, bool) {
+    let Gathered {
+        mut force,
+        weight,
+        clamped,
+    } = gather::<B, S, VISCOUS, GRAVITY, true, true>(c, i);
+    if GRAVITY {
+        force += body_force(c.gravity, weight);
+    }
+    (force / c.masses[i], clamped)
+}
+
+/// One fluid node's sums of the force gather.
+pub(in crate::simulation) struct Gathered {
+    /// −Σ_k σ_k ∇N_i(x_k) V_k (eq. 32), the eq. 33 term and less the consistency correction.
+    pub force: V2,
+    /// Σ_k N_i(x_k) ρ_k V_k, the body force's weight (with `GRAVITY`).
+    pub weight: f64,
+    /// The consistency correction met tension.
+    pub clamped: bool,
+}
+
+/// The force gather of node i over its row, in order: the terms of the fluid nodes k with
+/// `FLUID`, of the wall nodes (and the particle-wall consistency correction) with `WALLS`. The
+/// force pass takes both; the energy budget takes each part alone (the same operations in the
+/// same order, so the parts are what the force pass sums).
+#[inline(always)]
+pub(in crate::simulation) fn gather<
+    B: WallModel,
+    S: ShapeMode,
+    const VISCOUS: bool,
+    const GRAVITY: bool,
+    const FLUID: bool,
+    const WALLS: bool,
+>(
+    c: &ForceInputs,
+    i: usize,
+) -> Gathered {
     let (nf, pos, stress, pressure) = (c.n_fluid, c.positions, c.stress, c.pressure);
     let mut f = V2::zeros();
     let mut weight = 0.0;
     // particle walls, rows that hold a wall node: the sums of the consistency correction, over
     // the support
-    let corrected = c.correct_walls && c.near_wall[i];
+    let corrected = WALLS && c.correct_walls && c.near_wall[i];
     let mut wc = WallConsistency::new();
     S::transposed(&c.shapes, i, |k, pair| {
         if B::BOUNDARY_TERM && k >= nf {
+            if !WALLS {
+                return;
+            }
             // eq. 33: N_i(x_k) σ_k n A_k
             let w = k - nf;
             let nda = boundary_weight(c.walls.normals[w], pair.n(), c.walls.measure[w]);
@@ -113,6 +163,9 @@ fn acceleration<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: 
             };
             wc.add_fluid(pair.grad() * c.volumes[k], pair.n() * c.volumes[k], p);
         }
+        if !(if k < nf { FLUID } else { WALLS }) {
+            return;
+        }
         // eq. 32
         if VISCOUS {
             f -= stress[k] * pair.grad() * c.volumes[k];
@@ -128,8 +181,9 @@ fn acceleration<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: 
         f -= correction;
         clamped = wc.meets_tension();
     }
-    if GRAVITY {
-        f += body_force(c.gravity, weight);
+    Gathered {
+        force: f,
+        weight,
+        clamped,
     }
-    (f / c.masses[i], clamped)
 }
