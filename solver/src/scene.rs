@@ -200,8 +200,8 @@ pub struct MethodSection {
     /// p = max(p, 0), a stabiliser the paper does not use.
     #[serde(default)]
     pub negative_pressure: NegativePressure,
-    /// When the wall nodes take their velocities from the fluid: "step_start" (default) or
-    /// "after_kick" ([`crate::walls::WallVelocities`], with the measured trade-off).
+    /// When the wall nodes take their velocities from the fluid: "after_kick" (default) or
+    /// "step_start" ([`crate::walls::WallVelocities`], with the measured trade-off).
     #[serde(default)]
     pub wall_velocities: crate::walls::WallVelocities,
     /// The fluid acceleration in the wall pressure's extrapolation: "hydrostatic" (default,

@@ -382,11 +382,11 @@ fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
 
 /// The hydrostatic column of eq. 17 at H/dx = 10 (1 m of water, c₀ = 10√(gH), free-slip dummy
 /// walls, the recommended scheme, CFL 0.2) loses kinetic energy from its start-up over 20 s
-/// with `method.wall_velocities = "after_kick"`: the mean over the last eighth stays below the
-/// mean over the second (0.47). With the default, the wall nodes' velocities of the step's
-/// start, mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an acoustic mode of
-/// the column grows at a rate that falls as Δt² (the same ratio 9.9): asserted too, so that this
-/// test says when the default changes.
+/// with `method.wall_velocities = "after_kick"` (the default): the mean over the last eighth
+/// stays below the mean over the second (0.47). With `"step_start"`, the wall nodes' velocities
+/// of the step's start, mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an
+/// acoustic mode of the column grows at a rate that falls as Δt² (the same ratio 9.9): asserted
+/// too, so that this test says when the lag stops being a source.
 #[test]
 fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
     let (h, w, end) = (1.0, 1.0, 20.0);

@@ -517,8 +517,8 @@ fn variant_line(scene: &Scene) -> String {
     if m.negative_pressure == galsph::physics::NegativePressure::Clip {
         line += " / tension clipped";
     }
-    if m.wall_velocities == galsph::walls::WallVelocities::AfterKick {
-        line += " / wall velocities after the kick";
+    if m.wall_velocities == galsph::walls::WallVelocities::StepStart {
+        line += " / wall velocities of the step's start (a step behind)";
     }
     if m.wall_pressure == galsph::walls::WallPressure::Centripetal {
         line += " / wall pressure with the fluid's centripetal acceleration";

@@ -67,13 +67,15 @@ fn stability_map_gates_pass_and_its_trials_can_fail() {
     insta::assert_json_snapshot!("stability_quick_verdicts", (verdicts(&g), pattern));
 }
 
-/// The energy criterion stops a run: the column at a Courant number far past the leapfrog's
-/// limit blows up, and the trial says why and where.
+/// The energy criterion stops a run: the dam break at the Courant number 1, past what its
+/// walls' impact allows, blows up, and the trial says why and where (the column at CFL 1 did
+/// too while the wall nodes' velocities lagged the fluid's by a step; it now runs through, as
+/// the map's snapshot says).
 #[test]
 fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     let cfg = Config::for_level(Level::Quick);
-    let setting = cfg.settings[1];
-    assert_eq!(setting.case, CaseKind::HydrostaticColumn);
+    let setting = cfg.settings[2];
+    assert_eq!(setting.case, CaseKind::DamBreak);
     let variant = cfg.variants(setting.case)[2];
     assert_eq!(
         variant.label(setting.case),
@@ -89,8 +91,12 @@ fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     );
     assert!(!t.completed(), "{t:?}");
     assert!(t.error.is_nan());
-    assert!(t.end_time < setting.end_time, "{t:?}");
-    assert!(!t.failure.as_deref().unwrap().is_empty());
+    assert!(t.steps > 0 && t.end_time < setting.end_time, "{t:?}");
+    let failure = t.failure.as_deref().unwrap();
+    assert!(
+        !failure.is_empty() && !failure.starts_with("refused"),
+        "{failure}"
+    );
 }
 
 /// The Δt-collapse judge: a step far shorter than the first is a collapse, unless the run loop

@@ -321,23 +321,23 @@ fn scene_names_are_the_serde_spellings() {
         Scene::from_toml(&text).unwrap().method.walls,
         WallTreatment::Particle
     );
-    // the wall velocities' timing: the step's start unless the key asks
+    // the wall velocities' timing: after the kick unless the key asks for the step's start
     use crate::walls::WallVelocities;
     assert_eq!(
         Scene::from_toml(TANK).unwrap().method.wall_velocities,
-        WallVelocities::StepStart
+        WallVelocities::AfterKick
     );
     let text = TANK.replace(
         "dx = 0.05",
         &format!(
             "dx = 0.05\nwall_velocities = \"{}\"",
-            scene_name(&WallVelocities::AfterKick)
+            scene_name(&WallVelocities::StepStart)
         ),
     );
-    assert_eq!(scene_name(&WallVelocities::AfterKick), "after_kick");
+    assert_eq!(scene_name(&WallVelocities::StepStart), "step_start");
     assert_eq!(
         Scene::from_toml(&text).unwrap().method.wall_velocities,
-        WallVelocities::AfterKick
+        WallVelocities::StepStart
     );
 }
 

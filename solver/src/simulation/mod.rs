@@ -6,8 +6,8 @@
 //!    ([`passes::neighbours`]);
 //! 2. wall state: pressure extrapolated from the fluid (Adami et al. 2012) for dummies and
 //!    particle walls alike, with the dummies' mirrored velocity or the tangential velocity of
-//!    free-slip particle walls ([`passes::wall_state`]); with `method.wall_velocities =
-//!    "after_kick"` the velocities are taken again from the predicted velocities (step 4, with
+//!    free-slip particle walls ([`passes::wall_state`]); by default (`method.wall_velocities =
+//!    "after_kick"`) the velocities are taken again from the predicted velocities (step 4, with
 //!    viscosity) and after the kick (step 9), so that each pass mirrors the fluid velocities it
 //!    is used with ([`crate::walls::WallVelocities`]);
 //! 3. volumes V = M/ρ, body-force weights and shape functions N_j(x_k), ∇N_j(x_k) at every node

@@ -126,8 +126,8 @@ pub(super) fn step<
         energy_budget::wall_work_not_counted::<B>(sim);
     }
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
-    // with `method.wall_velocities = "after_kick"`, the wall nodes' velocities from v^{k+½},
-    // for the continuity rate and eq. 36 (a no-op by default)
+    // with `method.wall_velocities = "after_kick"` (the default), the wall nodes' velocities
+    // from v^{k+½}, for the continuity rate and eq. 36 (a no-op with "step_start")
     (sim.passes.wall_velocities)(sim, Velocities::Current);
     lap.lap(&mut sim.pass_times, Pass::WallState);
     F::continuity::<S>(sim); // eq. 29, 36

@@ -44,22 +44,24 @@ pub enum Slip {
 ///
 /// The wall state pass mirrors the fluid's v^{k−½} into the wall nodes at the start of a step;
 /// the continuity rate and eq. 36 then run after the kick, on the fluid's v^{k+½}. With
-/// [`WallVelocities::StepStart`] (the default) they use the wall velocities of the step's start,
-/// a step behind the fluid's; with [`WallVelocities::AfterKick`] the wall velocities are taken
-/// again from v^{k+½} after the kick (and from the predicted v* for the viscous stress), so
-/// that every pass mirrors the fluid velocities it is used with. Measured (README, "Known
-/// limitations"): the lag feeds the acoustic modes of a tank at rest (a column's kinetic
-/// energy grew 15× from the third quarter of 40 s to the last at H/dx = 20, 1.8× after the
-/// kick), but it also stiffens the walls against an impact (the mould filling's run at
-/// w/dx = 8 and c₀ = 1 000 m/s: no fluid particle behind a wall with the step's start, 1 348
-/// particle-steps after the kick), so the default stays the step's start.
+/// [`WallVelocities::AfterKick`] (the default) the wall velocities are taken again from
+/// v^{k+½} after the kick (and from the predicted v* for the viscous stress), so that every
+/// pass mirrors the fluid velocities it is used with; with [`WallVelocities::StepStart`] they
+/// keep those of the step's start, a step behind the fluid's. Measured (README, "Known
+/// limitations"): the lag is an energy source in a tank at rest (the energy budget of a column
+/// at H/dx = 20 closes to 1.6e-8 M g H over 40 s after the kick; with the lag what no term
+/// holds grows to 3.9e-5 M g H, and the kinetic energy's last quarter over its third is 9.9
+/// against 1.76), and the mould filling's gated run has fewer fluid particles behind a wall
+/// after the kick (835 against 1 382 particle-steps at w/dx = 28), but more at w/dx = 8 (1 180
+/// against 281) and at the paper's c₀ = 1 000 m/s (787 against 0): the lag's stale approach
+/// speed stiffens a wall against a decelerating jet, by accident of the time integration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum WallVelocities {
     /// The velocities of the step's start, from v^{k−½}, for every pass of the step.
-    #[default]
     StepStart,
     /// Taken again from v* for the viscous stress and from v^{k+½} after the kick.
+    #[default]
     AfterKick,
 }
 

@@ -3,7 +3,7 @@
 //! | pass | computes | paper |
 //! |---|---|---|
 //! | [`neighbours`] | neighbour rows (support + skin), rebuilt when a particle has moved half the skin | |
-//! | [`wall_state`] | pressure, density and velocity of the wall nodes from the fluid (Adami et al. 2012); with `method.wall_velocities = "after_kick"`, the velocities again after the kick (and from v* with viscosity) | §3.2 |
+//! | [`wall_state`] | pressure, density and velocity of the wall nodes from the fluid (Adami et al. 2012); with `method.wall_velocities = "after_kick"` (the default), the velocities again after the kick (and from v* with viscosity) | §3.2 |
 //! | [`shape_functions`] | volumes V = M/ρ, body-force weights ρV, shape functions N_j(x_k), ∇N_j(x_k) | eq. 1–10 |
 //! | [`stress`] | pressure p_k and, with viscosity, σ_k = −p_k I + 2μ d′_k | eq. 14–16 |
 //! | [`internal_force`] | f_i = −Σ_k σ_k ∇N_i(x_k) V_k with the body force and the boundary term of [`body_and_boundary`], a_i = f_i / M_i | eq. 32–33 |

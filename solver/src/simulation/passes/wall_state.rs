@@ -5,17 +5,15 @@
 //! of that step, and so do the velocities, from the fluid's v^{k−½} (the hourglass control and
 //! the artificial viscosity read them with the fluid's v^{k−½}). The continuity rate and the
 //! interpolated velocity (eq. 29, 36) run after the kick, on the fluid's v^{k+½}: by default
-//! they read the wall velocities of the step's start, a step behind; with
-//! `method.wall_velocities = "after_kick"` ([`crate::walls::WallVelocities`]) the velocities are
-//! taken again from v^{k+½} after the kick, and from the predicted v* for the viscous stress
-//! ([`dummy_velocities`], [`particle_wall_velocities`]). The lag fed the acoustic modes of a column at rest (free-slip dummy
-//! walls, the recommended scheme, CFL 0.2: the kinetic energy grew by a factor 15 from the
-//! third quarter of 40 s to the last at H/dx = 20, at a rate that fell as Δt², so the time
-//! integration's; 1.8 after the kick, and at H/dx = 10 over 20 s the kinetic energy falls,
-//! tested in `solver/tests/simulation.rs`), but it also holds the walls against an impact:
-//! in the mould filling at w/dx = 8 no fluid particle got behind a wall with the default, 3 423
-//! particle-steps after the kick (133 with only the after-kick refresh, 0 with only the v* one;
-//! 2 159 against 0 at c₀ = 1 000 m/s with only the after-kick one).
+//! (`method.wall_velocities = "after_kick"`, [`crate::walls::WallVelocities`]) the velocities
+//! are taken again from v^{k+½} after the kick, and from the predicted v* for the viscous stress
+//! ([`dummy_velocities`], [`particle_wall_velocities`]); with `"step_start"` those passes read
+//! the wall velocities of the step's start, a step behind. That lag is an energy source in a
+//! column at rest (its kinetic energy grows at a rate that falls as Δt², the time
+//! integration's; at H/dx = 10 over 20 s it grows with the lag and falls without, tested in
+//! `solver/tests/simulation.rs`), and it stiffens a wall against a decelerating jet by giving
+//! the wall nodes the approach speed of the step before (the trade-off measured in
+//! [`crate::walls::WallVelocities`] and the README).
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::par::ROW_BLOCK;
