@@ -1,6 +1,7 @@
 //! An experiment, not a gate: the kinetic-energy trend of the hydrostatic column (H/dx = 40,
 //! dummy walls, cubic spline, unless the environment says otherwise) for one stabiliser
-//! configuration, sampled every 0.05 s.
+//! configuration, its means time-weighted over every step (the pressure error at outputs every
+//! 0.05 s).
 //!
 //! ```sh
 //! cargo run --release --example column_ke -- HOURGLASS SHIFTING DELTA [END_TIME]
@@ -19,10 +20,10 @@ use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
 use galsph::scene::{InitialDensity, WallSpec};
 use galsph::walls::{Side, Slip, WallTreatment};
-use galsph_verify::cases::hydrostatic::{measure, ColumnCase};
+use galsph_verify::cases::hydrostatic::{kinetic_per_mass_over_gh, measure, ColumnCase};
 use galsph_verify::cases::Stabilisers;
-use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, mean_kinetic};
-use galsph_verify::studies::runner::{run_case, schedule};
+use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, time_mean_kinetic};
+use galsph_verify::studies::runner::{run_case_with_steps, schedule};
 
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -61,32 +62,35 @@ fn main() {
             },
         )
     };
+    let start = {
+        let mut scene = case.scene();
+        if std::env::var("INIT").as_deref() == Ok("equilibrium") {
+            scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
+        }
+        if std::env::var("LID").is_ok() {
+            // a closed box: the tank with a lid at the fluid's top, so no free surface
+            let (w, d) = (case.width, case.depth);
+            scene.walls = vec![WallSpec::polyline(
+                vec![[0.0, d], [0.0, 0.0], [w, 0.0], [w, d], [0.0, d]],
+                Side::Left,
+            )
+            .with_slip(Slip::FreeSlip)];
+            // with the default tension floor a full tank blows up (see the README)
+            scene.safeguards.wall_mirrors_tension = true;
+        }
+        let mut sim = scene.build().expect("the column scene is valid");
+        sim.params.cfl = cfl;
+        sim
+    };
+    let mut steps = vec![(start.time, kinetic_per_mass_over_gh(&case, &start))];
     let mut history = Vec::new();
-    let (run, _) = run_case(
-        || {
-            let mut scene = case.scene();
-            if std::env::var("INIT").as_deref() == Ok("equilibrium") {
-                scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
-            }
-            if std::env::var("LID").is_ok() {
-                // a closed box: the tank with a lid at the fluid's top, so no free surface
-                let (w, d) = (case.width, case.depth);
-                scene.walls = vec![WallSpec::polyline(
-                    vec![[0.0, d], [0.0, 0.0], [w, 0.0], [w, d], [0.0, d]],
-                    Side::Left,
-                )
-                .with_slip(Slip::FreeSlip)];
-                // with the default tension floor a full tank blows up (see the README)
-                scene.safeguards.wall_mirrors_tension = true;
-            }
-            let mut sim = scene.build().expect("the column scene is valid");
-            sim.params.cfl = cfl;
-            sim
-        },
+    let (run, _) = run_case_with_steps(
+        || start,
         &schedule(end_time, (end_time / 0.05) as usize, None),
         |sim| history.push(measure(&case, sim, case.depth)),
+        |sim| steps.push((sim.time, kinetic_per_mass_over_gh(&case, sim))),
     );
-    let mean = |lo: f64, hi: f64| mean_kinetic(&history, end_time, lo, hi);
+    let mean = |lo: f64, hi: f64| time_mean_kinetic(&steps, end_time, lo, hi);
     let eighths: Vec<String> = (0..8)
         .map(|k| format!("{:.2e}", mean(k as f64 / 8.0, (k + 1) as f64 / 8.0)))
         .collect();
@@ -97,7 +101,7 @@ fn main() {
         run.steps,
         run.status(),
         eighths.join(" "),
-        kinetic_quarter_ratio(&history, end_time),
+        kinetic_quarter_ratio(&steps, end_time),
         history.last().map_or(f64::NAN, |m| m.l2_pressure),
     );
 }

@@ -92,6 +92,18 @@ impl ColumnCase {
     }
 }
 
+/// The fluid's kinetic energy per unit mass over g·H, Σ ½ M_i |v_i|² / (Σ M_i g H): the
+/// column's [`ColumnMetrics::kinetic_per_mass_over_gh`] alone, cheap enough for every step.
+pub fn kinetic_per_mass_over_gh(case: &ColumnCase, sim: &Simulation) -> f64 {
+    let fluid = 0..sim.n_fluid;
+    let kin: f64 = fluid
+        .clone()
+        .map(|i| 0.5 * sim.mass[i] * sim.vel[i].norm_squared())
+        .sum();
+    let mass: f64 = sim.mass[fluid].iter().sum();
+    kin / mass / (case.g * case.depth)
+}
+
 /// Metrics of a column state (pressures relative to ρ₀gH).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct ColumnMetrics {

@@ -1,7 +1,7 @@
 //! Hydrostatic column (`galsph report hydrostatic`): walls and gravity against the exact
 //! profile p = ρ₀g(H − z), v = 0, over resolutions, variants, and a long run.
 
-use crate::cases::hydrostatic::{measure, ColumnCase, ColumnMetrics};
+use crate::cases::hydrostatic::{kinetic_per_mass_over_gh, measure, ColumnCase, ColumnMetrics};
 use crate::cases::surface_quadrature::{surface_rows, RowForce};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
 use crate::cases::{Stabilisers, STABILISER_ALPHA};
@@ -9,7 +9,7 @@ use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
     LogLogPlot, Plot, Series, XyPlot,
 };
-use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::studies::runner::{run_case_with_steps, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
@@ -31,12 +31,17 @@ pub struct ColumnRun {
     /// positive means growing.
     pub kinetic_growth_rate: f64,
     /// Mean kinetic energy over the last quarter of the run over its mean over the third
-    /// quarter: above 1 means growing. Means over many sloshing periods, so unlike the log fit
-    /// of the instantaneous energy it is not swayed by where the oscillation's minima fall.
+    /// quarter, time-weighted over every step ([`kinetic_quarter_ratio`]): above 1 means
+    /// growing. Means over many periods of the column's oscillations, so unlike the log fit of
+    /// the instantaneous energy it is not swayed by where their minima fall.
     pub kinetic_quarter_ratio: f64,
     /// (KE/(M g H), |Δ surface drift| / H, |Δ mass| / M) at the end of every [`DRIFT_WINDOW`]
     /// steps.
     pub drift_per_window: Vec<(f64, f64, f64)>,
+    /// (t, KE/(M g H)) after every step, from the state at t = 0: what the kinetic-energy
+    /// means are taken over.
+    #[serde(skip)]
+    pub kinetic_steps: Vec<(f64, f64)>,
     /// (z, p_simulated) of the fluid particles at the end, for plots.
     #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
@@ -94,19 +99,30 @@ fn kinetic_growth_rate(history: &[ColumnMetrics], t_end: f64) -> f64 {
     sxy / sxx
 }
 
-/// The mean KE/(M g H) of the states of `history` in [a·t_end, b·t_end] (NaN if none).
-pub fn mean_kinetic(history: &[ColumnMetrics], t_end: f64, a: f64, b: f64) -> f64 {
-    let w: Vec<f64> = history
-        .iter()
-        .filter(|m| m.time >= a * t_end && m.time <= b * t_end)
-        .map(|m| m.kinetic_per_mass_over_gh)
-        .collect();
-    w.iter().sum::<f64>() / w.len() as f64
+/// The time-weighted mean of KE/(M g H) over [a·t_end, b·t_end] from its value after every
+/// step, `steps` = (t, KE/(M g H)) from t = 0: each step's energy weighs its Δt, over the steps
+/// whose middle lies in the window (NaN if none). Taken over every step, not over outputs: the
+/// column's fundamental acoustic mode (period 4H/c₀, its kinetic energy at half that) aliases
+/// with outputs at a near multiple of its period; 0.25 s apart, at H = 1 m and c₀ = 31.3 m/s,
+/// it made a flat energy look as if it fell 5× and then grew 20× (the README's limitations).
+pub fn time_mean_kinetic(steps: &[(f64, f64)], t_end: f64, a: f64, b: f64) -> f64 {
+    let (lo, hi) = (a * t_end, b * t_end);
+    let (mut sum, mut span) = (0.0, 0.0);
+    for w in steps.windows(2) {
+        let ((t0, _), (t1, ke)) = (w[0], w[1]);
+        let mid = 0.5 * (t0 + t1);
+        if mid >= lo && mid <= hi {
+            sum += ke * (t1 - t0);
+            span += t1 - t0;
+        }
+    }
+    sum / span
 }
 
-/// Mean KE over the last quarter of [0, t_end] over its mean over the third quarter.
-pub fn kinetic_quarter_ratio(history: &[ColumnMetrics], t_end: f64) -> f64 {
-    mean_kinetic(history, t_end, 0.75, 1.0) / mean_kinetic(history, t_end, 0.5, 0.75)
+/// Mean KE over the last quarter of [0, t_end] over its mean over the third quarter, both
+/// time-weighted over every step ([`time_mean_kinetic`]).
+pub fn kinetic_quarter_ratio(steps: &[(f64, f64)], t_end: f64) -> f64 {
+    time_mean_kinetic(steps, t_end, 0.75, 1.0) / time_mean_kinetic(steps, t_end, 0.5, 0.75)
 }
 
 /// Runs `case` to `end_time` or `max_steps`, measuring `outputs` times.
@@ -117,9 +133,11 @@ pub fn run_column(
     outputs: usize,
 ) -> ColumnRun {
     let mut history = Vec::new();
+    let start = case.build();
+    let mut kinetic_steps = vec![(start.time, kinetic_per_mass_over_gh(case, &start))];
     let mut top0 = None;
-    let (run, sim) = run_case(
-        || case.build(),
+    let (run, sim) = run_case_with_steps(
+        || start,
         &schedule(end_time, outputs, max_steps),
         |s| {
             let top = *top0.get_or_insert_with(|| {
@@ -130,6 +148,7 @@ pub fn run_column(
             });
             history.push(measure(case, s, top));
         },
+        |s| kinetic_steps.push((s.time, kinetic_per_mass_over_gh(case, s))),
     );
     // a run cut short by its step cap ends between outputs: measure its end state too
     if run.completed() && history.last().is_some_and(|m| m.time < sim.time) {
@@ -141,9 +160,10 @@ pub fn run_column(
         case: *case,
         max_penetrations: history.iter().map(|m| m.penetrations).max().unwrap_or(0),
         kinetic_growth_rate: kinetic_growth_rate(&history, sim.time),
-        kinetic_quarter_ratio: kinetic_quarter_ratio(&history, sim.time),
+        kinetic_quarter_ratio: kinetic_quarter_ratio(&kinetic_steps, sim.time),
         drift_per_window: drift_per_window(&history),
         history,
+        kinetic_steps,
         profile: fluid.clone().map(|i| (sim.pos[i].y, p[i])).collect(),
         final_state: fluid.map(|i| (sim.pos[i].x, sim.pos[i].y, p[i])).collect(),
         run,
@@ -384,17 +404,14 @@ fn last(r: &ColumnRun) -> ColumnMetrics {
     r.history.last().copied().unwrap_or_default()
 }
 
-/// The long run's history up to `t` (s), and its state there (NaN metrics if it did not get
-/// there).
-fn history_to(l: &ColumnRun, t: f64) -> (Vec<ColumnMetrics>, Option<ColumnMetrics>) {
-    let upto: Vec<ColumnMetrics> = l
-        .history
+/// The long run's state at its last output up to `t` (s), if that output is at `t` (None if
+/// the run did not get there).
+fn state_at(l: &ColumnRun, t: f64) -> Option<ColumnMetrics> {
+    l.history
         .iter()
         .copied()
-        .filter(|m| m.time <= t * (1.0 + 1e-9))
-        .collect();
-    let at = upto.last().copied().filter(|m| m.time >= t * (1.0 - 1e-9));
-    (upto, at)
+        .rfind(|m| m.time <= t * (1.0 + 1e-9))
+        .filter(|m| m.time >= t * (1.0 - 1e-9))
 }
 
 /// Gates: dummy walls, linear MLS, the recommended stabilisers, the wall clearance off.
@@ -472,7 +489,7 @@ pub fn gates(
         } else {
             vec![(f64::NAN, f64::NAN, f64::NAN)]
         };
-        let (upto, at) = history_to(l, gate_time);
+        let at = state_at(l, gate_time);
         let at_gate = |f: fn(&ColumnMetrics) -> f64| at.as_ref().map_or(f64::NAN, f);
         let res = l.case.resolution;
         g.push(Gate::at_most(
@@ -494,7 +511,7 @@ pub fn gates(
                 0.75 * gate_time
             ),
             if at.is_some() {
-                kinetic_quarter_ratio(&upto, gate_time)
+                kinetic_quarter_ratio(&l.kinetic_steps, gate_time)
             } else {
                 f64::NAN
             },
@@ -885,8 +902,9 @@ fn body(cfg: &Config, runs: &Runs) -> String {
             &format!(
             "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; {}. Kinetic energy \
              over the second half: mean over the last quarter / mean over the third quarter \
-             {} (the gate), least-squares growth rate of log KE {} 1/s (swayed by where the \
-             sloshing minima fall; sampled every 0.05 s). At t = {} s: {}.\n",
+             {} (the gate; both means time-weighted over every step), least-squares growth \
+             rate of log KE {} 1/s (from the outputs every 0.05 s; swayed by where the \
+             oscillations' minima fall). At t = {} s: {}.\n",
             l.case.resolution,
             cfg.long_steps,
             l.run.steps,
@@ -898,7 +916,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
             fmt_num(l.kinetic_quarter_ratio),
             fmt_num(l.kinetic_growth_rate),
             cfg.long_gate_time,
-            match history_to(l, cfg.long_gate_time).1 {
+            match state_at(l, cfg.long_gate_time) {
                 Some(m) => format!(
                     "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
                     fmt_num(m.l2_pressure),
@@ -1024,6 +1042,45 @@ fn plots(runs: &Runs) -> Vec<Plot> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The kinetic-energy means weigh every step by its Δt: an energy oscillating as
+    /// sin²(πt/T) (the acoustic mode's, T its half period) has the mean ½ over whole periods,
+    /// also when the steps are shortest where the energy is largest (as a speed-limited Δt
+    /// makes them), where a plain mean over the steps reads more; a growth of the last quarter
+    /// doubles the ratio of the quarters.
+    #[test]
+    fn kinetic_means_are_time_weighted_over_every_step() {
+        let period = 0.064;
+        let energy = |t: f64| (std::f64::consts::PI * t / period).sin().powi(2);
+        let mut t = 0.0;
+        let mut steps = vec![(0.0, 0.0)];
+        while t < 40.0 * period {
+            // steps of T/200 where the energy is 0 down to T/400 where it is largest
+            t += period / 200.0 * (1.0 - 0.5 * energy(t));
+            steps.push((t, energy(t)));
+        }
+        let end = steps.last().unwrap().0;
+        let mean = time_mean_kinetic(&steps, end, 0.0, 1.0);
+        // a rectangle rule's error over steps of at most T/200, and the window's ragged end
+        let bound = 4.0 * (1.0 / 200.0) * period / end + (std::f64::consts::PI / 200.0).powi(2);
+        assert!(
+            (mean - 0.5).abs() <= bound,
+            "{mean} against 0.5 ± {bound:e}"
+        );
+        let plain = steps[1..].iter().map(|s| s.1).sum::<f64>() / (steps.len() - 1) as f64;
+        assert!(
+            (plain - 0.5).abs() > 10.0 * bound,
+            "a plain mean {plain} reads the same"
+        );
+        let ratio = kinetic_quarter_ratio(&steps, end);
+        assert!((ratio - 1.0).abs() <= 4.0 * bound, "flat: {ratio}");
+        let grown: Vec<(f64, f64)> = steps
+            .iter()
+            .map(|&(t, e)| (t, if t > 0.75 * end { 2.0 * e } else { e }))
+            .collect();
+        let ratio = kinetic_quarter_ratio(&grown, end);
+        assert!((ratio - 2.0).abs() <= 8.0 * bound, "doubled: {ratio}");
+    }
 
     fn at(step: u64, ke: f64, drift: f64) -> ColumnMetrics {
         ColumnMetrics {

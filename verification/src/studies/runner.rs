@@ -59,7 +59,18 @@ impl RunRecord {
 pub fn run_case(
     build: impl FnOnce() -> Simulation,
     schedule: &Schedule,
+    observe: impl FnMut(&Simulation),
+) -> (RunRecord, Simulation) {
+    run_case_with_steps(build, schedule, observe, |_| {})
+}
+
+/// [`run_case`] that also calls `on_step` with the state after every step (after that step's
+/// output, if it lands on one).
+pub fn run_case_with_steps(
+    build: impl FnOnce() -> Simulation,
+    schedule: &Schedule,
     mut observe: impl FnMut(&Simulation),
+    on_step: impl FnMut(&Simulation),
 ) -> (RunRecord, Simulation) {
     let start = Instant::now();
     let mut sim = build();
@@ -71,7 +82,7 @@ pub fn run_case(
             observe(s);
             Ok::<(), String>(())
         },
-        |_| {},
+        on_step,
     );
     let record = RunRecord {
         particles: sim.n_fluid,
