@@ -93,7 +93,8 @@ impl ColumnCase {
 }
 
 /// The fluid's kinetic energy per unit mass over g·H, Σ ½ M_i |v_i|² / (Σ M_i g H): the
-/// column's [`ColumnMetrics::kinetic_per_mass_over_gh`] alone, cheap enough for every step.
+/// column's [`ColumnMetrics::kinetic_per_mass_over_gh`] ([`measure`] takes it from here), cheap
+/// enough for every step.
 pub fn kinetic_per_mass_over_gh(case: &ColumnCase, sim: &Simulation) -> f64 {
     let fluid = 0..sim.n_fluid;
     let kin: f64 = fluid
@@ -134,7 +135,7 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
     let two_h = 2.0 * sim.params.h;
     let (mut e2, mut n2, mut emax, mut ei2, mut ni2, mut eimax) =
         (0.0, 0.0, 0.0f64, 0.0, 0.0, 0.0f64);
-    let (mut kin, mut mass, mut top) = (0.0, 0.0, f64::NEG_INFINITY);
+    let (mut mass, mut top) = (0.0, f64::NEG_INFINITY);
     let (mut bottom_sum, mut bottom_n) = (0.0, 0usize);
     let mut penetrations = 0;
     let dx = case.dx();
@@ -153,7 +154,6 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
             ni2 += exact * exact;
             eimax = eimax.max(e.abs());
         }
-        kin += 0.5 * sim.mass[i] * sim.vel[i].norm_squared();
         mass += sim.mass[i];
         top = top.max(x.y);
         if x.y < dx {
@@ -172,7 +172,7 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
         linf_pressure: emax / scale,
         l2_pressure_interior: (ei2 / ni2.max(f64::MIN_POSITIVE)).sqrt(),
         linf_pressure_interior: eimax / scale,
-        kinetic_per_mass_over_gh: kin / mass / (case.g * case.depth),
+        kinetic_per_mass_over_gh: kinetic_per_mass_over_gh(case, sim),
         surface_drift: (top - top0) / case.depth,
         bottom_pressure_ratio: if bottom_n > 0 {
             bottom_sum / bottom_n as f64 / weight_per_width
