@@ -36,6 +36,13 @@ fn stabilisers(c: &mut Criterion) {
                 ..paper
             },
         ),
+        (
+            "bulk_viscosity",
+            Stabilisers {
+                bulk: rec.bulk,
+                ..paper
+            },
+        ),
         ("recommended", rec),
         ("former", Stabilisers::former()),
     ];

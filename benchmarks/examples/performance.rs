@@ -432,7 +432,7 @@ fn report(machine: &Machine, rows: &[StepRow], dam: &serde_json::Value, sizes: &
     }
     let _ = writeln!(
         s,
-        "\nThe recommended scheme (hourglass control, δ-SPH, shifting) on the dam break, a/dx = \
+        "\nThe recommended scheme (hourglass control, δ-SPH, shifting, bulk viscosity) on the dam break, a/dx = \
          80 ({} particles, {} threads), {:.2} ms a step over its first {} steps:\n",
         dam["particles"],
         dam["threads"],

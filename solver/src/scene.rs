@@ -233,8 +233,9 @@ pub use crate::mass::MassTreatment;
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// The recommended configuration: hourglass control ([`RECOMMENDED_HOURGLASS`]), particle
-    /// shifting ([`RECOMMENDED_SHIFTING`]) and δ-SPH density diffusion
-    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]), the combination that runs the studies and the wall
+    /// shifting ([`RECOMMENDED_SHIFTING`]), δ-SPH density diffusion
+    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]) and a linear bulk viscosity
+    /// ([`RECOMMENDED_BULK_VISCOSITY`]), the combination that runs the studies and the wall
     /// impacts of `scenes/` with no other stabiliser (see the README).
     #[default]
     Recommended,
@@ -249,8 +250,11 @@ pub const RECOMMENDED_HOURGLASS: f64 = 0.5;
 pub const RECOMMENDED_SHIFTING: f64 = 4.0;
 /// δ of the density diffusion in the recommended configuration (Antuono et al.'s value).
 pub const RECOMMENDED_DENSITY_DIFFUSION: f64 = 0.1;
-/// b of the linear bulk viscosity in the recommended configuration: off.
-pub const RECOMMENDED_BULK_VISCOSITY: f64 = 0.0;
+/// b of the linear bulk viscosity in the recommended configuration: b h = 0.039 dx at
+/// h = 1.3 dx, two-thirds of Abaqus/Explicit's default b₁ L_e = 0.06 L_e. It damps a tank's
+/// acoustic modes (which the density diffusion's gradient term leaves alone); b = 0.1 slowed the
+/// mould's jet past its gate and collapsed its w/dx = 14 run (README).
+pub const RECOMMENDED_BULK_VISCOSITY: f64 = 0.03;
 
 impl Scheme {
     /// β of the hourglass control when the scene does not give `method.hourglass`.

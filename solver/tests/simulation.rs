@@ -444,18 +444,21 @@ fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
 /// The hydrostatic column of eq. 17 at H/dx = 10 (1 m of water, c₀ = 10√(gH), free-slip dummy
 /// walls, the recommended scheme, CFL 0.2) loses kinetic energy from its start-up over 20 s
 /// with `method.wall_velocities = "after_kick"` (the default): the mean over the last eighth
-/// stays below the mean over the second (0.47). With `"step_start"`, the wall nodes' velocities
-/// of the step's start, mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an
-/// acoustic mode of the column grows at a rate that falls as Δt² (the same ratio 9.9): asserted
-/// too, so that this test says when the lag stops being a source.
+/// stays below the mean over the second, with the recommended bulk viscosity and without it
+/// (0.47 without it). Without it, with `"step_start"`, the wall nodes' velocities of the step's start,
+/// mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an acoustic mode of the
+/// column grows at a rate that falls as Δt² (the same ratio 9.9): asserted too, so that this
+/// test says when the lag stops being a source (the bulk viscosity damps the mode it grows, so
+/// it would hide the source).
 #[test]
 fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
     let (h, w, end) = (1.0, 1.0, 20.0);
-    let run = |wall_velocities: WallVelocities| {
+    let run = |wall_velocities: WallVelocities, bulk_viscosity: Option<f64>| {
         let mut sim = Scene::new(
             RunSection::new(end, 1.0),
             MethodSection {
                 wall_velocities,
+                bulk_viscosity,
                 ..MethodSection::new(0.1)
             },
             MaterialSection::new(1000.0, 31.32, 0.0),
@@ -484,14 +487,17 @@ fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
         let mgh = 1000.0 * w * h * 9.81 * h;
         [eighths[1], eighths[7]].map(|k| k / mgh)
     };
-    let [second, last] = run(WallVelocities::AfterKick);
-    assert!(
-        last <= second,
-        "after the kick, mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
-    );
-    let [second, last] = run(WallVelocities::StepStart);
+    for bulk in [None, Some(0.0)] {
+        let [second, last] = run(WallVelocities::AfterKick, bulk);
+        assert!(
+            last <= second,
+            "after the kick, b = {bulk:?}, mean KE/(M g H): {second:e} over [2.5, 5] s, \
+             {last:e} over [17.5, 20] s"
+        );
+    }
+    let [second, last] = run(WallVelocities::StepStart, Some(0.0));
     assert!(
         last > second,
-        "the step's start, mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
+        "the step's start, b = 0, mean KE/(M g H): {second:e} over [2.5, 5] s, {last:e} over [17.5, 20] s"
     );
 }

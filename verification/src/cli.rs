@@ -114,7 +114,7 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<WallTreatment>)]
         walls: Vec<WallTreatment>,
         /// Stabiliser configurations (recommended, paper, paper_alpha, former, no_hourglass,
-        /// no_shifting, no_diffusion, narrow_surface_region: the recommended scheme with
+        /// no_shifting, no_diffusion, no_bulk_viscosity, narrow_surface_region: the recommended scheme with
         /// method.shifting_region = 1).
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<StabiliserChoice>)]
         stabiliser: Vec<StabiliserChoice>,

@@ -67,20 +67,18 @@ fn stability_map_gates_pass_and_its_trials_can_fail() {
     insta::assert_json_snapshot!("stability_quick_verdicts", (verdicts(&g), pattern));
 }
 
-/// The energy criterion stops a run: the dam break at the Courant number 1, past what its
-/// walls' impact allows, blows up, and the trial says why and where (the column at CFL 1 did
-/// too while the wall nodes' velocities lagged the fluid's by a step; it now runs through, as
-/// the map's snapshot says).
+/// The energy criterion stops a run: the elliptical drop at the Courant number 1, past what
+/// its stretching allows, blows up, and the trial says why and where (the dam break at CFL 1
+/// did too until the recommended scheme took the bulk viscosity, and the column while the wall
+/// nodes' velocities lagged the fluid's by a step; both now run through, as the map's snapshot
+/// says).
 #[test]
 fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     let cfg = Config::for_level(Level::Quick);
-    let setting = cfg.settings[2];
-    assert_eq!(setting.case, CaseKind::DamBreak);
-    let variant = cfg.variants(setting.case)[2];
-    assert_eq!(
-        variant.label(setting.case),
-        "MLS W_V · cubic spline · dummy"
-    );
+    let setting = cfg.settings[0];
+    assert_eq!(setting.case, CaseKind::EllipticalDrop);
+    let variant = cfg.variants(setting.case)[1];
+    assert_eq!(variant.label(setting.case), "MLS W_V · cubic spline");
     let t = run_trial(
         &setting,
         &variant,

@@ -77,7 +77,7 @@ impl Stabilisers {
     /// The configurations the studies compare with the recommended one: the paper's scheme,
     /// alone and with the former configuration's α (without and with the clearance
     /// constraint), and the recommended scheme less each of its stabilisers.
-    pub fn comparisons() -> [Self; 6] {
+    pub fn comparisons() -> [Self; 7] {
         let (paper, rec) = (Self::paper(), Self::recommended());
         [
             paper,
@@ -95,6 +95,7 @@ impl Stabilisers {
                 ..rec
             },
             Self { delta: 0.0, ..rec },
+            Self { bulk: 0.0, ..rec },
         ]
     }
 

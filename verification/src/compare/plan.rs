@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StabiliserChoice {
-    /// The default scheme: hourglass control, shifting and δ-SPH, clearance off.
+    /// The default scheme: hourglass control, shifting, δ-SPH and the bulk viscosity, clearance
+    /// off.
     Recommended,
     /// The paper's scheme: no stabiliser.
     Paper,
@@ -30,6 +31,8 @@ pub enum StabiliserChoice {
     NoShifting,
     /// The recommended scheme without δ-SPH density diffusion.
     NoDiffusion,
+    /// The recommended scheme without the linear bulk viscosity.
+    NoBulkViscosity,
     /// The recommended scheme with a surface region for the shift one lattice spacing deep,
     /// `method.shifting_region = 1` ([`NARROW_SURFACE_REGION`]; the default is Sun et al.'s two).
     NarrowSurfaceRegion,
@@ -39,7 +42,7 @@ pub enum StabiliserChoice {
 pub const NARROW_SURFACE_REGION: f64 = 1.0;
 
 impl StabiliserChoice {
-    pub const ALL: [StabiliserChoice; 8] = [
+    pub const ALL: [StabiliserChoice; 9] = [
         StabiliserChoice::Recommended,
         StabiliserChoice::Paper,
         StabiliserChoice::PaperAlpha,
@@ -47,6 +50,7 @@ impl StabiliserChoice {
         StabiliserChoice::NoHourglass,
         StabiliserChoice::NoShifting,
         StabiliserChoice::NoDiffusion,
+        StabiliserChoice::NoBulkViscosity,
         StabiliserChoice::NarrowSurfaceRegion,
     ];
 
@@ -57,7 +61,7 @@ impl StabiliserChoice {
 
     /// The scene keys of the choice, but `method.shifting_region` ([`Self::shifting_region`]).
     pub fn stabilisers(self) -> Stabilisers {
-        let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion] =
+        let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion, no_bulk] =
             Stabilisers::comparisons();
         match self {
             StabiliserChoice::Recommended | StabiliserChoice::NarrowSurfaceRegion => {
@@ -69,6 +73,7 @@ impl StabiliserChoice {
             StabiliserChoice::NoHourglass => no_hourglass,
             StabiliserChoice::NoShifting => no_shifting,
             StabiliserChoice::NoDiffusion => no_diffusion,
+            StabiliserChoice::NoBulkViscosity => no_bulk,
         }
     }
 }
@@ -239,6 +244,7 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
             StabiliserChoice::NoHourglass,
             StabiliserChoice::NoShifting,
             StabiliserChoice::NoDiffusion,
+            StabiliserChoice::NoBulkViscosity,
         ] {
             out.push(Variant { stabiliser, ..base });
         }
