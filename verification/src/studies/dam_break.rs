@@ -538,7 +538,8 @@ fn body(runs: &Runs) -> String {
          densities from eq. 17, h = 1.3 dx, cubic spline, CFL {cfl}. **The runs use the \
          recommended scheme** (`method.scheme = \"recommended\"`, what a scene gets when it \
          names no stabiliser): hourglass control β = {beta}, particle shifting A = {shift} with \
-         its free-surface treatment, δ-SPH density diffusion δ = {delta}, no artificial \
+         its free-surface treatment, δ-SPH density diffusion δ = {delta}, a linear bulk \
+         viscosity b = {bulk} (−b ρ c h ∇·v added to the pressure), no artificial \
          viscosity, tension kept, and the wall clearance constraint off, so the walls hold \
          the fluid on their own. The variant rows give the paper's scheme \
          (`method.scheme = \"paper\"`), alone and with Monaghan's α = {alpha}, the latter also \
@@ -571,6 +572,7 @@ fn body(runs: &Runs) -> String {
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
         delta = case.stabilisers.delta,
+        bulk = case.stabilisers.bulk,
         beta = case.stabilisers.hourglass,
         shift = case.stabilisers.shifting,
         kappa = galsph::simulation::safeguards::CONDITION_LIMIT,

@@ -615,7 +615,8 @@ fn body(cfg: &Config, all: &Runs) -> String {
         (μ = 0), no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, \
         h = {hdx} dx (1.6 dx for quadratic MLS), cubic spline, CFL {cfl}. **The runs use the \
         recommended scheme** (hourglass control β = {beta}, particle shifting A = {shift} with \
-        its free-surface treatment, density diffusion δ = {delta}, no artificial viscosity); \
+        its free-surface treatment, density diffusion δ = {delta}, linear bulk viscosity b = \
+        {bulk}, no artificial viscosity); \
         the rows marked *(paper)* use the paper's scheme without any stabiliser. The initial pressure \
         is zero (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait \
         density of that pressure and masses ρ dx². The exact solution is integrated by RK4 \
@@ -645,6 +646,7 @@ fn body(cfg: &Config, all: &Runs) -> String {
         beta = case.stabilisers.hourglass,
         shift = case.stabilisers.shifting,
         delta = case.stabilisers.delta,
+        bulk = case.stabilisers.bulk,
     );
     if let Some(p) = probe {
         body += &format!(

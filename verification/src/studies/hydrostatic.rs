@@ -828,7 +828,9 @@ fn body(cfg: &Config, runs: &Runs) -> String {
          scene gets when it names no stabiliser): hourglass control β = {beta} (Monaghan's pair \
          term on the part of each pair's relative velocity that the nodal velocity gradients \
          do not explain, after Ganzenmüller 2015), particle shifting A = {shift} with its \
-         free-surface treatment, δ-SPH density diffusion δ = {delta} (Antuono et al. 2010), no \
+         free-surface treatment, δ-SPH density diffusion δ = {delta} (Antuono et al. 2010), a \
+         linear bulk viscosity b = {bulk} (−b ρ c h ∇·v added to the pressure, which damps the \
+         column's acoustic modes), no \
          artificial viscosity, tension kept, and the wall clearance constraint off. The \
          variant rows give the paper's scheme (`method.scheme = \"paper\"`), which grows \
          particle-scale velocity modes from the free surface after about a second (the \
@@ -858,6 +860,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
         delta = case.stabilisers.delta,
+        bulk = case.stabilisers.bulk,
         beta = case.stabilisers.hourglass,
         shift = case.stabilisers.shifting,
         kappa = galsph::simulation::safeguards::CONDITION_LIMIT,

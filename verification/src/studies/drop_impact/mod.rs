@@ -451,12 +451,17 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         cfg.end_time,
         run::OUTPUT_INTERVAL,
     );
-    s += "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
-        lumped masses and the recommended scheme (hourglass control, particle shifting, δ-SPH \
-        density diffusion; the wall clearance constraint off, and no wall anyway).\n\n";
+    s += &format!(
+        "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
+         lumped masses and the recommended scheme (hourglass control, particle shifting, δ-SPH \
+         density diffusion, a linear bulk viscosity b = {}; the wall clearance constraint off, \
+         and no wall anyway).\n\n",
+        Stabilisers::recommended().bulk
+    );
     s += "**Budgets.** Mass, linear momentum against the impulse M g t of the body force (zero \
         without gravity), and energy: kinetic + potential + elastic (eq. 16's) + what viscosity \
-        (2μ d′:d′) and each stabiliser took out, summed step by step by the solver's energy \
+        (2μ d′:d′, with the bulk viscosity's b ρ c h (∇·v)² in the viscous column) and each \
+        stabiliser took out, summed step by step by the solver's energy \
         budget (`run.energy_budget`, `solver/src/simulation/passes/energy_budget.rs`), against \
         the initial energy. The closure error is over the initial kinetic energy K₀.\n\n";
     s += "**Shape metrics**, from the fluid indicator c(x) = Σ_j V_j W(x − x_j) (cubic spline, \

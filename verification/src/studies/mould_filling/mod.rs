@@ -359,10 +359,13 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         cfg.end_time,
         run::OUTPUT_INTERVAL,
     );
-    s += "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
-        lumped masses, dummy walls and the recommended scheme (hourglass control, particle \
-        shifting, δ-SPH density diffusion; α = 0, tension kept, the wall clearance constraint \
-        off), at the paper's resolution.\n\n";
+    s += &format!(
+        "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
+         lumped masses, dummy walls and the recommended scheme (hourglass control, particle \
+         shifting, δ-SPH density diffusion, a linear bulk viscosity b = {}; α = 0, tension \
+         kept, the wall clearance constraint off), at the paper's resolution.\n\n",
+        Stabilisers::recommended().bulk
+    );
     s += "**Measures** (`verification/src/cases/mould_filling.rs`), from the fluid indicator \
         c(x) = Σ_j V_j W(x − x_j) (cubic spline, h = 1.3 dx, for every variant), whose ½ level \
         is the free surface: the *jet front* is the highest wet point on the axis below the \
