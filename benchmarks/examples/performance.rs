@@ -432,8 +432,8 @@ fn report(machine: &Machine, rows: &[StepRow], dam: &serde_json::Value, sizes: &
     }
     let _ = writeln!(
         s,
-        "\nThe recommended scheme (hourglass control, δ-SPH, shifting, bulk viscosity) on the dam break, a/dx = \
-         80 ({} particles, {} threads), {:.2} ms a step over its first {} steps:\n",
+        "\nThe recommended scheme (hourglass control, δ-SPH, shifting, bulk viscosity) on the dam \
+         break, a/dx = 80 ({} particles, {} threads), {:.2} ms a step over its first {} steps:\n",
         dam["particles"],
         dam["threads"],
         1e3 * dam["seconds_per_step"].as_f64().unwrap_or(0.0),

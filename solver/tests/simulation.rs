@@ -445,11 +445,11 @@ fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
 /// walls, the recommended scheme, CFL 0.2) loses kinetic energy from its start-up over 20 s
 /// with `method.wall_velocities = "after_kick"` (the default): the mean over the last eighth
 /// stays below the mean over the second, with the recommended bulk viscosity and without it
-/// (0.47 without it). Without it, with `"step_start"`, the wall nodes' velocities of the step's start,
-/// mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an acoustic mode of the
-/// column grows at a rate that falls as Δt² (the same ratio 9.9): asserted too, so that this
-/// test says when the lag stops being a source (the bulk viscosity damps the mode it grows, so
-/// it would hide the source).
+/// (0.47 without it). Without it, with `"step_start"`, the wall nodes' velocities of the step's
+/// start, mirrored from v^{k−½} while the fluid's continuity uses v^{k+½}, an acoustic mode of
+/// the column grows at a rate that falls as Δt² (the same ratio 9.9): asserted too, so that
+/// this test says when the lag stops being a source (the bulk viscosity damps the mode it
+/// grows, so it would hide the source).
 #[test]
 fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
     let (h, w, end) = (1.0, 1.0, 20.0);

@@ -448,8 +448,8 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     s.push_str(&format!(
         "\nEvery row is one approximation × kernel × wall treatment, in the recommended \
          configuration (hourglass control, particle shifting, δ-SPH, the bulk viscosity, α = 0, \
-         the clearance constraint off). Its **baseline** trial runs with the defaults: CFL {}, the studies' \
-         h/dx for the kernel and approximation (1.3 for support 2h, 1.0 for 3h; 1.6 and 1.1 for \
+         the clearance constraint off). Its **baseline** trial runs with the defaults: CFL {}, \
+         the studies' h/dx for the kernel and approximation (1.3 for support 2h, 1.0 for 3h; 1.6 and 1.1 for \
          quadratic MLS), no jitter, the case's own c₀ (14 U for the drop, 10 U for the column and \
          the dam break) and μ. Then each knob is turned alone:\n\n\
          - **CFL**: the trial at 1, then {} bisection steps between the largest CFL that \
