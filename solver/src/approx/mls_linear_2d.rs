@@ -95,7 +95,7 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
                 swy += wf * ry;
             }
             // the weighted centroid, as c = (x̄ − x)/h
-            let (sw, swx, swy) = (sw.reduce_add(), swx.reduce_add(), swy.reduce_add());
+            let (sw, swx, swy) = (sum4(sw), sum4(swx), sum4(swy));
             let (cx, cy) = if sw > 0.0 {
                 (swx * inv_h / sw, swy * inv_h / sw)
             } else {
@@ -151,6 +151,15 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             Some(kappa)
         })
         .ok_or(singular)
+}
+
+/// The sum of four lanes as (l₀ + l₁) + (l₂ + l₃), whatever instruction set the build targets:
+/// `wide`'s own reduction adds (l₀ + l₂) + (l₁ + l₃) where AVX is enabled, which would make a
+/// build for the machine's own instruction set (`-C target-cpu=native`) round differently.
+#[inline(always)]
+fn sum4(v: f64x4) -> f64 {
+    let l = v.to_array();
+    (l[0] + l[1]) + (l[2] + l[3])
 }
 
 /// κ(M) of a moment matrix about the weighted centroid, given by its upper triangle: there the
