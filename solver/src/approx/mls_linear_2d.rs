@@ -223,3 +223,16 @@ impl Ldlt3 {
         [y0, y1, y2]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn four_lanes_are_summed_in_the_portable_order() {
+        // (l₀ + l₁) + (l₂ + l₃) = 1e16 − 1e16 = 0, each 1 lost to rounding beside 1e16;
+        // AVX's (l₀ + l₂) + (l₁ + l₃) would give 2
+        assert_eq!(sum4(f64x4::new([1e16, 1.0, -1e16, 1.0])), 0.0);
+        assert_eq!(sum4(f64x4::new([1.0, 2.0, 3.0, 4.0])), 10.0);
+    }
+}
