@@ -279,22 +279,26 @@ fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
     .unwrap()
 }
 
-/// A 1 m column of water in eq. 17's state (surface at 1 m) in an open 1 m wide tank whose
-/// walls reach 1.5 m, with the wall condition `slip`.
+/// The width and depth of [`open_column`]'s water (m).
+const OPEN_COLUMN: (f64, f64) = (1.0, 1.0);
+
+/// A column of water [`OPEN_COLUMN`] in eq. 17's state in an open tank as wide as it, whose
+/// walls reach 1.5 times its depth, with the wall condition `slip`.
 fn open_column(
     run: RunSection,
     method: MethodSection,
     material: MaterialSection,
     slip: Slip,
 ) -> Scene {
+    let (w, h) = OPEN_COLUMN;
     Scene::new(run, method, material)
         .with_fluid(FluidRegion {
-            surface_level: Some(1.0),
-            ..FluidRegion::rectangle([0.0, 0.0], [1.0, 1.0])
+            surface_level: Some(h),
+            ..FluidRegion::rectangle([0.0, 0.0], [w, h])
         })
         .with_wall(
             WallSpec::polyline(
-                vec![[0.0, 1.5], [0.0, 0.0], [1.0, 0.0], [1.0, 1.5]],
+                vec![[0.0, 1.5 * h], [0.0, 0.0], [w, 0.0], [w, 1.5 * h]],
                 Side::Left,
             )
             .with_slip(slip),
@@ -464,7 +468,7 @@ fn a_tank_full_to_its_lid_stays_at_rest_when_walls_mirror_tension() {
 /// grows, so it would hide the source).
 #[test]
 fn a_column_at_rest_does_not_gain_kinetic_energy_with_walls_after_the_kick() {
-    let (h, w, end) = (1.0, 1.0, 20.0);
+    let ((w, h), end) = (OPEN_COLUMN, 20.0);
     let run = |wall_velocities: WallVelocities, bulk_viscosity: Option<f64>| {
         let mut sim = open_column(
             RunSection::new(end, 1.0),
