@@ -22,8 +22,8 @@ use galsph::scene::{InitialDensity, WallSpec};
 use galsph::walls::{Side, Slip, WallTreatment};
 use galsph_verify::cases::hydrostatic::{kinetic_per_mass_over_gh, measure, ColumnCase};
 use galsph_verify::cases::Stabilisers;
+use galsph_verify::runner::{run_case, schedule, watch};
 use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, time_mean_kinetic};
-use galsph_verify::studies::runner::{run_case_with_steps, schedule};
 
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -84,11 +84,13 @@ fn main() {
     };
     let mut steps = vec![(start.time, kinetic_per_mass_over_gh(&case, &start))];
     let mut history = Vec::new();
-    let (run, _) = run_case_with_steps(
+    let (run, _) = run_case(
         || start,
         &schedule(end_time, (end_time / 0.05) as usize, None),
-        |sim| history.push(measure(&case, sim, case.depth)),
-        |sim| steps.push((sim.time, kinetic_per_mass_over_gh(&case, sim))),
+        &mut watch(
+            |sim| history.push(measure(&case, sim, case.depth)),
+            |sim| steps.push((sim.time, kinetic_per_mass_over_gh(&case, sim))),
+        ),
     );
     let mean = |lo: f64, hi: f64| time_mean_kinetic(&steps, end_time, lo, hi);
     let eighths: Vec<String> = (0..8)

@@ -11,4 +11,6 @@ pub mod compare;
 pub mod output;
 pub mod report;
 pub mod run_scene;
+pub mod runner;
 pub mod studies;
+pub mod trial;

@@ -1,8 +1,9 @@
 //! The `galsph` command line: `galsph report [STUDY…]` regenerates the verification reports.
 
 use clap::Parser;
+use galsph_verify::cases::CaseKind;
 use galsph_verify::cli::{Cli, Command};
-use galsph_verify::compare::plan::{case_named, default_variants, Axes, Plan};
+use galsph_verify::compare::plan::{default_variants, Axes, Plan};
 use galsph_verify::compare::{load_peers, write::write_comparison};
 use galsph_verify::report::{write_index, write_study, Level};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
@@ -26,7 +27,7 @@ fn compare(
     out: &Path,
     peers: &Path,
 ) -> ExitCode {
-    let kind = match case_named(case) {
+    let kind = match CaseKind::named(case) {
         Ok(k) => k,
         Err(e) => return fail(e),
     };

@@ -6,7 +6,8 @@ use crate::output::frames_data;
 use crate::output::{
     diagnostics_row, frame_csv, frame_vtu, pvd_index, write_text, DIAGNOSTICS_HEADER,
 };
-use galsph::run::{run_resumable, RunError, Snapshot};
+use crate::runner::{run_observed, Hooks, Start};
+use galsph::run::{RunError, Snapshot};
 use galsph::scene::Scene;
 use galsph::simulation::{Checkpoint, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -336,18 +337,18 @@ fn execute(
         let text = serde_json::to_string(&c).map_err(|e| format!("checkpoint: {e}"))?;
         write_text(&out.join(CHECKPOINT_FILE), &text)
     };
-    let result = run_resumable(
-        &mut sim,
-        &schedule,
-        resume_at,
-        true,
-        |s| {
+    let start_at = Start {
+        resume: resume_at,
+        keep_last_good: true,
+    };
+    let mut observer = Hooks {
+        output: |s: &Simulation| {
             let t = Instant::now();
             let written = writer.borrow_mut().output(s);
             output_seconds += t.elapsed().as_secs_f64();
             written
         },
-        |s, next_output| {
+        step: |s: &Simulation, next_output: f64| {
             progress(s);
             match options.checkpoint_every {
                 Some(CheckpointEvery::Steps(n)) if s.steps.is_multiple_of(n) => {
@@ -363,7 +364,8 @@ fn execute(
             }
             Ok(())
         },
-    );
+    };
+    let result = run_observed(&mut sim, &schedule, start_at, &mut observer);
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }

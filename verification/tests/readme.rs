@@ -82,3 +82,12 @@ fn every_cargo_run_line_of_the_readme_parses() {
     assert!(!in_block, "unclosed code block");
     assert!(checked >= 3, "only {checked} cargo run lines found");
 }
+
+#[test]
+fn the_readme_is_for_users_and_short() {
+    // measurements go to docs/findings/ or a report: the README stays a user's page
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let lines = readme.lines().count();
+    assert!(lines <= 250, "README.md has {lines} lines, more than 250");
+}

@@ -5,9 +5,11 @@
 //! a penetration counted before any correction), so the map is not all green by construction.
 //! The completion pattern is pinned.
 
+use galsph_verify::cases::CaseKind;
 use galsph_verify::report::{failing_gates, verdicts, Level};
-use galsph_verify::studies::stability::trial::{run_trial, scene, CaseKind, CollapseJudge, Knobs};
+use galsph_verify::runner::CollapseJudge;
 use galsph_verify::studies::stability::{gates, run_all, Config};
+use galsph_verify::trial::{run_trial, scene, Knobs};
 use std::collections::BTreeMap;
 
 #[test]

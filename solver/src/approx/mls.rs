@@ -20,6 +20,7 @@
 //! is singular to working precision is refused with [`ShapeError::Singular`]: it has too few
 //! neighbours for the basis, or they lie on a line.
 
+use super::weighting::Weighting;
 use super::{Approximation, Cloud, ShapeError};
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
@@ -97,37 +98,6 @@ impl Basis<3, 10> for Quadratic {
             SVector::<f64, 10>::from([0.0, 0.0, 1.0, 0.0, 0.0, x, 0.0, 2.0 * y, z, 0.0]),
             SVector::<f64, 10>::from([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, x, 0.0, y, 2.0 * z]),
         ]
-    }
-}
-
-/// The MLS weighting: how a neighbour's kernel value enters the moment matrix.
-pub trait Weighting: Copy + Default + Send + Sync + 'static {
-    const NAME: &'static str;
-    /// The factor multiplying W(x − x_j) for a neighbour of volume `volume`.
-    fn factor(volume: f64) -> f64;
-}
-
-/// W = diag{W(x − x_i)}: classic MLS, eq. 8.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct KernelWeight;
-
-/// W_V = diag{W(x − x_i) V_i}: MLSRKPM, eq. 7.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct VolumeWeight;
-
-impl Weighting for KernelWeight {
-    const NAME: &'static str = "W";
-    #[inline(always)]
-    fn factor(_: f64) -> f64 {
-        1.0
-    }
-}
-
-impl Weighting for VolumeWeight {
-    const NAME: &'static str = "W_V";
-    #[inline(always)]
-    fn factor(volume: f64) -> f64 {
-        volume
     }
 }
 

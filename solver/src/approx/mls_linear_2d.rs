@@ -6,7 +6,7 @@
 //! result does not depend on the thread count; it agrees with the generic row to round-off
 //! (tested), not bitwise.
 
-use super::mls::Weighting;
+use super::weighting::Weighting;
 use super::{Cloud, ShapeError};
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;

@@ -13,10 +13,12 @@ mod classic_sph;
 mod corrected_sph;
 mod mls;
 mod mls_linear_2d;
+mod weighting;
 
 pub use classic_sph::ClassicSph;
 pub use corrected_sph::CorrectedSph;
-pub use mls::{Basis, KernelWeight, Linear, Mls, Quadratic, VolumeWeight, Weighting};
+pub use mls::{Basis, Linear, Mls, Quadratic};
+pub use weighting::{KernelWeight, VolumeWeight, Weighting};
 
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;

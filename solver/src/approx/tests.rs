@@ -234,7 +234,7 @@ fn shape_functions_do_not_depend_on_thread_count() {
 /// it replaces: the same formulas, summed in another order, so equal to round-off (scaled by
 /// κ(M) and the row length like the reproducing conditions), for short rows and long ones
 /// (h = 2 dx), rows at the edge of the cloud, and both weightings.
-fn check_fast_linear_row<K: Kernel, Wt: super::mls::Weighting>(h_over_dx: f64) {
+fn check_fast_linear_row<K: Kernel, Wt: super::Weighting>(h_over_dx: f64) {
     let s = jittered::<2>(24, h_over_dx, 5);
     // the solver's rows include the neighbour-list skin: candidates beyond the support
     let nbrs = NeighbourList::of_particles(&s.positions, 1.15 * K::SUPPORT * s.h);

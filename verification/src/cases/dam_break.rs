@@ -2,7 +2,7 @@
 //! rest in a tank collapses onto a dry floor. Reference: the experimental surge front Z(T) and
 //! residual height H(τ) in `references/dam_break/`.
 
-use crate::cases::Stabilisers;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
@@ -44,6 +44,44 @@ pub struct DamBreakCase {
 
 pub const G: f64 = 9.81;
 pub const N2: f64 = 2.0;
+/// The column's width a (m).
+pub const WIDTH: f64 = 0.05715;
+
+/// Front comparisons cover T = t√(2g/a) ≤ 2.5, height comparisons τ = t√(g/a) ≤ 2.4.
+pub const FRONT_T_MAX: f64 = 2.5;
+pub const HEIGHT_T_MAX: f64 = 2.4;
+/// Largest time shift |ΔT| searched for the best-matched front: wider than the dam-break
+/// study's gate (`SHIFT_LIMIT`), so that the gate can fail.
+pub const SHIFT_SEARCH: f64 = 1.0;
+
+/// The end time (s) of a run to τ = `tau`.
+pub fn end_time(tau: f64) -> f64 {
+    tau / (G / WIDTH).sqrt()
+}
+
+/// The error measures, the first the default.
+pub const MEASURES: &[(&str, &str)] = &[
+    (
+        "front",
+        "RMS relative deviation of the front from experiment, T ≤ 2.5",
+    ),
+    (
+        "front_shifted",
+        "RMS front deviation after the best time shift (|ΔT| ≤ 1), T ≤ 2.5",
+    ),
+    (
+        "height",
+        "RMS relative deviation of the residual height from experiment, τ ≤ 2.4",
+    ),
+];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "The reference is an experiment: the raw front deviation holds \
+    the experiment's own delayed start (the dam-break study finds the front best matched with \
+    a time shift of its own), so it need not fall as dx does; a coarse run whose numerical \
+    dissipation slows the front can lie closer to the experiment than a fine one. `--measure \
+    front_shifted` (after the best time shift) and `--measure height` (the residual column \
+    height) are the other measures; every run's three are in metrics.json.";
 
 impl DamBreakCase {
     /// a = 0.05715 m, floor 8a, c₀ = 15 m/s (> 10√(g n² a) = 10.6 m/s),
@@ -56,7 +94,7 @@ impl DamBreakCase {
         walls: WallTreatment,
     ) -> Self {
         Self {
-            a: 0.05715,
+            a: WIDTH,
             resolution,
             floor: 8.0,
             c0: 15.0,
@@ -110,6 +148,68 @@ impl DamBreakCase {
                 WallSpec::polyline(vec![[0.0, top], [0.0, 0.0], [l, 0.0], [l, top]], Side::Left)
                     .with_slip(Slip::FreeSlip),
             )
+    }
+}
+
+impl DamBreakCase {
+    /// The case of the stability map and `galsph compare` at a/dx = `resolution`.
+    pub fn study(resolution: f64, d: &Discretisation) -> Self {
+        Self::standard(
+            resolution.round() as usize,
+            d.approximation,
+            d.weighting,
+            d.walls,
+        )
+    }
+}
+
+impl Case for DamBreakCase {
+    fn scene(&self, _end_time: f64) -> Scene {
+        self.scene()
+    }
+
+    /// The speed of free fall from the column's height.
+    fn flow_speed(&self) -> f64 {
+        (2.0 * G * N2 * self.a).sqrt()
+    }
+
+    fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(FrontAndHeight {
+            case: self,
+            front: Vec::new(),
+            height: Vec::new(),
+        })
+    }
+}
+
+/// The front and residual height at every output, against the experiment at the end.
+struct FrontAndHeight<'a> {
+    case: &'a DamBreakCase,
+    front: Vec<(f64, f64)>,
+    height: Vec<(f64, f64)>,
+}
+
+impl Measurer for FrontAndHeight<'_> {
+    fn output(&mut self, sim: &Simulation) {
+        let case = self.case;
+        self.front
+            .push((case.front_time(sim.time), front(case, sim)));
+        self.height
+            .push((case.height_time(sim.time), height(case, sim)));
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation, completed: bool) -> Measured {
+        if !completed {
+            return Measured::default();
+        }
+        let front_exp = experiment("front");
+        let raw = deviation(&self.front, &front_exp, FRONT_T_MAX, 0.0).0;
+        let shifted = best_shift(&self.front, &front_exp, FRONT_T_MAX, SHIFT_SEARCH).1;
+        let h = deviation(&self.height, &experiment("height"), HEIGHT_T_MAX, 0.0).0;
+        Measured {
+            measures: vec![("front", raw), ("front_shifted", shifted), ("height", h)],
+            series: Vec::new(),
+        }
     }
 }
 

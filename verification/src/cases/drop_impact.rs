@@ -12,7 +12,7 @@
 //! ([`measure`]) and their self-convergence.
 
 pub use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::Stabilisers;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -63,6 +63,37 @@ pub struct ImpactCase {
 
 /// D/dx of the paper's 5 539 particles in this geometry.
 pub const PAPER_RESOLUTION: f64 = 25.0;
+/// The end of the runs (s): 10 ms past the paper's detail at 0.0396 s, when the crater has
+/// opened (the fluid on the axis falls below the undisturbed surface at about 0.04 s).
+pub const END_TIME: f64 = 0.05;
+
+/// The error measures, the first the default: each against the variant's finest run.
+pub const MEASURES: &[(&str, &str)] = &[
+    (
+        "drop_penetration",
+        "RMS difference of the drop's penetration to the variant's finest run over the \
+         outputs, over D",
+    ),
+    (
+        "crater_depth",
+        "RMS difference of the crater depth to the variant's finest run over the outputs, \
+         over D",
+    ),
+    (
+        "crown_height",
+        "RMS difference of the crown height to the variant's finest run over the outputs, \
+         over D",
+    ),
+];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "There is no exact or experimental reference: the error is each \
+    run's difference to the same variant's finest run (RMS over the outputs, over the drop's \
+    diameter D), which is the reference and has no error of its own, so a line has one point \
+    fewer than the resolutions, and its order is that of the difference between runs. A \
+    variant can converge to the wrong answer: compare the variants' finest runs in \
+    metrics.json (`series`) too. `--measure crater_depth` and `--measure crown_height` are \
+    the other measures.";
 /// The time of the paper's Figure 3 (s).
 pub const DETAIL_TIME: f64 = 0.0396;
 
@@ -220,6 +251,63 @@ pub fn outline(case: &ImpactCase, sim: &Simulation) -> Vec<[(f64, f64); 2]> {
     let nf = sim.n_fluid;
     let vol: Vec<f64> = (0..nf).map(|i| sim.mass[i] / sim.rho[i]).collect();
     Indicator::new(&sim.pos[..nf], &vol, case.dx()).outline(0.5 * case.dx())
+}
+
+impl ImpactCase {
+    /// The case of the stability map and `galsph compare` at D/dx = `resolution`: the
+    /// reconstruction of the paper's parameters.
+    pub fn study(resolution: f64, d: &Discretisation) -> Self {
+        ImpactCase {
+            approximation: d.approximation,
+            weighting: d.weighting,
+            kernel: d.kernel,
+            ..ImpactCase::paper(resolution)
+        }
+    }
+}
+
+impl Case for ImpactCase {
+    fn scene(&self, _end_time: f64) -> Scene {
+        self.scene()
+    }
+
+    /// The drop's impact speed.
+    fn flow_speed(&self) -> f64 {
+        self.speed
+    }
+
+    fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(Shape {
+            case: self,
+            n_drop: self.drop_particles(),
+            series: Default::default(),
+        })
+    }
+}
+
+/// The drop's penetration, the crater depth and the crown height over D at every output.
+struct Shape<'a> {
+    case: &'a ImpactCase,
+    n_drop: usize,
+    series: [Vec<f64>; 3],
+}
+
+impl Measurer for Shape<'_> {
+    fn output(&mut self, sim: &Simulation) {
+        let m = measure(self.case, sim, self.n_drop);
+        let q =
+            [m.drop_penetration, m.crater_depth, m.crown_height].map(|x| x / self.case.diameter);
+        for (v, x) in self.series.iter_mut().zip(q) {
+            v.push(x);
+        }
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation, _completed: bool) -> Measured {
+        Measured {
+            measures: Vec::new(),
+            series: self.series.into(),
+        }
+    }
 }
 
 #[cfg(test)]

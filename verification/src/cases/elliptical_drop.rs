@@ -3,7 +3,7 @@
 //! ellipse with semi-axes a (along x) and b = R²/a, x(t) = (a/R)x₀, y(t) = (b/R)y₀, with
 //! da/dt = −A a, dA/dt = A²(a⁴ − R⁴)/(a⁴ + R⁴), a(0) = R, A(0) = A₀.
 
-use crate::cases::Stabilisers;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -12,6 +12,26 @@ use galsph::scene::{
 };
 use galsph::simulation::Simulation;
 use galsph::Vector;
+
+/// The end of the runs (s): t = 0.0076 s, the time of Monaghan's (1994) figure.
+pub const END_TIME: f64 = 0.0076;
+
+/// The error measures, the first the default.
+pub const MEASURES: &[(&str, &str)] = &[
+    (
+        "b_moments",
+        "relative error of b (second moments) at the end",
+    ),
+    (
+        "b_extreme",
+        "relative error of b (extreme particle) at the end",
+    ),
+];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "The error is a magnitude: one that changes sign as the \
+    resolution changes can be small at one resolution by chance, so read a variant's line, not \
+    one point.";
 
 /// Parameters of the case (SI).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -208,6 +228,56 @@ pub fn measure(case: &DropCase, x0: &[Vector<2>], sim: &Simulation) -> DropMetri
         rms_position_error_dx: (s2 / n as f64).sqrt() / case.dx,
         max_position_error_dx: emax / case.dx,
         rms_velocity_error: (v2 / n as f64).sqrt() / (case.a0 * r),
+    }
+}
+
+impl DropCase {
+    /// The case of the stability map and `galsph compare` at dx = `resolution` (m); the
+    /// kernel is the scene's, set by the caller.
+    pub fn study(resolution: f64, d: &Discretisation) -> Self {
+        Self::monaghan(resolution, d.approximation, d.weighting)
+    }
+}
+
+impl Case for DropCase {
+    fn scene(&self, end_time: f64) -> Scene {
+        self.scene(end_time)
+    }
+
+    /// A₀R, the initial speed at the drop's rim.
+    fn flow_speed(&self) -> f64 {
+        self.a0 * self.radius
+    }
+
+    fn measurer(&self, start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(Semiaxis {
+            case: self,
+            x0: start.pos[..start.n_fluid].to_vec(),
+        })
+    }
+}
+
+/// The semi-axis b against the exact solution at the end.
+struct Semiaxis<'a> {
+    case: &'a DropCase,
+    x0: Vec<Vector<2>>,
+}
+
+impl Measurer for Semiaxis<'_> {
+    fn output(&mut self, _sim: &Simulation) {}
+
+    fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured {
+        if !completed {
+            return Measured::default();
+        }
+        let m = measure(self.case, &self.x0, sim);
+        Measured {
+            measures: vec![
+                ("b_moments", m.rel_err_b_moments),
+                ("b_extreme", m.rel_err_b_extreme),
+            ],
+            series: Vec::new(),
+        }
     }
 }
 

@@ -1,12 +1,20 @@
 //! Hydrostatic column: water of depth H at rest in an open tank of width L, densities from
 //! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
 
-use crate::cases::Stabilisers;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
 use galsph::simulation::Simulation;
 use galsph::walls::{Side, Slip, WallTreatment};
+
+/// The error measures, the first the default.
+pub const MEASURES: &[(&str, &str)] = &[("l2_pressure", "L2 pressure error over ρ₀gH at the end")];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "The exact pressure does not depend on c₀; the error here is the \
+    discretisation's (the free surface's quadrature error and the particle-scale modes the \
+    stabilisers damp).";
 
 /// Parameters of the case (SI).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -181,5 +189,60 @@ pub fn measure(case: &ColumnCase, sim: &Simulation, top0: f64) -> ColumnMetrics 
         },
         penetrations,
         mass,
+    }
+}
+
+impl ColumnCase {
+    /// The case of the stability map and `galsph compare` at H/dx = `resolution`.
+    pub fn study(resolution: f64, d: &Discretisation) -> Self {
+        ColumnCase {
+            weighting: d.weighting,
+            ..ColumnCase::standard(
+                resolution.round() as usize,
+                d.approximation,
+                d.kernel,
+                d.walls,
+            )
+        }
+    }
+}
+
+impl Case for ColumnCase {
+    fn scene(&self, _end_time: f64) -> Scene {
+        self.scene()
+    }
+
+    /// √(gH), the shallow-water wave speed of the column.
+    fn flow_speed(&self) -> f64 {
+        (self.g * self.depth).sqrt()
+    }
+
+    fn measurer(&self, start: &Simulation) -> Box<dyn Measurer + '_> {
+        let top0 = start.pos[..start.n_fluid]
+            .iter()
+            .map(|p| p.y)
+            .fold(f64::NEG_INFINITY, f64::max);
+        Box::new(Pressure { case: self, top0 })
+    }
+}
+
+/// The pressure against the exact profile at the end.
+struct Pressure<'a> {
+    case: &'a ColumnCase,
+    top0: f64,
+}
+
+impl Measurer for Pressure<'_> {
+    fn output(&mut self, _sim: &Simulation) {}
+
+    fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured {
+        if !completed {
+            return Measured::default();
+        }
+        let m = measure(self.case, sim, self.top0);
+        Measured {
+            measures: vec![("l2_pressure", m.l2_pressure)],
+            series: Vec::new(),
+        }
     }
 }

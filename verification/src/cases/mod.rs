@@ -1,6 +1,12 @@
 //! Verification cases: scene builders with their metrics and exact solutions. The same case
 //! serves `cargo test` gates, the convergence studies, the report and the benchmarks.
+//!
+//! A case ([`Case`]) builds its scene at a resolution, names its reference ([`Reference`]) and
+//! measures its quantities at each output ([`Measurer`]); [`catalogue`] lists the cases that
+//! the stability map and `galsph compare` run by name. Studies, `compare`, the map and the
+//! tests import cases, never the reverse.
 
+pub mod catalogue;
 pub mod cloud;
 pub mod dam_break;
 pub mod drop_impact;
@@ -11,10 +17,52 @@ pub mod mould_filling;
 pub mod surface_quadrature;
 pub mod uniform_pressure;
 
+pub use catalogue::{CaseKind, Discretisation, Setting};
+
 use galsph::approx::ApproxKind;
 use galsph::physics::NegativePressure;
-use galsph::scene::{MethodSection, Scheme};
-use galsph::simulation::Safeguards;
+use galsph::scene::{MethodSection, Scene, Scheme};
+use galsph::simulation::{Safeguards, Simulation};
+
+/// What a case's error is measured against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reference {
+    /// An exact solution of the equations the scheme discretises.
+    Exact,
+    /// A laboratory experiment (data under `references/`).
+    Experiment,
+    /// None: each run is held against the same variant's finest run.
+    SelfConvergence,
+}
+
+/// A verification case at one resolution: its scene, the flow speed its sound speed is set
+/// against, and what it measures.
+pub trait Case {
+    /// The case's scene, run to `end_time` (s) where the scene depends on it.
+    fn scene(&self, end_time: f64) -> Scene;
+    /// The case's flow speed U (m/s): the stability map's sound-speed knob is c₀ / U.
+    fn flow_speed(&self) -> f64;
+    /// A measurer for a run that starts from `start` (the built simulation at t = 0).
+    fn measurer(&self, start: &Simulation) -> Box<dyn Measurer + '_>;
+}
+
+/// What a case records of a run: [`Measurer::output`] at t = 0, every output time and the end,
+/// then [`Measurer::finish`] with the final state.
+pub trait Measurer {
+    fn output(&mut self, sim: &Simulation);
+    /// The error measures at the end, in the order of [`CaseKind::measures`] (only when the run
+    /// `completed`), and, for a self-converging case, each measure's quantity at every output.
+    fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured;
+}
+
+/// A case's measures of one run.
+#[derive(Clone, Debug, Default)]
+pub struct Measured {
+    pub measures: Vec<(&'static str, f64)>,
+    /// The self-converging cases' quantities at every output, by measure (empty otherwise).
+    pub series: Vec<Vec<f64>>,
+}
 
 /// Monaghan's artificial viscosity α of the configuration the studies gated on before the
 /// recommended scheme (the paper's scheme plus α, with the wall clearance constraint), shown in

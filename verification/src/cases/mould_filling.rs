@@ -14,7 +14,7 @@
 //! against the injected volume, and pressures at probes ([`measure`]).
 
 use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::Stabilisers;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
@@ -65,6 +65,36 @@ pub const PAPER_RESOLUTION: f64 = 28.0;
 /// The end of a run, from the opening of the gate (s): past the time the fronts meet behind
 /// the core (9.4 ms at w/dx = 16 in a trial run).
 pub const END_TIME: f64 = 0.0102;
+/// The sound speed of the studies' runs (m/s): 10 U; the paper's 1 000 m/s costs 5.5 times the
+/// steps (the mould study measures what that changes).
+pub const STUDY_C0: f64 = 180.0;
+
+/// The error measures, the first the default: each against the variant's finest run.
+pub const MEASURES: &[(&str, &str)] = &[
+    (
+        "front_right",
+        "RMS difference of the right front's angle φ_R to the variant's finest run over the \
+         outputs (rad)",
+    ),
+    (
+        "front_left",
+        "RMS difference of the left front's angle φ_L to the variant's finest run over the \
+         outputs (rad)",
+    ),
+    (
+        "jet_front",
+        "RMS difference of the jet front on the axis to the variant's finest run over the \
+         outputs before the impact, over R",
+    ),
+];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "There is no exact or experimental reference: the error is each \
+    run's difference to the same variant's finest run (the fronts' angles, RMS over the \
+    outputs, in radians), which is the reference and has no error of its own, so a line has one \
+    point fewer than the resolutions. The runs go on past a fluid particle behind a wall and \
+    count them (the status column; the mould study gates that count). c₀ is the study's \
+    180 m/s (10 U). `--measure front_left` and `--measure jet_front` are the other measures.";
 /// Length of the runner below the gate (m): more than the inlet particles' depth at the
 /// coarsest resolution the study runs (5 layers of w/8 for quadratic MLS).
 pub const RUNNER_LENGTH: f64 = 0.008;
@@ -359,6 +389,68 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
         injected_mass,
         probes: probe_p,
         penetrations: sim.counters().penetrations,
+    }
+}
+
+impl MouldCase {
+    /// The paper's mould at w/dx = `resolution` with the studies' c₀ ([`STUDY_C0`]).
+    pub fn at_study_c0(resolution: f64) -> Self {
+        MouldCase {
+            c0: STUDY_C0,
+            ..MouldCase::paper(resolution)
+        }
+    }
+
+    /// The case of the stability map and `galsph compare` at w/dx = `resolution`.
+    pub fn study(resolution: f64, d: &Discretisation) -> Self {
+        MouldCase {
+            approximation: d.approximation,
+            weighting: d.weighting,
+            kernel: d.kernel,
+            walls: d.walls,
+            ..MouldCase::at_study_c0(resolution)
+        }
+    }
+}
+
+impl Case for MouldCase {
+    fn scene(&self, _end_time: f64) -> Scene {
+        self.scene()
+    }
+
+    /// The inflow speed U.
+    fn flow_speed(&self) -> f64 {
+        self.speed
+    }
+
+    fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(Fronts {
+            case: self,
+            series: Default::default(),
+        })
+    }
+}
+
+/// The fronts' angles and the jet front over R at every output.
+struct Fronts<'a> {
+    case: &'a MouldCase,
+    series: [Vec<f64>; 3],
+}
+
+impl Measurer for Fronts<'_> {
+    fn output(&mut self, sim: &Simulation) {
+        let m = measure(self.case, sim);
+        let q = [m.front_right, m.front_left, m.jet_front / self.case.radius];
+        for (v, x) in self.series.iter_mut().zip(q) {
+            v.push(x);
+        }
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation, _completed: bool) -> Measured {
+        Measured {
+            measures: Vec::new(),
+            series: self.series.into(),
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 //! model's share of the error at the finest resolution (from the runs at 2× and 4× c₀).
 
 use crate::report::{fit_order, fit_points};
-use crate::studies::stability::trial::Trial;
+use crate::trial::Trial;
 use serde::Serialize;
 
 /// One run of a comparison.

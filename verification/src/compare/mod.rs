@@ -1,6 +1,6 @@
 //! Run time against error (`galsph compare CASE`, `galsph report variants`): every variant of
 //! a plan at every resolution through the stability map's trial (the one run loop, judged on
-//! completion the same way: [`crate::studies::stability::trial`]), with the case's error against
+//! completion the same way: [`crate::trial`]), with the case's error against
 //! its exact or experimental reference, its wall time, particle-steps per second and wall time
 //! per simulated second; the finest resolution again at 2× and 4× c₀ to separate the weakly
 //! compressible model's error from the discretisation's; and the points of other codes run on
@@ -13,9 +13,10 @@ pub mod analysis;
 pub mod plan;
 pub mod write;
 
+use crate::cases::CaseKind;
 use crate::report::rms_difference;
-use crate::studies::stability::trial::{run_trial, Knobs, Trial};
-use crate::studies::Progress;
+use crate::runner::Progress;
+use crate::trial::{run_trial, Knobs, Trial};
 use analysis::{observed_order, pareto_front, ModelError, Order, Point};
 use plan::Plan;
 use serde::{Deserialize, Serialize};
@@ -56,7 +57,7 @@ pub fn load_peers(file: &Path, plan: &Plan) -> Result<Vec<PeerPoint>, String> {
     let measure = plan.error_measure().0;
     Ok(all
         .into_iter()
-        .filter(|p| plan::case_named(&p.case) == Ok(plan.case))
+        .filter(|p| CaseKind::named(&p.case) == Ok(plan.case))
         .filter_map(|mut p| {
             if plan.measure.is_some() {
                 p.error = *p.measures.get(measure)?;

@@ -3,8 +3,9 @@
 //! weakly compressible model's error, and the error targets of the cheapest-variant table.
 
 use crate::cases::Stabilisers;
+use crate::cases::{CaseKind, Discretisation, Setting};
 use crate::report::Level;
-use crate::studies::stability::trial::{self, CaseKind, Setting};
+use crate::trial;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -82,7 +83,7 @@ impl StabiliserChoice {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Variant {
     /// Approximation, MLS weighting, kernel and walls (the stability map's row).
-    pub base: trial::Variant,
+    pub base: Discretisation,
     pub mass: MassTreatment,
     pub stabiliser: StabiliserChoice,
 }
@@ -91,7 +92,7 @@ impl Variant {
     /// The default: linear MLS W_V, cubic spline, dummy walls, lumped mass, recommended scheme.
     pub fn default_for(approximation: ApproxKind) -> Self {
         Self {
-            base: trial::Variant {
+            base: Discretisation {
                 approximation,
                 weighting: WeightingKind::Volume,
                 kernel: KernelKind::CubicSpline,
@@ -172,7 +173,7 @@ impl Axes {
                                     ApproxKind::MlsLinear | ApproxKind::MlsQuadratic
                                 );
                                 let v = Variant {
-                                    base: trial::Variant {
+                                    base: Discretisation {
                                         approximation,
                                         weighting: if mls { weighting } else { d.base.weighting },
                                         kernel,
@@ -205,7 +206,7 @@ impl Axes {
 pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
     use ApproxKind::*;
     let base = Variant::default_for(MlsLinear);
-    let with_base = |f: &dyn Fn(&mut trial::Variant)| {
+    let with_base = |f: &dyn Fn(&mut Discretisation)| {
         let mut v = base;
         f(&mut v.base);
         v
@@ -280,110 +281,15 @@ pub struct Plan {
     pub targets: Vec<f64>,
 }
 
-/// The cases `galsph compare` knows, by command-line name.
-pub fn case_named(name: &str) -> Result<CaseKind, String> {
-    match name {
-        "elliptical_drop" => Ok(CaseKind::EllipticalDrop),
-        "hydrostatic" | "hydrostatic_column" => Ok(CaseKind::HydrostaticColumn),
-        "dam_break" => Ok(CaseKind::DamBreak),
-        "drop_impact" => Ok(CaseKind::DropImpact),
-        "mould_filling" => Ok(CaseKind::MouldFilling),
-        _ => Err(format!(
-            "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break, \
-             drop_impact, mould_filling)"
-        )),
-    }
-}
-
-/// The drop impact's drop diameter D (m), from its case.
-fn impact_diameter() -> f64 {
-    crate::cases::drop_impact::ImpactCase::paper(1.0).diameter
-}
-
-/// The mould's gate width w (m), from its case.
-fn gate_width() -> f64 {
-    crate::cases::mould_filling::MouldCase::paper(1.0).gate_width
-}
-
-/// The dam break's column width a (m), from its case.
-fn dam_width() -> f64 {
-    crate::cases::dam_break::DamBreakCase::standard(
-        1,
-        ApproxKind::MlsLinear,
-        WeightingKind::Volume,
-        WallTreatment::Dummy,
-    )
-    .a
-}
-
 impl Plan {
     /// The case at `level`'s resolutions with `variants`: the quick level is what the default
     /// `galsph report` and the tests run, the default level what `galsph compare` runs.
     pub fn new(case: CaseKind, level: Level, variants: Vec<Variant>) -> Self {
-        let (resolutions, end_time, targets) = match case {
-            CaseKind::EllipticalDrop => (
-                match level {
-                    Level::Quick => vec![0.2, 0.1, 0.05],
-                    Level::Default => vec![0.1, 0.05, 0.025],
-                    Level::Full => vec![0.1, 0.05, 0.025, 0.0125],
-                },
-                crate::studies::elliptical_drop::END_TIME,
-                vec![1e-2, 3e-3, 1e-3],
-            ),
-            CaseKind::HydrostaticColumn => (
-                match level {
-                    Level::Quick => vec![10.0, 15.0, 20.0],
-                    Level::Default => vec![10.0, 20.0, 40.0],
-                    Level::Full => vec![10.0, 20.0, 40.0, 80.0],
-                },
-                1.0,
-                vec![1e-2, 3e-3, 1e-3],
-            ),
-            CaseKind::DamBreak => (
-                match level {
-                    Level::Quick => vec![10.0, 15.0, 20.0],
-                    Level::Default => vec![10.0, 20.0, 40.0],
-                    Level::Full => vec![10.0, 20.0, 40.0, 80.0],
-                },
-                // τ = 2.4, the dam-break study's end
-                crate::studies::dam_break::HEIGHT_T_MAX
-                    / (crate::cases::dam_break::G / dam_width()).sqrt(),
-                vec![0.15, 0.12, 0.10],
-            ),
-            // the finest run is the reference: one more resolution than the lines' points
-            CaseKind::DropImpact => (
-                match level {
-                    Level::Quick => vec![6.0, 8.0, 10.0, 12.0],
-                    Level::Default => vec![10.0, 14.0, 20.0, 28.0],
-                    Level::Full => vec![10.0, 14.0, 20.0, 28.0, 40.0],
-                },
-                if level == Level::Quick {
-                    // past the impact (at 5 ms) and the crater's first growth
-                    0.015
-                } else {
-                    crate::studies::drop_impact::Config::for_level(Level::Default).end_time
-                },
-                vec![3e-2, 1e-2, 5e-3],
-            ),
-            CaseKind::MouldFilling => (
-                match level {
-                    Level::Quick => vec![8.0, 9.0, 10.0, 12.0],
-                    Level::Default => vec![8.0, 11.0, 16.0, 22.0],
-                    Level::Full => vec![8.0, 11.0, 16.0, 22.0, 28.0],
-                },
-                if level == Level::Quick {
-                    // past the impact on the core (at 1.9 ms)
-                    0.003
-                } else {
-                    crate::cases::mould_filling::END_TIME
-                },
-                vec![0.3, 0.1, 0.03],
-            ),
-        };
+        let setup = case.comparison(level);
         Self {
             case,
             variants,
-            resolutions,
+            resolutions: setup.resolutions,
             // the quick level estimates the model's part from one extra run; a self-converging
             // case's reference is its own finest run at c₀, so it has no model's part to show
             c0_multiples: if case.self_converging() {
@@ -394,10 +300,10 @@ impl Plan {
                 vec![2.0, 4.0]
             },
             c0_variants: (level == Level::Quick).then_some(2),
-            end_time,
+            end_time: setup.end_time,
             measure: None,
             cfl: None,
-            targets,
+            targets: setup.targets,
         }
     }
 
@@ -436,13 +342,7 @@ impl Plan {
 
     /// The particle spacing (m) at `resolution`.
     pub fn dx(&self, resolution: f64) -> f64 {
-        match self.case {
-            CaseKind::EllipticalDrop => resolution,
-            CaseKind::HydrostaticColumn => 1.0 / resolution,
-            CaseKind::DamBreak => dam_width() / resolution,
-            CaseKind::DropImpact => impact_diameter() / resolution,
-            CaseKind::MouldFilling => gate_width() / resolution,
-        }
+        self.case.dx(resolution)
     }
 
     /// Where a run at `resolution` is set.
@@ -543,7 +443,7 @@ mod tests {
             } else {
                 case.stem()
             };
-            assert_eq!(case_named(name), Ok(case));
+            assert_eq!(CaseKind::named(name), Ok(case));
             // a self-converging case's finest run is its reference: its lines need one more
             // resolution, and it has no c₀ multiples
             let plan = Plan::new(case, Level::Default, default_variants(case, false));
@@ -551,6 +451,6 @@ mod tests {
             assert!(lines >= 3, "{case:?}");
             assert_eq!(plan.c0_multiples.is_empty(), case.self_converging());
         }
-        assert!(case_named("nope").unwrap_err().contains("known:"));
+        assert!(CaseKind::named("nope").unwrap_err().contains("known:"));
     }
 }

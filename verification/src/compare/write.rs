@@ -6,50 +6,7 @@ use super::Comparison;
 use crate::report::{
     fit_note, fmt_num, write_atomic, LogLogPlot, Plot, Series, Table, WorkLine, WorkPrecisionPlot,
 };
-use crate::studies::stability::trial::CaseKind;
 use std::path::{Path, PathBuf};
-
-/// What a case's error measure does and does not say.
-pub fn error_note(case: CaseKind) -> &'static str {
-    match case {
-        CaseKind::EllipticalDrop => {
-            "The error is a magnitude: one that changes sign as the resolution changes can be \
-             small at one resolution by chance, so read a variant's line, not one point."
-        }
-        CaseKind::HydrostaticColumn => {
-            "The exact pressure does not depend on c₀; the error here is the discretisation's \
-             (the free surface's quadrature error and the particle-scale modes the stabilisers \
-             damp)."
-        }
-        CaseKind::DamBreak => {
-            "The reference is an experiment: the raw front deviation holds the experiment's own \
-             delayed start (the dam-break study finds the front best matched with a time shift \
-             of its own), so it need not fall as dx does; a coarse run whose numerical \
-             dissipation slows the front can lie closer to the experiment than a fine one. \
-             `--measure front_shifted` (after the best time shift) and `--measure height` (the \
-             residual column height) are the other measures; every run's three are in \
-             metrics.json."
-        }
-        CaseKind::DropImpact => {
-            "There is no exact or experimental reference: the error is each run's difference \
-             to the same variant's finest run (RMS over the outputs, over the drop's diameter D), \
-             which is the reference and has no error of its own, so a line has one point fewer \
-             than the resolutions, and its order is that of the difference between runs. A \
-             variant can converge to the wrong answer: compare the variants' finest runs in \
-             metrics.json (`series`) too. `--measure crater_depth` and `--measure \
-             crown_height` are the other measures."
-        }
-        CaseKind::MouldFilling => {
-            "There is no exact or experimental reference: the error is each run's difference \
-             to the same variant's finest run (the fronts' angles, RMS over the outputs, in \
-             radians), which is the reference and has no error of its own, so a line has one \
-             point fewer than the resolutions. The runs go on past a fluid particle behind a \
-             wall and count them (the status column; the mould study gates that count). c₀ is \
-             the study's 180 m/s (10 U). `--measure front_left` and `--measure jet_front` are \
-             the other measures."
-        }
-    }
-}
 
 fn status(c: &Comparison, p: &Point) -> String {
     match &p.trial.failure {
@@ -367,7 +324,7 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
             ),
         c.threads
     );
-    md += error_note(c.plan.case);
+    md += c.plan.case.error_note();
     md += "\n\n";
     md += &format!(
         "{heading} Cheapest variant per error target\n\n\

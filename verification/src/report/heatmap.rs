@@ -3,7 +3,7 @@
 //! in it, or marked as failed (×) or refused (–). Columns come in labelled groups (one per
 //! swept parameter). Written as PNG and SVG; the size follows the grid.
 
-use super::particles::viridis;
+use super::canvas::viridis;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -110,7 +110,7 @@ impl HeatMap {
 
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
-        super::plot::register_fonts();
+        super::canvas::register_fonts();
         let size = self.size();
         let png = dir.join(format!("{}.png", self.stem));
         let svg = dir.join(format!("{}.svg", self.stem));

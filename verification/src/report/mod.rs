@@ -2,17 +2,19 @@
 //! (`reports/<study>/README.md`, `metrics.json`, PNG + SVG plots), and the index
 //! `reports/README.md` over all studies.
 
+#[macro_use]
+mod canvas;
 mod heatmap;
 mod particles;
-#[macro_use]
 mod plot;
 mod self_convergence;
 mod table;
 mod work_precision;
 mod write;
 
+pub use canvas::viridis;
 pub use heatmap::{Cell, ColumnGroup, HeatMap};
-pub use particles::{viridis, ParticlePlot};
+pub use particles::ParticlePlot;
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
 pub use self_convergence::{
     rms_difference, self_convergence_series, self_convergence_table, Differences,

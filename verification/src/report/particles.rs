@@ -3,9 +3,9 @@
 //! on equal axes, with optional line overlays (an exact outline). Written as PNG only: a cloud
 //! of thousands of SVG circles is megabytes and no sharper.
 
+use super::canvas::viridis;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::colors::colormaps::ViridisRGB;
 use std::path::Path;
 
 /// A particle picture.
@@ -27,16 +27,6 @@ pub struct ParticlePlot {
 
 const SIZE: (u32, u32) = (1000, 680);
 const BAR: u32 = 110;
-
-/// The colour of `v` on [lo, hi] (the ends for values outside, the low end for NaN).
-pub fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
-    let t = if hi > lo && v.is_finite() {
-        ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ViridisRGB.get_color(t as f32)
-}
 
 impl ParticlePlot {
     /// The value range of the colour bar: the given one, or the finite values' least and
@@ -85,7 +75,7 @@ impl ParticlePlot {
 
     /// Writes `<dir>/<stem>.png`.
     pub fn write(&self, dir: &Path) -> Result<(), String> {
-        super::plot::register_fonts();
+        super::canvas::register_fonts();
         let png = dir.join(format!("{}.png", self.stem));
         let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
         self.draw(&root)

@@ -2,10 +2,10 @@
 //! by the same drawing code. Text uses the DejaVu Sans font embedded in the binary, so plots
 //! render on a machine without system fonts.
 
+use super::canvas::{register_fonts, SIZE};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
 
 /// One line of a log-log plot: measured points and, optionally, the fitted power law.
 #[derive(Clone, Debug)]
@@ -26,40 +26,6 @@ pub struct LogLogPlot {
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
-}
-
-/// Pixel size of every plot.
-pub(super) const SIZE: (u32, u32) = (900, 640);
-
-/// Draws `$plot` (anything with `stem` and a generic `draw`) into `<dir>/<stem>.png` and
-/// `<dir>/<stem>.svg` with the same drawing code.
-macro_rules! write_png_svg {
-    ($plot:expr, $dir:expr) => {{
-        register_fonts();
-        let png = $dir.join(format!("{}.png", $plot.stem));
-        let svg = $dir.join(format!("{}.svg", $plot.stem));
-        let fail = |p: &std::path::Path, e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
-        {
-            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-            $plot.draw(&root).map_err(|e| fail(&png, &e))?;
-            root.present().map_err(|e| fail(&png, &e))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-            $plot.draw(&root).map_err(|e| fail(&svg, &e))?;
-            root.present().map_err(|e| fail(&svg, &e))?;
-        }
-        Ok(())
-    }};
-}
-
-pub(super) fn register_fonts() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-            .map_err(|_| "font")
-            .expect("embedded DejaVu font is valid");
-    });
 }
 
 impl LogLogPlot {

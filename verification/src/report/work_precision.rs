@@ -3,7 +3,7 @@
 //! weakly compressible model's error floor as a dashed line with the points that reach it
 //! ringed.
 
-use super::plot::{register_fonts, SIZE};
+use super::canvas::{register_fonts, SIZE};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

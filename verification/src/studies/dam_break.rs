@@ -9,20 +9,16 @@ use crate::cases::{Stabilisers, STABILISER_ALPHA};
 use crate::report::{
     col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
 };
-use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Front comparisons cover T ≤ 2.5, height comparisons τ ≤ 2.4 (the ranges).
-pub const FRONT_T_MAX: f64 = 2.5;
-pub const HEIGHT_T_MAX: f64 = 2.4;
+pub use crate::cases::dam_break::{FRONT_T_MAX, HEIGHT_T_MAX, SHIFT_SEARCH};
 /// Largest time shift a run may need to match the experiment (|ΔT| ≤ 0.4, the gate).
 pub const SHIFT_LIMIT: f64 = 0.4;
-/// Largest time shift searched: wider than the gate's limit, so that the gate can fail.
-pub const SHIFT_SEARCH: f64 = 1.0;
 
 /// Particles (x, y, p) at front time T, for a picture.
 pub type Picture = (f64, Vec<(f64, f64, f64)>);
@@ -63,7 +59,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
     let (run, sim) = run_case(
         || case.build(),
         &schedule(t_end, outputs, None),
-        |s| {
+        &mut each_output(|s| {
             fr.push((case.front_time(s.time), front(case, s)));
             he.push((case.height_time(s.time), height(case, s)));
             pen = pen.max(
@@ -83,7 +79,7 @@ pub fn run_dam(case: &DamBreakCase, tau_end: f64, outputs: usize, pictures: bool
             }
             rho_min = s.rho[..s.n_fluid].iter().fold(rho_min, |a, &r| a.min(r));
             count += 1;
-        },
+        }),
     );
     let (front_rms, front_max) = deviation(&fr, &experiment("front"), FRONT_T_MAX, 0.0);
     let (shift, front_rms_shifted) =

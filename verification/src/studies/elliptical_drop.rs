@@ -7,7 +7,7 @@ use crate::report::{
     col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
     Plot, Series, XyPlot,
 };
-use crate::studies::runner::{run_case, schedule, RunRecord};
+use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::mass::MassTreatment;
@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 /// The time at which the drop is judged (s).
-pub const END_TIME: f64 = 0.0076;
+pub use crate::cases::elliptical_drop::END_TIME;
 
 /// One run of the drop.
 #[derive(Clone, Debug, Serialize)]
@@ -72,7 +72,7 @@ pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun 
     let (run, sim) = run_case(
         || case.build(end_time),
         &schedule(end_time, 20, None),
-        |s| {
+        &mut each_output(|s| {
             let (_, d0, p_scale, l_scale) = start.get_or_insert_with(|| {
                 let p_scale = (0..s.n_fluid).map(|i| s.mass[i] * s.vel[i].norm()).sum();
                 let l_scale = (0..s.n_fluid)
@@ -100,7 +100,7 @@ pub fn run_drop(case: &DropCase, end_time: f64, keep_pictures: bool) -> DropRun 
             if keep_pictures && frame % 10 == 0 {
                 pictures.push((d.time, s.pos[..s.n_fluid].to_vec()));
             }
-        },
+        }),
     );
     let x0 = start.map(|s| s.0).unwrap_or_default();
     DropRun {

@@ -9,7 +9,7 @@ use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
     LogLogPlot, Plot, Series, XyPlot,
 };
-use crate::studies::runner::{run_case_with_steps, schedule, RunRecord};
+use crate::runner::{run_case, schedule, watch, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
@@ -136,19 +136,21 @@ pub fn run_column(
     let start = case.build();
     let mut kinetic_steps = vec![(start.time, kinetic_per_mass_over_gh(case, &start))];
     let mut top0 = None;
-    let (run, sim) = run_case_with_steps(
+    let (run, sim) = run_case(
         || start,
         &schedule(end_time, outputs, max_steps),
-        |s| {
-            let top = *top0.get_or_insert_with(|| {
-                s.pos[..s.n_fluid]
-                    .iter()
-                    .map(|p| p.y)
-                    .fold(f64::NEG_INFINITY, f64::max)
-            });
-            history.push(measure(case, s, top));
-        },
-        |s| kinetic_steps.push((s.time, kinetic_per_mass_over_gh(case, s))),
+        &mut watch(
+            |s| {
+                let top = *top0.get_or_insert_with(|| {
+                    s.pos[..s.n_fluid]
+                        .iter()
+                        .map(|p| p.y)
+                        .fold(f64::NEG_INFINITY, f64::max)
+                });
+                history.push(measure(case, s, top));
+            },
+            |s| kinetic_steps.push((s.time, kinetic_per_mass_over_gh(case, s))),
+        ),
     );
     // a run cut short by its step cap ends between outputs: measure its end state too
     if run.completed() && history.last().is_some_and(|m| m.time < sim.time) {

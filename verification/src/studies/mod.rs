@@ -6,7 +6,6 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
 pub mod mould_filling;
-pub mod runner;
 pub mod stability;
 pub mod variants;
 
@@ -14,8 +13,7 @@ use crate::report::{Gate, Level, Plot, StudyReport};
 use serde::Serialize;
 use std::time::Instant;
 
-/// Receives one line per finished unit of work of a study, from whichever thread finished it.
-pub type Progress<'a> = &'a (dyn Fn(&str) + Sync);
+pub use crate::runner::Progress;
 
 /// A study: its configuration per level, its runs of its cases (through [`runner`]), its gates
 /// and its report sections. Assembling and timing the report is the same for every study

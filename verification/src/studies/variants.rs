@@ -4,11 +4,11 @@
 //! variants under `--full`, summarised on one page: the cheapest variant per case and error
 //! target, and every variant's observed order.
 
+use crate::cases::CaseKind;
 use crate::compare::plan::{default_variants, Plan, Variant};
 use crate::compare::write::{convergence_plot, sections, work_precision_plot};
 use crate::compare::{load_peers, run, Comparison};
 use crate::report::{fit_note, fmt_num, Gate, Level, Plot, Table};
-use crate::studies::stability::trial::CaseKind;
 use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
 use serde::Serialize;

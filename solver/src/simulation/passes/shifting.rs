@@ -18,12 +18,12 @@
 //! The shifted positions are the state x^{k+1}: the wall penetrations are counted after this
 //! pass, which moves particles by their concentration alone, not by where a wall line is.
 
-use super::velocity_gradient::velocity_gradient;
+use super::velocity_gradient::{density_gradient, velocity_gradient};
 use crate::kernel::Kernel;
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 use crate::simulation::safeguards::splash_density;
-use crate::simulation::shapes::{PairShape, ShapeMode, Shapes};
+use crate::simulation::shapes::ShapeMode;
 use crate::simulation::{Simulation, T2, V2};
 use rayon::prelude::*;
 
@@ -54,19 +54,6 @@ pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulati
             }
             *l = velocity_gradient::<S>(&shapes, vel, i);
         });
-}
-
-/// ∇ρ_i = Σ_j (ρ_j − ρ_i) ∇N_j(x_i) from this step's shape functions (exact for a linear ρ
-/// under MLS); the density diffusion and the shift's Taylor correction read it.
-#[inline]
-pub(in crate::simulation) fn density_gradient<S: ShapeMode>(
-    shapes: &Shapes<'_>,
-    rho: &[f64],
-    i: usize,
-) -> V2 {
-    let (ri, mut sum) = (rho[i], V2::zeros());
-    S::own(shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
-    sum
 }
 
 /// Shifts the fluid particles after the drift of a step of length `dt` (s), with the

@@ -13,8 +13,7 @@
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
 use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
-use super::shifting::density_gradient;
-use super::velocity_gradient::velocity_gradient;
+use super::velocity_gradient::{density_gradient, velocity_gradient};
 use crate::kernel::Kernel;
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{

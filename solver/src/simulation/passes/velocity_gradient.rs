@@ -58,3 +58,16 @@ pub(in crate::simulation) fn continuity_pass(
         .enumerate()
         .for_each(|(i, (d, vh))| (*d, *vh) = node(&shapes, vel, rho, i));
 }
+
+/// ∇ρ_i = Σ_j (ρ_j − ρ_i) ∇N_j(x_i) from this step's shape functions (exact for a linear ρ
+/// under MLS); the density diffusion and the shift's Taylor correction read it.
+#[inline]
+pub(in crate::simulation) fn density_gradient<S: ShapeMode>(
+    shapes: &Shapes<'_>,
+    rho: &[f64],
+    i: usize,
+) -> V2 {
+    let (ri, mut sum) = (rho[i], V2::zeros());
+    S::own(shapes, i, |j, pair| sum += pair.grad() * (rho[j] - ri));
+    sum
+}

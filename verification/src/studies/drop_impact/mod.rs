@@ -19,9 +19,7 @@ use rayon::prelude::*;
 use run::{run_impact, ImpactRun, Sample};
 use serde::Serialize;
 
-/// The end of the runs (s): 10 ms past the paper's detail at 0.0396 s, when the crater has
-/// opened (the fluid on the axis falls below the undisturbed surface at about 0.04 s).
-pub const END_TIME: f64 = 0.05;
+pub use crate::cases::drop_impact::END_TIME;
 
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]

@@ -2,9 +2,8 @@
 //! shape metrics at every output, the Δt-collapse judge on every step, and its pictures.
 
 use crate::cases::drop_impact::{measure, outline, ImpactCase, ImpactShape, DETAIL_TIME};
-use crate::studies::runner::RunRecord;
-use crate::studies::stability::trial::CollapseJudge;
-use galsph::run::{run_resumable, Schedule};
+use crate::runner::{run_case, CollapseJudge, Hooks, RunRecord};
+use galsph::run::Schedule;
 use galsph::simulation::{Diagnostics, Dissipation, Simulation};
 use serde::Serialize;
 use std::time::Instant;
@@ -95,10 +94,6 @@ pub fn run_impact(case: &ImpactCase, end_time: f64, pictures: bool) -> ImpactRun
     }
     let start = Instant::now();
     let n_drop = case.drop_particles();
-    let mut sim = case.build();
-    let d0 = sim.diagnostics();
-    let p0 = (d0.momentum[0].powi(2) + d0.momentum[1].powi(2)).sqrt();
-    let g = sim.params.gravity;
     let mut collapse = CollapseJudge::default();
     let schedule = Schedule {
         end_time,
@@ -106,50 +101,47 @@ pub fn run_impact(case: &ImpactCase, end_time: f64, pictures: bool) -> ImpactRun
         max_steps: None,
     };
     let (samples, pics, outl) = (&mut out.samples, &mut out.pictures, &mut out.outline);
-    let result = run_resumable(
-        &mut sim,
+    // the state at t = 0, the first output
+    let mut d0: Option<Diagnostics> = None;
+    let (record, sim) = run_case(
+        || case.build(),
         &schedule,
-        None,
-        false,
-        |s: &Simulation| {
-            let d = s.diagnostics();
-            let dissipation = d.dissipation.unwrap_or_default();
-            let impulse = [d0.mass * g.x * s.time, d0.mass * g.y * s.time];
-            let dp = (d.momentum[0] - d0.momentum[0] - impulse[0])
-                .hypot(d.momentum[1] - d0.momentum[1] - impulse[1]);
-            samples.push(Sample {
-                shape: measure(case, s, n_drop),
-                kinetic: d.kinetic,
-                potential: d.potential,
-                elastic: d.elastic,
-                dissipation,
-                energy_closure: (energy(&d) + dissipation.total() - energy(&d0)) / d0.kinetic,
-                momentum_error: dp / p0,
-                mass_error: d.mass / d0.mass - 1.0,
-            });
-            if pictures && PICTURE_TIMES.iter().any(|t| (t - s.time).abs() < 1e-9) {
-                let nf = s.n_fluid;
-                let cloud = (0..nf)
-                    .map(|i| (s.pos[i].x, s.pos[i].y, s.vel[i].norm()))
-                    .collect();
-                pics.push((s.time, cloud));
-            }
-            if pictures && (s.time - DETAIL_TIME).abs() < 1e-9 {
-                *outl = outline(case, s);
-            }
-            Ok::<(), String>(())
+        &mut Hooks {
+            output: |s: &Simulation| {
+                let d = s.diagnostics();
+                let d0 = *d0.get_or_insert(d);
+                let p0 = (d0.momentum[0].powi(2) + d0.momentum[1].powi(2)).sqrt();
+                let g = s.params.gravity;
+                let dissipation = d.dissipation.unwrap_or_default();
+                let impulse = [d0.mass * g.x * s.time, d0.mass * g.y * s.time];
+                let dp = (d.momentum[0] - d0.momentum[0] - impulse[0])
+                    .hypot(d.momentum[1] - d0.momentum[1] - impulse[1]);
+                samples.push(Sample {
+                    shape: measure(case, s, n_drop),
+                    kinetic: d.kinetic,
+                    potential: d.potential,
+                    elastic: d.elastic,
+                    dissipation,
+                    energy_closure: (energy(&d) + dissipation.total() - energy(&d0)) / d0.kinetic,
+                    momentum_error: dp / p0,
+                    mass_error: d.mass / d0.mass - 1.0,
+                });
+                if pictures && PICTURE_TIMES.iter().any(|t| (t - s.time).abs() < 1e-9) {
+                    let cloud = (0..s.n_fluid)
+                        .map(|i| (s.pos[i].x, s.pos[i].y, s.vel[i].norm()))
+                        .collect();
+                    pics.push((s.time, cloud));
+                }
+                if pictures && (s.time - DETAIL_TIME).abs() < 1e-9 {
+                    *outl = outline(case, s);
+                }
+                Ok(())
+            },
+            step: |s: &Simulation, _| collapse.judge(s),
         },
-        |s, _| collapse.judge(s),
     );
     let wall = start.elapsed().as_secs_f64();
-    out.run = RunRecord {
-        particles: sim.n_fluid,
-        steps: sim.steps,
-        end_time: sim.time,
-        failure: result.err().map(|e| e.describe()),
-        counters: sim.counters(),
-        wall_seconds: wall,
-    };
+    out.run = record;
     out.drop_particles = n_drop;
     out.particle_steps_per_second = sim.n_fluid as f64 * sim.steps as f64 / wall;
     out

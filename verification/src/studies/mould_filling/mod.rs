@@ -7,7 +7,9 @@
 
 pub mod run;
 
-use crate::cases::mould_filling::{MouldCase, MouldState, FIGURE6_AFTER_IMPACT, PAPER_RESOLUTION};
+use crate::cases::mould_filling::{
+    MouldCase, MouldState, FIGURE6_AFTER_IMPACT, PAPER_RESOLUTION, STUDY_C0,
+};
 use crate::cases::Stabilisers;
 use crate::report::{
     col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
@@ -43,21 +45,21 @@ impl Config {
             Level::Quick => Self {
                 resolutions: vec![8.0, 12.0, 16.0],
                 end_time: 0.003,
-                c0: 180.0,
+                c0: STUDY_C0,
                 variants_at: None,
                 c0_check: None,
             },
             Level::Default => Self {
                 resolutions: vec![8.0, 14.0, PAPER_RESOLUTION],
                 end_time: END_TIME,
-                c0: 180.0,
+                c0: STUDY_C0,
                 variants_at: Some(14.0),
                 c0_check: Some(8.0),
             },
             Level::Full => Self {
                 resolutions: vec![8.0, 14.0, PAPER_RESOLUTION, 56.0],
                 end_time: END_TIME,
-                c0: 180.0,
+                c0: STUDY_C0,
                 variants_at: Some(PAPER_RESOLUTION),
                 c0_check: Some(PAPER_RESOLUTION),
             },

@@ -3,9 +3,8 @@
 //! output for the pictures, which are chosen after the run from its impact time.
 
 use crate::cases::mould_filling::{measure, MouldCase, MouldState};
-use crate::studies::runner::RunRecord;
-use crate::studies::stability::trial::CollapseJudge;
-use galsph::run::{run_resumable, Schedule};
+use crate::runner::{run_case, CollapseJudge, Hooks, RunRecord};
+use galsph::run::Schedule;
 use galsph::simulation::Simulation;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -147,8 +146,6 @@ pub fn run_mould(case: &MouldCase, end_time: f64, clouds: bool) -> MouldRun {
         return out;
     }
     let start = Instant::now();
-    let mut sim = case.build();
-    out.mass_rate = sim.inlets().map_or(f64::NAN, |i| i.mass_rate());
     let mut collapse = CollapseJudge::default();
     let schedule = Schedule {
         end_time,
@@ -156,35 +153,36 @@ pub fn run_mould(case: &MouldCase, end_time: f64, clouds: bool) -> MouldRun {
         max_steps: None,
     };
     let mut node_steps = 0.0;
-    let (samples, kept) = (&mut out.samples, &mut out.clouds);
-    let result = run_resumable(
-        &mut sim,
-        &schedule,
-        None,
-        false,
-        |s: &Simulation| {
-            samples.push(measure(case, s));
-            if clouds {
-                let cloud = (0..s.fluid_end())
-                    .map(|i| (s.pos[i].x, s.pos[i].y, s.vel[i].norm()))
-                    .collect();
-                kept.push((s.time, cloud));
-            }
-            Ok::<(), String>(())
+    let (samples, kept, mass_rate) = (&mut out.samples, &mut out.clouds, &mut out.mass_rate);
+    let (record, sim) = run_case(
+        || {
+            let sim = case.build();
+            *mass_rate = sim.inlets().map_or(f64::NAN, |i| i.mass_rate());
+            sim
         },
-        |s, _| {
-            node_steps += s.pos.len() as f64;
-            collapse.judge(s)
+        &schedule,
+        &mut Hooks {
+            output: |s: &Simulation| {
+                samples.push(measure(case, s));
+                if clouds {
+                    let cloud = (0..s.fluid_end())
+                        .map(|i| (s.pos[i].x, s.pos[i].y, s.vel[i].norm()))
+                        .collect();
+                    kept.push((s.time, cloud));
+                }
+                Ok(())
+            },
+            step: |s: &Simulation, _| {
+                node_steps += s.pos.len() as f64;
+                collapse.judge(s)
+            },
         },
     );
     let wall = start.elapsed().as_secs_f64();
     out.run = RunRecord {
+        // the fluid with the inlet particles that have crossed
         particles: sim.fluid_end(),
-        steps: sim.steps,
-        end_time: sim.time,
-        failure: result.err().map(|e| e.describe()),
-        counters: sim.counters(),
-        wall_seconds: wall,
+        ..record
     };
     out.inlet_particles = sim.n_buffer();
     out.wall_particles = sim.n_walls();

@@ -4,17 +4,17 @@
 //! h/dx that completes, and the case's error against initial jitter, sound speed and viscosity,
 //! with a heat map per case. What "completes" means is in [`trial`].
 
-pub mod trial;
-
+use crate::cases::{CaseKind, Discretisation, Setting};
 use crate::report::{fmt_num, Cell, ColumnGroup, Gate, HeatMap, Level, Plot, Table};
+use crate::runner::DT_COLLAPSE;
 use crate::studies::{Progress, Study};
+use crate::trial::{self, run_trial, Knobs, Trial};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
-use trial::{run_trial, CaseKind, Knobs, Setting, Trial, Variant};
 
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]
@@ -117,7 +117,7 @@ impl Config {
 
     /// Every row of `case`, in report order (the drop has no walls: one row per approximation
     /// and kernel).
-    pub fn variants(&self, case: CaseKind) -> Vec<Variant> {
+    pub fn variants(&self, case: CaseKind) -> Vec<Discretisation> {
         let walls: &[WallTreatment] = if case.has_walls() {
             &self.walls
         } else {
@@ -127,7 +127,7 @@ impl Config {
         for &(approximation, weighting) in &self.approximations {
             for &walls in walls {
                 for &kernel in &self.kernels {
-                    out.push(Variant {
+                    out.push(Discretisation {
                         approximation,
                         weighting,
                         kernel,
@@ -156,7 +156,7 @@ pub struct CflSearch {
 #[derive(Clone, Debug, Serialize)]
 pub struct Row {
     pub case: CaseKind,
-    pub variant: Variant,
+    pub variant: Discretisation,
     pub label: String,
     /// The trial with the defaults (CFL 0.2, the studies' h/dx, no jitter, the case's c₀ and
     /// μ); a refused baseline means the scene refuses the row, and nothing else is run.
@@ -212,7 +212,7 @@ impl Row {
 }
 
 /// Runs the CFL search of a row.
-fn search_cfl(setting: &Setting, variant: &Variant, bisections: usize) -> CflSearch {
+fn search_cfl(setting: &Setting, variant: &Discretisation, bisections: usize) -> CflSearch {
     let completes = |cfl: f64| {
         let knobs = Knobs {
             cfl: Some(cfl),
@@ -244,7 +244,7 @@ fn search_cfl(setting: &Setting, variant: &Variant, bisections: usize) -> CflSea
 }
 
 /// Runs every trial of one row.
-pub fn run_row(cfg: &Config, setting: &Setting, variant: &Variant) -> Row {
+pub fn run_row(cfg: &Config, setting: &Setting, variant: &Discretisation) -> Row {
     let start = Instant::now();
     let baseline = run_trial(setting, variant, &Knobs::default());
     let mut row = Row {
@@ -491,7 +491,7 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
             .map(|k| k.name())
             .collect::<Vec<_>>()
             .join(", "),
-        trial::DT_COLLAPSE,
+        DT_COLLAPSE,
     ));
     for st in &cfg.settings {
         let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
@@ -688,7 +688,7 @@ pub fn plots(cfg: &Config, runs: &Runs) -> Vec<Plot> {
         let row_labels = row_keys
             .iter()
             .map(|&(a, w, walls)| {
-                let v = Variant {
+                let v = Discretisation {
                     approximation: a,
                     weighting: w,
                     kernel: KernelKind::CubicSpline,
