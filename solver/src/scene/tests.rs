@@ -1,6 +1,8 @@
 //! Scene parsing and validation, the water presets, and the Tait equation against the IAPWS-95
 //! compression curve.
 
+use super::fluid::self_intersection;
+use super::material::WATER_TABLE;
 use super::*;
 
 const TANK: &str = r#"

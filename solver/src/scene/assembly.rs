@@ -1,0 +1,255 @@
+//! Assembly: the simulation of a validated scene.
+
+use super::*;
+
+impl Scene {
+    /// The run schedule of the scene.
+    pub fn schedule(&self) -> Schedule {
+        Schedule {
+            end_time: self.run.end_time,
+            output_interval: self.run.output_interval,
+            max_steps: None,
+        }
+    }
+
+    /// The method variant.
+    pub fn variant(&self) -> Variant {
+        Variant {
+            kernel: self.method.kernel,
+            approximation: self.method.approximation,
+            weighting: self.method.weighting,
+            walls: self.method.walls,
+            mass: self.method.mass,
+        }
+    }
+
+    /// Validates and builds the simulation: fluid particles on the lattice (i + ½)dx inside the
+    /// regions (a site in two regions belongs to the first), with masses ρ dx² from their
+    /// initial density; wall particles of the chosen treatment.
+    pub fn build(&self) -> Result<Simulation, SceneError> {
+        let material = self.validate()?;
+        let dx = self.method.dx;
+        let h = self.method.h_over_dx * dx;
+        let g = v2(self.gravity);
+        let walls: Vec<Wall> = self
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.to_wall(&format!("wall[{i}]")))
+            .collect::<Result<_, _>>()?;
+
+        let mut fluid = FluidInit::default();
+        let mut taken = std::collections::HashSet::new();
+        for (r, region) in self.fluids.iter().enumerate() {
+            let (lo, hi) = region.bounding_box();
+            if region_sites(region, dx).is_nan() || region_sites(region, dx) > MAX_SITES {
+                return err(
+                    "method.dx",
+                    format!("fluid[{r}] would need more than {MAX_SITES:e} particles"),
+                );
+            }
+            // lattice indices of the bounding box (saturating: coordinates may be huge)
+            let (i0, i1) = (
+                ((lo.x / dx).floor() as i64).saturating_sub(1),
+                ((hi.x / dx).ceil() as i64).saturating_add(1),
+            );
+            let (j0, j1) = (
+                ((lo.y / dx).floor() as i64).saturating_sub(1),
+                ((hi.y / dx).ceil() as i64).saturating_add(1),
+            );
+            let surface = region.surface_level.unwrap_or(hi.y);
+            let profile = match region.initial_density {
+                None if g != V2::zeros() => InitialDensity::Hydrostatic,
+                None => InitialDensity::Reference,
+                Some(d) => d,
+            };
+            let grad = nalgebra::Matrix2::new(
+                region.velocity_gradient[0][0],
+                region.velocity_gradient[0][1],
+                region.velocity_gradient[1][0],
+                region.velocity_gradient[1][1],
+            );
+            let mut count = 0;
+            let mut jitter = (region.jitter > 0.0)
+                .then(|| Pcg64::seed_from_u64(region.jitter_seed ^ ((r as u64) << 32)));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let site = V2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    if !region.contains(&site) || !taken.insert((i, j)) {
+                        continue;
+                    }
+                    // the lattice site decides membership and the wall clearance; the particle
+                    // may then move off it
+                    let p = match jitter.as_mut() {
+                        Some(rng) => {
+                            let a = region.jitter * dx;
+                            site + V2::new(rng.gen_range(-a..=a), rng.gen_range(-a..=a))
+                        }
+                        None => site,
+                    };
+                    for (w, wall) in walls.iter().enumerate() {
+                        let (d, _) = wall.shape.signed_distance(&site);
+                        if d < 0.25 * dx && d > -h * 4.0 {
+                            return err(
+                                format!("fluid[{r}]"),
+                                format!(
+                                    "overlaps wall[{w}]: the lattice site ({:.4}, {:.4}) m lies \
+                                     {} the wall",
+                                    site.x,
+                                    site.y,
+                                    if d < 0.0 { "behind" } else { "on" }
+                                ),
+                            );
+                        }
+                    }
+                    // depth along gravity below the surface level
+                    let depth = (surface - p.y).max(0.0);
+                    let rho = match profile {
+                        InitialDensity::Hydrostatic => {
+                            material.hydrostatic_density(g.norm(), depth) // eq. 17
+                        }
+                        InitialDensity::Equilibrium => {
+                            material.equilibrium_density(g.norm(), depth)
+                        }
+                        InitialDensity::Reference => material.rho0,
+                    };
+                    fluid.positions.push(p);
+                    fluid.velocities.push(v2(region.velocity) + grad * p);
+                    fluid.densities.push(rho);
+                    fluid.masses.push(rho * dx * dx);
+                    count += 1;
+                }
+            }
+            if count == 0 {
+                return err(
+                    format!("fluid[{r}]"),
+                    format!("yields no particle at dx = {dx} m (region smaller than the lattice, or covered by an earlier region)"),
+                );
+            }
+        }
+        // inlets: their gates, and layers of inlet particles to one support radius upstream
+        let radius = self.method.kernel.support() * h;
+        let gates: Vec<_> = self
+            .inlets
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.to_gate(&format!("inlet[{i}]"), dx))
+            .collect::<Result<_, _>>()?;
+        let layers = (radius / dx).ceil() as usize + 1;
+        let depth = layers as f64 * dx;
+        for (i, gate) in gates.iter().enumerate() {
+            inlet::check_gate_against_walls(&format!("inlet[{i}]"), gate, &walls, dx, 4.0 * h)?;
+            if let Some(p) = fluid.positions.iter().find(|p| gate.in_buffer(p, depth)) {
+                return err(
+                    format!("inlet[{i}]"),
+                    format!(
+                        "its inlet particles would overlap the fluid at ({:.4}, {:.4}) m (they \
+                         fill {depth:e} m upstream of the gate)",
+                        p.x, p.y
+                    ),
+                );
+            }
+        }
+        let inlets = (!gates.is_empty())
+            .then(|| crate::inlet::Inlets::new(gates, dx, material.rho0, layers));
+        for p in inlets.iter().flat_map(|i| i.initial_particles()) {
+            fluid.positions.push(p.x);
+            fluid.velocities.push(p.v);
+            fluid.densities.push(material.rho0);
+            fluid.masses.push(p.mass);
+        }
+        let thickness = radius * DUMMY_DEPTH;
+        for (w, wall) in walls.iter().enumerate() {
+            let sites = wall_sites(wall, dx, thickness);
+            if sites.is_nan() || sites > MAX_SITES {
+                return err(
+                    format!("wall[{w}]"),
+                    format!(
+                        "spans {sites:.3e} lattice sites at dx = {dx} m, more than {MAX_SITES:e} \
+                         (coordinates in metres?)"
+                    ),
+                );
+            }
+        }
+        let mut wall_particles = match self.method.walls {
+            WallTreatment::Particle => WallParticles::on_lines(&walls, dx),
+            WallTreatment::Dummy => WallParticles::dummy_layers(&walls, dx, thickness),
+        };
+        if let Some(inlets) = &inlets {
+            // no wall node where the inlet particles pass (the opening of the gate)
+            wall_particles.retain(|p| {
+                !inlets
+                    .gates
+                    .iter()
+                    .any(|g| g.in_buffer(p, depth + 0.5 * dx))
+            });
+        }
+        let domain = match self.run.domain {
+            Some(d) => (v2(d.min), v2(d.max)),
+            None => {
+                // with inlets, also where their jets would be at the end if they flew free
+                let jets: Vec<V2> = inlets
+                    .iter()
+                    .flat_map(|i| &i.gates)
+                    .flat_map(|g| {
+                        let travel = g.velocity * (self.run.end_time - g.start).max(0.0);
+                        [g.a + travel, g.b + travel]
+                    })
+                    .collect();
+                let all = fluid
+                    .positions
+                    .iter()
+                    .chain(&wall_particles.positions)
+                    .chain(&jets);
+                let (lo, hi) = all.fold(
+                    (V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+                );
+                let margin = (hi - lo) * defaults::DOMAIN_MARGIN;
+                (lo - margin, hi + margin)
+            }
+        };
+        if let Some(i) = fluid.positions.iter().position(|p| {
+            !(p.x >= domain.0.x && p.x <= domain.1.x && p.y >= domain.0.y && p.y <= domain.1.y)
+        }) {
+            let p = fluid.positions[i];
+            return err(
+                "run.domain",
+                format!(
+                    "does not contain the fluid: the particle at ({:.4}, {:.4}) m lies outside \
+                     [{}, {}] × [{}, {}] m",
+                    p.x, p.y, domain.0.x, domain.1.x, domain.0.y, domain.1.y
+                ),
+            );
+        }
+        let params = Params {
+            material,
+            gravity: g,
+            dx,
+            h,
+            cfl: self.run.cfl,
+            dt_floor: self.run.dt_floor,
+            domain,
+            artificial_viscosity: self.method.artificial_viscosity,
+            bulk_viscosity: self.method.bulk_viscosity(),
+            hourglass: self.method.hourglass(),
+            shifting: self.method.shifting(),
+            shifting_region: self.method.shifting_region,
+            density_diffusion: self.method.density_diffusion(),
+            density_diffusion_form: self.method.density_diffusion_form,
+            negative_pressure: self.method.negative_pressure,
+            wall_velocities: self.method.wall_velocities,
+            wall_pressure: self.method.wall_pressure,
+            safeguards: self.safeguards,
+            variant: self.variant(),
+        };
+        let mut sim = Simulation::new(params, fluid, wall_particles);
+        if let Some(inlets) = inlets {
+            sim.set_inlets(inlets);
+        }
+        if self.run.energy_budget {
+            sim.track_energy();
+        }
+        Ok(sim)
+    }
+}

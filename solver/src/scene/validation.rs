@@ -1,0 +1,168 @@
+//! Validation of a whole scene: every invalid input refused with the key and the reason.
+
+use super::*;
+
+/// The most lattice sites a scene may ask one region or wall to visit when its particles are
+/// built (a guard against coordinates in the wrong unit, not a limit of the solver's).
+pub const MAX_SITES: f64 = 5e7;
+
+/// Lattice sites the build visits for a fluid region at spacing `dx` (its bounding box).
+pub(super) fn region_sites(region: &FluidRegion, dx: f64) -> f64 {
+    let (lo, hi) = region.bounding_box();
+    ((hi.x - lo.x) / dx + 3.0) * ((hi.y - lo.y) / dx + 3.0)
+}
+
+/// Lattice sites the build visits for a wall (its bounding box grown by the dummy layers), or
+/// the particles a particle wall puts on it, whichever is more.
+pub(super) fn wall_sites(wall: &Wall, dx: f64, thickness: f64) -> f64 {
+    let (lo, hi) = wall.shape.bounding_box();
+    let (w, h) = (
+        (hi.x - lo.x + 2.0 * thickness) / dx,
+        (hi.y - lo.y + 2.0 * thickness) / dx,
+    );
+    (w * h).max(2.0 * (w + h))
+}
+
+/// The smallest support radius (in units of dx) each approximation needs for non-singular rows
+/// at a free surface or corner.
+pub fn min_support_dx(approx: ApproxKind) -> f64 {
+    match approx {
+        ApproxKind::ClassicSph | ApproxKind::SymmetricSph | ApproxKind::CorrectedSph => 1.5,
+        ApproxKind::MlsLinear => 2.0,
+        ApproxKind::MlsQuadratic => 3.0,
+    }
+}
+
+impl Scene {
+    /// Parses TOML text. The error is one line naming the line of the file and the key.
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|e| {
+            let start = e.span().map_or(0, |s| s.start.min(text.len()));
+            let start = (0..=start)
+                .rev()
+                .find(|&i| text.is_char_boundary(i))
+                .unwrap_or(0);
+            let line = text[..start].lines().count().max(1);
+            // the key (or table header) on that line, when there is one
+            let line_text = text[..start].rfind('\n').map_or(text, |i| &text[i + 1..]);
+            let line_text = line_text.lines().next().unwrap_or("").trim();
+            let name = match line_text.split_once('=') {
+                Some((k, _)) => k.trim(),
+                None if line_text.starts_with('[') => line_text,
+                None => "",
+            };
+            let name: String = name.chars().take(60).collect();
+            SceneError {
+                key: if name.is_empty() {
+                    format!("line {line}")
+                } else {
+                    format!("line {line} ({name})")
+                },
+                reason: e.message().replace('\n', " ").trim().to_string(),
+            }
+        })
+    }
+
+    /// Checks everything that can be checked without building particles.
+    pub fn validate(&self) -> Result<Material, SceneError> {
+        let r = &self.run;
+        positive("run.end_time", r.end_time)?;
+        positive("run.output_interval", r.output_interval)?;
+        if !(r.cfl > 0.0 && r.cfl <= 1.0) {
+            return err("run.cfl", format!("must lie in (0, 1], got {}", r.cfl));
+        }
+        positive("run.dt_floor", r.dt_floor)?;
+        if let Some(d) = r.domain {
+            if !(d.min[0] < d.max[0] && d.min[1] < d.max[1]) {
+                return err("run.domain.max", "must exceed min in both coordinates");
+            }
+        }
+        let m = &self.method;
+        positive("method.dx", m.dx)?;
+        if !(m.artificial_viscosity.is_finite() && m.artificial_viscosity >= 0.0) {
+            return err("method.artificial_viscosity", "must be ≥ 0");
+        }
+        if !(m.bulk_viscosity().is_finite() && m.bulk_viscosity() >= 0.0) {
+            return err("method.bulk_viscosity", "must be ≥ 0");
+        }
+        if !(m.density_diffusion().is_finite() && m.density_diffusion() >= 0.0) {
+            return err("method.density_diffusion", "must be ≥ 0");
+        }
+        if !(m.hourglass().is_finite() && m.hourglass() >= 0.0) {
+            return err("method.hourglass", "must be ≥ 0");
+        }
+        if !(m.shifting().is_finite() && m.shifting() >= 0.0) {
+            return err("method.shifting", "must be ≥ 0");
+        }
+        if !(m.shifting_region.is_finite() && m.shifting_region >= 1.0) {
+            return err(
+                "method.shifting_region",
+                "must be ≥ 1 (lattice spacings under a surface particle)",
+            );
+        }
+        positive("method.h_over_dx", m.h_over_dx)?;
+        let support = m.h_over_dx * m.kernel.support();
+        let need = min_support_dx(m.approximation);
+        if support < need {
+            return err(
+                "method.h_over_dx",
+                format!(
+                    "{} gives a support of {support:.2} dx with {}, below the {need} dx that {} \
+                     needs for non-singular rows at a free surface",
+                    m.h_over_dx,
+                    m.kernel.name(),
+                    m.approximation.name()
+                ),
+            );
+        }
+        if m.mass == MassTreatment::Consistent {
+            return err("method.mass", crate::mass::CONSISTENT_REFUSAL);
+        }
+        if m.approximation.is_symmetric_sph() {
+            // its accelerations come straight from the pair sums (no mass matrix), and its walls
+            // are nodes of those sums (dummies), not a boundary term
+            if m.mass != MassTreatment::Lumped {
+                return err(
+                    "method.mass",
+                    format!(
+                        "symmetric_sph has no mass matrix: use \"lumped\", got \"{}\"",
+                        m.mass.name()
+                    ),
+                );
+            }
+            if m.walls == WallTreatment::Particle && !self.walls.is_empty() {
+                return err(
+                    "method.walls",
+                    "symmetric_sph runs with dummy walls only (the particle walls' eq. 33 term is \
+                     a Galerkin boundary integral)",
+                );
+            }
+        }
+        if !self.gravity.iter().all(|g| g.is_finite()) {
+            return err("gravity", "must be finite");
+        }
+        let material = self.material.resolve()?;
+        if self.fluids.is_empty() && self.inlets.is_empty() {
+            return err(
+                "fluid",
+                "the scene has no [[fluid]] region and no [[inlet]]",
+            );
+        }
+        for (i, inlet) in self.inlets.iter().enumerate() {
+            inlet.to_gate(&format!("inlet[{i}]"), m.dx)?;
+        }
+        if !self.inlets.is_empty() && self.run.energy_budget {
+            return err(
+                "run.energy_budget",
+                "an energy budget is of a closed system; this scene has an [[inlet]]",
+            );
+        }
+        for (i, f) in self.fluids.iter().enumerate() {
+            f.validate(&format!("fluid[{i}]"))?;
+        }
+        for (i, w) in self.walls.iter().enumerate() {
+            w.to_wall(&format!("wall[{i}]"))?;
+        }
+        Ok(material)
+    }
+}
