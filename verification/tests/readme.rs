@@ -91,3 +91,35 @@ fn the_readme_is_for_users_and_short() {
     let lines = readme.lines().count();
     assert!(lines <= 250, "README.md has {lines} lines, more than 250");
 }
+
+#[test]
+fn every_toml_block_of_the_readme_is_a_scene_that_builds() {
+    // a newcomer copies the README's scene into a file: it must parse, validate and assemble
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in readme.lines() {
+        let fence = line.trim_start();
+        match &mut current {
+            None if fence.starts_with("```toml") => current = Some(String::new()),
+            Some(text) if fence.starts_with("```") => {
+                blocks.push(std::mem::take(text));
+                current = None;
+            }
+            Some(text) => {
+                text.push_str(line);
+                text.push('\n');
+            }
+            None => {}
+        }
+    }
+    assert!(!blocks.is_empty(), "the README shows no scene");
+    for text in blocks {
+        let scene = galsph::scene::Scene::from_toml(&text)
+            .unwrap_or_else(|e| panic!("the README's scene does not parse: {e}"));
+        if let Err(e) = scene.build() {
+            panic!("the README's scene does not build: {e}");
+        }
+    }
+}

@@ -12,7 +12,7 @@
 //! ([`measure`]) and their self-convergence.
 
 pub use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
+use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -276,37 +276,13 @@ impl Case for ImpactCase {
         self.speed
     }
 
+    /// The drop's penetration, the crater depth and the crown height over D.
     fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
-        Box::new(Shape {
-            case: self,
-            n_drop: self.drop_particles(),
-            series: Default::default(),
-        })
-    }
-}
-
-/// The drop's penetration, the crater depth and the crown height over D at every output.
-struct Shape<'a> {
-    case: &'a ImpactCase,
-    n_drop: usize,
-    series: [Vec<f64>; 3],
-}
-
-impl Measurer for Shape<'_> {
-    fn output(&mut self, sim: &Simulation) {
-        let m = measure(self.case, sim, self.n_drop);
-        let q =
-            [m.drop_penetration, m.crater_depth, m.crown_height].map(|x| x / self.case.diameter);
-        for (v, x) in self.series.iter_mut().zip(q) {
-            v.push(x);
-        }
-    }
-
-    fn finish(self: Box<Self>, _sim: &Simulation, _completed: bool) -> Measured {
-        Measured {
-            measures: Vec::new(),
-            series: self.series.into(),
-        }
+        let n_drop = self.drop_particles();
+        Box::new(Series::new(move |sim: &Simulation| {
+            let m = measure(self, sim, n_drop);
+            [m.drop_penetration, m.crater_depth, m.crown_height].map(|x| x / self.diameter)
+        }))
     }
 }
 

@@ -56,6 +56,37 @@ pub trait Measurer {
     fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured;
 }
 
+/// The measurer of a self-converging case: `quantities` of the state at every output, one
+/// series per measure, and no end measures (the error is taken against the finest run).
+pub struct Series<F> {
+    quantities: F,
+    series: [Vec<f64>; 3],
+}
+
+impl<F: Fn(&Simulation) -> [f64; 3]> Series<F> {
+    pub fn new(quantities: F) -> Self {
+        Self {
+            quantities,
+            series: Default::default(),
+        }
+    }
+}
+
+impl<F: Fn(&Simulation) -> [f64; 3]> Measurer for Series<F> {
+    fn output(&mut self, sim: &Simulation) {
+        for (v, x) in self.series.iter_mut().zip((self.quantities)(sim)) {
+            v.push(x);
+        }
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation, _completed: bool) -> Measured {
+        Measured {
+            measures: Vec::new(),
+            series: self.series.into(),
+        }
+    }
+}
+
 /// A case's measures of one run.
 #[derive(Clone, Debug, Default)]
 pub struct Measured {

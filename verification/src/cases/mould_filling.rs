@@ -14,7 +14,7 @@
 //! against the injected volume, and pressures at probes ([`measure`]).
 
 use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
+use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisers};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
@@ -393,22 +393,16 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
 }
 
 impl MouldCase {
-    /// The paper's mould at w/dx = `resolution` with the studies' c₀ ([`STUDY_C0`]).
-    pub fn at_study_c0(resolution: f64) -> Self {
-        MouldCase {
-            c0: STUDY_C0,
-            ..MouldCase::paper(resolution)
-        }
-    }
-
-    /// The case of the stability map and `galsph compare` at w/dx = `resolution`.
+    /// The case of the stability map and `galsph compare` at w/dx = `resolution`, at the
+    /// studies' c₀ ([`STUDY_C0`]).
     pub fn study(resolution: f64, d: &Discretisation) -> Self {
         MouldCase {
             approximation: d.approximation,
             weighting: d.weighting,
             kernel: d.kernel,
             walls: d.walls,
-            ..MouldCase::at_study_c0(resolution)
+            c0: STUDY_C0,
+            ..MouldCase::paper(resolution)
         }
     }
 }
@@ -423,34 +417,12 @@ impl Case for MouldCase {
         self.speed
     }
 
+    /// The fronts' angles and the jet front over R.
     fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
-        Box::new(Fronts {
-            case: self,
-            series: Default::default(),
-        })
-    }
-}
-
-/// The fronts' angles and the jet front over R at every output.
-struct Fronts<'a> {
-    case: &'a MouldCase,
-    series: [Vec<f64>; 3],
-}
-
-impl Measurer for Fronts<'_> {
-    fn output(&mut self, sim: &Simulation) {
-        let m = measure(self.case, sim);
-        let q = [m.front_right, m.front_left, m.jet_front / self.case.radius];
-        for (v, x) in self.series.iter_mut().zip(q) {
-            v.push(x);
-        }
-    }
-
-    fn finish(self: Box<Self>, _sim: &Simulation, _completed: bool) -> Measured {
-        Measured {
-            measures: Vec::new(),
-            series: self.series.into(),
-        }
+        Box::new(Series::new(move |sim: &Simulation| {
+            let m = measure(self, sim);
+            [m.front_right, m.front_left, m.jet_front / self.radius]
+        }))
     }
 }
 
