@@ -17,11 +17,9 @@
 //!
 //! The run stops at the first of these, so a failing trial costs only the steps up to it.
 
-use crate::cases::{Discretisation, Setting};
 use crate::runner::CollapseJudge;
 
-use crate::cases::Measurer;
-use crate::cases::{h_over_dx, Stabilisers};
+use crate::cases::{h_over_dx, Case, Discretisation, Measurer, Setting, Stabilisers};
 use crate::runner::{run_observed, schedule, Observer, Start};
 use galsph::mass::MassTreatment;
 use galsph::run::RunError;
@@ -122,10 +120,19 @@ impl Trial {
 /// The case's scene for `variant` at `setting`, with `knobs` applied (the sound-speed knob in
 /// units of the case's flow speed U, m/s).
 pub fn scene(setting: &Setting, variant: &Discretisation, knobs: &Knobs) -> Scene {
+    case_and_scene(setting, variant, knobs).1
+}
+
+/// The case at `setting` and its scene for `variant` with `knobs` applied.
+fn case_and_scene(
+    setting: &Setting,
+    variant: &Discretisation,
+    knobs: &Knobs,
+) -> (Box<dyn Case>, Scene) {
     let case = setting.case.at(setting, variant);
     let mut scene = case.scene(setting.end_time);
     apply(&mut scene, variant, knobs, case.flow_speed());
-    scene
+    (case, scene)
 }
 
 /// Turns `scene` into `variant`'s with `knobs` (the sound-speed knob in units of
@@ -226,9 +233,7 @@ impl Observer for TrialObserver<'_> {
 /// Runs one trial.
 pub fn run_trial(setting: &Setting, variant: &Discretisation, knobs: &Knobs) -> Trial {
     let start = Instant::now();
-    let case = setting.case.at(setting, variant);
-    let mut scene = case.scene(setting.end_time);
-    apply(&mut scene, variant, knobs, case.flow_speed());
+    let (case, scene) = case_and_scene(setting, variant, knobs);
     // an inlet brings the energy in (the mould starts empty): no runaway bound from t = 0
     let energy_bound = scene.inlets.is_empty();
     let mut sim = match scene.build() {
