@@ -16,12 +16,12 @@ use galsph::simulation::pass_times::Pass;
 use galsph::walls::WallTreatment;
 use galsph_bench::{pool, CyclingRun};
 use galsph_verify::cases::dam_break::DamBreakCase;
-use galsph_verify::cases::{Stabilisers, STABILISER_ALPHA};
+use galsph_verify::cases::{Stabilisation, STABILISER_ALPHA};
 
 /// The paper's scheme's scene, with `walls`.
 fn base(walls: WallTreatment) -> Scene {
     DamBreakCase {
-        stabilisers: Stabilisers::paper(),
+        stabilisers: Stabilisation::paper(),
         ..DamBreakCase::standard(80, ApproxKind::MlsLinear, WeightingKind::Volume, walls)
     }
     .scene()
@@ -29,7 +29,7 @@ fn base(walls: WallTreatment) -> Scene {
 
 /// The configurations: a name and the scene.
 fn configs() -> Vec<(&'static str, Scene)> {
-    let rec = Stabilisers::recommended();
+    let rec = Stabilisation::recommended();
     let with = |f: &dyn Fn(&mut Scene)| {
         let mut s = base(WallTreatment::Dummy);
         f(&mut s);
@@ -41,15 +41,15 @@ fn configs() -> Vec<(&'static str, Scene)> {
         ("particle_walls", base(WallTreatment::Particle)),
         (
             "hourglass",
-            with(&|s| s.method.hourglass = Some(rec.hourglass)),
+            with(&|s| s.method.hourglass = Some(rec.stabilisers.beta())),
         ),
         (
             "shifting",
-            with(&|s| s.method.shifting = Some(rec.shifting)),
+            with(&|s| s.method.shifting = Some(rec.stabilisers.shift())),
         ),
         (
             "density_diffusion",
-            with(&|s| s.method.density_diffusion = Some(rec.delta)),
+            with(&|s| s.method.density_diffusion = Some(rec.stabilisers.delta())),
         ),
         (
             "artificial_viscosity",

@@ -6,45 +6,37 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::method::Stabilisers;
 use galsph::walls::WallTreatment;
 use galsph_bench::{pool, CyclingRun};
 use galsph_verify::cases::dam_break::DamBreakCase;
-use galsph_verify::cases::Stabilisers;
+use galsph_verify::cases::Stabilisation;
 
 fn stabilisers(c: &mut Criterion) {
-    let (paper, rec) = (Stabilisers::paper(), Stabilisers::recommended());
+    let (paper, rec) = (Stabilisation::paper(), Stabilisation::recommended());
+    let (on, off) = (rec.stabilisers, paper.stabilisers);
+    let only = |keep: fn(&mut Stabilisers, &Stabilisers)| {
+        let mut s = off;
+        keep(&mut s, &on);
+        Stabilisation {
+            stabilisers: s,
+            ..paper
+        }
+    };
     let configs = [
         ("paper", paper),
-        (
-            "hourglass",
-            Stabilisers {
-                hourglass: rec.hourglass,
-                ..paper
-            },
-        ),
-        (
-            "shifting",
-            Stabilisers {
-                shifting: rec.shifting,
-                ..paper
-            },
-        ),
+        ("hourglass", only(|s, r| s.hourglass = r.hourglass)),
+        ("shifting", only(|s, r| s.shifting = r.shifting)),
         (
             "density_diffusion",
-            Stabilisers {
-                delta: rec.delta,
-                ..paper
-            },
+            only(|s, r| s.density_diffusion = r.density_diffusion),
         ),
         (
             "bulk_viscosity",
-            Stabilisers {
-                bulk: rec.bulk,
-                ..paper
-            },
+            only(|s, r| s.bulk_viscosity = r.bulk_viscosity),
         ),
         ("recommended", rec),
-        ("former", Stabilisers::former()),
+        ("former", Stabilisation::former()),
     ];
     let p = pool(0);
     let mut g = c.benchmark_group("stabilisers/dam_break_80");

@@ -34,6 +34,7 @@ pub mod inlet;
 pub mod kernel;
 pub mod mass;
 pub mod math;
+pub mod method;
 pub mod neighbours;
 pub mod par;
 pub mod physics;

@@ -12,6 +12,9 @@
 use crate::approx::{ApproxKind, WeightingKind};
 use crate::kernel::KernelKind;
 use crate::math::Vector;
+use crate::method::{
+    ArtificialViscosity, BulkViscosity, DensityDiffusion, Hourglass, Shifting, Stabilisers,
+};
 use crate::physics::{DensityDiffusionForm, Material, NegativePressure};
 use crate::run::Schedule;
 use crate::simulation::{FluidInit, Params, Safeguards, Simulation, Variant};

@@ -62,7 +62,7 @@ fn linearly_complete_internal_forces_conserve_linear_and_angular_momentum() {
         (CorrectedSph, Volume),
     ] {
         let scene = drop_scene(approx, weighting);
-        assert!(scene.method.hourglass() > 0.0 && scene.material.mu > Some(0.0));
+        assert!(scene.method.stabilisers().hourglass.is_some() && scene.material.mu > Some(0.0));
         let (linear, angular) = force_and_torque_over_round_off(scene);
         assert!(
             linear < 1.0,

@@ -18,10 +18,10 @@
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
-use galsph::scene::{InitialDensity, WallSpec};
+use galsph::scene::{InitialDensity, MethodSection, WallSpec};
 use galsph::walls::{Side, Slip, WallTreatment};
 use galsph_verify::cases::hydrostatic::{kinetic_per_mass_over_gh, measure, ColumnCase};
-use galsph_verify::cases::Stabilisers;
+use galsph_verify::cases::Stabilisation;
 use galsph_verify::runner::{run_case, schedule, watch};
 use galsph_verify::studies::hydrostatic::{kinetic_quarter_ratio, time_mean_kinetic};
 
@@ -43,11 +43,17 @@ fn main() {
         _ => ApproxKind::MlsLinear,
     };
     let case = ColumnCase {
-        stabilisers: Stabilisers {
-            hourglass,
-            shifting,
-            delta,
-            ..Stabilisers::recommended()
+        // the three keys read as a scene file reads them (0 = off), bulk viscosity as
+        // recommended
+        stabilisers: Stabilisation {
+            stabilisers: MethodSection {
+                hourglass: Some(hourglass),
+                shifting: Some(shifting),
+                density_diffusion: Some(delta),
+                ..MethodSection::new(1.0)
+            }
+            .stabilisers(),
+            ..Stabilisation::recommended()
         },
         ..ColumnCase::standard(
             40,

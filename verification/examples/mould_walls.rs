@@ -10,6 +10,9 @@
 //! study's 180 by default). `HOURGLASS`, `SHIFTING`, `DELTA` and `ALPHA` in the environment set
 //! the stabilisers' coefficients (β, A, δ, α; the recommended scheme's otherwise).
 
+use galsph::method::{
+    ArtificialViscosity, DensityDiffusion, Hourglass, Shifting, DEFAULT_SHIFTING_REGION,
+};
 use galsph_verify::cases::mould_filling::MouldCase;
 use galsph_verify::studies::mould_filling::run::run_mould;
 use galsph_verify::studies::mould_filling::END_TIME;
@@ -29,17 +32,26 @@ fn main() {
             .ok()
             .map(|v| v.parse::<f64>().expect("a number"))
     };
+    // each knob's coefficient, 0 turning its stabiliser off
+    let on = |x: f64| (x > 0.0).then_some(x);
+    let s = &mut case.stabilisers.stabilisers;
     if let Some(b) = knob("HOURGLASS") {
-        case.stabilisers.hourglass = b;
+        s.hourglass = on(b).map(|beta| Hourglass { beta });
     }
     if let Some(a) = knob("SHIFTING") {
-        case.stabilisers.shifting = a;
+        s.shifting = on(a).map(|a| Shifting {
+            a,
+            region: DEFAULT_SHIFTING_REGION,
+        });
     }
     if let Some(d) = knob("DELTA") {
-        case.stabilisers.delta = d;
+        s.density_diffusion = on(d).map(|delta| DensityDiffusion {
+            delta,
+            form: Default::default(),
+        });
     }
     if let Some(a) = knob("ALPHA") {
-        case.stabilisers.alpha = a;
+        s.artificial_viscosity = on(a).map(|alpha| ArtificialViscosity { alpha });
     }
     let r = run_mould(&case, END_TIME, false);
     let first = r

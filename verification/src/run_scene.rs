@@ -382,6 +382,7 @@ fn execute(
     };
     let n = sim.pos.len() as f64;
     let stepping = (wall - output_seconds).max(1e-9);
+    let stabilisers = scene.method.stabilisers();
     let summary = serde_json::json!({
         "scene": scene_path,
         "name": scene.name,
@@ -390,13 +391,13 @@ fn execute(
         "variant": scene.variant(),
         "stabilisers": {
             "scheme": scene.method.scheme,
-            "artificial_viscosity": scene.method.artificial_viscosity,
-            "bulk_viscosity": scene.method.bulk_viscosity(),
-            "hourglass": scene.method.hourglass(),
-            "shifting": scene.method.shifting(),
-            "density_diffusion": scene.method.density_diffusion(),
+            "artificial_viscosity": stabilisers.alpha(),
+            "bulk_viscosity": stabilisers.bulk(),
+            "hourglass": stabilisers.beta(),
+            "shifting": stabilisers.shift(),
+            "density_diffusion": stabilisers.delta(),
             "density_diffusion_form": scene.method.density_diffusion_form,
-            "negative_pressure": scene.method.negative_pressure,
+            "negative_pressure": stabilisers.negative_pressure,
         },
         "dx_m": sim.params.dx,
         "h_m": sim.params.h,
@@ -503,28 +504,29 @@ fn variant_line(scene: &Scene) -> String {
     );
     // the scheme, and the stabilisers the paper does not use that the run has
     line += &format!(" / {} scheme", m.scheme.name());
-    if m.artificial_viscosity > 0.0 {
-        line += &format!(" / artificial viscosity α = {}", m.artificial_viscosity);
+    let s = m.stabilisers();
+    if let Some(x) = s.artificial_viscosity {
+        line += &format!(" / artificial viscosity α = {}", x.alpha);
     }
-    if m.bulk_viscosity() > 0.0 {
-        line += &format!(" / bulk viscosity b = {}", m.bulk_viscosity());
+    if let Some(x) = s.bulk_viscosity {
+        line += &format!(" / bulk viscosity b = {}", x.b);
     }
-    if m.hourglass() > 0.0 {
-        line += &format!(" / hourglass control β = {}", m.hourglass());
+    if let Some(x) = s.hourglass {
+        line += &format!(" / hourglass control β = {}", x.beta);
     }
-    if m.shifting() > 0.0 {
-        line += &format!(" / particle shifting A = {}", m.shifting());
-        if m.shifting_region != galsph::scene::defaults::shifting_region() {
-            line += &format!(" (surface region {} dx)", m.shifting_region);
+    if let Some(x) = s.shifting {
+        line += &format!(" / particle shifting A = {}", x.a);
+        if x.region != galsph::method::DEFAULT_SHIFTING_REGION {
+            line += &format!(" (surface region {} dx)", x.region);
         }
     }
-    if m.density_diffusion() > 0.0 {
-        line += &format!(" / density diffusion δ = {}", m.density_diffusion());
-        if m.density_diffusion_form == galsph::physics::DensityDiffusionForm::Hydrostatic {
+    if let Some(x) = s.density_diffusion {
+        line += &format!(" / density diffusion δ = {}", x.delta);
+        if x.form == galsph::physics::DensityDiffusionForm::Hydrostatic {
             line += " (hydrostatic form)";
         }
     }
-    if m.negative_pressure == galsph::physics::NegativePressure::Clip {
+    if s.negative_pressure == galsph::physics::NegativePressure::Clip {
         line += " / tension clipped";
     }
     if m.wall_velocities == galsph::walls::WallVelocities::StepStart {

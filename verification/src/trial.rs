@@ -19,7 +19,7 @@
 
 use crate::runner::CollapseJudge;
 
-use crate::cases::{h_over_dx, Case, Discretisation, Measurer, Setting, Stabilisers};
+use crate::cases::{h_over_dx, Case, Discretisation, Measurer, Setting, Stabilisation};
 use crate::runner::{run_observed, schedule, Observer, Start};
 use galsph::mass::MassTreatment;
 use galsph::run::RunError;
@@ -55,11 +55,7 @@ pub struct Knobs {
     pub mass: Option<MassTreatment>,
     /// The stabilisers and the wall clearance (the case's, the recommended scheme, when None).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub stabilisers: Option<Stabilisers>,
-    /// `method.shifting_region`, the depth of the shift's free-surface region in lattice
-    /// spacings (the scene's default when None).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub shifting_region: Option<f64>,
+    pub stabilisers: Option<Stabilisation>,
 }
 
 /// How a trial ended.
@@ -165,9 +161,6 @@ fn apply(scene: &mut Scene, variant: &Discretisation, knobs: &Knobs, flow_speed:
     if let Some(s) = knobs.stabilisers {
         scene.method = s.apply(scene.method.clone());
         scene.safeguards.wall_clearance = s.clearance;
-    }
-    if let Some(region) = knobs.shifting_region {
-        scene.method.shifting_region = region;
     }
 }
 

@@ -105,25 +105,47 @@ impl MethodSection {
         }
     }
 
-    /// β of the hourglass control this method runs with: the key's, else the scheme's.
-    pub fn hourglass(&self) -> f64 {
-        self.hourglass.unwrap_or(self.scheme.hourglass())
+    /// The stabilisers this method runs with: each key's value, else the scheme's; a
+    /// coefficient of 0 turns its stabiliser off (the file's convention, and only here).
+    pub fn stabilisers(&self) -> Stabilisers {
+        let scheme = self.scheme.stabilisers();
+        let on = |key: Option<f64>, default: f64| Some(key.unwrap_or(default)).filter(|&x| x > 0.0);
+        Stabilisers {
+            artificial_viscosity: on(Some(self.artificial_viscosity), 0.0)
+                .map(|alpha| ArtificialViscosity { alpha }),
+            bulk_viscosity: on(self.bulk_viscosity, scheme.bulk()).map(|b| BulkViscosity { b }),
+            hourglass: on(self.hourglass, scheme.beta()).map(|beta| Hourglass { beta }),
+            shifting: on(self.shifting, scheme.shift()).map(|a| Shifting {
+                a,
+                region: self.shifting_region,
+            }),
+            density_diffusion: on(self.density_diffusion, scheme.delta()).map(|delta| {
+                DensityDiffusion {
+                    delta,
+                    form: self.density_diffusion_form,
+                }
+            }),
+            negative_pressure: self.negative_pressure,
+        }
     }
 
-    /// b of the linear bulk viscosity this method runs with: the key's, else the scheme's.
-    pub fn bulk_viscosity(&self) -> f64 {
-        self.bulk_viscosity.unwrap_or(self.scheme.bulk_viscosity())
-    }
-
-    /// δ of the density diffusion this method runs with: the key's, else the scheme's.
-    pub fn density_diffusion(&self) -> f64 {
-        self.density_diffusion
-            .unwrap_or(self.scheme.density_diffusion())
-    }
-
-    /// A of the particle shift this method runs with: the key's, else the scheme's.
-    pub fn shifting(&self) -> f64 {
-        self.shifting.unwrap_or(self.scheme.shifting())
+    /// The same method with every stabiliser key set from `s` (the reverse of
+    /// [`Self::stabilisers`]; the shift's region and the diffusion's form are kept where `s`
+    /// has them off).
+    pub fn with_stabilisers(self, s: &Stabilisers) -> Self {
+        Self {
+            artificial_viscosity: s.alpha(),
+            bulk_viscosity: Some(s.bulk()),
+            hourglass: Some(s.beta()),
+            shifting: Some(s.shift()),
+            shifting_region: s.shifting.map_or(self.shifting_region, |x| x.region),
+            density_diffusion: Some(s.delta()),
+            density_diffusion_form: s
+                .density_diffusion
+                .map_or(self.density_diffusion_form, |d| d.form),
+            negative_pressure: s.negative_pressure,
+            ..self
+        }
     }
 }
 

@@ -29,7 +29,7 @@ pub fn walls() -> WallTreatment {
 /// `method.shifting_region`: two lattice spacings, Sun et al.'s surface region
 /// ([`crate::physics::shifting`]).
 pub fn shifting_region() -> f64 {
-    2.0
+    crate::method::DEFAULT_SHIFTING_REGION
 }
 pub fn h_over_dx() -> f64 {
     H_OVER_DX

@@ -152,79 +152,10 @@ pub struct MethodSection {
 
 pub use crate::mass::MassTreatment;
 
-/// `method.scheme`: the stabilisers a scene gets for the `[method]` keys it leaves out. Either
-/// way the artificial viscosity is off and tension is kept, and an explicit key wins over the
-/// scheme's value.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scheme {
-    /// The recommended configuration: hourglass control ([`RECOMMENDED_HOURGLASS`]), particle
-    /// shifting ([`RECOMMENDED_SHIFTING`]), δ-SPH density diffusion
-    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]) and a linear bulk viscosity
-    /// ([`RECOMMENDED_BULK_VISCOSITY`]), the combination that runs the studies and the wall
-    /// impacts of `scenes/` with no other stabiliser (see the README).
-    #[default]
-    Recommended,
-    /// The paper's scheme (§3.2) without any stabiliser: nodal integration grows particle-scale
-    /// modes from a free surface and blows up (the studies show where).
-    Paper,
-}
-
-/// β of the hourglass control in the recommended configuration.
-pub const RECOMMENDED_HOURGLASS: f64 = 0.5;
-/// A of the particle shift in the recommended configuration.
-pub const RECOMMENDED_SHIFTING: f64 = 4.0;
-/// δ of the density diffusion in the recommended configuration (Antuono et al.'s value).
-pub const RECOMMENDED_DENSITY_DIFFUSION: f64 = 0.1;
-/// b of the linear bulk viscosity in the recommended configuration: b h = 0.039 dx at
-/// h = 1.3 dx, two-thirds of Abaqus/Explicit's default b₁ L_e = 0.06 L_e. It damps a tank's
-/// acoustic modes (which the density diffusion's gradient term leaves alone); b = 0.1 slowed the
-/// mould's jet past its gate and collapsed its w/dx = 14 run, and at this value the mould's
-/// walls held worse than at b = 0 while the dummies still mirrored −ṽ into the continuity rate
-/// at its no-slip walls (more fluid behind a wall at every gated resolution; README; since the
-/// tangential condition acts through the viscous stress alone, none at w/dx = 14 and 28).
-pub const RECOMMENDED_BULK_VISCOSITY: f64 = 0.03;
-
-impl Scheme {
-    /// β of the hourglass control when the scene does not give `method.hourglass`.
-    pub fn hourglass(self) -> f64 {
-        match self {
-            Scheme::Recommended => RECOMMENDED_HOURGLASS,
-            Scheme::Paper => 0.0,
-        }
-    }
-
-    /// δ of the density diffusion when the scene does not give `method.density_diffusion`.
-    pub fn density_diffusion(self) -> f64 {
-        match self {
-            Scheme::Recommended => RECOMMENDED_DENSITY_DIFFUSION,
-            Scheme::Paper => 0.0,
-        }
-    }
-
-    /// A of the particle shift when the scene does not give `method.shifting`.
-    pub fn shifting(self) -> f64 {
-        match self {
-            Scheme::Recommended => RECOMMENDED_SHIFTING,
-            Scheme::Paper => 0.0,
-        }
-    }
-
-    /// b of the linear bulk viscosity when the scene does not give `method.bulk_viscosity`.
-    pub fn bulk_viscosity(self) -> f64 {
-        match self {
-            Scheme::Recommended => RECOMMENDED_BULK_VISCOSITY,
-            Scheme::Paper => 0.0,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Scheme::Recommended => "recommended",
-            Scheme::Paper => "paper",
-        }
-    }
-}
+pub use crate::method::{
+    Scheme, RECOMMENDED_BULK_VISCOSITY, RECOMMENDED_DENSITY_DIFFUSION, RECOMMENDED_HOURGLASS,
+    RECOMMENDED_SHIFTING,
+};
 
 /// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -427,60 +427,118 @@ fn polygon_regions_must_be_simple() {
 /// explicit key wins over either scheme; an unknown scheme is refused naming the key.
 #[test]
 fn the_scheme_gives_the_stabilisers_a_scene_leaves_out() {
-    let recommended = Scene::from_toml(TANK).unwrap().build().unwrap();
-    let p = &recommended.params;
+    let params = |text: &str| Scene::from_toml(text).unwrap().build().unwrap().params;
+    let p = params(TANK);
+    assert_eq!(p.stabilisers, Stabilisers::recommended());
     assert_eq!(
         (
-            p.hourglass,
-            p.shifting,
-            p.density_diffusion,
-            p.artificial_viscosity
+            p.stabilisers.beta(),
+            p.stabilisers.shift(),
+            p.stabilisers.delta()
         ),
         (
             RECOMMENDED_HOURGLASS,
             RECOMMENDED_SHIFTING,
-            RECOMMENDED_DENSITY_DIFFUSION,
-            0.0
+            RECOMMENDED_DENSITY_DIFFUSION
         )
     );
+    assert_eq!(p.stabilisers.artificial_viscosity, None);
     assert!(!p.safeguards.wall_clearance);
-    assert_eq!(p.density_diffusion_form, DensityDiffusionForm::Gradient);
     let hydrostatic = TANK.replace(
         "dx = 0.05",
         "dx = 0.05\ndensity_diffusion_form = \"hydrostatic\"",
     );
-    let sim = Scene::from_toml(&hydrostatic).unwrap().build().unwrap();
-    assert_eq!(
-        sim.params.density_diffusion_form,
-        DensityDiffusionForm::Hydrostatic
-    );
+    let form = params(&hydrostatic)
+        .stabilisers
+        .density_diffusion
+        .map(|d| d.form);
+    assert_eq!(form, Some(DensityDiffusionForm::Hydrostatic));
     let paper = TANK.replace("dx = 0.05", "dx = 0.05\nscheme = \"paper\"");
-    let sim = Scene::from_toml(&paper).unwrap().build().unwrap();
-    let p = &sim.params;
-    assert_eq!(
-        (p.hourglass, p.shifting, p.density_diffusion),
-        (0.0, 0.0, 0.0)
-    );
+    assert_eq!(params(&paper).stabilisers, Stabilisers::paper());
     let mixed = paper.replace("scheme = \"paper\"", "scheme = \"paper\"\nhourglass = 0.3");
-    assert_eq!(
-        Scene::from_toml(&mixed)
-            .unwrap()
-            .build()
-            .unwrap()
-            .params
-            .hourglass,
-        0.3
-    );
+    let beta = params(&mixed).stabilisers.hourglass;
+    assert_eq!(beta, Some(crate::method::Hourglass { beta: 0.3 }));
     let off = TANK.replace("dx = 0.05", "dx = 0.05\nshifting = 0.0");
-    let p = Scene::from_toml(&off).unwrap().build().unwrap().params;
-    assert_eq!((p.shifting, p.hourglass), (0.0, RECOMMENDED_HOURGLASS));
+    let p = params(&off).stabilisers;
+    assert_eq!((p.shifting, p.beta()), (None, RECOMMENDED_HOURGLASS));
     assert_eq!(
-        MethodSection::new(0.05).paper().hourglass(),
-        0.0,
+        MethodSection::new(0.05).paper().stabilisers(),
+        Stabilisers::paper(),
         "the builder's paper()"
     );
     let bad = error_of(&TANK.replace("dx = 0.05", "dx = 0.05\nscheme = \"stable\""));
     assert!(bad.to_string().contains("scheme"), "{bad}");
+}
+
+/// A set of stabilisers that differs from the defaults in every field it has.
+fn unusual_stabilisers() -> Stabilisers {
+    use crate::method::*;
+    Stabilisers {
+        artificial_viscosity: Some(ArtificialViscosity { alpha: 0.07 }),
+        bulk_viscosity: None,
+        hourglass: Some(Hourglass { beta: 0.25 }),
+        shifting: Some(Shifting {
+            a: 3.0,
+            region: 1.5,
+        }),
+        density_diffusion: Some(DensityDiffusion {
+            delta: 0.05,
+            form: DensityDiffusionForm::Hydrostatic,
+        }),
+        negative_pressure: NegativePressure::Clip,
+    }
+}
+
+/// The `[method]` table round-trips through the typed stabilisers: a set written into a
+/// method's keys reads back the same, through the TOML text of the scene too, and a table read
+/// from a file writes keys that read back to what it had; the simulation gets that same value.
+#[test]
+fn the_method_table_round_trips_through_the_stabilisers() {
+    let sets = [
+        Stabilisers::recommended(),
+        Stabilisers::paper(),
+        unusual_stabilisers(),
+    ];
+    let base = Scene::from_toml(TANK).unwrap();
+    for s in sets {
+        for scheme in [Scheme::Recommended, Scheme::Paper] {
+            let method = MethodSection {
+                scheme,
+                ..base.method.clone()
+            }
+            .with_stabilisers(&s);
+            assert_eq!(method.stabilisers(), s, "{scheme:?}");
+            let scene = Scene {
+                method,
+                ..base.clone()
+            };
+            let text = toml::to_string(&scene).unwrap();
+            let read = Scene::from_toml(&text).unwrap();
+            assert_eq!(
+                read.method.stabilisers(),
+                s,
+                "through the TOML text:\n{text}"
+            );
+            assert_eq!(read.build().unwrap().params.stabilisers, s);
+        }
+    }
+    let from_file = TANK.replace(
+        "dx = 0.05",
+        "dx = 0.05\nscheme = \"paper\"\nhourglass = 0.3\nshifting = 2.0\nshifting_region = 1.25\nnegative_pressure = \"clip\"",
+    );
+    let method = Scene::from_toml(&from_file).unwrap().method;
+    let s = method.stabilisers();
+    assert_eq!(s.shifting.map(|x| x.region), Some(1.25));
+    assert_eq!(s.negative_pressure, NegativePressure::Clip);
+    let written = MethodSection::new(0.05).with_stabilisers(&s);
+    assert_eq!(written.stabilisers(), s);
+    // and the test can fail: a set that differs reads back different
+    assert_ne!(
+        written
+            .with_stabilisers(&Stabilisers::paper())
+            .stabilisers(),
+        s
+    );
 }
 
 /// `jitter` moves every particle off its lattice site by at most jitter·dx per coordinate, the

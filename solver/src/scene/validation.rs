@@ -79,20 +79,16 @@ impl Scene {
         }
         let m = &self.method;
         positive("method.dx", m.dx)?;
-        if !(m.artificial_viscosity.is_finite() && m.artificial_viscosity >= 0.0) {
-            return err("method.artificial_viscosity", "must be ≥ 0");
-        }
-        if !(m.bulk_viscosity().is_finite() && m.bulk_viscosity() >= 0.0) {
-            return err("method.bulk_viscosity", "must be ≥ 0");
-        }
-        if !(m.density_diffusion().is_finite() && m.density_diffusion() >= 0.0) {
-            return err("method.density_diffusion", "must be ≥ 0");
-        }
-        if !(m.hourglass().is_finite() && m.hourglass() >= 0.0) {
-            return err("method.hourglass", "must be ≥ 0");
-        }
-        if !(m.shifting().is_finite() && m.shifting() >= 0.0) {
-            return err("method.shifting", "must be ≥ 0");
+        for (key, value) in [
+            ("method.artificial_viscosity", Some(m.artificial_viscosity)),
+            ("method.bulk_viscosity", m.bulk_viscosity),
+            ("method.density_diffusion", m.density_diffusion),
+            ("method.hourglass", m.hourglass),
+            ("method.shifting", m.shifting),
+        ] {
+            if value.is_some_and(|x| !(x.is_finite() && x >= 0.0)) {
+                return err(key, "must be ≥ 0");
+            }
         }
         if !(m.shifting_region.is_finite() && m.shifting_region >= 1.0) {
             return err(

@@ -63,17 +63,13 @@ use crate::kernel::KernelKind;
 use crate::mass::{CgBuffers, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
-use crate::physics::{Material, NegativePressure};
+use crate::physics::Material;
 use crate::walls::{WallParticles, WallTreatment};
 pub use checkpoint::Checkpoint;
 use pass_times::PassTimes;
 pub use passes::energy_budget::Dissipation;
 pub use passes::leapfrog::{drift, kick};
-use passes::shifting::shifting;
-use passes::stabilisers::{
-    artificial_viscosity, bulk_viscosity, density_diffusion, hourglass_control,
-    hydrostatic_density_diffusion, DensityPass,
-};
+use passes::stabilisers::{NodalGradients, StabiliserPasses};
 pub use passes::time_step::stable_time_step;
 use passes::wall_state::{
     dummy_velocities, particle_wall_velocities, update_dummies, update_particle_walls, Velocities,
@@ -124,28 +120,9 @@ pub struct Params {
     pub dt_floor: f64,
     /// Particles outside this box (m) stop the run.
     pub domain: (V2, V2),
-    /// Monaghan's artificial viscosity α (–), a stabiliser the paper does not use (0 = off):
-    /// a pair force on approaching neighbours, see [`crate::physics::add_artificial_viscosity`].
-    pub artificial_viscosity: f64,
-    /// b of the linear bulk viscosity (–), a stabiliser the paper does not use (0 = off): see
-    /// [`crate::physics::bulk_viscous_pressure`].
-    pub bulk_viscosity: f64,
-    /// β of the hourglass control (–), a stabiliser the paper does not use (0 = off): see
-    /// [`crate::physics::add_hourglass_control`].
-    pub hourglass: f64,
-    /// δ of the δ-SPH density diffusion (–), a stabiliser the paper does not use (0 = off):
-    /// see [`crate::physics::add_density_diffusion`].
-    pub density_diffusion: f64,
-    /// What the density diffusion leaves alone ([`crate::physics::DensityDiffusionForm`]).
-    pub density_diffusion_form: crate::physics::DensityDiffusionForm,
-    /// A of the particle shift δr = −A h U Δt ∇C (–), a regulariser the paper does not use
-    /// (0 = off): see [`crate::physics::shifting`].
-    pub shifting: f64,
-    /// The depth of the shift's surface region, in lattice spacings
-    /// ([`crate::physics::shifting::SURFACE_REGION`]).
-    pub shifting_region: f64,
-    /// Tension kept (the paper's scheme) or clipped to zero.
-    pub negative_pressure: NegativePressure,
+    /// The stabilisers the paper does not use, each `None` when off ([`crate::method`]; their
+    /// passes in [`passes::stabilisers`] and [`passes::shifting`]).
+    pub stabilisers: crate::method::Stabilisers,
     /// When the wall nodes take their velocities from the fluid's.
     pub wall_velocities: crate::walls::WallVelocities,
     /// The fluid acceleration the wall pressure's extrapolation takes.
@@ -163,7 +140,7 @@ impl Params {
     pub fn pressure(&self, rho: f64) -> f64 {
         self.material
             .pressure(rho)
-            .max(self.negative_pressure.floor())
+            .max(self.stabilisers.negative_pressure.floor())
     }
 }
 
@@ -309,19 +286,9 @@ pub struct Simulation {
     vstar: Vec<V2>,
     drho: Vec<f64>,
     vhat: Vec<V2>,
-    /// ∇ρ at the fluid nodes (density diffusion only).
-    grad_rho: Vec<V2>,
-    /// [Φ, w] of the hydrostatic density diffusion at the fluid nodes
-    /// ([`crate::physics::hydrostatic_potential`]; that form only).
-    diffusion_potential: Vec<[f64; 2]>,
-    /// Velocity gradients L_i at the fluid nodes (hourglass control and shifting only).
-    vel_grad: Vec<T2>,
-    /// Sound speeds c(ρ_i) at the fluid nodes (hourglass control only).
-    sound_speed: Vec<f64>,
-    /// The particle shifts δr_i of the step (shifting only).
-    shift: Vec<crate::physics::Shift>,
-    /// The shift's work buffer between its two passes (shifting only).
-    shift_rows: Vec<crate::physics::ShiftRow>,
+    /// The nodal gradients the stabilisers read (their other arrays are their passes' own,
+    /// [`passes::stabilisers`]).
+    gradients: NodalGradients,
     /// Fluid particles with a wall node in their neighbour row (set at each rebuild): the only
     /// ones the clearance constraint can concern before the next rebuild, and with particle
     /// walls the only ones whose force can get the boundary-consistency correction (it is made
@@ -401,12 +368,7 @@ impl Simulation {
             vstar: vec![V2::zeros(); n],
             drho: vec![0.0; n],
             vhat: vec![V2::zeros(); n_fluid],
-            grad_rho: Vec::new(),
-            diffusion_potential: Vec::new(),
-            vel_grad: Vec::new(),
-            sound_speed: Vec::new(),
-            shift: Vec::new(),
-            shift_rows: Vec::new(),
+            gradients: NodalGradients::default(),
             near_wall: vec![false; n_fluid],
             row_mass: Vec::new(),
             node_scratch: Vec::new(),
@@ -608,41 +570,20 @@ type ShapeFn = fn(&mut ShapeFunctions<2>, f64, &[V2], &Cloud<2>, &NeighbourList,
 type WallFn = fn(&mut Simulation);
 /// The wall nodes' velocities again from the fluid's ([`passes::wall_state::dummy_velocities`]).
 type WallVelocityFn = fn(&mut Simulation, Velocities);
-/// A pass that adds pair accelerations to the fluid particles' accelerations.
-type PairFn = fn(&Simulation, &mut [V2]);
-/// A pass that changes the stress (or pressure) of the fluid nodes.
-type StressFn = fn(&mut Simulation);
-/// A pass that adds pair density rates to the fluid particles' density rates.
-pub(in crate::simulation) type DensityFn = fn(&Simulation, &mut [f64]);
 /// κ(M) of every fluid row, for the chosen kernel and approximation.
 type ConditionFn = fn(&Simulation) -> Vec<f64>;
-/// The particle-shift pass: the shifts of the fluid particles for a scale A h U Δt (m²).
-type ShiftFn = fn(
-    &Simulation,
-    f64,
-    &mut Vec<crate::physics::ShiftRow>,
-    &mut [crate::physics::Shift],
-) -> crate::physics::ShiftCounts;
 
 /// The step function of the run's variant and the passes it calls through a pointer (each
 /// monomorphised per kernel, approximation or wall treatment), chosen once from the runtime
 /// variant. (Function pointers of the step, not smoothing kernels.)
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct StepPasses {
     step: StepFn,
     shape: ShapeFn,
     wall_state: WallFn,
     wall_velocities: WallVelocityFn,
-    /// Monaghan's artificial viscosity, when the scene asks for it.
-    artificial_viscosity: Option<PairFn>,
-    /// The linear bulk viscosity, when the scene asks for it.
-    bulk_viscosity: Option<StressFn>,
-    /// Hourglass control, when the scene asks for it.
-    hourglass: Option<PairFn>,
-    /// δ-SPH density diffusion, when the scene asks for it.
-    density_diffusion: Option<DensityPass>,
-    /// Particle shifting, when the scene asks for it.
-    shifting: Option<ShiftFn>,
+    /// The stabilisers' passes, each when the scene asks for it.
+    stabilisers: StabiliserPasses,
     /// κ(M) of the fluid rows, for the diagnostics.
     condition: ConditionFn,
     /// The kernel pass of [`shapes::KernelEstimate`].
@@ -710,40 +651,12 @@ fn select(params: &Params, has_walls: bool, store: bool) -> StepPasses {
         (true, WallTreatment::Dummy) => by_physics!(DummyWalls),
         (true, WallTreatment::Particle) => by_physics!(ParticleWalls),
     };
-    let artificial_viscosity: Option<PairFn> = (params.artificial_viscosity > 0.0)
-        .then(|| crate::with_kernel!(v.kernel, K => artificial_viscosity::<K>));
-    let bulk_viscosity: Option<StressFn> =
-        (params.bulk_viscosity > 0.0).then_some(match (estimate, viscous) {
-            (true, false) => bulk_viscosity::<shapes::KernelEstimate, false>,
-            (true, true) => bulk_viscosity::<shapes::KernelEstimate, true>,
-            (false, false) => bulk_viscosity::<shapes::Stored, false>,
-            (false, true) => bulk_viscosity::<shapes::Stored, true>,
-        });
-    let hourglass: Option<PairFn> = (params.hourglass > 0.0)
-        .then(|| crate::with_kernel!(v.kernel, K => hourglass_control::<K>));
-    let density_diffusion: Option<DensityPass> = (params.density_diffusion > 0.0).then(|| {
-        use crate::physics::DensityDiffusionForm as Form;
-        match params.density_diffusion_form {
-            Form::Gradient => {
-                DensityPass::Gradient(crate::with_kernel!(v.kernel, K => density_diffusion::<K>))
-            }
-            Form::Hydrostatic => DensityPass::Hydrostatic(
-                crate::with_kernel!(v.kernel, K => hydrostatic_density_diffusion::<K>),
-            ),
-        }
-    });
-    let shifting: Option<ShiftFn> =
-        (params.shifting > 0.0).then(|| crate::with_kernel!(v.kernel, K => shifting::<K>));
     StepPasses {
         step,
         shape,
         wall_state,
         wall_velocities,
-        artificial_viscosity,
-        bulk_viscosity,
-        hourglass,
-        density_diffusion,
-        shifting,
+        stabilisers: StabiliserPasses::select(&params.stabilisers, v.kernel, estimate, viscous),
         condition: crate::with_kernel!(v.kernel, K => crate::with_approx!(
             v.approximation, v.weighting, A => conditioning::row_conditions::<K, A>
         )),

@@ -2,7 +2,7 @@
 //! rest in a tank collapses onto a dry floor. Reference: the experimental surge front Z(T) and
 //! residual height H(τ) in `references/dam_break/`.
 
-use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
@@ -39,7 +39,7 @@ pub struct DamBreakCase {
     pub weighting: WeightingKind,
     pub walls: WallTreatment,
     /// The stabilisers and the wall clearance.
-    pub stabilisers: Stabilisers,
+    pub stabilisers: Stabilisation,
 }
 
 pub const G: f64 = 9.81;
@@ -101,7 +101,7 @@ impl DamBreakCase {
             approximation,
             weighting,
             walls,
-            stabilisers: Stabilisers::recommended(),
+            stabilisers: Stabilisation::recommended(),
         }
     }
 

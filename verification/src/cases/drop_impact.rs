@@ -12,7 +12,7 @@
 //! ([`measure`]) and their self-convergence.
 
 pub use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisers};
+use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -58,7 +58,7 @@ pub struct ImpactCase {
     pub weighting: WeightingKind,
     pub mass: MassTreatment,
     pub pool: Pool,
-    pub stabilisers: Stabilisers,
+    pub stabilisers: Stabilisation,
 }
 
 /// D/dx of the paper's 5 539 particles in this geometry.
@@ -118,7 +118,7 @@ impl ImpactCase {
             weighting: WeightingKind::Volume,
             mass: MassTreatment::Lumped,
             pool: Pool::Free,
-            stabilisers: Stabilisers::recommended(),
+            stabilisers: Stabilisation::recommended(),
         }
     }
 

@@ -3,7 +3,7 @@
 //! ellipse with semi-axes a (along x) and b = R²/a, x(t) = (a/R)x₀, y(t) = (b/R)y₀, with
 //! da/dt = −A a, dA/dt = A²(a⁴ − R⁴)/(a⁴ + R⁴), a(0) = R, A(0) = A₀.
 
-use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::mass::MassTreatment;
@@ -52,7 +52,7 @@ pub struct DropCase {
     /// instead of p = 0.
     pub exact_initial_pressure: bool,
     /// The stabilisers (no walls: the wall clearance plays no part).
-    pub stabilisers: Stabilisers,
+    pub stabilisers: Stabilisation,
 }
 
 impl DropCase {
@@ -70,7 +70,7 @@ impl DropCase {
             weighting,
             mass: MassTreatment::Lumped,
             exact_initial_pressure: false,
-            stabilisers: Stabilisers::recommended(),
+            stabilisers: Stabilisation::recommended(),
         }
     }
 

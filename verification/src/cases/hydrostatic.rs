@@ -1,7 +1,7 @@
 //! Hydrostatic column: water of depth H at rest in an open tank of width L, densities from
 //! eq. 17, gravity on from t = 0. Exact solution p = ρ₀g(H − z), v = 0.
 
-use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisers};
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
@@ -35,7 +35,7 @@ pub struct ColumnCase {
     pub kernel: KernelKind,
     pub walls: WallTreatment,
     /// The stabilisers and the wall clearance.
-    pub stabilisers: Stabilisers,
+    pub stabilisers: Stabilisation,
 }
 
 impl ColumnCase {
@@ -58,7 +58,7 @@ impl ColumnCase {
             weighting: galsph::scene::defaults::WEIGHTING,
             kernel,
             walls,
-            stabilisers: Stabilisers::recommended(),
+            stabilisers: Stabilisation::recommended(),
         }
     }
 

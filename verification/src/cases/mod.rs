@@ -20,8 +20,9 @@ pub mod uniform_pressure;
 pub use catalogue::{CaseKind, Discretisation, Setting};
 
 use galsph::approx::ApproxKind;
+use galsph::method::{ArtificialViscosity, Stabilisers};
 use galsph::physics::NegativePressure;
-use galsph::scene::{MethodSection, Scene, Scheme};
+use galsph::scene::{MethodSection, Scene};
 use galsph::simulation::{Safeguards, Simulation};
 
 /// What a case's error is measured against.
@@ -100,56 +101,53 @@ pub struct Measured {
 /// their variant rows.
 pub const STABILISER_ALPHA: f64 = 0.1;
 
-/// The stabilisers and the wall-clearance safeguard of a study run, each the value of its scene
-/// key (`method.artificial_viscosity`, `method.hourglass`, `method.shifting`,
-/// `method.density_diffusion`, `method.negative_pressure`, `safeguards.wall_clearance`).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Stabilisers {
-    pub alpha: f64,
-    pub hourglass: f64,
-    pub shifting: f64,
-    pub delta: f64,
-    /// b of the linear bulk viscosity.
-    pub bulk: f64,
-    pub negative_pressure: NegativePressure,
+/// The stabilisation of a study run: its stabilisers (the solver's one typed set,
+/// [`galsph::method::Stabilisers`]) and the wall-clearance safeguard
+/// (`safeguards.wall_clearance`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stabilisation {
+    pub stabilisers: Stabilisers,
     pub clearance: bool,
 }
 
-impl Stabilisers {
+impl Stabilisation {
     /// What a scene gets when it names no stabiliser: the recommended scheme, clearance off.
     pub fn recommended() -> Self {
-        let s = Scheme::Recommended;
         Self {
-            alpha: 0.0,
-            hourglass: s.hourglass(),
-            shifting: s.shifting(),
-            delta: s.density_diffusion(),
-            bulk: s.bulk_viscosity(),
-            negative_pressure: NegativePressure::Keep,
+            stabilisers: Stabilisers::recommended(),
             clearance: Safeguards::default().wall_clearance,
         }
     }
 
     /// The paper's scheme: no stabiliser, tension kept, clearance off.
     pub fn paper() -> Self {
-        let s = Scheme::Paper;
         Self {
-            alpha: 0.0,
-            hourglass: s.hourglass(),
-            shifting: s.shifting(),
-            delta: s.density_diffusion(),
-            bulk: s.bulk_viscosity(),
+            stabilisers: Stabilisers::paper(),
             ..Self::recommended()
         }
+    }
+
+    /// The same, with `change` made to the stabilisers.
+    pub fn with(mut self, change: impl FnOnce(&mut Stabilisers)) -> Self {
+        change(&mut self.stabilisers);
+        self
+    }
+
+    /// The paper's scheme with Monaghan's α = [`STABILISER_ALPHA`].
+    pub fn paper_alpha() -> Self {
+        Self::paper().with(|s| {
+            s.artificial_viscosity = Some(ArtificialViscosity {
+                alpha: STABILISER_ALPHA,
+            })
+        })
     }
 
     /// The configuration the studies were gated on before the recommended scheme: the paper's
     /// scheme with Monaghan's α = [`STABILISER_ALPHA`] and the wall clearance constraint.
     pub fn former() -> Self {
         Self {
-            alpha: STABILISER_ALPHA,
             clearance: true,
-            ..Self::paper()
+            ..Self::paper_alpha()
         }
     }
 
@@ -157,38 +155,21 @@ impl Stabilisers {
     /// alone and with the former configuration's α (without and with the clearance
     /// constraint), and the recommended scheme less each of its stabilisers.
     pub fn comparisons() -> [Self; 7] {
-        let (paper, rec) = (Self::paper(), Self::recommended());
+        let rec = Self::recommended();
         [
-            paper,
-            Self {
-                alpha: STABILISER_ALPHA,
-                ..paper
-            },
+            Self::paper(),
+            Self::paper_alpha(),
             Self::former(),
-            Self {
-                hourglass: 0.0,
-                ..rec
-            },
-            Self {
-                shifting: 0.0,
-                ..rec
-            },
-            Self { delta: 0.0, ..rec },
-            Self { bulk: 0.0, ..rec },
+            rec.with(|s| s.hourglass = None),
+            rec.with(|s| s.shifting = None),
+            rec.with(|s| s.density_diffusion = None),
+            rec.with(|s| s.bulk_viscosity = None),
         ]
     }
 
-    /// `method` with every stabiliser key set to these values.
+    /// `method` with every stabiliser key set from these stabilisers.
     pub fn apply(&self, method: MethodSection) -> MethodSection {
-        MethodSection {
-            artificial_viscosity: self.alpha,
-            hourglass: Some(self.hourglass),
-            shifting: Some(self.shifting),
-            density_diffusion: Some(self.delta),
-            bulk_viscosity: Some(self.bulk),
-            negative_pressure: self.negative_pressure,
-            ..method
-        }
+        method.with_stabilisers(&self.stabilisers)
     }
 
     /// The scene's safeguards: the defaults, with the wall clearance as given.
@@ -199,7 +180,7 @@ impl Stabilisers {
         }
     }
 
-    /// A short name: "recommended", "paper", or the keys that are set.
+    /// A short name: "recommended", "paper", or the stabilisers that are on.
     pub fn label(&self) -> String {
         if *self == Self::recommended() {
             return "recommended".into();
@@ -207,19 +188,26 @@ impl Stabilisers {
         if *self == Self::paper() {
             return "paper".into();
         }
+        let s = &self.stabilisers;
         let mut parts = Vec::new();
         for (name, value) in [
-            ("α", self.alpha),
-            ("β", self.hourglass),
-            ("A", self.shifting),
-            ("δ", self.delta),
-            ("b", self.bulk),
+            ("α", s.alpha()),
+            ("β", s.beta()),
+            ("A", s.shift()),
+            ("δ", s.delta()),
+            ("b", s.bulk()),
         ] {
             if value > 0.0 {
                 parts.push(format!("{name} = {value}"));
             }
         }
-        if self.negative_pressure == NegativePressure::Clip {
+        if let Some(x) = s
+            .shifting
+            .filter(|x| x.region != galsph::method::DEFAULT_SHIFTING_REGION)
+        {
+            parts.push(format!("surface region {} dx", x.region));
+        }
+        if s.negative_pressure == NegativePressure::Clip {
             parts.push("tension clipped".into());
         }
         if self.clearance {
@@ -230,6 +218,40 @@ impl Stabilisers {
         } else {
             parts.join(", ")
         }
+    }
+}
+
+/// Written as each coefficient's scene value (0 when off), as the studies' `metrics.json` has it.
+impl serde::Serialize for Stabilisation {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        #[derive(serde::Serialize)]
+        struct Keys {
+            alpha: f64,
+            hourglass: f64,
+            shifting: f64,
+            delta: f64,
+            bulk: f64,
+            negative_pressure: NegativePressure,
+            clearance: bool,
+            /// The shift's surface region (lattice spacings) where it is not the default.
+            #[serde(skip_serializing_if = "Option::is_none")]
+            shifting_region: Option<f64>,
+        }
+        let s = &self.stabilisers;
+        Keys {
+            alpha: s.alpha(),
+            hourglass: s.beta(),
+            shifting: s.shift(),
+            delta: s.delta(),
+            bulk: s.bulk(),
+            negative_pressure: s.negative_pressure,
+            clearance: self.clearance,
+            shifting_region: s
+                .shifting
+                .map(|x| x.region)
+                .filter(|&r| r != galsph::method::DEFAULT_SHIFTING_REGION),
+        }
+        .serialize(serializer)
     }
 }
 

@@ -14,7 +14,7 @@
 //! against the injected volume, and pressures at probes ([`measure`]).
 
 use crate::cases::indicator::{Indicator, SURFACE_LEVEL};
-use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisers};
+use crate::cases::{Case, Discretisation, Measurer, Series, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
@@ -54,7 +54,7 @@ pub struct MouldCase {
     /// The fluid acceleration in the wall pressure's extrapolation (the scene's default: g
     /// only, Adami et al.'s eq. 27 as published).
     pub wall_pressure: WallPressure,
-    pub stabilisers: Stabilisers,
+    pub stabilisers: Stabilisation,
     /// How far each runner wall turns out along the outer wall at the gate (m; 0: straight).
     pub runner_flange: f64,
 }
@@ -124,7 +124,7 @@ impl MouldCase {
             weighting: WeightingKind::Volume,
             walls: WallTreatment::Dummy,
             wall_pressure: WallPressure::default(),
-            stabilisers: Stabilisers::recommended(),
+            stabilisers: Stabilisation::recommended(),
             runner_flange: RUNNER_FLANGE,
         }
     }

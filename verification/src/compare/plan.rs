@@ -2,7 +2,7 @@
 //! mass matrix, walls, stabiliser), its resolutions, the sound-speed multiples that expose the
 //! weakly compressible model's error, and the error targets of the cheapest-variant table.
 
-use crate::cases::Stabilisers;
+use crate::cases::Stabilisation;
 use crate::cases::{CaseKind, Discretisation, Setting};
 use crate::report::Level;
 use crate::trial;
@@ -13,7 +13,7 @@ use galsph::walls::WallTreatment;
 use serde::{Deserialize, Serialize};
 
 /// The stabiliser configurations a comparison can name (`--stabiliser`), each a set of the
-/// scene's stabiliser keys ([`Stabilisers`]).
+/// scene's stabiliser keys ([`Stabilisation`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StabiliserChoice {
@@ -55,19 +55,17 @@ impl StabiliserChoice {
         StabiliserChoice::NarrowSurfaceRegion,
     ];
 
-    /// `method.shifting_region` where the choice sets it (the scene's default otherwise).
-    pub fn shifting_region(self) -> Option<f64> {
-        (self == StabiliserChoice::NarrowSurfaceRegion).then_some(NARROW_SURFACE_REGION)
-    }
-
-    /// The scene keys of the choice, but `method.shifting_region` ([`Self::shifting_region`]).
-    pub fn stabilisers(self) -> Stabilisers {
+    /// The stabilisers and the clearance of the choice.
+    pub fn stabilisers(self) -> Stabilisation {
         let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion, no_bulk] =
-            Stabilisers::comparisons();
+            Stabilisation::comparisons();
         match self {
-            StabiliserChoice::Recommended | StabiliserChoice::NarrowSurfaceRegion => {
-                Stabilisers::recommended()
-            }
+            StabiliserChoice::Recommended => Stabilisation::recommended(),
+            StabiliserChoice::NarrowSurfaceRegion => Stabilisation::recommended().with(|s| {
+                if let Some(shifting) = &mut s.shifting {
+                    shifting.region = NARROW_SURFACE_REGION;
+                }
+            }),
             StabiliserChoice::Paper => paper,
             StabiliserChoice::PaperAlpha => paper_alpha,
             StabiliserChoice::Former => former,
@@ -121,7 +119,6 @@ impl Variant {
         trial::Knobs {
             mass: Some(self.mass),
             stabilisers: Some(self.stabiliser.stabilisers()),
-            shifting_region: self.stabiliser.shifting_region(),
             ..trial::Knobs::default()
         }
     }
@@ -377,21 +374,20 @@ mod tests {
     fn the_default_scheme_is_the_recommended_one() {
         assert_eq!(
             StabiliserChoice::Recommended.stabilisers(),
-            Stabilisers::recommended()
+            Stabilisation::recommended()
         );
-        assert_eq!(StabiliserChoice::Paper.stabilisers(), Stabilisers::paper());
+        assert_eq!(
+            StabiliserChoice::Paper.stabilisers(),
+            Stabilisation::paper()
+        );
         assert_eq!(
             StabiliserChoice::Former.stabilisers(),
-            Stabilisers::former()
+            Stabilisation::former()
         );
         // every choice is a different set of keys
         for (i, a) in StabiliserChoice::ALL.iter().enumerate() {
             for b in &StabiliserChoice::ALL[i + 1..] {
-                assert_ne!(
-                    (a.stabilisers(), a.shifting_region()),
-                    (b.stabilisers(), b.shifting_region()),
-                    "{a:?} = {b:?}"
-                );
+                assert_ne!(a.stabilisers(), b.stabilisers(), "{a:?} = {b:?}");
             }
         }
     }

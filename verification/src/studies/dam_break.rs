@@ -5,7 +5,7 @@ use crate::cases::dam_break::{
     best_shift, deviation, experiment, front, height, interpolate, point_deviations, DamBreakCase,
     G,
 };
-use crate::cases::{Stabilisers, STABILISER_ALPHA};
+use crate::cases::{Stabilisation, STABILISER_ALPHA};
 use crate::report::{
     col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
 };
@@ -233,7 +233,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     if cfg.variants {
         let base = primary(40);
         // the paper's scheme and the recommended one less each stabiliser
-        for stabilisers in Stabilisers::comparisons() {
+        for stabilisers in Stabilisation::comparisons() {
             variant_cases.push(DamBreakCase {
                 stabilisers,
                 ..base
@@ -567,10 +567,10 @@ fn body(runs: &Runs) -> String {
         c_min = fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
-        delta = case.stabilisers.delta,
-        bulk = case.stabilisers.bulk,
-        beta = case.stabilisers.hourglass,
-        shift = case.stabilisers.shifting,
+        delta = case.stabilisers.stabilisers.delta(),
+        bulk = case.stabilisers.stabilisers.bulk(),
+        beta = case.stabilisers.stabilisers.beta(),
+        shift = case.stabilisers.stabilisers.shift(),
         kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
         clearance = galsph::simulation::CLEARANCE,
     );

@@ -2,7 +2,7 @@
 //! against the exact affine solution, over resolutions and approximation variants.
 
 use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
-use crate::cases::Stabilisers;
+use crate::cases::Stabilisation;
 use crate::report::{
     col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
     Plot, Series, XyPlot,
@@ -225,10 +225,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     // the recommended scheme without the shift at the gated spacing: its particles are
     // material points, so their positions can be judged against the exact flow
     let unshifted = DropCase {
-        stabilisers: Stabilisers {
-            shifting: 0.0,
-            ..Stabilisers::recommended()
-        },
+        stabilisers: Stabilisation::recommended().with(|s| s.shifting = None),
         ..DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume)
     };
     jobs.push((
@@ -240,7 +237,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     // the paper's scheme beside the recommended one, linear MLS W_V from p = 0
     for &dx in &cfg.dxs {
         let case = DropCase {
-            stabilisers: Stabilisers::paper(),
+            stabilisers: Stabilisation::paper(),
             ..DropCase::monaghan(dx, ApproxKind::MlsLinear, WeightingKind::Volume)
         };
         jobs.push((
@@ -278,7 +275,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
 }
 
 fn is_primary(r: &DropRun) -> bool {
-    r.case.stabilisers == Stabilisers::recommended()
+    r.case.stabilisers == Stabilisation::recommended()
         && r.case.approximation == ApproxKind::MlsLinear
         && r.case.weighting == WeightingKind::Volume
         && r.case.mass == MassTreatment::Lumped
@@ -317,8 +314,8 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
              error (units of dx)",
             runs.iter()
                 .find(|r| {
-                    r.case.stabilisers.shifting == 0.0
-                        && r.case.stabilisers.hourglass > 0.0
+                    r.case.stabilisers.stabilisers.shifting.is_none()
+                        && r.case.stabilisers.stabilisers.hourglass.is_some()
                         && (r.case.dx - PROBE_DX).abs() < 1e-12
                 })
                 .and_then(|r| r.metrics.as_ref())
@@ -338,7 +335,7 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
         .filter(|r| {
             (r.case.dx - PROBE_DX).abs() < 1e-12
                 && r.case.mass == MassTreatment::Lumped
-                && r.case.stabilisers == Stabilisers::recommended()
+                && r.case.stabilisers == Stabilisation::recommended()
                 && !r.case.exact_initial_pressure
                 && r.case.approximation != ApproxKind::ClassicSph
         })
@@ -405,7 +402,7 @@ fn label(r: &DropRun) -> String {
         } else {
             ""
         },
-        if r.case.stabilisers == Stabilisers::recommended() {
+        if r.case.stabilisers == Stabilisation::recommended() {
             String::new()
         } else {
             format!(" ({})", r.case.stabilisers.label())
@@ -643,10 +640,10 @@ fn body(cfg: &Config, all: &Runs) -> String {
         hdx = case.h_over_dx,
         cfl = galsph::scene::defaults::CFL,
         short = 100.0 * 0.5 * PROBE_DX / case.radius,
-        beta = case.stabilisers.hourglass,
-        shift = case.stabilisers.shifting,
-        delta = case.stabilisers.delta,
-        bulk = case.stabilisers.bulk,
+        beta = case.stabilisers.stabilisers.beta(),
+        shift = case.stabilisers.stabilisers.shift(),
+        delta = case.stabilisers.stabilisers.delta(),
+        bulk = case.stabilisers.stabilisers.bulk(),
     );
     if let Some(p) = probe {
         body += &format!(

@@ -4,7 +4,7 @@
 use crate::cases::hydrostatic::{kinetic_per_mass_over_gh, measure, ColumnCase, ColumnMetrics};
 use crate::cases::surface_quadrature::{surface_rows, RowForce};
 use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
-use crate::cases::{Stabilisers, STABILISER_ALPHA};
+use crate::cases::{Stabilisation, STABILISER_ALPHA};
 use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
     LogLogPlot, Plot, Series, XyPlot,
@@ -345,7 +345,7 @@ fn run_others(
         .collect();
     let base = primary(VARIANT_RESOLUTION);
     // the paper's scheme and the recommended one less each stabiliser
-    let mut variants: Vec<ColumnRun> = Stabilisers::comparisons()
+    let mut variants: Vec<ColumnRun> = Stabilisation::comparisons()
         .into_iter()
         .map(|stabilisers| {
             run(
@@ -861,10 +861,10 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         hdx_quad = crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
         cfl = galsph::scene::defaults::CFL,
         alpha = STABILISER_ALPHA,
-        delta = case.stabilisers.delta,
-        bulk = case.stabilisers.bulk,
-        beta = case.stabilisers.hourglass,
-        shift = case.stabilisers.shifting,
+        delta = case.stabilisers.stabilisers.delta(),
+        bulk = case.stabilisers.stabilisers.bulk(),
+        beta = case.stabilisers.stabilisers.beta(),
+        shift = case.stabilisers.stabilisers.shift(),
         kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
         clearance = galsph::simulation::CLEARANCE,
     );

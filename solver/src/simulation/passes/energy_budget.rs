@@ -388,14 +388,14 @@ fn mechanical_energy(sim: &Simulation) -> f64 {
 
 /// Before the shift: the energy it starts from.
 pub(in crate::simulation) fn before_shift(sim: &mut Simulation) {
-    if sim.budget.on && sim.passes.shifting.is_some() {
+    if sim.budget.on && sim.passes.stabilisers.shifting.is_some() {
         sim.budget.before_shift = mechanical_energy(sim);
     }
 }
 
 /// After the shift: the energy it took out.
 pub(in crate::simulation) fn after_shift(sim: &mut Simulation) {
-    if sim.budget.on && sim.passes.shifting.is_some() {
+    if sim.budget.on && sim.passes.stabilisers.shifting.is_some() {
         let after = mechanical_energy(sim);
         sim.budget.totals.shifting += sim.budget.before_shift - after;
     }

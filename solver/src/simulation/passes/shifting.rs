@@ -20,32 +20,62 @@
 
 use super::velocity_gradient::{density_gradient, velocity_gradient};
 use crate::kernel::Kernel;
+use crate::method::Shifting;
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
+use crate::simulation::memory::vec_bytes;
 use crate::simulation::safeguards::splash_density;
 use crate::simulation::shapes::ShapeMode;
 use crate::simulation::{Simulation, T2, V2};
+use crate::KernelKind;
 use rayon::prelude::*;
+
+/// The particle shift of one kernel, with its own arrays: the shifts δr_i of the step and the
+/// work rows between its two sweeps.
+#[derive(Clone)]
+pub(in crate::simulation) struct ShiftingPass {
+    pub of: Shifting,
+    run: ShiftFn,
+    shifts: Vec<Shift>,
+    rows: Vec<ShiftRow>,
+}
+
+/// The shifts of the fluid particles for a scale A h U Δt (m²).
+type ShiftFn = fn(&Simulation, &Shifting, f64, &mut Vec<ShiftRow>, &mut [Shift]) -> ShiftCounts;
+
+impl ShiftingPass {
+    pub fn new(of: Shifting, kernel: KernelKind) -> Self {
+        Self {
+            of,
+            run: crate::with_kernel!(kernel, K => shifting::<K>),
+            shifts: Vec::new(),
+            rows: Vec::new(),
+        }
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.shifts) + vec_bytes(&self.rows)
+    }
+}
 
 /// The gradients the Taylor correction of the shift reads, ∇ρ^k and L_i of v^{k+½} at the
 /// positions x^k of this step's shape functions: run after the kick and before the drift.
 pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulation) {
-    if sim.passes.shifting.is_none() {
+    if sim.passes.stabilisers.shifting.is_none() {
         return;
     }
     let nf = sim.n_fluid;
     let (rho, vel, shapes) = (&sim.rho, &sim.vel, shapes!(sim));
     // the density diffusion's gradient form, when on, has just taken ∇ρ^k from the same shape
     // functions and densities (the drift comes after both): it is not taken twice
-    let density_gradient_fresh = matches!(
-        sim.passes.density_diffusion,
-        Some(super::stabilisers::DensityPass::Gradient(_))
-    );
-    sim.grad_rho.resize(nf, V2::zeros());
-    sim.vel_grad.resize(nf, T2::zeros());
-    sim.grad_rho
+    let density_gradient_fresh = sim.passes.stabilisers.diffuses_gradient();
+    let gradients = &mut sim.gradients;
+    gradients.density.resize(nf, V2::zeros());
+    gradients.velocity.resize(nf, T2::zeros());
+    gradients
+        .density
         .par_iter_mut()
-        .zip(&mut sim.vel_grad[..])
+        .zip(&mut gradients.velocity[..])
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, (g, l))| {
@@ -59,7 +89,7 @@ pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulati
 /// Shifts the fluid particles after the drift of a step of length `dt` (s), with the
 /// gradients of [`shifting_gradients`].
 pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
-    let Some(pass) = sim.passes.shifting else {
+    let Some(mut pass) = sim.passes.stabilisers.shifting.take() else {
         return;
     };
     // the free fluid moves; inlet particles (after it, up to n_fluid) are nodes of the
@@ -69,15 +99,13 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
         .par_iter()
         .map(|v| v.norm())
         .reduce(|| 0.0, f64::max);
-    let scale = sim.params.shifting * sim.params.h * speed * dt;
-    let mut shift = std::mem::take(&mut sim.shift);
+    let scale = pass.of.a * sim.params.h * speed * dt;
+    let mut shift = std::mem::take(&mut pass.shifts);
     shift.resize(sim.n_fluid, Shift::default());
-    let mut rows = std::mem::take(&mut sim.shift_rows);
-    let counts = pass(sim, scale, &mut rows, &mut shift);
-    sim.shift_rows = rows;
+    let counts = (pass.run)(sim, &pass.of, scale, &mut pass.rows, &mut shift);
     // the velocity corrections L_i δr_i, less their mass-weighted mean: the shift rearranges
     // the particles within the fluid and must not create momentum
-    let (vel_grad, mass) = (&sim.vel_grad, &sim.mass[..nf]);
+    let (vel_grad, mass) = (&sim.gradients.velocity, &sim.mass[..nf]);
     let [px, py, total] = fixed_sum(nf, |i| {
         let c = carried(&shift[i], &vel_grad[i]) * mass[i];
         [c.x, c.y, mass[i]]
@@ -90,7 +118,7 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
         .zip(&mut sim.rho[..nf])
         .zip(&mut sim.vel[..nf])
         .zip(&shift[..nf])
-        .zip(sim.grad_rho.par_iter().zip(vel_grad))
+        .zip(sim.gradients.density.par_iter().zip(vel_grad))
         .with_min_len(ROW_BLOCK)
         .for_each(|((((x, rho), v), s), (g, l))| {
             *x += s.displacement;
@@ -133,7 +161,8 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
             u64::from(raised)
         })
         .sum::<u64>();
-    sim.shift = shift;
+    pass.shifts = shift;
+    sim.passes.stabilisers.shifting = Some(pass);
     sim.counts.shift_surface += counts.surface;
     sim.counts.shift_isolated += counts.isolated;
     sim.counts.shift_capped += counts.capped;
@@ -150,8 +179,9 @@ fn carried(s: &Shift, l: &T2) -> V2 {
 }
 
 /// The shift of kernel K over the positions after the drift and this step's volumes.
-pub(in crate::simulation) fn shifting<K: Kernel>(
+fn shifting<K: Kernel>(
     sim: &Simulation,
+    of: &Shifting,
     scale: f64,
     rows: &mut Vec<ShiftRow>,
     shift: &mut [Shift],
@@ -162,13 +192,12 @@ pub(in crate::simulation) fn shifting<K: Kernel>(
         neighbours: &sim.nbrs,
         n_fluid: sim.n_fluid,
     };
-    let region = sim.params.shifting_region;
     shift_displacements::<K>(
         &nodes,
         sim.params.h,
         sim.params.dx,
         scale,
-        region,
+        of.region,
         rows,
         shift,
     )

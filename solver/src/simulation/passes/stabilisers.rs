@@ -13,30 +13,152 @@
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
 use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
+use super::shifting::ShiftingPass;
 use super::velocity_gradient::{density_gradient, velocity_gradient};
 use crate::kernel::Kernel;
+use crate::method::{ArtificialViscosity, BulkViscosity, DensityDiffusion, Hourglass, Stabilisers};
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{
     add_artificial_viscosity, add_density_diffusion, add_hourglass_control,
     add_hydrostatic_density_diffusion, bulk_viscous_pressure, hydrostatic_potential,
-    DiffusionNodes, HourglassNodes, HydrostaticDiffusionNodes, PairNodes,
+    DensityDiffusionForm, DiffusionNodes, HourglassNodes, HydrostaticDiffusionNodes, PairNodes,
 };
-use crate::simulation::shapes::{PairShape, ShapeMode};
-use crate::simulation::{DensityFn, Simulation, V2};
+use crate::simulation::memory::vec_bytes;
+use crate::simulation::shapes::{self, PairShape, ShapeMode};
+use crate::simulation::{Simulation, T2, V2};
+use crate::KernelKind;
 use rayon::prelude::*;
+
+/// The stabilisers' passes of a run, each chosen once from [`Stabilisers`] (`None` when off)
+/// with its kernel's function, its coefficients and its own scratch arrays.
+#[derive(Clone, Default)]
+pub(in crate::simulation) struct StabiliserPasses {
+    pub artificial_viscosity: Option<ArtificialViscosityPass>,
+    pub bulk_viscosity: Option<BulkViscosityPass>,
+    pub hourglass: Option<HourglassPass>,
+    pub density_diffusion: Option<DensityDiffusionPass>,
+    pub shifting: Option<ShiftingPass>,
+}
+
+/// The nodal gradients the stabilisers read, scratch that they share: L_i (the hourglass
+/// control's, of v^{k−½} before the kick; the shift's, of v^{k+½} after it) and ∇ρ_i (the
+/// density diffusion's gradient form and the shift, taken once when both run).
+#[derive(Clone, Default)]
+pub(in crate::simulation) struct NodalGradients {
+    pub velocity: Vec<T2>,
+    pub density: Vec<V2>,
+}
+
+impl NodalGradients {
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.velocity) + vec_bytes(&self.density)
+    }
+}
+
+/// Monaghan's artificial viscosity of one kernel.
+#[derive(Clone, Copy)]
+pub(in crate::simulation) struct ArtificialViscosityPass {
+    pub of: ArtificialViscosity,
+    run: fn(&Simulation, &ArtificialViscosity, &mut [V2]),
+}
+
+/// The linear bulk viscosity of one shape mode, with or without viscous stresses.
+#[derive(Clone, Copy)]
+pub(in crate::simulation) struct BulkViscosityPass {
+    pub of: BulkViscosity,
+    run: fn(&mut Simulation, &BulkViscosity),
+}
+
+/// The hourglass control of one kernel, with the sound speeds c(ρ_i) it reads.
+#[derive(Clone)]
+pub(in crate::simulation) struct HourglassPass {
+    pub of: Hourglass,
+    run: fn(&Simulation, &HourglassPass, &mut [V2]),
+    sound_speeds: Vec<f64>,
+}
+
+/// The density diffusion of one kernel and form, with the nodal [Φ, w] its hydrostatic form
+/// reads ([`crate::physics::hydrostatic_potential`]).
+#[derive(Clone)]
+pub(in crate::simulation) struct DensityDiffusionPass {
+    pub of: DensityDiffusion,
+    run: fn(&Simulation, &DensityDiffusionPass, &mut [f64]),
+    potentials: Vec<[f64; 2]>,
+}
+
+impl StabiliserPasses {
+    /// The passes of `s` for `kernel`; `estimate` and `viscous` pick the bulk viscosity's shape
+    /// mode and stress.
+    pub fn select(s: &Stabilisers, kernel: KernelKind, estimate: bool, viscous: bool) -> Self {
+        let bulk_run: fn(&mut Simulation, &BulkViscosity) = match (estimate, viscous) {
+            (true, false) => bulk_viscosity::<shapes::KernelEstimate, false>,
+            (true, true) => bulk_viscosity::<shapes::KernelEstimate, true>,
+            (false, false) => bulk_viscosity::<shapes::Stored, false>,
+            (false, true) => bulk_viscosity::<shapes::Stored, true>,
+        };
+        Self {
+            artificial_viscosity: s.artificial_viscosity.map(|of| ArtificialViscosityPass {
+                of,
+                run: crate::with_kernel!(kernel, K => artificial_viscosity::<K>),
+            }),
+            bulk_viscosity: s
+                .bulk_viscosity
+                .map(|of| BulkViscosityPass { of, run: bulk_run }),
+            hourglass: s.hourglass.map(|of| HourglassPass {
+                of,
+                run: crate::with_kernel!(kernel, K => hourglass_control::<K>),
+                sound_speeds: Vec::new(),
+            }),
+            density_diffusion: s.density_diffusion.map(|of| DensityDiffusionPass {
+                of,
+                run: match of.form {
+                    DensityDiffusionForm::Gradient => {
+                        crate::with_kernel!(kernel, K => density_diffusion::<K>)
+                    }
+                    DensityDiffusionForm::Hydrostatic => {
+                        crate::with_kernel!(kernel, K => hydrostatic_density_diffusion::<K>)
+                    }
+                },
+                potentials: Vec::new(),
+            }),
+            shifting: s.shifting.map(|of| ShiftingPass::new(of, kernel)),
+        }
+    }
+
+    /// The heap bytes of the passes' own arrays.
+    pub fn heap_bytes(&self) -> usize {
+        self.hourglass
+            .as_ref()
+            .map_or(0, |p| vec_bytes(&p.sound_speeds))
+            + self
+                .density_diffusion
+                .as_ref()
+                .map_or(0, |p| vec_bytes(&p.potentials))
+            + self.shifting.as_ref().map_or(0, |p| p.heap_bytes())
+    }
+
+    /// The density diffusion runs its gradient form (and so takes ∇ρ^k this step).
+    pub fn diffuses_gradient(&self) -> bool {
+        self.density_diffusion
+            .as_ref()
+            .is_some_and(|p| p.of.form == DensityDiffusionForm::Gradient)
+    }
+}
 
 /// Adds the artificial viscosity to the accelerations, when the scene asks for it.
 pub(in crate::simulation) fn apply_artificial_viscosity(sim: &mut Simulation) {
-    if let Some(pass) = sim.passes.artificial_viscosity {
-        with_acceleration_term(sim, AccelerationTerm::ArtificialViscosity, pass);
+    if let Some(pass) = sim.passes.stabilisers.artificial_viscosity {
+        with_acceleration_term(sim, AccelerationTerm::ArtificialViscosity, |sim, acc| {
+            (pass.run)(sim, &pass.of, acc)
+        });
     }
 }
 
 /// Adds the linear bulk viscosity to the fluid nodes' pressures or stresses, when the scene
 /// asks for it.
 pub(in crate::simulation) fn apply_bulk_viscosity(sim: &mut Simulation) {
-    if let Some(pass) = sim.passes.bulk_viscosity {
-        pass(sim);
+    if let Some(pass) = sim.passes.stabilisers.bulk_viscosity {
+        (pass.run)(sim, &pass.of);
     }
 }
 
@@ -44,9 +166,7 @@ pub(in crate::simulation) fn apply_bulk_viscosity(sim: &mut Simulation) {
 /// shape functions at the velocities the stress reads (v* when viscous, v^{k−½} otherwise),
 /// added to the pressure the forces read (inviscid) or to the stress (viscous: σ − p_b I).
 /// Its dissipation Σ_k V_k ζ_k (∇·v_k)², ζ = b ρ c h, joins the budget's viscous rate.
-pub(in crate::simulation) fn bulk_viscosity<S: ShapeMode, const VISCOUS: bool>(
-    sim: &mut Simulation,
-) {
+fn bulk_viscosity<S: ShapeMode, const VISCOUS: bool>(sim: &mut Simulation, of: &BulkViscosity) {
     let nf = sim.n_fluid;
     let shapes = shapes!(sim);
     let p = &sim.params;
@@ -59,7 +179,7 @@ pub(in crate::simulation) fn bulk_viscosity<S: ShapeMode, const VISCOUS: bool>(
     };
     let bulk = |k: usize, div: f64| {
         let c = p.material.sound_speed(rho[k]);
-        bulk_viscous_pressure(p.bulk_viscosity, p.h, rho[k], c, div)
+        bulk_viscous_pressure(of.b, p.h, rho[k], c, div)
     };
     if sim.budget.on {
         let vol = &sim.vol;
@@ -95,28 +215,32 @@ pub(in crate::simulation) fn bulk_viscosity<S: ShapeMode, const VISCOUS: bool>(
 /// Adds the hourglass control to the accelerations, when the scene asks for it, with the nodal
 /// velocity gradients L_i of the current velocities from this step's shape functions.
 pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Simulation) {
-    let Some(pass) = sim.passes.hourglass else {
+    let Some(mut pass) = sim.passes.stabilisers.hourglass.take() else {
         return;
     };
     let nf = sim.n_fluid;
     let (vel, rho, shapes) = (&sim.vel, &sim.rho, shapes!(sim));
     let material = &sim.params.material;
-    sim.vel_grad.resize(nf, crate::simulation::T2::zeros());
-    sim.sound_speed.resize(nf, 0.0);
-    sim.vel_grad
+    let gradients = &mut sim.gradients.velocity;
+    gradients.resize(nf, T2::zeros());
+    pass.sound_speeds.resize(nf, 0.0);
+    gradients
         .par_iter_mut()
-        .zip(&mut sim.sound_speed[..])
+        .zip(&mut pass.sound_speeds[..])
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, (l, c))| {
             *l = velocity_gradient::<S>(&shapes, vel, i);
             *c = material.sound_speed(rho[i]);
         });
-    with_acceleration_term(sim, AccelerationTerm::Hourglass, pass);
+    with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
+        (pass.run)(sim, &pass, acc)
+    });
+    sim.passes.stabilisers.hourglass = Some(pass);
 }
 
 /// The hourglass-control pass of kernel K over the current velocities and gradients.
-pub(in crate::simulation) fn hourglass_control<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
+fn hourglass_control<K: Kernel>(sim: &Simulation, pass: &HourglassPass, acc: &mut [V2]) {
     let nodes = HourglassNodes {
         positions: &sim.pos,
         velocities: &sim.vel,
@@ -125,58 +249,51 @@ pub(in crate::simulation) fn hourglass_control<K: Kernel>(sim: &Simulation, acc:
         // the free fluid's: inlet particles, whose velocities are prescribed, take no part, as
         // wall nodes do not (a pair force against a prescribed velocity would push the fluid
         // with no reaction)
-        gradients: &sim.vel_grad[..sim.fluid_end()],
-        sound_speeds: &sim.sound_speed[..sim.fluid_end()],
+        gradients: &sim.gradients.velocity[..sim.fluid_end()],
+        sound_speeds: &pass.sound_speeds[..sim.fluid_end()],
         neighbours: &sim.nbrs,
     };
-    let p = &sim.params;
-    add_hourglass_control::<K>(&nodes, p.hourglass, p.h, acc);
-}
-
-/// The density-diffusion pass of the scene's form, chosen once.
-#[derive(Clone, Copy)]
-pub(in crate::simulation) enum DensityPass {
-    /// Antuono et al.'s gradient form: reads the nodal ∇ρ.
-    Gradient(DensityFn),
-    /// The hydrostatic form: reads the nodal [Φ, w].
-    Hydrostatic(DensityFn),
+    add_hourglass_control::<K>(&nodes, pass.of.beta, sim.params.h, acc);
 }
 
 /// Adds the density diffusion to the continuity rates, when the scene asks for it, with what
 /// its form reads at the nodes: ∇ρ from this step's shape functions (exact for a linear ρ
 /// under MLS), or Φ and w of the current densities and positions.
 pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Simulation) {
+    let Some(mut pass) = sim.passes.stabilisers.density_diffusion.take() else {
+        return;
+    };
     let nf = sim.n_fluid;
-    match sim.passes.density_diffusion {
-        None => {}
-        Some(DensityPass::Gradient(pass)) => {
+    match pass.of.form {
+        DensityDiffusionForm::Gradient => {
             let (rho, shapes) = (&sim.rho, shapes!(sim));
-            sim.grad_rho.resize(nf, V2::zeros());
-            sim.grad_rho
+            let gradients = &mut sim.gradients.density;
+            gradients.resize(nf, V2::zeros());
+            gradients
                 .par_iter_mut()
                 .with_min_len(ROW_BLOCK)
                 .enumerate()
                 .for_each(|(i, g)| *g = density_gradient::<S>(&shapes, rho, i));
-            with_density_term(sim, pass);
         }
-        Some(DensityPass::Hydrostatic(pass)) => {
+        DensityDiffusionForm::Hydrostatic => {
             let (pos, rho, p) = (&sim.pos, &sim.rho, &sim.params);
-            sim.diffusion_potential.resize(nf, [0.0; 2]);
-            sim.diffusion_potential
+            pass.potentials.resize(nf, [0.0; 2]);
+            pass.potentials
                 .par_iter_mut()
                 .with_min_len(ROW_BLOCK)
                 .enumerate()
                 .for_each(|(i, phi)| {
                     *phi = hydrostatic_potential(&p.material, p.gravity, pos[i], rho[i]);
                 });
-            with_density_term(sim, pass);
         }
     }
+    with_density_term(sim, |sim, drho| (pass.run)(sim, &pass, drho));
+    sim.passes.stabilisers.density_diffusion = Some(pass);
 }
 
 /// The artificial-viscosity pass of kernel K over the current state (v^{k−½} for fluid, the
 /// wall values for wall nodes).
-pub(in crate::simulation) fn artificial_viscosity<K: Kernel>(sim: &Simulation, acc: &mut [V2]) {
+fn artificial_viscosity<K: Kernel>(sim: &Simulation, of: &ArtificialViscosity, acc: &mut [V2]) {
     let nodes = PairNodes {
         positions: &sim.pos,
         velocities: &sim.vel,
@@ -185,35 +302,36 @@ pub(in crate::simulation) fn artificial_viscosity<K: Kernel>(sim: &Simulation, a
         neighbours: &sim.nbrs,
     };
     let p = &sim.params;
-    add_artificial_viscosity::<K>(&nodes, &p.material, p.artificial_viscosity, p.h, acc);
+    add_artificial_viscosity::<K>(&nodes, &p.material, of.alpha, p.h, acc);
 }
 
 /// The δ-SPH density-diffusion pass of kernel K over the current state and the nodal density
 /// gradients of this step.
-pub(in crate::simulation) fn density_diffusion<K: Kernel>(sim: &Simulation, drho: &mut [f64]) {
+fn density_diffusion<K: Kernel>(sim: &Simulation, pass: &DensityDiffusionPass, drho: &mut [f64]) {
     let nodes = DiffusionNodes {
         positions: &sim.pos,
         densities: &sim.rho,
         volumes: &sim.vol,
-        gradients: &sim.grad_rho,
+        gradients: &sim.gradients.density,
         neighbours: &sim.nbrs,
     };
     let p = &sim.params;
-    add_density_diffusion::<K>(&nodes, p.density_diffusion, p.h, p.material.c0(), drho);
+    add_density_diffusion::<K>(&nodes, pass.of.delta, p.h, p.material.c0(), drho);
 }
 
 /// The hydrostatic density-diffusion pass of kernel K over the current state and the nodal
 /// [Φ, w] of this step.
-pub(in crate::simulation) fn hydrostatic_density_diffusion<K: Kernel>(
+fn hydrostatic_density_diffusion<K: Kernel>(
     sim: &Simulation,
+    pass: &DensityDiffusionPass,
     drho: &mut [f64],
 ) {
     let nodes = HydrostaticDiffusionNodes {
         positions: &sim.pos,
         volumes: &sim.vol,
-        potentials: &sim.diffusion_potential,
+        potentials: &pass.potentials,
         neighbours: &sim.nbrs,
     };
     let p = &sim.params;
-    add_hydrostatic_density_diffusion::<K>(&nodes, p.density_diffusion, p.h, p.material.c0(), drho);
+    add_hydrostatic_density_diffusion::<K>(&nodes, pass.of.delta, p.h, p.material.c0(), drho);
 }

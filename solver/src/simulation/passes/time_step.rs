@@ -34,7 +34,7 @@ pub(in crate::simulation) fn next_time_step<const VISCOUS: bool>(
         .with_min_len(ROW_BLOCK)
         .map(|i| (m.sound_speed(rho[i]) + vel[i].norm(), acc[i].norm()))
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    let bulk = sim.params.bulk_viscosity * max_signal * h;
+    let bulk = sim.params.stabilisers.bulk() * max_signal * h;
     let nu = (VISCOUS || bulk > 0.0).then(|| if VISCOUS { m.nu() + bulk } else { bulk });
     let dt = stable_time_step(sim.params.cfl, h, max_signal, nu, max_acc);
     if dt.is_nan() || dt < sim.params.dt_floor {

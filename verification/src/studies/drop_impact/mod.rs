@@ -6,7 +6,7 @@
 pub mod run;
 
 use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
-use crate::cases::Stabilisers;
+use crate::cases::Stabilisation;
 use crate::report::{
     col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
     Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
@@ -116,7 +116,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     variants.extend(cfg.masses.iter().map(|&mass| ImpactCase { mass, ..base }));
     if !cfg.variants.is_empty() {
         variants.push(ImpactCase {
-            stabilisers: Stabilisers::paper(),
+            stabilisers: Stabilisation::paper(),
             ..base
         });
         variants.push(ImpactCase {
@@ -193,7 +193,7 @@ pub fn label(c: &ImpactCase) -> String {
     if c.mass != MassTreatment::Lumped {
         s += &format!(", {} mass", c.mass.name());
     }
-    if c.stabilisers != Stabilisers::recommended() {
+    if c.stabilisers != Stabilisation::recommended() {
         s += &format!(", {}", c.stabilisers.label());
     }
     if c.pool == Pool::Tank {
@@ -454,7 +454,7 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
          lumped masses and the recommended scheme (hourglass control, particle shifting, δ-SPH \
          density diffusion, a linear bulk viscosity b = {}; the wall clearance constraint off, \
          and no wall anyway).\n\n",
-        Stabilisers::recommended().bulk
+        Stabilisation::recommended().stabilisers.bulk()
     );
     s += "**Budgets.** Mass, linear momentum against the impulse M g t of the body force (zero \
         without gravity), and energy: kinetic + potential + elastic (eq. 16's) + what viscosity \

@@ -10,7 +10,7 @@ pub mod run;
 use crate::cases::mould_filling::{
     MouldCase, MouldState, FIGURE6_AFTER_IMPACT, PAPER_RESOLUTION, STUDY_C0,
 };
-use crate::cases::Stabilisers;
+use crate::cases::Stabilisation;
 use crate::report::{
     col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
     Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
@@ -105,7 +105,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             ..base
         });
         variants.push(MouldCase {
-            stabilisers: Stabilisers::paper(),
+            stabilisers: Stabilisation::paper(),
             ..base
         });
         variants.push(MouldCase {
@@ -163,7 +163,7 @@ pub fn label(cfg: &Config, c: &MouldCase) -> String {
         c.approximation.name(),
         galsph::scene::scene_name(&c.walls)
     );
-    if c.stabilisers != Stabilisers::recommended() {
+    if c.stabilisers != Stabilisation::recommended() {
         s += &format!(", {} scheme", c.stabilisers.label());
     }
     if c.wall_pressure != WallPressure::default() {
@@ -366,7 +366,7 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
          lumped masses, dummy walls and the recommended scheme (hourglass control, particle \
          shifting, δ-SPH density diffusion, a linear bulk viscosity b = {}; α = 0, tension \
          kept, the wall clearance constraint off), at the paper's resolution.\n\n",
-        Stabilisers::recommended().bulk
+        Stabilisation::recommended().stabilisers.bulk()
     );
     s += "**Measures** (`verification/src/cases/mould_filling.rs`), from the fluid indicator \
         c(x) = Σ_j V_j W(x − x_j) (cubic spline, h = 1.3 dx, for every variant), whose ½ level \
