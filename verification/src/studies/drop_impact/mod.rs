@@ -493,49 +493,66 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
 /// The plots: budgets and shape over time, self-convergence, and the particle pictures.
 pub fn plots(runs: &Runs) -> Vec<Plot> {
     let mut plots = Vec::new();
-    let series = |r: &ImpactRun, f: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
-        r.samples.iter().map(|s| (s.shape.time, f(s))).collect()
-    };
     if let Some(r) = gated(runs) {
-        let k0 = r.samples.first().map_or(f64::NAN, |s| s.kinetic);
-        let terms: [(&str, Measure); 7] = [
-            ("kinetic", |s| s.kinetic),
-            ("elastic", |s| s.elastic),
-            ("viscous dissipation", |s| s.dissipation.viscous),
-            ("hourglass control", |s| s.dissipation.hourglass),
-            ("density diffusion", |s| s.dissipation.density_diffusion),
-            ("particle shifting", |s| s.dissipation.shifting),
-            ("closure error", |s| {
-                s.kinetic + s.potential + s.elastic + s.dissipation.total()
-            }),
-        ];
-        let e0 = r
-            .samples
-            .first()
-            .map_or(f64::NAN, |s| s.kinetic + s.potential + s.elastic);
-        plots.push(Plot::Xy(XyPlot {
-            stem: "energy_budget".into(),
-            title: format!(
-                "energy budget, {}, D/dx = {PAPER_RESOLUTION}",
-                label(&r.case)
-            ),
-            x_label: "t (s)".into(),
-            y_label: "energy / K₀ (closure: total − E₀)".into(),
-            curves: terms
-                .iter()
-                .map(|&(name, f)| Curve {
-                    label: name.into(),
-                    points: series(r, f)
-                        .into_iter()
-                        .map(|(t, v)| (t, if name == "closure error" { v - e0 } else { v } / k0))
-                        .collect(),
-                    dots: false,
-                })
-                .collect(),
-            log_y: false,
-            equal_aspect: false,
-        }));
+        plots.push(energy_budget_plot(r));
     }
+    plots.extend(time_plots(runs));
+    for r in runs.convergence.iter().filter(|r| !r.pictures.is_empty()) {
+        plots.extend(particle_plots(r));
+    }
+    plots
+}
+
+/// `f` of every sample of a run against time.
+fn series(r: &ImpactRun, f: fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    r.samples.iter().map(|s| (s.shape.time, f(s))).collect()
+}
+
+/// The energy budget of the gated run over time, each term over K₀.
+fn energy_budget_plot(r: &ImpactRun) -> Plot {
+    let k0 = r.samples.first().map_or(f64::NAN, |s| s.kinetic);
+    let terms: [(&str, Measure); 7] = [
+        ("kinetic", |s| s.kinetic),
+        ("elastic", |s| s.elastic),
+        ("viscous dissipation", |s| s.dissipation.viscous),
+        ("hourglass control", |s| s.dissipation.hourglass),
+        ("density diffusion", |s| s.dissipation.density_diffusion),
+        ("particle shifting", |s| s.dissipation.shifting),
+        ("closure error", |s| {
+            s.kinetic + s.potential + s.elastic + s.dissipation.total()
+        }),
+    ];
+    let e0 = r
+        .samples
+        .first()
+        .map_or(f64::NAN, |s| s.kinetic + s.potential + s.elastic);
+    Plot::Xy(XyPlot {
+        stem: "energy_budget".into(),
+        title: format!(
+            "energy budget, {}, D/dx = {PAPER_RESOLUTION}",
+            label(&r.case)
+        ),
+        x_label: "t (s)".into(),
+        y_label: "energy / K₀ (closure: total − E₀)".into(),
+        curves: terms
+            .iter()
+            .map(|&(name, f)| Curve {
+                label: name.into(),
+                points: series(r, f)
+                    .into_iter()
+                    .map(|(t, v)| (t, if name == "closure error" { v - e0 } else { v } / k0))
+                    .collect(),
+                dots: false,
+            })
+            .collect(),
+        log_y: false,
+        equal_aspect: false,
+    })
+}
+
+/// The energy closure, the shape measures and their self-convergence over time, per resolution.
+fn time_plots(runs: &Runs) -> Vec<Plot> {
+    let mut plots = Vec::new();
     plots.push(Plot::Xy(XyPlot {
         stem: "energy_closure".into(),
         title: "energy budget closure error over time".into(),
@@ -579,63 +596,67 @@ pub fn plots(runs: &Runs) -> Vec<Plot> {
         y_label: "difference / D".into(),
         series: self_convergence_series(differences(runs)),
     }));
-    for r in runs.convergence.iter().filter(|r| !r.pictures.is_empty()) {
-        // one colour scale for every picture of a run: 0 to the fastest particle in any
-        let fastest = r
-            .pictures
-            .iter()
-            .flat_map(|p| p.1.iter().map(|q| q.2))
-            .fold(r.case.speed, f64::max);
-        for (t, cloud) in &r.pictures {
-            let detail = (t - DETAIL_TIME).abs() < 1e-9;
-            let particles = if detail {
-                // the paper's Figure 3 is a detail: the impact region
-                cloud
-                    .iter()
-                    .copied()
-                    .filter(|p| p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter)
-                    .collect()
-            } else {
-                cloud.clone()
-            };
-            let mut overlays: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-            if detail {
-                let inside = |p: &(f64, f64)| {
-                    p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter
-                };
-                overlays = r
-                    .outline
-                    .iter()
-                    .filter(|seg| inside(&seg[0]) && inside(&seg[1]))
-                    .map(|seg| (String::new(), seg.to_vec()))
-                    .collect();
-                if let Some(o) = overlays.first_mut() {
-                    o.0 = "free surface (c = ½)".into();
-                }
+    plots
+}
+
+/// The particle pictures of a run, one colour scale for all of them, the detail of the paper's
+/// Figure 3 with the free surface drawn.
+fn particle_plots(r: &ImpactRun) -> Vec<Plot> {
+    let mut plots = Vec::new();
+    // one colour scale for every picture of a run: 0 to the fastest particle in any
+    let fastest = r
+        .pictures
+        .iter()
+        .flat_map(|p| p.1.iter().map(|q| q.2))
+        .fold(r.case.speed, f64::max);
+    for (t, cloud) in &r.pictures {
+        let detail = (t - DETAIL_TIME).abs() < 1e-9;
+        let particles = if detail {
+            // the paper's Figure 3 is a detail: the impact region
+            cloud
+                .iter()
+                .copied()
+                .filter(|p| p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter)
+                .collect()
+        } else {
+            cloud.clone()
+        };
+        let mut overlays: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        if detail {
+            let inside =
+                |p: &(f64, f64)| p.0.abs() < 1.2 * r.case.diameter && p.1 > -1.4 * r.case.diameter;
+            overlays = r
+                .outline
+                .iter()
+                .filter(|seg| inside(&seg[0]) && inside(&seg[1]))
+                .map(|seg| (String::new(), seg.to_vec()))
+                .collect();
+            if let Some(o) = overlays.first_mut() {
+                o.0 = "free surface (c = ½)".into();
             }
-            plots.push(Plot::Particles(ParticlePlot {
-                stem: format!(
-                    "particles_{}_{}{}",
-                    r.case.resolution,
-                    (t * 1e4).round() as i64,
-                    if detail { "_detail" } else { "" }
-                ),
-                title: format!(
-                    "D/dx = {}, t = {} s{}",
-                    r.case.resolution,
-                    fmt_num(*t),
-                    if detail {
-                        " (detail, the paper's Figure 3)"
-                    } else {
-                        ""
-                    }
-                ),
-                value_label: "|v| (m/s)".into(),
-                particles,
-                overlays,
-                range: Some((0.0, fastest)),
-            }));
         }
+        plots.push(Plot::Particles(ParticlePlot {
+            stem: format!(
+                "particles_{}_{}{}",
+                r.case.resolution,
+                (t * 1e4).round() as i64,
+                if detail { "_detail" } else { "" }
+            ),
+            title: format!(
+                "D/dx = {}, t = {} s{}",
+                r.case.resolution,
+                fmt_num(*t),
+                if detail {
+                    " (detail, the paper's Figure 3)"
+                } else {
+                    ""
+                }
+            ),
+            value_label: "|v| (m/s)".into(),
+            particles,
+            overlays,
+            range: Some((0.0, fastest)),
+        }));
     }
     plots
 }

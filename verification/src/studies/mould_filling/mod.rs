@@ -479,14 +479,48 @@ pub const PICTURES_AFTER_IMPACT: [f64; 7] =
 
 /// The plots: fronts and budgets over time, self-convergence, probes, and the pictures.
 pub fn plots(runs: &Runs) -> Vec<Plot> {
+    let mut plots = time_plots(runs);
+    if let Some(r) = gated(runs) {
+        plots.extend(gated_run_plots(r));
+    }
+    plots.push(Plot::LogLog(LogLogPlot {
+        stem: "self_convergence".into(),
+        title: "difference to the finest run (RMS over time)".into(),
+        x_label: "dx / w".into(),
+        y_label: "difference (over R; angles in rad)".into(),
+        series: self_convergence_series(differences(runs)),
+    }));
+    for r in runs.convergence.iter().filter(|r| !r.clouds.is_empty()) {
+        plots.extend(particle_plots(r));
+    }
+    plots
+}
+
+/// `f` of every sample of a run against time, where it is finite.
+fn series(r: &MouldRun, f: Measure) -> Vec<(f64, f64)> {
+    r.samples
+        .iter()
+        .map(|s| (s.time, f(s)))
+        .filter(|p| p.1.is_finite())
+        .collect()
+}
+
+/// A plot of `curves` against time.
+fn xy(stem: &str, title: &str, y: &str, curves: Vec<Curve>) -> Plot {
+    Plot::Xy(XyPlot {
+        stem: stem.into(),
+        title: title.into(),
+        x_label: "t (s)".into(),
+        y_label: y.into(),
+        curves,
+        log_y: false,
+        equal_aspect: false,
+    })
+}
+
+/// The jet front, the two fronts and their asymmetry over time, for every run.
+fn time_plots(runs: &Runs) -> Vec<Plot> {
     let mut plots = Vec::new();
-    let series = |r: &MouldRun, f: Measure| -> Vec<(f64, f64)> {
-        r.samples
-            .iter()
-            .map(|s| (s.time, f(s)))
-            .filter(|p| p.1.is_finite())
-            .collect()
-    };
     let all: Vec<&MouldRun> = runs.convergence.iter().chain(&runs.variants).collect();
     let curves = |f: Measure| -> Vec<Curve> {
         all.iter()
@@ -496,17 +530,6 @@ pub fn plots(runs: &Runs) -> Vec<Plot> {
                 dots: false,
             })
             .collect()
-    };
-    let xy = |stem: &str, title: &str, y: &str, curves: Vec<Curve>| {
-        Plot::Xy(XyPlot {
-            stem: stem.into(),
-            title: title.into(),
-            x_label: "t (s)".into(),
-            y_label: y.into(),
-            curves,
-            log_y: false,
-            equal_aspect: false,
-        })
     };
     plots.push(xy(
         "jet_front",
@@ -534,89 +557,90 @@ pub fn plots(runs: &Runs) -> Vec<Plot> {
         "R |φ_R − φ_L| / R",
         curves(|s| s.asymmetry / crate::cases::mould_filling::MouldCase::paper(1.0).radius),
     ));
-    if let Some(r) = gated(runs) {
-        plots.push(xy(
-            "filled_area",
-            &format!(
-                "filled area and injected volume, w/dx = {}",
-                r.case.resolution
-            ),
-            "area (m² per m of depth)",
-            vec![
-                Curve {
-                    label: "filled area (c ≥ ½)".into(),
-                    points: series(r, |s| s.filled_area),
-                    dots: false,
-                },
-                Curve {
-                    label: "injected volume M_in / ρ₀".into(),
-                    points: series(r, |s| s.injected_volume),
-                    dots: false,
-                },
-            ],
-        ));
-        let probes = r.case.probes();
-        plots.push(xy(
-            "probes",
-            &format!("probe pressures, w/dx = {}", r.case.resolution),
-            "p (Pa)",
-            (0..probes.len())
-                .map(|k| Curve {
-                    label: format!(
-                        "{} ({:.4}, {:.4}) m",
-                        probes[k].0, probes[k].1.x, probes[k].1.y
-                    ),
-                    points: r
-                        .samples
-                        .iter()
-                        .map(|s| (s.time, s.probes[k]))
-                        .filter(|p| p.1.is_finite())
-                        .collect(),
-                    dots: false,
-                })
-                .collect(),
-        ));
+    plots
+}
+
+/// The filled area against the injected volume and the probe pressures of the gated run.
+fn gated_run_plots(r: &MouldRun) -> Vec<Plot> {
+    let mut plots = Vec::new();
+    plots.push(xy(
+        "filled_area",
+        &format!(
+            "filled area and injected volume, w/dx = {}",
+            r.case.resolution
+        ),
+        "area (m² per m of depth)",
+        vec![
+            Curve {
+                label: "filled area (c ≥ ½)".into(),
+                points: series(r, |s| s.filled_area),
+                dots: false,
+            },
+            Curve {
+                label: "injected volume M_in / ρ₀".into(),
+                points: series(r, |s| s.injected_volume),
+                dots: false,
+            },
+        ],
+    ));
+    let probes = r.case.probes();
+    plots.push(xy(
+        "probes",
+        &format!("probe pressures, w/dx = {}", r.case.resolution),
+        "p (Pa)",
+        (0..probes.len())
+            .map(|k| Curve {
+                label: format!(
+                    "{} ({:.4}, {:.4}) m",
+                    probes[k].0, probes[k].1.x, probes[k].1.y
+                ),
+                points: r
+                    .samples
+                    .iter()
+                    .map(|s| (s.time, s.probes[k]))
+                    .filter(|p| p.1.is_finite())
+                    .collect(),
+                dots: false,
+            })
+            .collect(),
+    ));
+    plots
+}
+
+/// The particle pictures of a run after the impact, one colour scale for all of them.
+fn particle_plots(r: &MouldRun) -> Vec<Plot> {
+    let mut plots = Vec::new();
+    let t_imp = r.impact_time();
+    if !t_imp.is_finite() {
+        return Vec::new();
     }
-    plots.push(Plot::LogLog(LogLogPlot {
-        stem: "self_convergence".into(),
-        title: "difference to the finest run (RMS over time)".into(),
-        x_label: "dx / w".into(),
-        y_label: "difference (over R; angles in rad)".into(),
-        series: self_convergence_series(differences(runs)),
-    }));
-    for r in runs.convergence.iter().filter(|r| !r.clouds.is_empty()) {
-        let t_imp = r.impact_time();
-        if !t_imp.is_finite() {
-            continue;
-        }
-        let pictures: Vec<&(f64, run::Cloud)> = PICTURES_AFTER_IMPACT
-            .iter()
-            .filter_map(|&dt| nearest(r, t_imp + dt))
-            .collect();
-        let fastest = pictures
-            .iter()
-            .flat_map(|p| p.1.iter().map(|q| q.2))
-            .fold(r.case.speed, f64::max);
-        let walls = wall_lines(&r.case);
-        for (t, cloud) in pictures {
-            plots.push(Plot::Particles(ParticlePlot {
-                stem: format!(
-                    "particles_{}_{}",
-                    r.case.resolution,
-                    (t * 1e5).round() as i64
-                ),
-                title: format!(
-                    "w/dx = {}, t = {} ms, {} ms after the impact",
-                    r.case.resolution,
-                    fmt_num(1e3 * t),
-                    fmt_num(1e3 * (t - t_imp))
-                ),
-                value_label: "|v| (m/s)".into(),
-                particles: cloud.clone(),
-                overlays: walls.clone(),
-                range: Some((0.0, fastest)),
-            }));
-        }
+    let pictures: Vec<&(f64, run::Cloud)> = PICTURES_AFTER_IMPACT
+        .iter()
+        .filter_map(|&dt| nearest(r, t_imp + dt))
+        .collect();
+    let fastest = pictures
+        .iter()
+        .flat_map(|p| p.1.iter().map(|q| q.2))
+        .fold(r.case.speed, f64::max);
+    let walls = wall_lines(&r.case);
+    for (t, cloud) in pictures {
+        plots.push(Plot::Particles(ParticlePlot {
+            stem: format!(
+                "particles_{}_{}",
+                r.case.resolution,
+                (t * 1e5).round() as i64
+            ),
+            title: format!(
+                "w/dx = {}, t = {} ms, {} ms after the impact",
+                r.case.resolution,
+                fmt_num(1e3 * t),
+                fmt_num(1e3 * (t - t_imp))
+            ),
+            value_label: "|v| (m/s)".into(),
+            particles: cloud.clone(),
+            overlays: walls.clone(),
+            range: Some((0.0, fastest)),
+        }));
     }
     plots
 }

@@ -10,12 +10,14 @@ use crate::runner::{run_observed, Hooks, Start};
 use galsph::run::{RunError, Snapshot};
 use galsph::scene::Scene;
 use galsph::simulation::{Checkpoint, Simulation};
-use indicatif::{ProgressBar, ProgressStyle};
+use progress::ProgressLine;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+mod progress;
+mod summary;
 
 /// How a run ended, for the exit status.
 pub enum Outcome {
@@ -235,107 +237,21 @@ fn execute(
     options: &RunOptions,
     from: Option<ResumeFrom>,
 ) -> Outcome {
-    let (scene_text, scene_path) = source;
-    let path = Path::new(scene_path);
-    let csv = options.csv;
     let schedule = scene.schedule();
-    let (resume_at, mut next_checkpoint, frames, diagnostics) = match from {
-        Some(f) => (
-            Some(f.next_output),
-            f.next_checkpoint,
-            f.frames,
-            f.diagnostics,
-        ),
-        None => {
-            let first = match options.checkpoint_every {
-                Some(CheckpointEvery::Seconds(t)) => t,
-                _ => f64::INFINITY,
-            };
-            (None, first, Vec::new(), format!("{DIAGNOSTICS_HEADER}\n"))
-        }
-    };
-    let diagnostics_rows = diagnostics.lines().count() - 1;
-    let writer = RefCell::new(Writer {
-        out: out.to_path_buf(),
-        csv,
-        frames,
-        diagnostics,
-        diagnostics_rows,
-    });
-    if let Some(next) = resume_at {
-        eprintln!(
-            "galsph: resuming {} at step {}, t = {:.6e} s (next output at {next:.6e} s)",
-            path.display(),
-            sim.steps,
-            sim.time
-        );
-    }
-    eprintln!(
-        "galsph: {} — {} fluid + {} wall particles, dx = {:.6e} m, h = {:.6e} m, {}",
-        path.display(),
-        sim.n_fluid,
-        sim.n_walls(),
-        sim.params.dx,
-        sim.params.h,
-        variant_line(scene)
-    );
+    let resume_at = from.as_ref().map(|f| f.next_output);
+    let (mut next_checkpoint, writer) = writer_state(from, out, options);
+    let writer = RefCell::new(writer);
+    announce(scene, source.1, &sim, resume_at);
     let start = Instant::now();
-    let end = schedule.end_time;
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let bar = ProgressBar::new(1000);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {percent:>3}% t = {msg} [{elapsed_precise} < {eta_precise}]",
-            )
-            .expect("progress template"),
-        );
-        bar
-    });
-    let mut last_line = Instant::now();
-    let mut last_percent = 0u64;
+    let mut progress = ProgressLine::new(schedule.end_time, start);
     // time spent writing frames, kept apart so that the throughput measures the stepping alone
     let mut output_seconds = 0.0;
-    let mut progress = |s: &Simulation| {
-        let frac = (s.time / end).clamp(0.0, 1.0);
-        if let Some(bar) = &bar {
-            if s.steps.is_multiple_of(10) {
-                bar.set_position((frac * 1000.0) as u64);
-                bar.set_message(format!("{:.4e} s, step {}", s.time, s.steps));
-            }
-        } else {
-            let percent = (frac * 100.0) as u64;
-            if percent >= last_percent + 10 || last_line.elapsed().as_secs() >= 30 {
-                eprintln!(
-                    "galsph: t = {:.4e} s ({percent}%), step {}, dt = {:.3e} s, {:.0} s elapsed",
-                    s.time,
-                    s.steps,
-                    s.dt_prev,
-                    start.elapsed().as_secs_f64()
-                );
-                last_percent = percent - percent % 10;
-                last_line = Instant::now();
-            }
-        }
-    };
     let checkpoint = |s: &Simulation, next_output: f64, next_checkpoint: f64| {
-        let w = writer.borrow();
-        let c = RunCheckpoint {
-            galsph_version: env!("CARGO_PKG_VERSION").into(),
-            scene_path: scene_path.into(),
-            scene_text: scene_text.into(),
-            options: *options,
-            next_output: next_output.to_bits(),
-            next_checkpoint: next_checkpoint.to_bits(),
-            frames: w
-                .frames
-                .iter()
-                .map(|(t, f)| (t.to_bits(), f.clone()))
-                .collect(),
-            diagnostics_rows: w.diagnostics_rows,
-            state: s.checkpoint(),
+        let at = Resumable {
+            next_output,
+            next_checkpoint,
         };
-        let text = serde_json::to_string(&c).map_err(|e| format!("checkpoint: {e}"))?;
-        write_text(&out.join(CHECKPOINT_FILE), &text)
+        write_checkpoint(source, options, &writer.borrow(), s, at, out)
     };
     let start_at = Start {
         resume: resume_at,
@@ -349,7 +265,7 @@ fn execute(
             written
         },
         step: |s: &Simulation, next_output: f64| {
-            progress(s);
+            progress.update(s);
             match options.checkpoint_every {
                 Some(CheckpointEvery::Steps(n)) if s.steps.is_multiple_of(n) => {
                     checkpoint(s, next_output, next_checkpoint)?
@@ -366,94 +282,31 @@ fn execute(
         },
     };
     let result = run_observed(&mut sim, &schedule, start_at, &mut observer);
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
-    let wall = start.elapsed().as_secs_f64();
-    let (status, message) = match &result {
-        Ok(()) => ("completed", None),
+    progress.finish();
+    let timing = Timing {
+        wall: start.elapsed().as_secs_f64(),
+        output: output_seconds,
+    };
+    let message = match &result {
+        Ok(()) => None,
         Err(RunError::Step { error, last_good }) => {
             if let Some(snap) = last_good {
                 let _ = write_last_good(&mut writer.borrow_mut(), &sim, snap);
             }
-            ("failed", Some(error.to_string()))
+            Some(error.to_string())
         }
-        Err(RunError::Output(e)) => ("failed", Some(e.clone())),
+        Err(RunError::Output(e)) => Some(e.clone()),
     };
-    let n = sim.pos.len() as f64;
-    let stepping = (wall - output_seconds).max(1e-9);
-    let stabilisers = scene.method.stabilisers();
-    let summary = serde_json::json!({
-        "scene": scene_path,
-        "name": scene.name,
-        "status": status,
-        "error": message,
-        "variant": scene.variant(),
-        "stabilisers": {
-            "scheme": scene.method.scheme,
-            "artificial_viscosity": stabilisers.alpha(),
-            "bulk_viscosity": stabilisers.bulk(),
-            "hourglass": stabilisers.beta(),
-            "shifting": stabilisers.shift(),
-            "density_diffusion": stabilisers.delta(),
-            "density_diffusion_form": scene.method.density_diffusion_form,
-            "negative_pressure": stabilisers.negative_pressure,
-        },
-        "dx_m": sim.params.dx,
-        "h_m": sim.params.h,
-        "fluid_particles": sim.n_fluid,
-        "wall_particles": sim.n_walls(),
-        "steps": sim.steps,
-        "neighbour_rebuilds": sim.counts.rebuilds,
-        "shepard_fallback_rows": sim.counts.fallback_rows,
-        "wall_corrections": sim.counts.wall_corrections,
-        "cg_iterations": sim.counts.cg_iterations,
-        // the safeguards switched on, and every count of the step (what each safeguard did,
-        // the wall penetrations counted before any correction)
-        "safeguards": scene.safeguards.active(),
-        "counts": sim.counters(),
-        "wall_time_s": wall,
-        "output_time_s": output_seconds,
-        // wall time per pass of the step (s), in step order
-        "pass_seconds": sim.pass_times().iter().map(|(k, s)| (k.to_string(), serde_json::json!(s))).collect::<serde_json::Map<_, _>>(),
-        // the stepping alone: wall time less the time spent writing frames
-        "particle_steps_per_second": n * sim.steps as f64 / stepping,
-        "frames": writer.borrow().frames.len(),
-        "final": sim.diagnostics(),
-    });
+    let frames = writer.borrow().frames.len();
+    let summary = summary::summary(scene, source.1, &sim, message.as_deref(), timing, frames);
     let summary_text = serde_json::to_string_pretty(&summary).unwrap();
     if let Err(e) = write_text(&out.join("summary.json"), &summary_text) {
         return Outcome::Failed(e);
     }
-    // what the safeguards did, so that a run that leaned on them says so
-    let k = sim.counters();
-    let acted: Vec<String> = [
-        ("behind a wall before correction", k.penetrations),
-        ("wall clearance moves", k.wall_corrections),
-        ("Shepard fallback rows", k.fallback_rows),
-        ("wall tension clamps", k.wall_tension_clamps),
-        ("wall nodes without fluid", k.empty_wall_nodes),
-        ("weightless dummies", k.weightless_dummies),
-        ("reference-pressure clamps", k.reference_pressure_clamps),
-        ("splash tension releases", k.splash_releases),
-        ("capped shifts", k.shift_capped),
-    ]
-    .iter()
-    .filter(|(_, n)| *n > 0)
-    .map(|(what, n)| format!("{what} {n}"))
-    .collect();
-    if !acted.is_empty() {
-        eprintln!("galsph: counts (node × step): {}", acted.join(", "));
-    }
-    eprintln!("galsph: {}", pass_shares(sim.pass_times()));
+    summary::print_closing_lines(&sim);
     match message {
         None => {
-            eprintln!(
-                "galsph: done, {} steps in {wall:.1} s ({:.2e} particle-steps/s, {output_seconds:.1} s of it writing frames); wrote {}",
-                sim.steps,
-                n * sim.steps as f64 / stepping,
-                out.display()
-            );
+            summary::print_done(&sim, timing, out);
             Outcome::Done
         }
         Some(m) => Outcome::Failed(format!(
@@ -463,21 +316,91 @@ fn execute(
     }
 }
 
-/// The passes that took the most of the stepping's time, as shares ("shift 17 %, …"), for the
-/// run's last lines; all of them are in the summary's `pass_seconds`.
-fn pass_shares(times: &galsph::simulation::pass_times::PassTimes) -> String {
-    let total = times.total().max(f64::MIN_POSITIVE);
-    let mut passes: Vec<_> = times.iter().collect();
-    passes.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let top: Vec<String> = passes
-        .iter()
-        .take(5)
-        .map(|(name, s)| format!("{name} {:.0} %", 100.0 * s / total))
-        .collect();
-    format!(
-        "time in the step's passes: {} (all in summary.json)",
-        top.join(", ")
-    )
+/// The checkpoint's next times: where a resumed run's loop and checkpoints carry on.
+#[derive(Clone, Copy)]
+struct Resumable {
+    next_output: f64,
+    next_checkpoint: f64,
+}
+
+/// Wall time of a run and the part of it spent writing frames (s).
+#[derive(Clone, Copy)]
+struct Timing {
+    wall: f64,
+    output: f64,
+}
+
+/// The first checkpoint time and the writer, fresh or as the checkpoint left them.
+fn writer_state(from: Option<ResumeFrom>, out: &Path, options: &RunOptions) -> (f64, Writer) {
+    let (next_checkpoint, frames, diagnostics) = match from {
+        Some(f) => (f.next_checkpoint, f.frames, f.diagnostics),
+        None => {
+            let first = match options.checkpoint_every {
+                Some(CheckpointEvery::Seconds(t)) => t,
+                _ => f64::INFINITY,
+            };
+            (first, Vec::new(), format!("{DIAGNOSTICS_HEADER}\n"))
+        }
+    };
+    let diagnostics_rows = diagnostics.lines().count() - 1;
+    let writer = Writer {
+        out: out.to_path_buf(),
+        csv: options.csv,
+        frames,
+        diagnostics,
+        diagnostics_rows,
+    };
+    (next_checkpoint, writer)
+}
+
+/// The run's first lines: where it resumes, the particles, the spacing and the variant.
+fn announce(scene: &Scene, scene_path: &str, sim: &Simulation, resume_at: Option<f64>) {
+    let path = Path::new(scene_path);
+    if let Some(next) = resume_at {
+        eprintln!(
+            "galsph: resuming {} at step {}, t = {:.6e} s (next output at {next:.6e} s)",
+            path.display(),
+            sim.steps,
+            sim.time
+        );
+    }
+    eprintln!(
+        "galsph: {} — {} fluid + {} wall particles, dx = {:.6e} m, h = {:.6e} m, {}",
+        path.display(),
+        sim.n_fluid,
+        sim.n_walls(),
+        sim.params.dx,
+        sim.params.h,
+        summary::variant_line(scene)
+    );
+}
+
+/// Writes the checkpoint of the run at `s` into `out` (atomically).
+fn write_checkpoint(
+    (scene_text, scene_path): (&str, &str),
+    options: &RunOptions,
+    w: &Writer,
+    s: &Simulation,
+    at: Resumable,
+    out: &Path,
+) -> Result<(), String> {
+    let c = RunCheckpoint {
+        galsph_version: env!("CARGO_PKG_VERSION").into(),
+        scene_path: scene_path.into(),
+        scene_text: scene_text.into(),
+        options: *options,
+        next_output: at.next_output.to_bits(),
+        next_checkpoint: at.next_checkpoint.to_bits(),
+        frames: w
+            .frames
+            .iter()
+            .map(|(t, f)| (t.to_bits(), f.clone()))
+            .collect(),
+        diagnostics_rows: w.diagnostics_rows,
+        state: s.checkpoint(),
+    };
+    let text = serde_json::to_string(&c).map_err(|e| format!("checkpoint: {e}"))?;
+    write_text(&out.join(CHECKPOINT_FILE), &text)
 }
 
 fn write_last_good(writer: &mut Writer, sim: &Simulation, snap: &Snapshot) -> Result<(), String> {
@@ -490,50 +413,4 @@ fn write_last_good(writer: &mut Writer, sim: &Simulation, snap: &Snapshot) -> Re
         n_fluid: snap.n_fluid,
     };
     writer.frame(sim, &data, "last_good", snap.time)
-}
-
-fn variant_line(scene: &Scene) -> String {
-    let v = scene.variant();
-    let m = &scene.method;
-    let mut line = format!(
-        "{} / {} ({}) / {} walls",
-        v.kernel.name(),
-        v.approximation.name(),
-        v.weighting.name(),
-        galsph::scene::scene_name(&v.walls)
-    );
-    // the scheme, and the stabilisers the paper does not use that the run has
-    line += &format!(" / {} scheme", m.scheme.name());
-    let s = m.stabilisers();
-    if let Some(x) = s.artificial_viscosity {
-        line += &format!(" / artificial viscosity α = {}", x.alpha);
-    }
-    if let Some(x) = s.bulk_viscosity {
-        line += &format!(" / bulk viscosity b = {}", x.b);
-    }
-    if let Some(x) = s.hourglass {
-        line += &format!(" / hourglass control β = {}", x.beta);
-    }
-    if let Some(x) = s.shifting {
-        line += &format!(" / particle shifting A = {}", x.a);
-        if x.region != galsph::method::DEFAULT_SHIFTING_REGION {
-            line += &format!(" (surface region {} dx)", x.region);
-        }
-    }
-    if let Some(x) = s.density_diffusion {
-        line += &format!(" / density diffusion δ = {}", x.delta);
-        if x.form == galsph::physics::DensityDiffusionForm::Hydrostatic {
-            line += " (hydrostatic form)";
-        }
-    }
-    if s.negative_pressure == galsph::physics::NegativePressure::Clip {
-        line += " / tension clipped";
-    }
-    if m.wall_velocities == galsph::walls::WallVelocities::StepStart {
-        line += " / wall velocities of the step's start (a step behind)";
-    }
-    if m.wall_pressure == galsph::walls::WallPressure::Centripetal {
-        line += " / wall pressure with the fluid's centripetal acceleration";
-    }
-    line
 }
