@@ -2,13 +2,13 @@
 
 use clap::Parser;
 use galsph_verify::cases::CaseKind;
-use galsph_verify::cli::{Cli, Command};
+use galsph_verify::cli::{CheckpointEvery, Cli, Command};
 use galsph_verify::compare::plan::{default_variants, Axes, Plan};
 use galsph_verify::compare::{load_peers, write::write_comparison};
 use galsph_verify::report::{write_index, write_study, Level};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
 use galsph_verify::studies::{find, STUDIES};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -108,27 +108,7 @@ fn main() -> ExitCode {
             csv,
             checkpoint_every,
             resume,
-        } => {
-            let options = RunOptions {
-                csv,
-                checkpoint_every,
-            };
-            let outcome = match (resume, scene) {
-                (Some(dir), scene) => {
-                    galsph_verify::run_scene::resume(&dir, scene.as_deref(), &options)
-                }
-                (None, Some(scene)) => run_scene(&scene, &out, &options),
-                (None, None) => return fail("give a scene file, or --resume DIR"),
-            };
-            match outcome {
-                Outcome::Done => ExitCode::SUCCESS,
-                Outcome::BadInput(e) => fail(e),
-                Outcome::Failed(e) => {
-                    eprintln!("galsph: error: {e}");
-                    ExitCode::from(1)
-                }
-            }
-        }
+        } => run(scene, &out, csv, checkpoint_every, resume),
         Command::Compare {
             case,
             approx,
@@ -169,64 +149,94 @@ fn main() -> ExitCode {
             quick,
             out,
             strict,
-        } => {
-            let level = Level::from_flags(quick, full);
-            let mut chosen = Vec::new();
-            for name in &studies {
-                match find(name) {
-                    Some(s) => chosen.push(s),
-                    None => {
-                        let known: Vec<&str> = STUDIES.iter().map(|s| s.name).collect();
-                        return fail(format!(
-                            "unknown study '{name}' (known: {})",
-                            known.join(", ")
-                        ));
-                    }
-                }
-            }
-            if chosen.is_empty() {
-                chosen = STUDIES.iter().collect();
-            }
-            if let Err(e) = std::fs::create_dir_all(&out) {
-                return fail(format!("cannot create {}: {e}", out.display()));
-            }
-            let mut failed_gates = 0;
-            for study in chosen {
-                eprintln!("galsph: running {} ({level:?})", study.name);
-                let start = Instant::now();
-                let progress = |line: &str| {
-                    eprintln!(
-                        "  [{:7.1} s] {} {line}",
-                        start.elapsed().as_secs_f64(),
-                        study.name
-                    )
-                };
-                let report = (study.run)(level, &progress);
-                let dir = match write_study(&out, &report) {
-                    Ok(d) => d,
-                    Err(e) => return fail(e),
-                };
-                for g in &report.gates {
-                    let verdict = if g.pass { "pass" } else { "FAIL" };
-                    eprintln!(
-                        "  {verdict}  {} = {:.3e} ({} {:.3e})",
-                        g.name, g.value, g.comparison, g.limit
-                    );
-                    failed_gates += usize::from(!g.pass);
-                }
-                eprintln!("galsph: wrote {}", dir.join("README.md").display());
-            }
-            if let Err(e) = write_index(&out) {
-                return fail(e);
-            }
-            eprintln!("galsph: wrote {}", out.join("README.md").display());
-            if failed_gates > 0 {
-                eprintln!("galsph: {failed_gates} gate(s) failed; see the reports");
-                if strict {
-                    return ExitCode::from(1);
-                }
-            }
-            ExitCode::SUCCESS
+        } => report(&studies, Level::from_flags(quick, full), &out, strict),
+    }
+}
+
+/// `galsph run`: a scene fresh, or a run resumed from its checkpoint.
+fn run(
+    scene: Option<PathBuf>,
+    out: &Path,
+    csv: bool,
+    checkpoint_every: Option<CheckpointEvery>,
+    resume: Option<PathBuf>,
+) -> ExitCode {
+    let options = RunOptions {
+        csv,
+        checkpoint_every,
+    };
+    let outcome = match (resume, scene) {
+        (Some(dir), scene) => galsph_verify::run_scene::resume(&dir, scene.as_deref(), &options),
+        (None, Some(scene)) => run_scene(&scene, out, &options),
+        (None, None) => return fail("give a scene file, or --resume DIR"),
+    };
+    match outcome {
+        Outcome::Done => ExitCode::SUCCESS,
+        Outcome::BadInput(e) => fail(e),
+        Outcome::Failed(e) => {
+            eprintln!("galsph: error: {e}");
+            ExitCode::from(1)
         }
     }
+}
+
+/// `galsph report`: the chosen studies (all when none is named) at `level`, each written to
+/// its folder under `out`, then the index.
+fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCode {
+    let mut chosen = Vec::new();
+    for name in studies {
+        match find(name) {
+            Some(s) => chosen.push(s),
+            None => {
+                let known: Vec<&str> = STUDIES.iter().map(|s| s.name).collect();
+                return fail(format!(
+                    "unknown study '{name}' (known: {})",
+                    known.join(", ")
+                ));
+            }
+        }
+    }
+    if chosen.is_empty() {
+        chosen = STUDIES.iter().collect();
+    }
+    if let Err(e) = std::fs::create_dir_all(out) {
+        return fail(format!("cannot create {}: {e}", out.display()));
+    }
+    let mut failed_gates = 0;
+    for study in chosen {
+        eprintln!("galsph: running {} ({level:?})", study.name);
+        let start = Instant::now();
+        let progress = |line: &str| {
+            eprintln!(
+                "  [{:7.1} s] {} {line}",
+                start.elapsed().as_secs_f64(),
+                study.name
+            )
+        };
+        let report = (study.run)(level, &progress);
+        let dir = match write_study(out, &report) {
+            Ok(d) => d,
+            Err(e) => return fail(e),
+        };
+        for g in &report.gates {
+            let verdict = if g.pass { "pass" } else { "FAIL" };
+            eprintln!(
+                "  {verdict}  {} = {:.3e} ({} {:.3e})",
+                g.name, g.value, g.comparison, g.limit
+            );
+            failed_gates += usize::from(!g.pass);
+        }
+        eprintln!("galsph: wrote {}", dir.join("README.md").display());
+    }
+    if let Err(e) = write_index(out) {
+        return fail(e);
+    }
+    eprintln!("galsph: wrote {}", out.join("README.md").display());
+    if failed_gates > 0 {
+        eprintln!("galsph: {failed_gates} gate(s) failed; see the reports");
+        if strict {
+            return ExitCode::from(1);
+        }
+    }
+    ExitCode::SUCCESS
 }

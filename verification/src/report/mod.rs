@@ -9,6 +9,7 @@ mod particles;
 mod plot;
 mod self_convergence;
 mod table;
+mod template;
 mod work_precision;
 mod write;
 
@@ -20,6 +21,7 @@ pub use self_convergence::{
     rms_difference, self_convergence_series, self_convergence_table, Differences,
 };
 pub use table::{col, table_of, Column, Table};
+pub use template::{fill, Template};
 pub use work_precision::{WorkLine, WorkPrecisionPlot};
 pub use write::{write_atomic, write_index, write_study};
 

@@ -7,7 +7,7 @@ use crate::cases::uniform_pressure::{patch_residual, PatchResidual};
 use crate::cases::{Stabilisation, STABILISER_ALPHA};
 use crate::report::{
     col, fit_order, fmt_num, least, pressure_picture, table_of, worst, Column, Curve, Gate, Level,
-    LogLogPlot, Plot, Series, XyPlot,
+    LogLogPlot, Plot, Series, Template, XyPlot,
 };
 use crate::runner::{run_case, schedule, watch, RunRecord};
 use crate::studies::{Progress, Study};
@@ -16,6 +16,9 @@ use galsph::kernel::KernelKind;
 use galsph::scene::InitialDensity;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
+
+/// The report's prose (`hydrostatic.md`).
+const PROSE: Template = Template(include_str!("hydrostatic.md"));
 
 /// One run of the column.
 #[derive(Clone, Debug, Serialize)]
@@ -821,53 +824,39 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         &runs.uniform_pressure,
     );
     let case = reference_case();
-    let mut body = format!(
-        "## Setup\n\nH = {depth} m of water in an open tank {width} m wide (walls to {top} m), \
-         ρ₀ = {rho0} kg/m³, g = {g} m/s², Tait γ = {gamma}, c₀ = {c0} m/s (10√(gH)), inviscid, \
-         free-slip walls, densities from eq. 17, at rest, gravity on from t = 0; h = {hdx} dx \
-         (cubic spline, Wendland C2; {hdx_quad} dx for quadratic MLS, whose rows need a wider \
-         support at the free surface), CFL {cfl}. **The runs use the recommended scheme** (what a \
-         scene gets when it names no stabiliser): hourglass control β = {beta} (Monaghan's pair \
-         term on the part of each pair's relative velocity that the nodal velocity gradients \
-         do not explain, after Ganzenmüller 2015), particle shifting A = {shift} with its \
-         free-surface treatment, δ-SPH density diffusion δ = {delta} (Antuono et al. 2010), a \
-         linear bulk viscosity b = {bulk} (−b ρ c h ∇·v added to the pressure, which damps the \
-         column's acoustic modes), no \
-         artificial viscosity, tension kept, and the wall clearance constraint off. The \
-         variant rows give the paper's scheme (`method.scheme = \"paper\"`), which grows \
-         particle-scale velocity modes from the free surface after about a second (the \
-         Galerkin operators with nodal integration do not see those modes), alone and with \
-         Monaghan's α = {alpha}, the latter also with the clearance constraint (the \
-         configuration gated before), then the recommended scheme less each of its \
-         stabilisers, then other approximations, kernels and walls with the recommended \
-         stabilisers. Pressure errors are relative to the exact profile (L2) or to ρ₀gH (L∞); \
-         *interior* excludes particles within 2h of the walls and the surface. *Behind a wall \
-         (outputs)*: the most fluid particles behind a wall line at an output; *behind a wall \
-         before correction*: the same counted every step before any correction (particle × \
-         step), which the gate reads; *wall corrections*: moves by the clearance constraint, a \
-         safeguard not in the paper (`safeguards.wall_clearance`, off unless a row says so: a \
-         fluid particle that comes closer than {clearance} dx to a wall line is put back there \
-         and its velocity into the wall removed), per particle and step; *fallback rows*: \
-         shape-function rows with a singular moment matrix, or κ(M) > {kappa:e}, replaced by \
-         Shepard functions (`safeguards.shepard_fallback`), per point and step.\n\n",
-        depth = case.depth,
-        width = case.width,
-        top = 1.5 * case.depth,
-        rho0 = case.rho0,
-        g = case.g,
-        gamma = galsph::scene::defaults::GAMMA,
-        c0 = fmt_num(case.c0),
-        hdx = crate::cases::h_over_dx(case.kernel, case.approximation),
-        hdx_quad = crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
-        cfl = galsph::scene::defaults::CFL,
-        alpha = STABILISER_ALPHA,
-        delta = case.stabilisers.stabilisers.delta(),
-        bulk = case.stabilisers.stabilisers.bulk(),
-        beta = case.stabilisers.stabilisers.beta(),
-        shift = case.stabilisers.stabilisers.shift(),
-        kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
-        clearance = galsph::simulation::CLEARANCE,
+    let stabilisers = &case.stabilisers.stabilisers;
+    let mut body = PROSE.fill(
+        "setup",
+        &[
+            ("depth", &case.depth),
+            ("width", &case.width),
+            ("top", &(1.5 * case.depth)),
+            ("rho0", &case.rho0),
+            ("g", &case.g),
+            ("gamma", &galsph::scene::defaults::GAMMA),
+            ("c0", &fmt_num(case.c0)),
+            (
+                "hdx",
+                &crate::cases::h_over_dx(case.kernel, case.approximation),
+            ),
+            (
+                "hdx_quad",
+                &crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
+            ),
+            ("cfl", &galsph::scene::defaults::CFL),
+            ("alpha", &STABILISER_ALPHA),
+            ("delta", &stabilisers.delta()),
+            ("bulk", &stabilisers.bulk()),
+            ("beta", &stabilisers.beta()),
+            ("shift", &stabilisers.shift()),
+            (
+                "kappa",
+                &format!("{:e}", galsph::simulation::safeguards::CONDITION_LIMIT),
+            ),
+            ("clearance", &galsph::simulation::CLEARANCE),
+        ],
     );
+    body += "\n\n";
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
     body += &table_of(&run_columns(), conv).to_markdown();
     body += &format!(
@@ -883,54 +872,52 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         );
         body += &table_of(&run_columns(), &runs.approximations).to_markdown();
     }
-    body += &format!(
-        "\n## Uniform-pressure patch test\n\n\
-         The same operators on a closed {side} m box filled at one uniform pressure p = {p:e} Pa, \
-         no gravity (`verification/src/cases/uniform_pressure.rs`): the exact force is zero, so \
-         the largest acceleration, in units of p/(ρ dx), measures how far the discrete \
-         operators are from the divergence identity ∫∇N_i dV = ∮N_i n dS — in the interior \
-         (Σ_k ∇N_i(x_k) V_k = 0), and next to the walls, where the domain term meets the wall \
-         treatment. A residual that does not fall with dx is a force that grows as 1/dx at \
-         fixed pressure: at the floor of a column (p = ρgH) it is that number times gH/dx. The \
-         particle walls' force includes the boundary-quadrature correction of the force pass \
-         (`solver/src/simulation/safeguards.rs`, `safeguards.particle_wall_correction`) on the \
-         nodes with a wall node within their support; the last rows switch it off, leaving the \
-         eq. 33 term alone: {uncorrected} next to the walls.\n\n",
-        side = crate::cases::uniform_pressure::SIDE,
-        p = crate::cases::uniform_pressure::PRESSURE,
-        uncorrected = uncorrected_range(patch),
+    body += "\n";
+    body += &PROSE.fill(
+        "patch",
+        &[
+            ("side", &crate::cases::uniform_pressure::SIDE),
+            (
+                "p",
+                &format!("{:e}", crate::cases::uniform_pressure::PRESSURE),
+            ),
+            ("uncorrected", &uncorrected_range(patch)),
+        ],
     );
+    body += "\n\n";
     body += &table_of(&patch_columns(), patch).to_markdown();
     body += &surface_section(&runs.surface_rows, &runs.surface_rows_equilibrium);
     if let Some(l) = long {
-        body +=
-            &format!(
-            "\n## Long run\n\nH/dx = {}, up to {} steps: {} steps to t = {:.3} s; {}. Kinetic energy \
-             over the second half: mean over the last quarter / mean over the third quarter \
-             {} (the gate; both means time-weighted over every step), least-squares growth \
-             rate of log KE {} 1/s (from the outputs every 0.05 s; swayed by where the \
-             oscillations' minima fall). At t = {} s: {}.\n",
-            l.case.resolution,
-            cfg.long_steps,
-            l.run.steps,
-            l.run.end_time,
-            l.run
-                .failure
-                .clone()
-                .map_or("completed".into(), |f| format!("stopped: {f}")),
-            fmt_num(l.kinetic_quarter_ratio),
-            fmt_num(l.kinetic_growth_rate),
-            cfg.long_gate_time,
-            match state_at(l, cfg.long_gate_time) {
-                Some(m) => format!(
-                    "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
-                    fmt_num(m.l2_pressure),
-                    fmt_num(m.kinetic_per_mass_over_gh),
-                    fmt_num(m.surface_drift)
-                ),
-                None => "not reached".into(),
-            },
+        let ending = l
+            .run
+            .failure
+            .clone()
+            .map_or("completed".into(), |f| format!("stopped: {f}"));
+        let state = match state_at(l, cfg.long_gate_time) {
+            Some(m) => format!(
+                "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
+                fmt_num(m.l2_pressure),
+                fmt_num(m.kinetic_per_mass_over_gh),
+                fmt_num(m.surface_drift)
+            ),
+            None => "not reached".into(),
+        };
+        body += "\n";
+        body += &PROSE.fill(
+            "long_run",
+            &[
+                ("resolution", &l.case.resolution),
+                ("max_steps", &cfg.long_steps),
+                ("steps", &l.run.steps),
+                ("end_time", &format!("{:.3}", l.run.end_time)),
+                ("ending", &ending),
+                ("ratio", &fmt_num(l.kinetic_quarter_ratio)),
+                ("growth", &fmt_num(l.kinetic_growth_rate)),
+                ("gate_time", &cfg.long_gate_time),
+                ("state", &state),
+            ],
         );
+        body += "\n";
         type Window = (usize, (f64, f64, f64));
         let windows: Vec<Window> = l.drift_per_window.iter().copied().enumerate().collect();
         let cols = [

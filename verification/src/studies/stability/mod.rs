@@ -5,7 +5,7 @@
 //! with a heat map per case. What "completes" means is in [`trial`].
 
 use crate::cases::{CaseKind, Discretisation, Setting};
-use crate::report::{fmt_num, Cell, ColumnGroup, Gate, HeatMap, Level, Plot, Table};
+use crate::report::{fmt_num, Cell, ColumnGroup, Gate, HeatMap, Level, Plot, Table, Template};
 use crate::runner::DT_COLLAPSE;
 use crate::studies::{Progress, Study};
 use crate::trial::{self, run_trial, Knobs, Trial};
@@ -15,6 +15,9 @@ use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
+
+/// The report's prose (`stability.md`).
+const PROSE: Template = Template(include_str!("stability.md"));
 
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]
@@ -445,54 +448,38 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
             st.case.error_name()
         ));
     }
-    s.push_str(&format!(
-        "\nEvery row is one approximation × kernel × wall treatment, in the recommended \
-         configuration (hourglass control, particle shifting, δ-SPH, the bulk viscosity, α = 0, \
-         the clearance constraint off). Its **baseline** trial runs with the defaults: CFL {}, \
-         the studies' h/dx for the kernel and approximation (1.3 for support 2h, 1.0 for 3h; 1.6 and 1.1 for \
-         quadratic MLS), no jitter, the case's own c₀ (14 U for the drop, 10 U for the column and \
-         the dam break) and μ. Then each knob is turned alone:\n\n\
-         - **CFL**: the trial at 1, then {} bisection steps between the largest CFL that \
-         completed and the smallest that did not (this assumes that completing is monotone in \
-         the CFL, which the trials do not check);\n\
-         - **h/dx**: {};\n\
-         - **initial jitter**: every coordinate moved by a uniform amount in ±jitter·dx from a \
-         PCG64 stream with seed {} (the scene key `jitter`; the same cloud for every row of a \
-         case), jitter = {} dx;\n\
-         - **sound speed**: c₀ = {} × U, with U the flow speed (A₀R = 100 m/s for the drop, \
-         √(gH) for the column, √(2g·2a) for the dam break);\n\
-         - **viscosity**: μ = {} Pa·s (the drop's exact solution and the dam break's experiment \
-         are inviscid or water: at large μ the error includes the viscous flow's own departure \
-         from them; the column's rest state holds for any μ).\n\n\
-         The jitter, sound-speed and viscosity sweeps run for the {} rows; the CFL search and \
-         the h/dx range for every row.\n\n\
-         A trial **completes** when it reaches its end time with no step error (no NaN or \
-         non-physical state, no particle lost from the domain, Δt above the scene's floor), no \
-         step shorter than {} of the first, no fluid particle behind a wall line (counted every \
-         step before any correction), and kinetic energy below twice the initial total energy \
-         (kinetic + potential above the lowest particle + elastic) at every one of its 40 \
-         outputs. A trial stops at the first of these. The resolutions are coarse, so that the \
-         map fits the report's budget: it says where each variant stops working, not how \
-         accurate it is (the convergence studies say that). Trials run two at a time, so their \
-         wall times are for the reader only.\n\n",
-        galsph::scene::defaults::CFL,
-        cfg.cfl_bisections,
-        cfg.h_over_dx
-            .iter()
-            .map(|v| v.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        trial::JITTER_SEED,
-        join(&cfg.jitters),
-        join(&cfg.c0_factors),
-        join(&cfg.viscosities),
-        cfg.sweep_kernels
-            .iter()
-            .map(|k| k.name())
-            .collect::<Vec<_>>()
-            .join(", "),
-        DT_COLLAPSE,
-    ));
+    s.push('\n');
+    s.push_str(
+        &PROSE.fill(
+            "setup",
+            &[
+                ("cfl", &galsph::scene::defaults::CFL),
+                ("bisections", &cfg.cfl_bisections),
+                (
+                    "h_over_dx",
+                    &cfg.h_over_dx
+                        .iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+                ("seed", &trial::JITTER_SEED),
+                ("jitters", &join(&cfg.jitters)),
+                ("c0_factors", &join(&cfg.c0_factors)),
+                ("viscosities", &join(&cfg.viscosities)),
+                (
+                    "sweep_kernels",
+                    &cfg.sweep_kernels
+                        .iter()
+                        .map(|k| k.name())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+                ("collapse", &DT_COLLAPSE),
+            ],
+        ),
+    );
+    s.push_str("\n\n");
     for st in &cfg.settings {
         let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
         s.push_str(&format!("## {}\n\n", capitalise(st.case.name())));
