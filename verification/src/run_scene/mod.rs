@@ -287,16 +287,7 @@ fn execute(
         wall: start.elapsed().as_secs_f64(),
         output: output_seconds,
     };
-    let message = match &result {
-        Ok(()) => None,
-        Err(RunError::Step { error, last_good }) => {
-            if let Some(snap) = last_good {
-                let _ = write_last_good(&mut writer.borrow_mut(), &sim, snap);
-            }
-            Some(error.to_string())
-        }
-        Err(RunError::Output(e)) => Some(e.clone()),
-    };
+    let message = failure(&result, &mut writer.borrow_mut(), &sim);
     let frames = writer.borrow().frames.len();
     let summary = summary::summary(scene, source.1, &sim, message.as_deref(), timing, frames);
     let summary_text = serde_json::to_string_pretty(&summary).unwrap();
@@ -313,6 +304,25 @@ fn execute(
             "run stopped: {m} (last good frame and summary.json in {})",
             out.display()
         )),
+    }
+}
+
+/// Why the run stopped (None when it completed), with the last good state written as a frame
+/// when a step failed.
+fn failure(
+    result: &Result<(), RunError<String>>,
+    writer: &mut Writer,
+    sim: &Simulation,
+) -> Option<String> {
+    match result {
+        Ok(()) => None,
+        Err(RunError::Step { error, last_good }) => {
+            if let Some(snap) = last_good {
+                let _ = write_last_good(writer, sim, snap);
+            }
+            Some(error.to_string())
+        }
+        Err(RunError::Output(e)) => Some(e.clone()),
     }
 }
 

@@ -489,67 +489,74 @@ pub fn gates(
         ));
     }
     if let Some(l) = long {
-        let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
-            l.drift_per_window.clone()
-        } else {
-            vec![(f64::NAN, f64::NAN, f64::NAN)]
-        };
-        let at = state_at(l, gate_time);
-        let at_gate = |f: fn(&ColumnMetrics) -> f64| at.as_ref().map_or(f64::NAN, f);
-        let res = l.case.resolution;
-        g.push(Gate::at_most(
-            format!("long run (H/dx = {res}): relative L2 pressure error at t = {gate_time} s"),
-            at_gate(|m| m.l2_pressure),
-            0.005,
-        ));
-        g.push(Gate::at_most(
-            format!("long run (H/dx = {res}): KE/(M g H) at t = {gate_time} s"),
-            at_gate(|m| m.kinetic_per_mass_over_gh),
-            1e-6,
-        ));
-        g.push(Gate::at_most(
-            format!(
-                "long run: kinetic energy does not grow up to t = {gate_time} s (mean over \
-                 [{}, {gate_time}] s / mean over [{}, {}] s)",
-                0.75 * gate_time,
-                0.5 * gate_time,
-                0.75 * gate_time
-            ),
-            if at.is_some() {
-                kinetic_quarter_ratio(&l.kinetic_steps, gate_time)
-            } else {
-                f64::NAN
-            },
-            1.0,
-        ));
-        // the same figure as at 10 s for the kinetic energy; a quarter of a particle spacing
-        // for the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
-        let quarter_dx = 0.25 / res as f64;
-        g.push(Gate::at_most(
-            format!("long run (H/dx = {res}): KE/(M g H) at the end of every 10 000 steps, worst"),
-            worst(windows.iter().map(|w| w.0)),
-            1e-6,
-        ));
-        g.push(Gate::at_most(
-            format!(
-                "long run (H/dx = {res}): change of the surface height over every 10 000 steps \
-                 / H, worst (limit dx/4)"
-            ),
-            worst(windows.iter().map(|w| w.1)),
-            quarter_dx,
-        ));
-        g.push(Gate::at_most(
-            "long run: kinetic energy does not grow over the second half (mean over the last \
-             quarter / mean over the third)",
-            if l.run.completed() {
-                l.kinetic_quarter_ratio
-            } else {
-                f64::NAN
-            },
-            1.0,
-        ));
+        g.extend(long_run_gates(l, gate_time));
     }
     g
+}
+
+/// The long run's gates: its state at `gate_time` (s) and its drift per 10 000 steps.
+fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
+    let mut gates = Vec::new();
+    let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
+        l.drift_per_window.clone()
+    } else {
+        vec![(f64::NAN, f64::NAN, f64::NAN)]
+    };
+    let at = state_at(l, gate_time);
+    let at_gate = |f: fn(&ColumnMetrics) -> f64| at.as_ref().map_or(f64::NAN, f);
+    let res = l.case.resolution;
+    gates.push(Gate::at_most(
+        format!("long run (H/dx = {res}): relative L2 pressure error at t = {gate_time} s"),
+        at_gate(|m| m.l2_pressure),
+        0.005,
+    ));
+    gates.push(Gate::at_most(
+        format!("long run (H/dx = {res}): KE/(M g H) at t = {gate_time} s"),
+        at_gate(|m| m.kinetic_per_mass_over_gh),
+        1e-6,
+    ));
+    gates.push(Gate::at_most(
+        format!(
+            "long run: kinetic energy does not grow up to t = {gate_time} s (mean over \
+             [{}, {gate_time}] s / mean over [{}, {}] s)",
+            0.75 * gate_time,
+            0.5 * gate_time,
+            0.75 * gate_time
+        ),
+        if at.is_some() {
+            kinetic_quarter_ratio(&l.kinetic_steps, gate_time)
+        } else {
+            f64::NAN
+        },
+        1.0,
+    ));
+    // the same figure as at 10 s for the kinetic energy; a quarter of a particle spacing
+    // for the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
+    let quarter_dx = 0.25 / res as f64;
+    gates.push(Gate::at_most(
+        format!("long run (H/dx = {res}): KE/(M g H) at the end of every 10 000 steps, worst"),
+        worst(windows.iter().map(|w| w.0)),
+        1e-6,
+    ));
+    gates.push(Gate::at_most(
+        format!(
+            "long run (H/dx = {res}): change of the surface height over every 10 000 steps \
+             / H, worst (limit dx/4)"
+        ),
+        worst(windows.iter().map(|w| w.1)),
+        quarter_dx,
+    ));
+    gates.push(Gate::at_most(
+        "long run: kinetic energy does not grow over the second half (mean over the last \
+         quarter / mean over the third)",
+        if l.run.completed() {
+            l.kinetic_quarter_ratio
+        } else {
+            f64::NAN
+        },
+        1.0,
+    ));
+    gates
 }
 
 /// The approximation's name, with the weighting for MLS.

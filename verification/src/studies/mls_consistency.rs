@@ -174,21 +174,7 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
     let grid = CellGrid::new(&particles, radius);
     let volumes = match placement {
         Placement::Regular => vec![dx * dx; particles.len()],
-        // number-density volumes V_j = 1 / Σ_k W(x_j − x_k), as a fluid's M/ρ would give
-        Placement::Jittered { .. } => {
-            let kernel = ScaledKernel::<K, 2>::new(h);
-            let own = NeighbourList::query(&grid, &particles, radius);
-            (0..particles.len())
-                .map(|j| {
-                    let s: f64 = own
-                        .row(j)
-                        .iter()
-                        .map(|&k| kernel.value(&(particles[j] - particles[k as usize])))
-                        .sum();
-                    1.0 / s
-                })
-                .collect()
-        }
+        Placement::Jittered { .. } => number_density_volumes::<K>(&grid, &particles, h, radius),
     };
     let mut eval = particles.clone();
     eval.extend(unit_square_nodes(n));
@@ -220,26 +206,72 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
             return out;
         }
     };
-    // û(x_k), ∇û(x_k) in the difference form, and ∇û(x_k) in the plain form
-    let interpolate = |k: usize, f: &dyn Fn(&Vector<2>) -> f64| {
+    let rows = Rows {
+        eval: &eval,
+        particles: &particles,
+        nbrs: &nbrs,
+        sf: &sf,
+    };
+    smooth_field_errors(&rows, radius, &mut out);
+    monomial_reproduction(&rows, repro_degree, &mut out);
+    partition_of_unity::<K, A>(&rows, h, &cloud, check_roundoff, &mut out);
+    out
+}
+
+/// Number-density volumes V_j = 1 / Σ_k W(x_j − x_k), as a fluid's M/ρ would give.
+fn number_density_volumes<K: Kernel>(
+    grid: &CellGrid<2>,
+    particles: &[Vector<2>],
+    h: f64,
+    radius: f64,
+) -> Vec<f64> {
+    let kernel = ScaledKernel::<K, 2>::new(h);
+    let own = NeighbourList::query(grid, particles, radius);
+    (0..particles.len())
+        .map(|j| {
+            let s: f64 = own
+                .row(j)
+                .iter()
+                .map(|&k| kernel.value(&(particles[j] - particles[k as usize])))
+                .sum();
+            1.0 / s
+        })
+        .collect()
+}
+
+/// The shape functions of one variant at one resolution, at the evaluation points.
+struct Rows<'a> {
+    eval: &'a [Vector<2>],
+    particles: &'a [Vector<2>],
+    nbrs: &'a NeighbourList,
+    sf: &'a ShapeFunctions<2>,
+}
+
+impl Rows<'_> {
+    /// û(x_k), ∇û(x_k) in the difference form, and ∇û(x_k) in the plain form.
+    fn interpolate(&self, k: usize, f: &dyn Fn(&Vector<2>) -> f64) -> (f64, Vector<2>, Vector<2>) {
+        let (nbrs, sf) = (self.nbrs, self.sf);
         let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
         let values = || {
             row.clone()
-                .map(|s| (s, f(&particles[nbrs.indices[s] as usize])))
+                .map(|s| (s, f(&self.particles[nbrs.indices[s] as usize])))
         };
         let v: f64 = values().map(|(s, fj)| sf.n[s] * fj).sum();
         let g: Vector<2> = values().map(|(s, fj)| sf.grad[s] * (fj - v)).sum();
         let g_plain: Vector<2> = values().map(|(s, fj)| sf.grad[s] * fj).sum();
         (v, g, g_plain)
-    };
-    let interior = |x: &Vector<2>| x.x.min(x.y).min(1.0 - x.x).min(1.0 - x.y) >= radius;
+    }
+}
 
-    // smooth field
+/// The smooth field's relative L2 errors of value and gradient, everywhere and in the
+/// interior (a support radius from the edges).
+fn smooth_field_errors(rows: &Rows, radius: f64, out: &mut AtResolution) {
+    let interior = |x: &Vector<2>| x.x.min(x.y).min(1.0 - x.x).min(1.0 - x.y) >= radius;
     let (mut e_v, mut e_g, mut n_v, mut n_g) = (0.0, 0.0, 0.0, 0.0);
     let (mut ei_v, mut ei_g, mut ni_v, mut ni_g) = (0.0, 0.0, 0.0, 0.0);
-    for (k, x) in eval.iter().enumerate() {
+    for (k, x) in rows.eval.iter().enumerate() {
         let (u, du) = field(x);
-        let (v, g, _) = interpolate(k, &|y| field(y).0);
+        let (v, g, _) = rows.interpolate(k, &|y| field(y).0);
         let (dv2, dg2) = ((v - u).powi(2), (g - du).norm_squared());
         e_v += dv2;
         e_g += dg2;
@@ -256,15 +288,18 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
     out.grad_l2 = (e_g / n_g).sqrt();
     out.value_l2_interior = (ei_v / ni_v).sqrt();
     out.grad_l2_interior = (ei_g / ni_g).sqrt();
+}
 
-    // reproduction of monomials
+/// The worst relative error of reproducing every monomial up to `degree`, value and gradient
+/// (difference and plain forms).
+fn monomial_reproduction(rows: &Rows, degree: usize, out: &mut AtResolution) {
     let (mut repro_v, mut repro_g, mut repro_gp) = (0.0f64, 0.0f64, 0.0f64);
-    for m in monomials(repro_degree) {
+    for m in monomials(degree) {
         let (mut err_v, mut max_v, mut err_g, mut err_gp, mut max_g) =
             (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for (k, x) in eval.iter().enumerate() {
+        for (k, x) in rows.eval.iter().enumerate() {
             let (q, dq) = monomial(x, m);
-            let (v, g, gp) = interpolate(k, &|y| monomial(y, m).0);
+            let (v, g, gp) = rows.interpolate(k, &|y| monomial(y, m).0);
             err_v = err_v.max((v - q).abs());
             max_v = max_v.max(q.abs());
             err_g = err_g.max((g - dq).norm());
@@ -280,18 +315,28 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
     out.repro_value = repro_v;
     out.repro_grad = repro_g;
     out.repro_grad_plain = repro_gp;
+}
 
-    // partition of unity, in units of the round-off a backward-stable solve leaves
+/// The partition of unity's error, in units of the round-off a backward-stable solve leaves
+/// when `check_roundoff`.
+fn partition_of_unity<K: Kernel, A: Approximation<2>>(
+    rows: &Rows,
+    h: f64,
+    cloud: &Cloud<2>,
+    check_roundoff: bool,
+    out: &mut AtResolution,
+) {
+    let (nbrs, sf) = (rows.nbrs, rows.sf);
     let kernel = ScaledKernel::<K, 2>::new(h);
     let (mut sn, mut sg, mut cmax, mut ratio) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for (k, x) in eval.iter().enumerate() {
+    for (k, x) in rows.eval.iter().enumerate() {
         let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
         let en = (sf.n[row.clone()].iter().sum::<f64>() - 1.0).abs();
         let eg = sf.grad[row.clone()].iter().sum::<Vector<2>>().norm() * h;
         sn = sn.max(en);
         sg = sg.max(eg);
         if check_roundoff {
-            let cond = A::condition(&kernel, h, x, &cloud, nbrs.row(k));
+            let cond = A::condition(&kernel, h, x, cloud, nbrs.row(k));
             cmax = cmax.max(cond);
             ratio = ratio.max(en.max(eg) / (f64::EPSILON * row.len() as f64 * cond));
         }
@@ -302,7 +347,6 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
         out.cond_max = cmax;
         out.roundoff_ratio = ratio;
     }
-    out
 }
 
 fn run_variant(
