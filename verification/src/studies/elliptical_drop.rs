@@ -5,7 +5,7 @@ use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
 use crate::cases::Stabilisation;
 use crate::report::{
     col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
-    Plot, Series, XyPlot,
+    Plot, Series, Template, XyPlot,
 };
 use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
@@ -18,6 +18,9 @@ use serde::Serialize;
 
 /// The time at which the drop is judged (s).
 pub use crate::cases::elliptical_drop::END_TIME;
+
+/// The report's prose (`elliptical_drop.md`).
+const PROSE: Template = Template(include_str!("elliptical_drop.md"));
 
 /// One run of the drop.
 #[derive(Clone, Debug, Serialize)]
@@ -328,8 +331,16 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
             1e-12,
         ),
     ];
-    // every approximation but the Galerkin-form classic SPH (the baseline is its symmetric
-    // form), in the recommended configuration, where the level runs them
+    g.extend(every_approximation_gate(runs));
+    if let Some(p) = probe {
+        g.extend(probe_gates(p));
+    }
+    g
+}
+
+/// Every approximation but the Galerkin-form classic SPH (the baseline is its symmetric form),
+/// in the recommended configuration, where the level runs them: the runs that stop early.
+fn every_approximation_gate(runs: &[DropRun]) -> Option<Gate> {
     let every: Vec<&DropRun> = runs
         .iter()
         .filter(|r| {
@@ -340,52 +351,56 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
                 && r.case.approximation != ApproxKind::ClassicSph
         })
         .collect();
-    if every.len() > 1 {
-        let stopped = every
-            .iter()
-            .filter(|r| {
-                r.metrics
-                    .as_ref()
-                    .is_none_or(|m| !m.rel_err_b_moments.is_finite())
-            })
-            .count();
-        g.push(Gate::at_most(
-            format!(
-                "every approximation ({}), dx = 0.025 m: runs that stop before t = {END_TIME} s",
-                every
-                    .iter()
-                    .map(|r| format!(
-                        "{} {}",
-                        r.case.approximation.name(),
-                        r.case.weighting.name()
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-            stopped as f64,
-            0.0,
-        ));
+    if every.len() <= 1 {
+        return None;
     }
-    if let Some(p) = probe {
-        let done = |f: &dyn Fn(&DropRun) -> f64| if p.run.completed() { f(p) } else { f64::NAN };
-        g.push(Gate::at_most(
-            format!(
-                "mls_linear W_V, dx = 0.025 m, to t = {} s: b from the second moments, relative error",
-                p.run.end_time
-            ),
-            done(&|p| p.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments)),
-            2e-3,
-        ));
-        g.push(Gate::at_most(
-            format!(
-                "mls_linear W_V, dx = 0.025 m, to t = {} s: momentum drift |ΔP| / Σ M|v|",
-                p.run.end_time
-            ),
-            done(&|p| p.momentum_drift),
-            1e-12,
-        ));
-    }
-    g
+    let stopped = every
+        .iter()
+        .filter(|r| {
+            r.metrics
+                .as_ref()
+                .is_none_or(|m| !m.rel_err_b_moments.is_finite())
+        })
+        .count();
+    Some(Gate::at_most(
+        format!(
+            "every approximation ({}), dx = 0.025 m: runs that stop before t = {END_TIME} s",
+            every
+                .iter()
+                .map(|r| format!(
+                    "{} {}",
+                    r.case.approximation.name(),
+                    r.case.weighting.name()
+                ))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        stopped as f64,
+        0.0,
+    ))
+}
+
+/// The probe's gates: b and the momentum drift to its end time.
+fn probe_gates(p: &DropRun) -> Vec<Gate> {
+    let mut gates = Vec::new();
+    let done = |f: &dyn Fn(&DropRun) -> f64| if p.run.completed() { f(p) } else { f64::NAN };
+    gates.push(Gate::at_most(
+        format!(
+            "mls_linear W_V, dx = 0.025 m, to t = {} s: b from the second moments, relative error",
+            p.run.end_time
+        ),
+        done(&|p| p.metrics.as_ref().map_or(f64::NAN, |m| m.rel_err_b_moments)),
+        2e-3,
+    ));
+    gates.push(Gate::at_most(
+        format!(
+            "mls_linear W_V, dx = 0.025 m, to t = {} s: momentum drift |ΔP| / Σ M|v|",
+            p.run.end_time
+        ),
+        done(&|p| p.momentum_drift),
+        1e-12,
+    ));
+    gates
 }
 
 fn label(r: &DropRun) -> String {
@@ -600,6 +615,66 @@ fn plots(runs: &[DropRun]) -> Vec<Plot> {
     plots
 }
 
+/// The drop, the scheme, the exact solution and the measures.
+fn setup_section(case: &DropCase, b_end: f64) -> String {
+    let s = &case.stabilisers.stabilisers;
+    PROSE.fill(
+        "setup",
+        &[
+            ("r", &case.radius),
+            ("a0", &case.a0),
+            ("rho0", &case.rho0),
+            ("c0", &case.c0),
+            ("hdx", &case.h_over_dx),
+            ("cfl", &galsph::scene::defaults::CFL),
+            ("beta", &s.beta()),
+            ("shift", &s.shift()),
+            ("delta", &s.delta()),
+            ("bulk", &s.bulk()),
+            ("end_time", &END_TIME),
+            ("b_end", &format!("{b_end:.4}")),
+            (
+                "short",
+                &format!("{:.2}", 100.0 * 0.5 * PROBE_DX / case.radius),
+            ),
+            ("probe_dx", &PROBE_DX),
+        ],
+    )
+}
+
+/// The probe run past the paper's end time: how far it got and its drifts.
+fn probe_section(cfg: &Config, case: &DropCase, p: &DropRun) -> String {
+    let b = exact_axes(case.radius, case.a0, cfg.probe_end_time, 20_000).1;
+    let ending = match (&p.run.failure, &p.metrics) {
+        (None, Some(m)) => format!(
+            "it stayed stable to the end, with b from the second moments off by {}, \
+                 momentum drift {}, angular momentum drift {}, kinetic + elastic energy \
+                 drift {}, κ(M) worst {} and 99th percentile {} over the outputs, {} \
+                 fallback rows",
+            fmt_num(m.rel_err_b_moments),
+            fmt_num(p.momentum_drift),
+            fmt_num(p.angular_drift),
+            fmt_num(p.energy_drift),
+            fmt_num(p.kappa_worst),
+            fmt_num(p.kappa_p99),
+            p.run.counters.fallback_rows
+        ),
+        (Some(f), _) => format!("it stopped — {f}"),
+        (None, None) => "no metrics".to_string(),
+    };
+    PROSE.fill(
+        "probe",
+        &[
+            ("end_time", &END_TIME),
+            ("probe_dx", &PROBE_DX),
+            ("end", &cfg.probe_end_time),
+            ("b", &format!("{b:.3}")),
+            ("spacing", &format!("{:.1}", b / case.radius)),
+            ("ending", &ending),
+        ],
+    )
+}
+
 /// The report's sections.
 fn body(cfg: &Config, all: &Runs) -> String {
     let (runs, probe) = (&all.runs, all.probe.as_ref());
@@ -607,70 +682,11 @@ fn body(cfg: &Config, all: &Runs) -> String {
     let mut body = String::new();
     let case = DropCase::monaghan(PROBE_DX, ApproxKind::MlsLinear, WeightingKind::Volume);
     let (_, b_end, _) = exact_axes(case.radius, case.a0, END_TIME, 20_000);
-    body += &format!(
-        "## Setup\n\nR = {r} m, A₀ = {a0} s⁻¹, ρ₀ = {rho0} kg/m³, c₀ = {c0} m/s, inviscid \
-        (μ = 0), no gravity, no walls; particles on the lattice (i + ½)dx inside the circle, \
-        h = {hdx} dx (1.6 dx for quadratic MLS), cubic spline, CFL {cfl}. **The runs use the \
-        recommended scheme** (hourglass control β = {beta}, particle shifting A = {shift} with \
-        its free-surface treatment, density diffusion δ = {delta}, linear bulk viscosity b = \
-        {bulk}, no artificial viscosity); \
-        the rows marked *(paper)* use the paper's scheme without any stabiliser. The initial pressure \
-        is zero (ρ = ρ₀) unless marked *exact p0*: then p = ρ₀A₀²(R² − r²)/2 with the Tait \
-        density of that pressure and masses ρ dx². The exact solution is integrated by RK4 \
-        (20 000 steps; a·b = R² holds to 1e-12, b({END_TIME} s) = {b_end:.4} m as Monaghan \
-        gives). Masses are lumped (the paper's choice) unless marked: *row_sum mass* is eq. \
-        31's row-sum lumping, *consistent mass* the full eq. 30 matrix, which a scene refuses \
-        up front with the reason in its row: with nodal integration it is nearly singular \
-        (particle-scale fields barely show in N_j(x_k)), and its CG solve stalled at step 2 at \
-        every resolution when it was run (see `galsph::mass`). *symmetric_sph* is classic SPH \
-        with its own symmetric momentum and continuity equations, *classic_sph* the same kernel \
-        estimate inside the Galerkin forms. *fallback rows*: \
-        shape-function rows with a singular moment matrix replaced by Shepard functions \
-        (`safeguards.shepard_fallback`), per point and step.\n\n\
-        **Measures.** The semi-axes from the second moments are R·√(⟨y²⟩/⟨y₀²⟩): the exact \
-        affine flow of the same particles gives exactly b, so the lattice's own moment error \
-        (⟨y₀²⟩ ≠ R²/4) drops out. From the extreme particles: R·max|y|/max|y₀| (raw max|y| is \
-        short of b by about dx/2, (dx/2)/R = {short:.2} % at dx = {PROBE_DX} m; both raw values are in \
-        metrics.json). Position errors compare every particle with its exact position \
-        ((a/R)x₀, (b/R)y₀).\n\n",
-        r = case.radius,
-        a0 = case.a0,
-        rho0 = case.rho0,
-        c0 = case.c0,
-        hdx = case.h_over_dx,
-        cfl = galsph::scene::defaults::CFL,
-        short = 100.0 * 0.5 * PROBE_DX / case.radius,
-        beta = case.stabilisers.stabilisers.beta(),
-        shift = case.stabilisers.stabilisers.shift(),
-        delta = case.stabilisers.stabilisers.delta(),
-        bulk = case.stabilisers.stabilisers.bulk(),
-    );
+    body += &setup_section(&case, b_end);
+    body += "\n\n";
     if let Some(p) = probe {
-        body += &format!(
-            "## Stability beyond t = 0.0076 s\n\nThe linear-MLS (W_V) run at dx = 0.025 m continued \
-             to t = {} s, where b = {:.3} m and neighbours along the stretched axis would be \
-             {:.1} dx apart if they kept their lattice order: {}.\n\n",
-            cfg.probe_end_time,
-            exact_axes(case.radius, case.a0, cfg.probe_end_time, 20_000).1,
-            exact_axes(case.radius, case.a0, cfg.probe_end_time, 20_000).1 / case.radius,
-            match (&p.run.failure, &p.metrics) {
-                (None, Some(m)) => format!(
-                    "it stayed stable to the end, with b from the second moments off by {}, \
-                     momentum drift {}, angular momentum drift {}, kinetic + elastic energy \
-                     drift {}, κ(M) worst {} and 99th percentile {} over the outputs, {} \
-                     fallback rows",
-                    fmt_num(m.rel_err_b_moments),
-                    fmt_num(p.momentum_drift),
-                    fmt_num(p.angular_drift),
-                    fmt_num(p.energy_drift),
-                    fmt_num(p.kappa_worst),
-                    fmt_num(p.kappa_p99),
-                    p.run.counters.fallback_rows
-                ),
-                (Some(f), _) => format!("it stopped — {f}"),
-                (None, None) => "no metrics".to_string(),
-            }
-        );
+        body += &probe_section(cfg, &case, p);
+        body += "\n\n";
     }
     body += "## Runs\n\n";
     body += &table.to_markdown();

@@ -831,38 +831,7 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         &runs.uniform_pressure,
     );
     let case = reference_case();
-    let stabilisers = &case.stabilisers.stabilisers;
-    let mut body = PROSE.fill(
-        "setup",
-        &[
-            ("depth", &case.depth),
-            ("width", &case.width),
-            ("top", &(1.5 * case.depth)),
-            ("rho0", &case.rho0),
-            ("g", &case.g),
-            ("gamma", &galsph::scene::defaults::GAMMA),
-            ("c0", &fmt_num(case.c0)),
-            (
-                "hdx",
-                &crate::cases::h_over_dx(case.kernel, case.approximation),
-            ),
-            (
-                "hdx_quad",
-                &crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
-            ),
-            ("cfl", &galsph::scene::defaults::CFL),
-            ("alpha", &STABILISER_ALPHA),
-            ("delta", &stabilisers.delta()),
-            ("bulk", &stabilisers.bulk()),
-            ("beta", &stabilisers.beta()),
-            ("shift", &stabilisers.shift()),
-            (
-                "kappa",
-                &format!("{:e}", galsph::simulation::safeguards::CONDITION_LIMIT),
-            ),
-            ("clearance", &galsph::simulation::CLEARANCE),
-        ],
-    );
+    let mut body = setup_section(&case);
     body += "\n\n";
     body += "## Convergence (dummy walls, linear MLS, cubic spline)\n\n";
     body += &table_of(&run_columns(), conv).to_markdown();
@@ -895,59 +864,103 @@ fn body(cfg: &Config, runs: &Runs) -> String {
     body += &table_of(&patch_columns(), patch).to_markdown();
     body += &surface_section(&runs.surface_rows, &runs.surface_rows_equilibrium);
     if let Some(l) = long {
-        let ending = l
-            .run
-            .failure
-            .clone()
-            .map_or("completed".into(), |f| format!("stopped: {f}"));
-        let state = match state_at(l, cfg.long_gate_time) {
-            Some(m) => format!(
-                "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
-                fmt_num(m.l2_pressure),
-                fmt_num(m.kinetic_per_mass_over_gh),
-                fmt_num(m.surface_drift)
-            ),
-            None => "not reached".into(),
-        };
-        body += "\n";
-        body += &PROSE.fill(
-            "long_run",
-            &[
-                ("resolution", &l.case.resolution),
-                ("max_steps", &cfg.long_steps),
-                ("steps", &l.run.steps),
-                ("end_time", &format!("{:.3}", l.run.end_time)),
-                ("ending", &ending),
-                ("ratio", &fmt_num(l.kinetic_quarter_ratio)),
-                ("growth", &fmt_num(l.kinetic_growth_rate)),
-                ("gate_time", &cfg.long_gate_time),
-                ("state", &state),
-            ],
-        );
-        body += "\n";
-        type Window = (usize, (f64, f64, f64));
-        let windows: Vec<Window> = l.drift_per_window.iter().copied().enumerate().collect();
-        let cols = [
-            col("steps", |w: &Window| {
-                format!(
-                    "{} … {}",
-                    w.0 as u64 * DRIFT_WINDOW,
-                    (w.0 as u64 + 1) * DRIFT_WINDOW
-                )
-            }),
-            col("KE/(M g H) at the end", |w: &Window| fmt_num(w.1 .0)),
-            col("|Δ surface| / H over the window", |w: &Window| {
-                fmt_num(w.1 .1)
-            }),
-            col("|Δ mass| / M over the window", |w: &Window| {
-                fmt_num(w.1 .2)
-            }),
-        ];
-        body += "\nPer 10 000 steps (the gates):\n\n";
-        body += &table_of(&cols, &windows).to_markdown();
+        body += &long_run_section(cfg, l);
     }
 
     body
+}
+
+/// The column, the scheme and what each column of the tables means.
+fn setup_section(case: &ColumnCase) -> String {
+    let stabilisers = &case.stabilisers.stabilisers;
+    PROSE.fill(
+        "setup",
+        &[
+            ("depth", &case.depth),
+            ("width", &case.width),
+            ("top", &(1.5 * case.depth)),
+            ("rho0", &case.rho0),
+            ("g", &case.g),
+            ("gamma", &galsph::scene::defaults::GAMMA),
+            ("c0", &fmt_num(case.c0)),
+            (
+                "hdx",
+                &crate::cases::h_over_dx(case.kernel, case.approximation),
+            ),
+            (
+                "hdx_quad",
+                &crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
+            ),
+            ("cfl", &galsph::scene::defaults::CFL),
+            ("alpha", &STABILISER_ALPHA),
+            ("delta", &stabilisers.delta()),
+            ("bulk", &stabilisers.bulk()),
+            ("beta", &stabilisers.beta()),
+            ("shift", &stabilisers.shift()),
+            (
+                "kappa",
+                &format!("{:e}", galsph::simulation::safeguards::CONDITION_LIMIT),
+            ),
+            ("clearance", &galsph::simulation::CLEARANCE),
+        ],
+    )
+}
+
+/// The long run: how far it got, its kinetic energy over the second half, its state at the
+/// gate time and its drift per 10 000 steps.
+fn long_run_section(cfg: &Config, l: &ColumnRun) -> String {
+    let mut s = String::new();
+    let ending = l
+        .run
+        .failure
+        .clone()
+        .map_or("completed".into(), |f| format!("stopped: {f}"));
+    let state = match state_at(l, cfg.long_gate_time) {
+        Some(m) => format!(
+            "L2 pressure error {}, KE/(M g H) {}, surface drift / H {}",
+            fmt_num(m.l2_pressure),
+            fmt_num(m.kinetic_per_mass_over_gh),
+            fmt_num(m.surface_drift)
+        ),
+        None => "not reached".into(),
+    };
+    s += "\n";
+    s += &PROSE.fill(
+        "long_run",
+        &[
+            ("resolution", &l.case.resolution),
+            ("max_steps", &cfg.long_steps),
+            ("steps", &l.run.steps),
+            ("end_time", &format!("{:.3}", l.run.end_time)),
+            ("ending", &ending),
+            ("ratio", &fmt_num(l.kinetic_quarter_ratio)),
+            ("growth", &fmt_num(l.kinetic_growth_rate)),
+            ("gate_time", &cfg.long_gate_time),
+            ("state", &state),
+        ],
+    );
+    s += "\n";
+    type Window = (usize, (f64, f64, f64));
+    let windows: Vec<Window> = l.drift_per_window.iter().copied().enumerate().collect();
+    let cols = [
+        col("steps", |w: &Window| {
+            format!(
+                "{} … {}",
+                w.0 as u64 * DRIFT_WINDOW,
+                (w.0 as u64 + 1) * DRIFT_WINDOW
+            )
+        }),
+        col("KE/(M g H) at the end", |w: &Window| fmt_num(w.1 .0)),
+        col("|Δ surface| / H over the window", |w: &Window| {
+            fmt_num(w.1 .1)
+        }),
+        col("|Δ mass| / M over the window", |w: &Window| {
+            fmt_num(w.1 .2)
+        }),
+    ];
+    s += "\nPer 10 000 steps (the gates):\n\n";
+    s += &table_of(&cols, &windows).to_markdown();
+    s
 }
 
 /// The convergence plot, the pressure profile and picture at H/dx = 40, the kinetic energy.

@@ -437,6 +437,15 @@ fn sweep_text(trials: &[(f64, Trial)]) -> String {
 }
 
 pub fn body(cfg: &Config, runs: &Runs) -> String {
+    let mut s = setup_section(cfg);
+    for st in &cfg.settings {
+        s.push_str(&case_section(cfg, st, runs));
+    }
+    s
+}
+
+/// The cases, the knobs and what completing means.
+fn setup_section(cfg: &Config) -> String {
     let mut s = String::new();
     s.push_str("## Setup\n\n");
     for st in &cfg.settings {
@@ -480,75 +489,79 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         ),
     );
     s.push_str("\n\n");
-    for st in &cfg.settings {
-        let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
-        s.push_str(&format!("## {}\n\n", capitalise(st.case.name())));
-        s.push_str(&format!(
-            "Error: {}. Sweeps list their values in the order of the setup; × did not \
-             complete, – refused by the scene.\n\n",
-            st.case.error_name()
-        ));
-        let mut t = Table::new([
-            "variant".to_string(),
-            "baseline".into(),
-            "largest CFL".into(),
-            "h/dx that completes".into(),
-            format!("jitter {}", join(&cfg.jitters)),
-            format!("c₀/U {}", join(&cfg.c0_factors)),
-            format!("μ {}", join(&cfg.viscosities)),
-            "fallback rows (baseline)".into(),
-            "wall time (s)".into(),
-        ]);
-        for r in &rows {
-            if r.baseline.refused() {
-                t.row([
-                    r.label.clone(),
-                    r.baseline.failure.clone().unwrap_or_default(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                ]);
-                continue;
-            }
+    s
+}
+
+/// One case's table of rows and why its failed trials stopped.
+fn case_section(cfg: &Config, st: &Setting, runs: &Runs) -> String {
+    let mut s = String::new();
+    let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
+    s.push_str(&format!("## {}\n\n", capitalise(st.case.name())));
+    s.push_str(&format!(
+        "Error: {}. Sweeps list their values in the order of the setup; × did not \
+         complete, – refused by the scene.\n\n",
+        st.case.error_name()
+    ));
+    let mut t = Table::new([
+        "variant".to_string(),
+        "baseline".into(),
+        "largest CFL".into(),
+        "h/dx that completes".into(),
+        format!("jitter {}", join(&cfg.jitters)),
+        format!("c₀/U {}", join(&cfg.c0_factors)),
+        format!("μ {}", join(&cfg.viscosities)),
+        "fallback rows (baseline)".into(),
+        "wall time (s)".into(),
+    ]);
+    for r in &rows {
+        if r.baseline.refused() {
             t.row([
                 r.label.clone(),
-                cell_text(&r.baseline),
-                cfl_text(r),
-                h_text(r),
-                sweep_text(&r.jitter),
-                sweep_text(&r.c0),
-                sweep_text(&r.mu),
-                r.baseline.fallback_rows.to_string(),
-                format!("{:.1}", r.wall_seconds),
+                r.baseline.failure.clone().unwrap_or_default(),
+                "–".into(),
+                "–".into(),
+                "–".into(),
+                "–".into(),
+                "–".into(),
+                "–".into(),
+                "–".into(),
             ]);
+            continue;
         }
-        s.push_str(&t.to_markdown());
-        let mut f = Table::new(["variant", "trial", "stopped at t (s)", "why"]);
-        let mut failures = 0;
-        for r in &rows {
-            if r.baseline.refused() {
-                continue;
-            }
-            for (knob, trial) in r.trials() {
-                if let Some(why) = trial.failure.as_ref().filter(|_| !trial.refused()) {
-                    f.row([r.label.clone(), knob, fmt_num(trial.end_time), why.clone()]);
-                    failures += 1;
-                }
-            }
-        }
-        if failures > 0 {
-            s.push_str(&format!(
-                "\n<details><summary>Why the {failures} trials that did not complete stopped \
-                 (the CFL search's trials are in metrics.json)</summary>\n\n{}\n</details>\n",
-                f.to_markdown()
-            ));
-        }
-        s.push_str("\nThe heat maps of this case are at the end of the report.\n\n");
+        t.row([
+            r.label.clone(),
+            cell_text(&r.baseline),
+            cfl_text(r),
+            h_text(r),
+            sweep_text(&r.jitter),
+            sweep_text(&r.c0),
+            sweep_text(&r.mu),
+            r.baseline.fallback_rows.to_string(),
+            format!("{:.1}", r.wall_seconds),
+        ]);
     }
+    s.push_str(&t.to_markdown());
+    let mut f = Table::new(["variant", "trial", "stopped at t (s)", "why"]);
+    let mut failures = 0;
+    for r in &rows {
+        if r.baseline.refused() {
+            continue;
+        }
+        for (knob, trial) in r.trials() {
+            if let Some(why) = trial.failure.as_ref().filter(|_| !trial.refused()) {
+                f.row([r.label.clone(), knob, fmt_num(trial.end_time), why.clone()]);
+                failures += 1;
+            }
+        }
+    }
+    if failures > 0 {
+        s.push_str(&format!(
+            "\n<details><summary>Why the {failures} trials that did not complete stopped \
+             (the CFL search's trials are in metrics.json)</summary>\n\n{}\n</details>\n",
+            f.to_markdown()
+        ));
+    }
+    s.push_str("\nThe heat maps of this case are at the end of the report.\n\n");
     s
 }
 
@@ -586,128 +599,138 @@ pub fn plots(cfg: &Config, runs: &Runs) -> Vec<Plot> {
     let mut plots = Vec::new();
     for st in &cfg.settings {
         let rows: Vec<&Row> = runs.rows.iter().filter(|r| r.case == st.case).collect();
-        let group = |heading: &str, values: &[f64]| ColumnGroup {
-            heading: heading.into(),
-            labels: values.iter().map(|x| x.to_string()).collect(),
-        };
-        let groups = vec![
-            ColumnGroup {
-                heading: "baseline".into(),
-                labels: vec!["".into()],
-            },
-            group("h/dx", &cfg.h_over_dx),
-            group("jitter / dx", &cfg.jitters),
-            group("c₀ / U", &cfg.c0_factors),
-            group("μ (Pa·s)", &cfg.viscosities),
-        ];
-        let cells_of = |trials: &[(f64, Trial)], n: usize, refused: bool| -> Vec<Cell> {
-            if refused {
-                return vec![Cell::Refused; n];
-            }
-            if trials.is_empty() {
-                return vec![Cell::Absent; n];
-            }
-            trials.iter().map(|(_, t)| heat_cell(t)).collect()
-        };
-        let cells = rows
-            .iter()
-            .map(|r| {
-                let refused = r.baseline.refused();
-                let mut c = vec![heat_cell(&r.baseline)];
-                c.extend(cells_of(&r.h_over_dx, cfg.h_over_dx.len(), refused));
-                c.extend(cells_of(&r.jitter, cfg.jitters.len(), refused));
-                c.extend(cells_of(&r.c0, cfg.c0_factors.len(), refused));
-                c.extend(cells_of(&r.mu, cfg.viscosities.len(), refused));
-                c
-            })
-            .collect();
-        plots.push(Plot::Heat(HeatMap {
-            stem: format!("stability_{}", st.case.stem()),
-            title: format!("{}: error against each knob", capitalise(st.case.name())),
-            value_label: "log10 error".into(),
-            log: true,
-            scale: None,
-            groups,
-            row_labels: rows.iter().map(|r| r.label.clone()).collect(),
-            cells,
-        }));
-        // largest CFL: rows (approximation, walls), columns kernels
-        let mut row_keys: Vec<(ApproxKind, WeightingKind, WallTreatment)> = Vec::new();
-        for r in &rows {
-            let key = (
-                r.variant.approximation,
-                r.variant.weighting,
-                r.variant.walls,
-            );
-            if !row_keys.contains(&key) {
-                row_keys.push(key);
-            }
-        }
-        let cfl_cells = row_keys
-            .iter()
-            .map(|key| {
-                cfg.kernels
-                    .iter()
-                    .map(|&k| {
-                        let r = rows.iter().find(|r| {
-                            (
-                                r.variant.approximation,
-                                r.variant.weighting,
-                                r.variant.walls,
-                            ) == *key
-                                && r.variant.kernel == k
-                        });
-                        match r {
-                            Some(r) if r.baseline.refused() => Cell::Refused,
-                            Some(r) => match r.cfl.largest_completed {
-                                Some(c) => Cell::Value {
-                                    value: c,
-                                    text: format!("{c:.3}"),
-                                },
-                                None => Cell::Failed,
-                            },
-                            None => Cell::Absent,
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        let row_labels = row_keys
-            .iter()
-            .map(|&(a, w, walls)| {
-                let v = Discretisation {
-                    approximation: a,
-                    weighting: w,
-                    kernel: KernelKind::CubicSpline,
-                    walls,
-                };
-                // the label without its kernel
-                let l = v.label(st.case);
-                l.replace(" · cubic spline", "")
-            })
-            .collect();
-        plots.push(Plot::Heat(HeatMap {
-            stem: format!("cfl_{}", st.case.stem()),
-            title: format!(
-                "{}: largest CFL that completes (bisection in (0, 1])",
-                capitalise(st.case.name())
-            ),
-            value_label: "CFL".into(),
-            log: false,
-            scale: Some((0.0, 1.0)),
-            groups: vec![ColumnGroup {
-                heading: "kernel".into(),
-                labels: cfg
-                    .kernels
-                    .iter()
-                    .map(|k| short_kernel(*k).to_string())
-                    .collect(),
-            }],
-            row_labels,
-            cells: cfl_cells,
-        }));
+        plots.push(knob_heat_map(cfg, st, &rows));
+        plots.push(cfl_heat_map(cfg, st, &rows));
     }
     plots
+}
+
+/// The error of every row's trials against each knob, for one case.
+fn knob_heat_map(cfg: &Config, st: &Setting, rows: &[&Row]) -> Plot {
+    let group = |heading: &str, values: &[f64]| ColumnGroup {
+        heading: heading.into(),
+        labels: values.iter().map(|x| x.to_string()).collect(),
+    };
+    let groups = vec![
+        ColumnGroup {
+            heading: "baseline".into(),
+            labels: vec!["".into()],
+        },
+        group("h/dx", &cfg.h_over_dx),
+        group("jitter / dx", &cfg.jitters),
+        group("c₀ / U", &cfg.c0_factors),
+        group("μ (Pa·s)", &cfg.viscosities),
+    ];
+    let cells_of = |trials: &[(f64, Trial)], n: usize, refused: bool| -> Vec<Cell> {
+        if refused {
+            return vec![Cell::Refused; n];
+        }
+        if trials.is_empty() {
+            return vec![Cell::Absent; n];
+        }
+        trials.iter().map(|(_, t)| heat_cell(t)).collect()
+    };
+    let cells = rows
+        .iter()
+        .map(|r| {
+            let refused = r.baseline.refused();
+            let mut c = vec![heat_cell(&r.baseline)];
+            c.extend(cells_of(&r.h_over_dx, cfg.h_over_dx.len(), refused));
+            c.extend(cells_of(&r.jitter, cfg.jitters.len(), refused));
+            c.extend(cells_of(&r.c0, cfg.c0_factors.len(), refused));
+            c.extend(cells_of(&r.mu, cfg.viscosities.len(), refused));
+            c
+        })
+        .collect();
+    Plot::Heat(HeatMap {
+        stem: format!("stability_{}", st.case.stem()),
+        title: format!("{}: error against each knob", capitalise(st.case.name())),
+        value_label: "log10 error".into(),
+        log: true,
+        scale: None,
+        groups,
+        row_labels: rows.iter().map(|r| r.label.clone()).collect(),
+        cells,
+    })
+}
+
+/// The largest CFL that completes: rows (approximation, walls), columns kernels, for one case.
+fn cfl_heat_map(cfg: &Config, st: &Setting, rows: &[&Row]) -> Plot {
+    // largest CFL: rows (approximation, walls), columns kernels
+    let mut row_keys: Vec<(ApproxKind, WeightingKind, WallTreatment)> = Vec::new();
+    for r in rows {
+        let key = (
+            r.variant.approximation,
+            r.variant.weighting,
+            r.variant.walls,
+        );
+        if !row_keys.contains(&key) {
+            row_keys.push(key);
+        }
+    }
+    let cfl_cells = row_keys
+        .iter()
+        .map(|key| {
+            cfg.kernels
+                .iter()
+                .map(|&k| {
+                    let r = rows.iter().find(|r| {
+                        (
+                            r.variant.approximation,
+                            r.variant.weighting,
+                            r.variant.walls,
+                        ) == *key
+                            && r.variant.kernel == k
+                    });
+                    match r {
+                        Some(r) if r.baseline.refused() => Cell::Refused,
+                        Some(r) => match r.cfl.largest_completed {
+                            Some(c) => Cell::Value {
+                                value: c,
+                                text: format!("{c:.3}"),
+                            },
+                            None => Cell::Failed,
+                        },
+                        None => Cell::Absent,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let row_labels = row_keys
+        .iter()
+        .map(|&(a, w, walls)| {
+            let v = Discretisation {
+                approximation: a,
+                weighting: w,
+                kernel: KernelKind::CubicSpline,
+                walls,
+            };
+            // the label without its kernel
+            let l = v.label(st.case);
+            l.replace(" · cubic spline", "")
+        })
+        .collect();
+    Plot::Heat(HeatMap {
+        stem: format!("cfl_{}", st.case.stem()),
+        title: format!(
+            "{}: largest CFL that completes (bisection in (0, 1])",
+            capitalise(st.case.name())
+        ),
+        value_label: "CFL".into(),
+        log: false,
+        scale: Some((0.0, 1.0)),
+        groups: vec![ColumnGroup {
+            heading: "kernel".into(),
+            labels: cfg
+                .kernels
+                .iter()
+                .map(|k| short_kernel(*k).to_string())
+                .collect(),
+        }],
+        row_labels,
+        cells: cfl_cells,
+    })
 }
 
 fn short_kernel(k: KernelKind) -> &'static str {
