@@ -68,26 +68,7 @@ fn main() {
             },
         )
     };
-    let start = {
-        let mut scene = case.scene();
-        if std::env::var("INIT").as_deref() == Ok("equilibrium") {
-            scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
-        }
-        if std::env::var("LID").is_ok() {
-            // a closed box: the tank with a lid at the fluid's top, so no free surface
-            let (w, d) = (case.width, case.depth);
-            scene.walls = vec![WallSpec::polyline(
-                vec![[0.0, d], [0.0, 0.0], [w, 0.0], [w, d], [0.0, d]],
-                Side::Left,
-            )
-            .with_slip(Slip::FreeSlip)];
-            // with the default tension floor a full tank blows up (see the README)
-            scene.safeguards.wall_mirrors_tension = true;
-        }
-        let mut sim = scene.build().expect("the column scene is valid");
-        sim.params.cfl = cfl;
-        sim
-    };
+    let start = build(&case, cfl);
     let mut steps = vec![(start.time, kinetic_per_mass_over_gh(&case, &start))];
     let mut history = Vec::new();
     let (run, _) = run_case(
@@ -112,4 +93,27 @@ fn main() {
         kinetic_quarter_ratio(&steps, end_time),
         history.last().map_or(f64::NAN, |m| m.l2_pressure),
     );
+}
+
+/// The column's simulation, with the scene changes the environment asks for (`INIT`, `LID`)
+/// and the Courant number `cfl`.
+fn build(case: &ColumnCase, cfl: f64) -> galsph::simulation::Simulation {
+    let mut scene = case.scene();
+    if std::env::var("INIT").as_deref() == Ok("equilibrium") {
+        scene.fluids[0].initial_density = Some(InitialDensity::Equilibrium);
+    }
+    if std::env::var("LID").is_ok() {
+        // a closed box: the tank with a lid at the fluid's top, so no free surface
+        let (w, d) = (case.width, case.depth);
+        scene.walls = vec![WallSpec::polyline(
+            vec![[0.0, d], [0.0, 0.0], [w, 0.0], [w, d], [0.0, d]],
+            Side::Left,
+        )
+        .with_slip(Slip::FreeSlip)];
+        // with the default tension floor a full tank blows up (see the README)
+        scene.safeguards.wall_mirrors_tension = true;
+    }
+    let mut sim = scene.build().expect("the column scene is valid");
+    sim.params.cfl = cfl;
+    sim
 }

@@ -72,60 +72,8 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             for k in len..padded {
                 (rx[k], ry[k], w[k]) = (0.0, 0.0, 0.0);
             }
-            // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a
-            // time, with the sums Σw and Σw r of the weighted centroid in four lanes
-            let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
-            let (mut sw, mut swx, mut swy) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
-            for ((((rx, ry), w), gx), gy) in rx
-                .chunks_exact(4)
-                .zip(ry.chunks_exact(4))
-                .zip(w.chunks_exact_mut(4))
-                .zip(gx.chunks_exact_mut(4))
-                .zip(gy.chunks_exact_mut(4))
-            {
-                let (rx, ry, f) = (four(rx), four(ry), four(w));
-                let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
-                // −s·factor: negation is exact, so −r·(s·factor) has the bits of (−r)·(s·factor)
-                let (wf, sf) = (wk * f, -(sk * f));
-                w.copy_from_slice(&wf.to_array());
-                gx.copy_from_slice(&(rx * sf).to_array());
-                gy.copy_from_slice(&(ry * sf).to_array());
-                sw += wf;
-                swx += wf * rx;
-                swy += wf * ry;
-            }
-            // the weighted centroid, as c = (x̄ − x)/h
-            let (sw, swx, swy) = (sum4(sw), sum4(swx), sum4(swy));
-            let (cx, cy) = if sw > 0.0 {
-                (swx * inv_h / sw, swy * inv_h / sw)
-            } else {
-                (0.0, 0.0)
-            };
-            // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), ξ = r/h − c, upper triangles,
-            // even and odd neighbours in the two lanes (padding lanes: finite ξ, zero weight)
-            let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
-            let (ih, cx2, cy2) = (f64x2::splat(inv_h), f64x2::splat(cx), f64x2::splat(cy));
-            let mut m = [f64x2::ZERO; 6];
-            let mut mx = [f64x2::ZERO; 6];
-            let mut my = [f64x2::ZERO; 6];
-            for ((((rx, ry), w), gx), gy) in rx
-                .chunks_exact(2)
-                .zip(ry.chunks_exact(2))
-                .zip(w.chunks_exact(2))
-                .zip(gx.chunks_exact(2))
-                .zip(gy.chunks_exact(2))
-            {
-                let (a, b) = (two(rx) * ih - cx2, two(ry) * ih - cy2);
-                let (w, gx, gy) = (two(w), two(gx), two(gy));
-                let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
-                for e in 0..6 {
-                    m[e] += w * p[e];
-                    mx[e] += gx * p[e];
-                    my[e] += gy * p[e];
-                }
-            }
-            let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
-            let (m, mx, my) = (fold(m), fold(mx), fold(my));
+            let (cx, cy) = weights_and_centroid(kernel, inv_h, rx, ry, w, gx, gy);
+            let (m, mx, my) = moments(inv_h, cx, cy, rx, ry, w, gx, gy);
             let chol = Ldlt3::new(&m)?;
             let kappa = centred_condition(&m);
             // γ = M⁻¹ p(−c); γₐ = M⁻¹ (∂ₐp/h − ∂ₐM γ) with ∂ₐp = e₁₊ₐ
@@ -151,6 +99,91 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             Some(kappa)
         })
         .ok_or(singular)
+}
+
+/// Fills w_j = W(x − x_j)·factor (`w` holds the factors on entry) and ∇w_j into `gx`, `gy`,
+/// four neighbours at a time, and returns the weighted centroid as c = (x̄ − x)/h.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn weights_and_centroid<K: Kernel>(
+    kernel: &ScaledKernel<K, 2>,
+    inv_h: f64,
+    rx: &[f64],
+    ry: &[f64],
+    w: &mut [f64],
+    gx: &mut [f64],
+    gy: &mut [f64],
+) -> (f64, f64) {
+    // w_j = W(x − x_j)·factor and ∇w_j = (x − x_j)·s_j·factor = −r·s_j·factor, four at a
+    // time, with the sums Σw and Σw r of the weighted centroid in four lanes
+    let four = |v: &[f64]| f64x4::new([v[0], v[1], v[2], v[3]]);
+    let (mut sw, mut swx, mut swy) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
+    for ((((rx, ry), w), gx), gy) in rx
+        .chunks_exact(4)
+        .zip(ry.chunks_exact(4))
+        .zip(w.chunks_exact_mut(4))
+        .zip(gx.chunks_exact_mut(4))
+        .zip(gy.chunks_exact_mut(4))
+    {
+        let (rx, ry, f) = (four(rx), four(ry), four(w));
+        let (wk, sk) = kernel.value_radial4(rx * rx + ry * ry);
+        // −s·factor: negation is exact, so −r·(s·factor) has the bits of (−r)·(s·factor)
+        let (wf, sf) = (wk * f, -(sk * f));
+        w.copy_from_slice(&wf.to_array());
+        gx.copy_from_slice(&(rx * sf).to_array());
+        gy.copy_from_slice(&(ry * sf).to_array());
+        sw += wf;
+        swx += wf * rx;
+        swy += wf * ry;
+    }
+    // the weighted centroid, as c = (x̄ − x)/h
+    let (sw, swx, swy) = (sum4(sw), sum4(swx), sum4(swy));
+    if sw > 0.0 {
+        (swx * inv_h / sw, swy * inv_h / sw)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// The upper triangles of M = Σ w p pᵀ and of its derivatives ∂ₐM = Σ ∂ₐw p pᵀ, with
+/// p = (1, ξ, η) about the centroid c.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn moments(
+    inv_h: f64,
+    cx: f64,
+    cy: f64,
+    rx: &[f64],
+    ry: &[f64],
+    w: &[f64],
+    gx: &[f64],
+    gy: &[f64],
+) -> ([f64; 6], [f64; 6], [f64; 6]) {
+    // M = Σ w p pᵀ and ∂ₐM = Σ ∂ₐw p pᵀ with p = (1, ξ, η), ξ = r/h − c, upper triangles,
+    // even and odd neighbours in the two lanes (padding lanes: finite ξ, zero weight)
+    let two = |v: &[f64]| f64x2::new([v[0], v[1]]);
+    let (ih, cx2, cy2) = (f64x2::splat(inv_h), f64x2::splat(cx), f64x2::splat(cy));
+    let mut m = [f64x2::ZERO; 6];
+    let mut mx = [f64x2::ZERO; 6];
+    let mut my = [f64x2::ZERO; 6];
+    for ((((rx, ry), w), gx), gy) in rx
+        .chunks_exact(2)
+        .zip(ry.chunks_exact(2))
+        .zip(w.chunks_exact(2))
+        .zip(gx.chunks_exact(2))
+        .zip(gy.chunks_exact(2))
+    {
+        let (a, b) = (two(rx) * ih - cx2, two(ry) * ih - cy2);
+        let (w, gx, gy) = (two(w), two(gx), two(gy));
+        let p = [f64x2::ONE, a, b, a * a, a * b, b * b];
+        for e in 0..6 {
+            m[e] += w * p[e];
+            mx[e] += gx * p[e];
+            my[e] += gy * p[e];
+        }
+    }
+    let fold = |v: [f64x2; 6]| v.map(|l| l.as_array_ref()[0] + l.as_array_ref()[1]);
+    (fold(m), fold(mx), fold(my))
 }
 
 /// The sum of four lanes as (l₀ + l₁) + (l₂ + l₃), whatever instruction set the build targets:

@@ -186,99 +186,138 @@ pub fn shift_displacements<K: Kernel>(
         f64::INFINITY
     };
     let max_shift = MAX_SHIFT * dx;
-    let ShiftNodes {
-        positions: pos,
-        volumes: vol,
-        neighbours: nbrs,
-        n_fluid: nf,
-    } = *nodes;
+    let nf = nodes.n_fluid;
     // first the raw shift, the indicator and the normal of every particle
     (0..nf)
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
-        .map(|i| {
-            let row = nbrs.row(i);
-            let r2 = row
-                .iter()
-                .map(|&j| (pos[i] - pos[j as usize]).norm_squared());
-            kernel.radial_row(r2, |w, s| {
-                let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
-                let mut g = V2::zeros();
-                for ((&j, &w), &s) in row.iter().zip(w).zip(s) {
-                    let j = j as usize;
-                    let r = pos[i] - pos[j];
-                    let vw = vol[j] * w;
-                    s0 += vw;
-                    s1 -= r * vw;
-                    s2[0] += vw * r.x * r.x;
-                    s2[1] += vw * r.x * r.y;
-                    s2[2] += vw * r.y * r.y;
-                    let q = w / w_dx;
-                    g += r * s * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
-                }
-                let (lambda, n) = surface_indicator(s0, s1, s2, &reference);
-                let offset = if s0 > 0.0 { s1.norm() / s0 } else { 0.0 };
-                (-g * scale, lambda, n, offset)
-            })
-        })
+        .map(|i| raw_shift(&kernel, nodes, &reference, w_dx, scale, i))
         .collect_into_vec(rows);
     let rows = &rows[..];
     // then the free-surface treatment: a particle at the surface, or with a surface particle
     // in its row, keeps only the tangential part of its shift (Sun et al.'s surface region)
+    let rule = SurfaceRule {
+        w_region,
+        offset_scale,
+        max_shift,
+    };
     shift[..nf]
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .map(|(i, out)| {
-            let (mut d, lambda, n, offset) = rows[i];
-            // how much of the normal part goes: all of it at the surface and within the full
-            // part of a surface particle's region, less towards its edge (continuous in the
-            // positions, so that a round-off change of a neighbour's λ changes the shift only
-            // by round-off)
-            let mut normal_part = surface_weight(lambda);
-            for &j in nbrs.row(i) {
-                let j = j as usize;
-                // most neighbours are bulk (weight 0), whose term cannot raise the maximum:
-                // the kernel is evaluated only for the others (the same result, bit for bit)
-                let weight = if j < nf && j != i {
-                    surface_weight(rows[j].1)
-                } else {
-                    0.0
-                };
-                if weight > 0.0 {
-                    let taper = kernel.value(&(pos[i] - pos[j])) / w_region;
-                    normal_part = normal_part.max(weight * taper.min(1.0));
-                }
-            }
-            // the normal is the direction of the particle's centroid offset, which the cut
-            // support sets; where the offset is too small to say (the support is whole), so
-            // is the part taken off, which keeps the noise of that direction out of the shift
-            normal_part *= (offset * offset_scale).min(1.0);
-            let mut counts = ShiftCounts::default();
-            if lambda < ISOLATED {
-                d = V2::zeros();
-                counts.isolated = 1;
-            } else if normal_part > 0.0 {
-                d -= n * (normal_part * d.dot(&n));
-                counts.surface = 1;
-            }
-            let len = d.norm();
-            if len > max_shift {
-                d *= max_shift / len;
-                counts.capped = 1;
-            }
-            *out = Shift {
-                displacement: d,
-                at_surface: lambda < SURFACE,
-                isolated: lambda < ISOLATED,
-            };
-            counts
-        })
+        .map(|(i, out)| surface_treatment(&kernel, nodes, rows, &rule, i, out))
         .reduce(ShiftCounts::default, |a, b| ShiftCounts {
             surface: a.surface + b.surface,
             isolated: a.isolated + b.isolated,
             capped: a.capped + b.capped,
         })
+}
+
+/// What the free-surface treatment of the shift reads besides the rows: the kernel at the edge
+/// of the surface region's full part, the centroid offset's ramp and the largest shift (m).
+struct SurfaceRule {
+    w_region: f64,
+    offset_scale: f64,
+    max_shift: f64,
+}
+
+/// Particle i's raw shift, surface indicator λ, outward normal and centroid offset: the first
+/// pass of [`shift_displacements`].
+#[inline(always)]
+fn raw_shift<K: Kernel>(
+    kernel: &ScaledKernel<K, 2>,
+    nodes: &ShiftNodes,
+    reference: &LatticeMoments,
+    w_dx: f64,
+    scale: f64,
+    i: usize,
+) -> ShiftRow {
+    let (pos, vol, nbrs) = (nodes.positions, nodes.volumes, nodes.neighbours);
+    let row = nbrs.row(i);
+    let r2 = row
+        .iter()
+        .map(|&j| (pos[i] - pos[j as usize]).norm_squared());
+    kernel.radial_row(r2, |w, s| {
+        let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
+        let mut g = V2::zeros();
+        for ((&j, &w), &s) in row.iter().zip(w).zip(s) {
+            let j = j as usize;
+            let r = pos[i] - pos[j];
+            let vw = vol[j] * w;
+            s0 += vw;
+            s1 -= r * vw;
+            s2[0] += vw * r.x * r.x;
+            s2[1] += vw * r.x * r.y;
+            s2[2] += vw * r.y * r.y;
+            let q = w / w_dx;
+            g += r * s * (vol[j] * (1.0 + ANTI_CLUMPING * (q * q) * (q * q)));
+        }
+        let (lambda, n) = surface_indicator(s0, s1, s2, reference);
+        let offset = if s0 > 0.0 { s1.norm() / s0 } else { 0.0 };
+        (-g * scale, lambda, n, offset)
+    })
+}
+
+/// Particle i's shift after the free-surface treatment and the cap, into `out`, with what they
+/// did: the second pass of [`shift_displacements`].
+#[inline(always)]
+fn surface_treatment<K: Kernel>(
+    kernel: &ScaledKernel<K, 2>,
+    nodes: &ShiftNodes,
+    rows: &[ShiftRow],
+    rule: &SurfaceRule,
+    i: usize,
+    out: &mut Shift,
+) -> ShiftCounts {
+    let (pos, nbrs, nf) = (nodes.positions, nodes.neighbours, nodes.n_fluid);
+    let SurfaceRule {
+        w_region,
+        offset_scale,
+        max_shift,
+    } = *rule;
+    let (mut d, lambda, n, offset) = rows[i];
+    // how much of the normal part goes: all of it at the surface and within the full
+    // part of a surface particle's region, less towards its edge (continuous in the
+    // positions, so that a round-off change of a neighbour's λ changes the shift only
+    // by round-off)
+    let mut normal_part = surface_weight(lambda);
+    for &j in nbrs.row(i) {
+        let j = j as usize;
+        // most neighbours are bulk (weight 0), whose term cannot raise the maximum:
+        // the kernel is evaluated only for the others (the same result, bit for bit)
+        let weight = if j < nf && j != i {
+            surface_weight(rows[j].1)
+        } else {
+            0.0
+        };
+        if weight > 0.0 {
+            let taper = kernel.value(&(pos[i] - pos[j])) / w_region;
+            normal_part = normal_part.max(weight * taper.min(1.0));
+        }
+    }
+    // the normal is the direction of the particle's centroid offset, which the cut
+    // support sets; where the offset is too small to say (the support is whole), so
+    // is the part taken off, which keeps the noise of that direction out of the shift
+    normal_part *= (offset * offset_scale).min(1.0);
+    let mut counts = ShiftCounts::default();
+    if lambda < ISOLATED {
+        d = V2::zeros();
+        counts.isolated = 1;
+    } else if normal_part > 0.0 {
+        d -= n * (normal_part * d.dot(&n));
+        counts.surface = 1;
+    }
+    let len = d.norm();
+    if len > max_shift {
+        d *= max_shift / len;
+        counts.capped = 1;
+    }
+    *out = Shift {
+        displacement: d,
+        at_surface: lambda < SURFACE,
+        isolated: lambda < ISOLATED,
+    };
+    counts
 }
 
 #[cfg(test)]

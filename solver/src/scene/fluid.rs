@@ -57,6 +57,13 @@ impl FluidRegion {
     }
 
     pub(super) fn validate(&self, key: &str) -> Result<(), SceneError> {
+        self.validate_keys(key)?;
+        self.validate_finite(key)?;
+        self.validate_values(key)
+    }
+
+    /// The shape's own keys are given, and no other shape's.
+    fn validate_keys(&self, key: &str) -> Result<(), SceneError> {
         let need = |present: bool, name: &str| {
             if present {
                 Ok(())
@@ -98,6 +105,11 @@ impl FluidRegion {
                 forbid(present, name)?;
             }
         }
+        Ok(())
+    }
+
+    /// Every number given is finite.
+    fn validate_finite(&self, key: &str) -> Result<(), SceneError> {
         let finite = |name: &str, values: &[f64]| {
             if values.iter().all(|v| v.is_finite()) {
                 Ok(())
@@ -122,6 +134,11 @@ impl FluidRegion {
         if let Some(z) = self.surface_level {
             finite("surface_level", &[z])?;
         }
+        Ok(())
+    }
+
+    /// The jitter, the sizes, the box and the polygon are valid.
+    fn validate_values(&self, key: &str) -> Result<(), SceneError> {
         if !(0.0..0.5).contains(&self.jitter) {
             return err(
                 format!("{key}.jitter"),

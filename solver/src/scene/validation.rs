@@ -65,6 +65,38 @@ impl Scene {
 
     /// Checks everything that can be checked without building particles.
     pub fn validate(&self) -> Result<Material, SceneError> {
+        self.validate_run()?;
+        self.validate_method()?;
+        if !self.gravity.iter().all(|g| g.is_finite()) {
+            return err("gravity", "must be finite");
+        }
+        let material = self.material.resolve()?;
+        if self.fluids.is_empty() && self.inlets.is_empty() {
+            return err(
+                "fluid",
+                "the scene has no [[fluid]] region and no [[inlet]]",
+            );
+        }
+        for (i, inlet) in self.inlets.iter().enumerate() {
+            inlet.to_gate(&format!("inlet[{i}]"), self.method.dx)?;
+        }
+        if !self.inlets.is_empty() && self.run.energy_budget {
+            return err(
+                "run.energy_budget",
+                "an energy budget is of a closed system; this scene has an [[inlet]]",
+            );
+        }
+        for (i, f) in self.fluids.iter().enumerate() {
+            f.validate(&format!("fluid[{i}]"))?;
+        }
+        for (i, w) in self.walls.iter().enumerate() {
+            w.to_wall(&format!("wall[{i}]"))?;
+        }
+        Ok(material)
+    }
+
+    /// `[run]`: the times, the Courant number, the floor and the domain.
+    fn validate_run(&self) -> Result<(), SceneError> {
         let r = &self.run;
         positive("run.end_time", r.end_time)?;
         positive("run.output_interval", r.output_interval)?;
@@ -77,6 +109,12 @@ impl Scene {
                 return err("run.domain.max", "must exceed min in both coordinates");
             }
         }
+        Ok(())
+    }
+
+    /// `[method]`: the spacing, the stabilisers' coefficients, the support the approximation
+    /// needs, and the combinations that are refused.
+    fn validate_method(&self) -> Result<(), SceneError> {
         let m = &self.method;
         positive("method.dx", m.dx)?;
         for (key, value) in [
@@ -134,31 +172,6 @@ impl Scene {
                 );
             }
         }
-        if !self.gravity.iter().all(|g| g.is_finite()) {
-            return err("gravity", "must be finite");
-        }
-        let material = self.material.resolve()?;
-        if self.fluids.is_empty() && self.inlets.is_empty() {
-            return err(
-                "fluid",
-                "the scene has no [[fluid]] region and no [[inlet]]",
-            );
-        }
-        for (i, inlet) in self.inlets.iter().enumerate() {
-            inlet.to_gate(&format!("inlet[{i}]"), m.dx)?;
-        }
-        if !self.inlets.is_empty() && self.run.energy_budget {
-            return err(
-                "run.energy_budget",
-                "an energy budget is of a closed system; this scene has an [[inlet]]",
-            );
-        }
-        for (i, f) in self.fluids.iter().enumerate() {
-            f.validate(&format!("fluid[{i}]"))?;
-        }
-        for (i, w) in self.walls.iter().enumerate() {
-            w.to_wall(&format!("wall[{i}]"))?;
-        }
-        Ok(material)
+        Ok(())
     }
 }

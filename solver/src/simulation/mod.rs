@@ -303,7 +303,7 @@ pub struct Simulation {
     force: Vec<V2>,
     mass_solution: Vec<V2>,
     /// (p, ρ, v, v*, what the extrapolation did) of the wall nodes, reused every step.
-    dummy_state: Vec<(f64, f64, V2, V2, passes::wall_state::Extrapolation)>,
+    dummy_state: Vec<passes::wall_state::WallState>,
     /// Neighbour-list skin as a fraction of the support radius ([`SKIN`]).
     skin: f64,
     /// What the step has counted so far: rebuilds, CG iterations, and how often each safeguard

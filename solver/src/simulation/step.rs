@@ -120,13 +120,7 @@ pub(super) fn step<
     lap.lap(&mut sim.pass_times, Pass::Inlets);
     let dt = next_time_step::<VISCOUS>(sim)?; // eq. 37–38
     kick_velocities(sim, dt); // eq. 34
-    energy_budget::record_kick(sim, dt);
-    if F::WALL_WORK_COUNTED {
-        energy_budget::record_wall_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
-        energy_budget::record_body_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
-    } else {
-        energy_budget::wall_work_not_counted::<B>(sim);
-    }
+    book_kick::<B, S, F, VISCOUS, GRAVITY>(sim, dt);
     lap.lap(&mut sim.pass_times, Pass::TimeStepAndKick);
     // with `method.wall_velocities = "after_kick"` (the default), the wall nodes' velocities
     // from v^{k+½}, for the continuity rate and eq. 36 (a no-op with "step_start")
@@ -160,4 +154,20 @@ pub(super) fn step<
     let checked = check_state(sim);
     lap.lap(&mut sim.pass_times, Pass::StateChecks);
     checked
+}
+
+/// The energy budget's terms of the kick: the forces' work, and the walls' and the body
+/// force's where the form counts them ([`energy_budget`]).
+#[inline(always)]
+fn book_kick<B: WallModel, S: ShapeMode, F: Form, const VISCOUS: bool, const GRAVITY: bool>(
+    sim: &mut Simulation,
+    dt: f64,
+) {
+    energy_budget::record_kick(sim, dt);
+    if F::WALL_WORK_COUNTED {
+        energy_budget::record_wall_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
+        energy_budget::record_body_force_work::<B, S, VISCOUS, GRAVITY>(sim, dt);
+    } else {
+        energy_budget::wall_work_not_counted::<B>(sim);
+    }
 }

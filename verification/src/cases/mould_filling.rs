@@ -318,18 +318,7 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
     // ahead of the tip at 1.6 ms was taken for the front at w/dx = 28). The points are those
     // of that downward scan, −r_c − k dx/4: the jet stalls about dx short of the core, where
     // the impact's "within dx" is decided to a quarter of dx
-    let wet_at = |y: f64| c.value(&V2::new(0.0, y)) >= SURFACE_LEVEL;
-    let step = 0.25 * dx;
-    let lowest = ((-rc - (case.gate_y() - dx)) / step).ceil() as i64 - 1;
-    let mut jet_front = f64::NAN;
-    for k in (0..=lowest).rev() {
-        let y = -rc - k as f64 * step;
-        if wet_at(y) {
-            jet_front = y;
-        } else if jet_front.is_finite() {
-            break;
-        }
-    }
+    let jet_front = jet_front(case, &c, dx);
     // the wet cells (c ≥ ½, cells of dx/2 over the cavity), the filled area, and the fronts:
     // the furthest angle either side reached by the wet region connected to the gate (splashed
     // drops, which are not connected to it, do not count)
@@ -347,25 +336,7 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
         .collect();
     let filled = wet.iter().filter(|&&w| w).count();
     let connected = connected_to_gate(&wet, side, n, cell, case);
-    let phi = |q: &V2| q.x.atan2(-q.y);
-    let (mut front_right, mut front_left) = (f64::NAN, f64::NAN);
-    for (k, _) in connected.iter().enumerate().filter(|(_, &c)| c) {
-        let q = centre_of((k % side) as i64 - n, (k / side) as i64 - n);
-        let f = phi(&q);
-        if q.x >= 0.0 {
-            front_right = if front_right.is_nan() {
-                f
-            } else {
-                front_right.max(f)
-            };
-        } else {
-            front_left = if front_left.is_nan() {
-                -f
-            } else {
-                front_left.max(-f)
-            };
-        }
-    }
+    let (front_right, front_left) = fronts(&connected, side, n, cell);
     let asymmetry = case.radius * (front_right - front_left).abs();
     let injected_mass = sim.inlets().map_or(0.0, |i| i.injected_mass);
     let pressures = sim.pressures();
@@ -390,6 +361,51 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
         probes: probe_p,
         penetrations: sim.counters().penetrations,
     }
+}
+
+/// The jet front on the axis (m): the top of the lowest wet stretch, scanned up in steps of
+/// dx/4 from dx below the gate towards the core's bottom (see [`measure`]).
+fn jet_front(case: &MouldCase, c: &Indicator, dx: f64) -> f64 {
+    let rc = case.core_radius;
+    let wet_at = |y: f64| c.value(&V2::new(0.0, y)) >= SURFACE_LEVEL;
+    let step = 0.25 * dx;
+    let lowest = ((-rc - (case.gate_y() - dx)) / step).ceil() as i64 - 1;
+    let mut jet_front = f64::NAN;
+    for k in (0..=lowest).rev() {
+        let y = -rc - k as f64 * step;
+        if wet_at(y) {
+            jet_front = y;
+        } else if jet_front.is_finite() {
+            break;
+        }
+    }
+    jet_front
+}
+
+/// The furthest angles φ_R, φ_L (rad from the bottom) either side that the wet cells
+/// `connected` to the gate reach.
+fn fronts(connected: &[bool], side: usize, n: i64, cell: f64) -> (f64, f64) {
+    let centre_of = |i: i64, j: i64| V2::new((i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+    let phi = |q: &V2| q.x.atan2(-q.y);
+    let (mut front_right, mut front_left) = (f64::NAN, f64::NAN);
+    for (k, _) in connected.iter().enumerate().filter(|(_, &c)| c) {
+        let q = centre_of((k % side) as i64 - n, (k / side) as i64 - n);
+        let f = phi(&q);
+        if q.x >= 0.0 {
+            front_right = if front_right.is_nan() {
+                f
+            } else {
+                front_right.max(f)
+            };
+        } else {
+            front_left = if front_left.is_nan() {
+                -f
+            } else {
+                front_left.max(-f)
+            };
+        }
+    }
+    (front_right, front_left)
 }
 
 impl MouldCase {

@@ -90,31 +90,7 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
     for (vi, variant) in plan.variants.iter().enumerate() {
         let label = variant.label(plan.case);
         let run_one = |resolution: f64, multiple: f64| {
-            let knobs = Knobs {
-                c0_multiple: (multiple != 1.0).then_some(multiple),
-                cfl: plan.cfl,
-                ..variant.knobs()
-            };
-            let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
-            // the plan's measure is the error of the comparison (every measure stays recorded)
-            let name = plan.error_measure().0;
-            if let Some(m) = trial.measures.iter().find(|m| m.0 == name) {
-                trial.error = m.1;
-            }
-            progress(&format!(
-                "{label}, {}, c₀ × {multiple}: {} ({:.1} s)",
-                plan.resolution_label(resolution),
-                trial
-                    .failure
-                    .clone()
-                    .unwrap_or_else(|| if plan.case.self_converging() {
-                        "completed (its error against the finest run comes after that)".into()
-                    } else {
-                        format!("error {:.3e}", trial.error)
-                    }),
-                trial.wall_seconds
-            ));
-            trial
+            run_point(plan, variant, &label, resolution, multiple, progress)
         };
         let mut finest_completed = false;
         let first = points.len();
@@ -165,6 +141,43 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
         peers: Vec::new(),
         threads: rayon::current_num_threads(),
     }
+}
+
+/// One trial of `variant` at `resolution` with its c₀ times `multiple`, its error the plan's
+/// measure, with a progress line.
+fn run_point(
+    plan: &Plan,
+    variant: &plan::Variant,
+    label: &str,
+    resolution: f64,
+    multiple: f64,
+    progress: Progress,
+) -> Trial {
+    let knobs = Knobs {
+        c0_multiple: (multiple != 1.0).then_some(multiple),
+        cfl: plan.cfl,
+        ..variant.knobs()
+    };
+    let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
+    // the plan's measure is the error of the comparison (every measure stays recorded)
+    let name = plan.error_measure().0;
+    if let Some(m) = trial.measures.iter().find(|m| m.0 == name) {
+        trial.error = m.1;
+    }
+    progress(&format!(
+        "{label}, {}, c₀ × {multiple}: {} ({:.1} s)",
+        plan.resolution_label(resolution),
+        trial
+            .failure
+            .clone()
+            .unwrap_or_else(|| if plan.case.self_converging() {
+                "completed (its error against the finest run comes after that)".into()
+            } else {
+                format!("error {:.3e}", trial.error)
+            }),
+        trial.wall_seconds
+    ));
+    trial
 }
 
 /// A self-converging case's errors: every measure of each completed run of one variant's

@@ -171,6 +171,16 @@ impl HeatMap {
                 }
             }
         }
+        self.draw_legend(root)
+    }
+
+    /// The legend of the marks and the colour bar.
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let (lo, hi) = self.range();
+        let font = |s: i32| ("sans-serif", s).into_font();
         // legend for the marks
         let ly = TOP + self.grid_height() + 14;
         let marks = [

@@ -98,6 +98,33 @@ impl WorkPrecisionPlot {
                 .label("model error (Ma²) at the finest resolution")
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], grey));
         }
+        self.draw_lines(&mut chart)?;
+        if !self.at_floor.is_empty() {
+            chart
+                .draw_series(
+                    self.at_floor
+                        .iter()
+                        .map(|&p| Circle::new(p, 9, BLACK.stroke_width(2))),
+                )?
+                .label("at the model's floor")
+                .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(2)));
+        }
+        self.draw_front(&mut chart)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    }
+
+    /// The variants' lines with their points, and the peers' crosses.
+    fn draw_lines<DB: DrawingBackend>(
+        &self,
+        chart: &mut LogChart<'_, DB>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         // the peers' crosses in strong dark colours of their own, so that they read against
         // the variants' palette
         const PEER_COLOURS: [RGBColor; 3] =
@@ -131,39 +158,35 @@ impl WorkPrecisionPlot {
                     });
             }
         }
-        if !self.at_floor.is_empty() {
-            chart
-                .draw_series(
-                    self.at_floor
-                        .iter()
-                        .map(|&p| Circle::new(p, 9, BLACK.stroke_width(2))),
-                )?
-                .label("at the model's floor")
-                .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(2)));
+        Ok(())
+    }
+
+    /// The Pareto front as a staircase: each point is the best error for any cost up to the
+    /// next.
+    fn draw_front<DB: DrawingBackend>(
+        &self,
+        chart: &mut LogChart<'_, DB>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        if self.front.is_empty() {
+            return Ok(());
         }
-        if !self.front.is_empty() {
-            // the front as a staircase: each point is the best error for any cost up to the next
-            let mut stair = Vec::new();
-            for w in self.front.windows(2) {
-                stair.push(w[0]);
-                stair.push((w[1].0, w[0].1));
-            }
-            stair.push(*self.front.last().expect("a point"));
-            chart.draw_series(LineSeries::new(stair, BLACK.stroke_width(1)))?;
-            chart
-                .draw_series(self.front.iter().map(|&p| {
-                    EmptyElement::at(p) + Rectangle::new([(-6, -6), (6, 6)], BLACK.stroke_width(1))
-                }))?
-                .label("Pareto front")
-                .legend(|(x, y)| Rectangle::new([(x + 2, y - 6), (x + 14, y + 6)], BLACK));
+        // the front as a staircase: each point is the best error for any cost up to the next
+        let mut stair = Vec::new();
+        for w in self.front.windows(2) {
+            stair.push(w[0]);
+            stair.push((w[1].0, w[0].1));
         }
+        stair.push(*self.front.last().expect("a point"));
+        chart.draw_series(LineSeries::new(stair, BLACK.stroke_width(1)))?;
         chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+            .draw_series(self.front.iter().map(|&p| {
+                EmptyElement::at(p) + Rectangle::new([(-6, -6), (6, 6)], BLACK.stroke_width(1))
+            }))?
+            .label("Pareto front")
+            .legend(|(x, y)| Rectangle::new([(x + 2, y - 6), (x + 14, y + 6)], BLACK));
         Ok(())
     }
 }
+
+/// The plot's chart: log-log axes.
+type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;

@@ -684,43 +684,27 @@ fn surface_section(rows: &[(usize, RowForce)], equilibrium: &[(usize, RowForce)]
             fmt_num(worst(v.iter().copied()))
         )
     };
-    format!(
-        "\n## Free-surface quadrature at t = 0\n\n\
-         The column's state from eq. 17 (p linear in depth and zero at the surface, which linear \
-         MLS reproduces exactly), one zero-length step, nodes in the middle third of the tank \
-         (`verification/src/cases/surface_quadrature.rs`). Below the rows whose support the \
-         surface cuts, the scheme balances the weight to the model's own residual: eq. 17 gives \
-         p = ρ₀g(H − z) where the weight is ρg, so a_z/g ≈ −g(H − z)/c₀², at most gH/c₀² = 1 % \
-         at the floor ({bulk17} g at most in rows {SURFACE_ROWS}–{last} here). The weakly \
-         compressible fluid's own equilibrium, dp/dz = −ρg (`initial_density = \"equilibrium\"` \
-         in a scene, not in the paper), balances those rows to {bulk_eq} g; the top rows \
-         barely change with it. **In the top two rows the nodal quadrature of eq. 32 is off by up to {worst} \
-         g**: over the resolutions the top row's a_z/g is {row0}, the second's {row1}, so the \
-         error does not fall with dx, it only lives in a thinner layer. The constant-order \
-         variationally consistent correction (VCI, Chen, Hillman & Rüter 2013), with the \
-         surface integral b = ∮N_i n dΓ taken on the known flat surface (one point per top-row \
-         particle, N_i there from its row's Taylor expansion), does not remove it (the top row \
-         keeps {vci0} g, the third row gets {vci2} g): the b the top \
-         row would need for a_z = 0 differs from the surface integral by {gap} of it, so the \
-         defect is of linear order (the integrand ∇N_i p varies on the particle scale), and a \
-         correction of constant order with an estimated surface cannot take it off. It is \
-         measured here, not in the scheme: a free surface in general has no boundary \
-         quadrature.\n\n",
-        worst = fmt_num(top(0).max(top(1))),
-        row0 = range(0, false),
-        row1 = range(1, false),
-        vci0 = range(0, true),
-        vci2 = range(2, true),
-        bulk17 = fmt_num(bulk(rows)),
-        bulk_eq = fmt_num(bulk(equilibrium)),
-        last = MEASURED_ROWS - 1,
-        gap = rows
-            .iter()
-            .rfind(|r| r.1.row == 0)
-            .map_or("—".into(), |r| fmt_num(
-                r.1.exact_target_over_dx / r.1.surface_integral_over_dx - 1.0
-            )),
-    ) + &table_of(&cols, &shown).to_markdown()
+    let gap: String = rows.iter().rfind(|r| r.1.row == 0).map_or("—".into(), |r| {
+        fmt_num(r.1.exact_target_over_dx / r.1.surface_integral_over_dx - 1.0)
+    });
+    let mut s = String::from("\n");
+    s += &PROSE.fill(
+        "surface",
+        &[
+            ("worst", &fmt_num(top(0).max(top(1)))),
+            ("row0", &range(0, false)),
+            ("row1", &range(1, false)),
+            ("vci0", &range(0, true)),
+            ("vci2", &range(2, true)),
+            ("bulk17", &fmt_num(bulk(rows))),
+            ("bulk_eq", &fmt_num(bulk(equilibrium))),
+            ("last", &(MEASURED_ROWS - 1)),
+            ("gap", &gap),
+            ("surface_rows", &SURFACE_ROWS),
+        ],
+    );
+    s += "\n\n";
+    s + &table_of(&cols, &shown).to_markdown()
 }
 
 /// The uniform-pressure patch test (one zero-length step each) at the study's resolutions,
@@ -963,6 +947,43 @@ fn long_run_section(cfg: &Config, l: &ColumnRun) -> String {
     s
 }
 
+/// The pressure against height and the particles coloured by pressure of run `r`.
+fn profile_plots(case: &ColumnCase, r: &ColumnRun) -> Vec<Plot> {
+    let mut plots = Vec::new();
+    plots.push(Plot::Xy(XyPlot {
+        stem: "pressure_profile".into(),
+        title: format!(
+            "pressure against height, H/dx = 40, t = {:.2} s",
+            r.run.end_time
+        ),
+        x_label: "z (m)".into(),
+        y_label: "p (Pa)".into(),
+        curves: vec![
+            Curve {
+                label: "particles".into(),
+                points: r.profile.clone(),
+                dots: true,
+            },
+            Curve {
+                label: "exact ρ₀g(H − z)".into(),
+                points: vec![(0.0, case.rho0 * case.g * case.depth), (case.depth, 0.0)],
+                dots: false,
+            },
+        ],
+        log_y: false,
+        equal_aspect: false,
+    }));
+    plots.push(pressure_picture(
+        "particles".into(),
+        format!(
+            "particles coloured by pressure, H/dx = 40, t = {:.2} s",
+            r.run.end_time
+        ),
+        &r.final_state,
+    ));
+    plots
+}
+
 /// The convergence plot, the pressure profile and picture at H/dx = 40, the kinetic energy.
 fn plots(runs: &Runs) -> Vec<Plot> {
     let (conv, long) = (&runs.convergence, runs.long_run.as_ref());
@@ -983,37 +1004,7 @@ fn plots(runs: &Runs) -> Vec<Plot> {
         }],
     }));
     if let Some(r) = conv.iter().find(|r| r.case.resolution == 40) {
-        plots.push(Plot::Xy(XyPlot {
-            stem: "pressure_profile".into(),
-            title: format!(
-                "pressure against height, H/dx = 40, t = {:.2} s",
-                r.run.end_time
-            ),
-            x_label: "z (m)".into(),
-            y_label: "p (Pa)".into(),
-            curves: vec![
-                Curve {
-                    label: "particles".into(),
-                    points: r.profile.clone(),
-                    dots: true,
-                },
-                Curve {
-                    label: "exact ρ₀g(H − z)".into(),
-                    points: vec![(0.0, case.rho0 * case.g * case.depth), (case.depth, 0.0)],
-                    dots: false,
-                },
-            ],
-            log_y: false,
-            equal_aspect: false,
-        }));
-        plots.push(pressure_picture(
-            "particles".into(),
-            format!(
-                "particles coloured by pressure, H/dx = 40, t = {:.2} s",
-                r.run.end_time
-            ),
-            &r.final_state,
-        ));
+        plots.extend(profile_plots(&case, r));
     }
     let mut ke_curves: Vec<Curve> = conv
         .iter()

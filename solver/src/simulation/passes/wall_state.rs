@@ -16,10 +16,11 @@
 //! [`crate::walls::WallVelocities`] and the README).
 
 use crate::kernel::{Kernel, ScaledKernel};
+use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use crate::simulation::safeguards::wall_pressure;
 use crate::simulation::{Simulation, V2};
-use crate::walls::{Slip, WallPressure};
+use crate::walls::{Slip, WallParticles, WallPressure};
 use rayon::prelude::*;
 
 /// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a
@@ -200,6 +201,7 @@ pub(in crate::simulation) fn update_particle_walls<K: Kernel>(sim: &mut Simulati
 /// viscous stress reads when `method.wall_velocities = "step_start"`; after the kick by
 /// default, [`mirror_velocities`] takes it again from v*).
 fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule) {
+    let mut state = std::mem::take(&mut sim.dummy_state);
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     let m = sim.params.material;
@@ -212,7 +214,7 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
     let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
     let centripetal = params.wall_pressure == WallPressure::Centripetal;
-    let mut state = std::mem::take(&mut sim.dummy_state);
+    let sim_fluid = FluidAround::of(sim);
     (nf..pos.len())
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
@@ -234,15 +236,11 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             } else {
                 0.0
             };
-            let mut sc = 0.0;
-            if kappa != 0.0 {
-                for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
-                    // −a_f·(x_w − x_f) with a_f = κ |v_t|² n: |v_t|² (x_f − x_w)·n
-                    let (v, wk) = (vel_f[f], kernel.value(&r));
-                    let vn = v.dot(&normal);
-                    sc += rho_f[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
-                });
-            }
+            let sc = if kappa != 0.0 {
+                centripetal_sum(&kernel, sim_fluid, w, normal)
+            } else {
+                0.0
+            };
             if sw <= 0.0 {
                 return (
                     0.0,
@@ -261,13 +259,7 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             } else {
                 (sp + g.dot(&sr)) / sw
             };
-            let faces_fluid = || {
-                let mirror = pos[w] + normal * (2.0 * depth);
-                nbrs.row(w).iter().any(|&f| {
-                    let f = f as usize;
-                    f < nf && (pos[f] - mirror).norm_squared() < facing2
-                })
-            };
+            let faces_fluid = || faces_fluid(sim_fluid, w, normal * (2.0 * depth), facing2);
             let clamp = tension_floor && !(mirrors_tension && extrapolated < 0.0 && faces_fluid());
             let p = wall_pressure(extrapolated, clamp);
             let what = if p != extrapolated {
@@ -277,14 +269,84 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             };
             let (v, n, slip) = (sv / sw, walls.normals[w - nf], walls.slip[w - nf]);
             let (vw, vs) = ((rule.kinematic)(v, n, slip), (rule.viscous)(v, n, slip));
-            // a tension beyond −κ (possible with the tension floor off) has no density: hold the
-            // wall at the most negative one
-            let rho = m
-                .density(p)
-                .unwrap_or_else(|| m.density(-0.999 * m.kappa).unwrap());
+            let rho = wall_density(&m, p);
             (p, rho, vw, vs, what)
         })
         .collect_into_vec(&mut state);
+    store_wall_state(sim, state);
+}
+
+/// A wall node's extrapolated p, ρ, kinematic and viscous velocities, and what the
+/// extrapolation did.
+pub(in crate::simulation) type WallState = (f64, f64, V2, V2, Extrapolation);
+
+impl<'a> FluidAround<'a> {
+    fn of(sim: &'a Simulation) -> Self {
+        let nf = sim.n_fluid;
+        Self {
+            pos: &sim.pos,
+            nbrs: &sim.nbrs,
+            walls: &sim.walls,
+            nf,
+            vel: &sim.vel[..nf],
+            rho: &sim.rho[..nf],
+        }
+    }
+}
+
+/// A fluid node lies within √`facing2` of wall node `w`'s mirror point, `to_mirror` from it
+/// (the node faces fluid).
+#[inline(always)]
+fn faces_fluid(fluid: FluidAround, w: usize, to_mirror: V2, facing2: f64) -> bool {
+    let mirror = fluid.pos[w] + to_mirror;
+    fluid.nbrs.row(w).iter().any(|&f| {
+        let f = f as usize;
+        f < fluid.nf && (fluid.pos[f] - mirror).norm_squared() < facing2
+    })
+}
+
+/// The density of a wall node at pressure `p`: a tension beyond −κ (possible with the tension
+/// floor off) has none, and the wall is held at the most negative one.
+#[inline(always)]
+fn wall_density(m: &crate::physics::Material, p: f64) -> f64 {
+    m.density(p)
+        .unwrap_or_else(|| m.density(-0.999 * m.kappa).unwrap())
+}
+
+/// The fluid a wall node's sums read.
+#[derive(Clone, Copy)]
+struct FluidAround<'a> {
+    pos: &'a [V2],
+    nbrs: &'a NeighbourList,
+    walls: &'a WallParticles,
+    nf: usize,
+    vel: &'a [V2],
+    rho: &'a [f64],
+}
+
+/// Σ_f ρ_f W |v_t,f|² (x_f − x_w)·n over the fluid in front of wall node `w`: the sum of the
+/// fluid's centripetal acceleration along a curved wall, −a_f·(x_w − x_f) with a_f = κ |v_t|² n
+/// (its curvature κ applied by the caller).
+#[inline(always)]
+fn centripetal_sum<K: Kernel>(
+    kernel: &ScaledKernel<K, 2>,
+    fluid: FluidAround,
+    w: usize,
+    normal: V2,
+) -> f64 {
+    let mut sc = 0.0;
+    for_fluid_in_front(fluid.pos, fluid.nbrs, fluid.walls, fluid.nf, w, |f, r| {
+        let (v, wk) = (fluid.vel[f], kernel.value(&r));
+        let vn = v.dot(&normal);
+        sc += fluid.rho[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
+    });
+    sc
+}
+
+/// The wall nodes' pressure, density and velocities from `state`, counting what the
+/// extrapolation did; `state` is kept as the next step's buffer.
+fn store_wall_state(sim: &mut Simulation, state: Vec<WallState>) {
+    let nf = sim.n_fluid;
     for (w, &(p, rho, v, vs, what)) in (nf..sim.pos.len()).zip(&state) {
         sim.pressure[w] = p;
         sim.rho[w] = rho;
