@@ -7,7 +7,8 @@ use crate::cases::dam_break::{
 };
 use crate::cases::{Stabilisation, STABILISER_ALPHA};
 use crate::report::{
-    col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, XyPlot,
+    col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, Template,
+    XyPlot,
 };
 use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
@@ -19,6 +20,9 @@ use serde::Serialize;
 pub use crate::cases::dam_break::{FRONT_T_MAX, HEIGHT_T_MAX, SHIFT_SEARCH};
 /// Largest time shift a run may need to match the experiment (|ΔT| ≤ 0.4, the gate).
 pub const SHIFT_LIMIT: f64 = 0.4;
+
+/// The report's prose (`dam_break.md`).
+const PROSE: Template = Template(include_str!("dam_break.md"));
 
 /// Particles (x, y, p) at front time T, for a picture.
 pub type Picture = (f64, Vec<(f64, f64, f64)>);
@@ -527,58 +531,44 @@ fn body(runs: &Runs) -> String {
         conv.iter().chain(variants).chain(sensitivity),
     );
     let case = primary(40);
-    let mut body = format!(
-        "## Setup\n\nColumn a × {n2}a (a = {a} m, n² = {n2}) at rest in a tank with a floor \
-         {floor}a long (walls 3a high, free-slip), water at 20 °C (ρ₀, μ from \
-         references/water/), Tait γ = {gamma}, c₀ = {c0} m/s (> 10√(g n² a) = {c_min} m/s), \
-         densities from eq. 17, h = 1.3 dx, cubic spline, CFL {cfl}. **The runs use the \
-         recommended scheme** (`method.scheme = \"recommended\"`, what a scene gets when it \
-         names no stabiliser): hourglass control β = {beta}, particle shifting A = {shift} with \
-         its free-surface treatment, δ-SPH density diffusion δ = {delta}, a linear bulk \
-         viscosity b = {bulk} (−b ρ c h ∇·v added to the pressure), no artificial \
-         viscosity, tension kept, and the wall clearance constraint off, so the walls hold \
-         the fluid on their own. The variant rows give the paper's scheme \
-         (`method.scheme = \"paper\"`), alone and with Monaghan's α = {alpha}, the latter also \
-         with the clearance constraint (`safeguards.wall_clearance`: a fluid particle closer \
-         than {clearance} dx to a wall line is put back there and its velocity into the wall \
-         removed; the configuration gated before), then the recommended scheme less each of \
-         its stabilisers, then other approximations and walls with the recommended \
-         stabilisers. *ρ min / ρ₀*: the least fluid density at any output. *Behind a wall \
-         (outputs)*: fluid particles behind a wall line at an output; *behind a wall before \
-         correction*: the same counted every step before any correction (particle × step), \
-         which the gate reads; *wall corrections*: moves by the clearance constraint, per \
-         particle and step; *fallback rows*: shape-function rows replaced by Shepard functions \
-         (`safeguards.shepard_fallback`: a singular row, or κ(M) > {kappa:e}), per point and \
-         step; *surface shifts*: particle-steps shifted tangentially only, at the free \
-         surface.\n\n\
-         Measures as PySPH's: front = the largest x of fluid particles within 2h of the floor \
-         that have a neighbour within 2h; height = the highest such particle within 0.1a of the \
-         left wall. Deviations are relative, (sim − exp)/exp, at the experimental times; the \
-         shifted front compares sim(T + ΔT) with exp(T), ΔT the best in [−{SHIFT_SEARCH}, \
-         {SHIFT_SEARCH}] (step 0.001), gated at |ΔT| ≤ {SHIFT_LIMIT}.\n\n\
-         For scale (the issue's measurement of PySPH 1.0b2's classic WCSPH on its own dam break): \
-         front RMS 13.7 % raw for T ≤ 2.5 (max 18.8 %), 2.5 % after ΔT = −0.255; height RMS \
-         10.8 % for τ ≤ 2.4.\n\n## Runs\n\n",
-        n2 = crate::cases::dam_break::N2,
-        a = case.a,
-        floor = case.floor,
-        gamma = galsph::scene::defaults::GAMMA,
-        c0 = case.c0,
-        c_min = fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
-        cfl = galsph::scene::defaults::CFL,
-        alpha = STABILISER_ALPHA,
-        delta = case.stabilisers.stabilisers.delta(),
-        bulk = case.stabilisers.stabilisers.bulk(),
-        beta = case.stabilisers.stabilisers.beta(),
-        shift = case.stabilisers.stabilisers.shift(),
-        kappa = galsph::simulation::safeguards::CONDITION_LIMIT,
-        clearance = galsph::simulation::CLEARANCE,
-    );
+    let mut body = setup_section(&case);
+    body += "\n\n## Runs\n\n";
     body += &t.to_markdown();
     body += &point_table(conv);
     body += &sensitivity_text(conv, sensitivity);
 
     body
+}
+
+/// The column, the scheme, the measures, and PySPH's figures for scale.
+fn setup_section(case: &DamBreakCase) -> String {
+    PROSE.fill(
+        "setup",
+        &[
+            ("n2", &crate::cases::dam_break::N2),
+            ("a", &case.a),
+            ("floor", &case.floor),
+            ("gamma", &galsph::scene::defaults::GAMMA),
+            ("c0", &case.c0),
+            (
+                "c_min",
+                &fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
+            ),
+            ("cfl", &galsph::scene::defaults::CFL),
+            ("beta", &case.stabilisers.stabilisers.beta()),
+            ("shift", &case.stabilisers.stabilisers.shift()),
+            ("delta", &case.stabilisers.stabilisers.delta()),
+            ("bulk", &case.stabilisers.stabilisers.bulk()),
+            ("alpha", &STABILISER_ALPHA),
+            ("clearance", &galsph::simulation::CLEARANCE),
+            (
+                "kappa",
+                &format!("{:e}", galsph::simulation::safeguards::CONDITION_LIMIT),
+            ),
+            ("shift_search", &SHIFT_SEARCH),
+            ("shift_limit", &SHIFT_LIMIT),
+        ],
+    )
 }
 
 /// Front and height against the experiment, and snapshots of the run that kept them.

@@ -8,7 +8,7 @@
 use crate::cases::cloud::{unit_square, unit_square_nodes, Placement};
 use crate::report::{
     col, fit_note, fit_order, fit_points, fmt_num, least, table_of, worst, Column, Gate, Level,
-    LogLogPlot, Plot, Series,
+    LogLogPlot, Plot, Series, Template,
 };
 use crate::studies::{Progress, Study};
 use galsph::{
@@ -17,6 +17,9 @@ use galsph::{
 };
 use serde::Serialize;
 use std::f64::consts::PI;
+
+/// The report's prose (`mls_consistency.md`).
+const PROSE: Template = Template(include_str!("mls_consistency.md"));
 
 /// Parameters of the study.
 #[derive(Clone, Debug, Serialize)]
@@ -687,40 +690,10 @@ fn body(cfg: &Config, results: &[VariantResult]) -> String {
         .iter()
         .map(|r| format!("{} {:.2}", r.kernel.name(), r.grad_order))
         .collect();
-    let mut body = String::new();
-    body += "## What is measured\n\n\
-        - **Field**: u = sin 2πx · cos 2πy on [0, 1]²; relative L2 errors of û = Σ N_j u_j and of \
-        ∇û = Σ ∇N_j u_j over all evaluation points (the particles and the (n+1)² lattice nodes, \
-        corners and edges included), and over the interior points only (≥ one support radius \
-        from the edge). Order = least-squares slope of log error against log dx, with r².\n\
-        - **Reproduction**: worst relative error max|û − q| / max|q| over the monomials q of degree ≤ p \
-        (p = the basis degree, 1 for the SPH variants), and the same for the gradients of the \
-        non-constant ones, at every evaluation point and every resolution. Gradients are \
-        evaluated in the difference form ∇û(x) = Σ_j ∇N_j (u_j − û(x)), which the solver also \
-        uses; it equals Σ_j ∇N_j u_j in exact arithmetic because Σ_j ∇N_j = 0, but its round-off \
-        does not grow with max|u|/h. The plain form is shown beside it: its error grows like 1/dx \
-        (terms of size |u|/h cancel), which is round-off, not inconsistency.\n\
-        - **Basis centre**: the MLS basis is centred at the weighted centroid of each point's \
-        neighbours (the shape functions do not depend on the centre for a complete basis); this \
-        keeps κ(M) small at the edge of the cloud, where centring at x itself gives a larger \
-        round-off in the reproducing conditions.\n\
-        - **Round-off**: max over points of max(|Σ N_j − 1|, h·|Σ ∇N_j|) / (ε · n_k · κ_k), with n_k \
-        the neighbour count and κ_k the 2-norm condition number of the matrix solved at the point \
-        (the MLS moment matrix M, the Bonet–Lok correction matrix). A backward-stable solve leaves \
-        residuals of order one in these units.\n\
-        - **Volumes**: dx² on the regular cloud; on the jittered cloud the number-density volumes \
-        V_j = 1/Σ_k W(x_j − x_k), as a fluid's M/ρ would give. With uniform volumes the weightings \
-        W (eq. 8) and W_V (eq. 7) give identical shape functions (M scales by V, M⁻¹ by 1/V), so \
-        the two columns differ only on the jittered cloud.\n\n";
-    body += &format!(
-        "## Findings\n\n- Classic SPH's gradient does not converge on the jittered cloud: its \
-        observed orders are {} (the kernel-sum error Σ_j V_j ∇W_j does not vanish with dx when \
-        the particles are disordered). Its values do not converge at the edge either (the \
-        truncated support loses mass); compare the interior column.\n\
-        - Corrected SPH reproduces gradients of linear fields exactly (Bonet–Lok) but values only \
-        of constants (Shepard), hence its first-order values.\n\n",
-        sph_orders.join(", ")
-    );
+    let mut body = PROSE.section("measured").to_string();
+    body += "\n\n";
+    body += &PROSE.fill("findings", &[("sph_orders", &sph_orders.join(", "))]);
+    body += "\n\n";
     body += "## Regular cloud\n\n";
     body += &variant_table(results, "regular");
     body += &format!(

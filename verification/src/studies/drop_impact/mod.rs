@@ -3,13 +3,16 @@
 //! pictures like its Figure 2. The case and its reconstructed geometry are in
 //! [`crate::cases::drop_impact`].
 
+/// The report's prose (`drop_impact.md`).
+const PROSE: Template = Template(include_str!("drop_impact.md"));
+
 pub mod run;
 
 use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
 use crate::cases::Stabilisation;
 use crate::report::{
     col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
-    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
+    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, Template, XyPlot,
 };
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
@@ -422,53 +425,32 @@ fn variant_columns() -> Vec<Column<ImpactRun>> {
 pub fn body(cfg: &Config, runs: &Runs) -> String {
     let c = ImpactCase::paper(PAPER_RESOLUTION);
     let mut s = String::new();
-    s += "## Setup\n\n";
-    s += &format!(
-        "A circular drop of diameter D = {} m falls at U = {} m/s onto a pool {} m wide and {} m \
-         deep whose surface is y = 0; its lowest point starts {} m above it (contact at \
-         t = {} s). ρ₀ = {} kg/m³, μ = {} Pa·s (the paper), c₀ = {} m/s (10 U, assumed), so \
-         Re = ρ₀UD/μ = {} and Ma = U/c₀ = {}. The pool has free surfaces all round and there is \
-         no gravity (the paper: no boundary distortions; a pool without walls under gravity \
-         falls freely, the same flow in its own frame); a pool in a tank under gravity is a \
-         variant. The paper's Figure 1 with the dimensions is not available: every number and \
-         its reason is in `references/drop_impact/README.md`. At the paper's resolution, \
-         D/dx = {PAPER_RESOLUTION}, the scene has {} particles (the paper: 5 539). Runs end at \
-         t = {} s, with outputs every {} s.\n\n",
-        c.diameter,
-        c.speed,
-        c.pool_width,
-        c.pool_depth,
-        fmt_num(c.gap),
-        fmt_num(c.impact_time()),
-        c.rho0,
-        c.mu,
-        c.c0,
-        fmt_num(c.rho0 * c.speed * c.diameter / c.mu),
-        fmt_num(c.speed / c.c0),
-        gated(runs).map_or("—".into(), |r| r.run.particles.to_string()),
-        cfg.end_time,
-        run::OUTPUT_INTERVAL,
+    s += &PROSE.fill(
+        "setup",
+        &[
+            ("diameter", &c.diameter),
+            ("speed", &c.speed),
+            ("pool_width", &c.pool_width),
+            ("pool_depth", &c.pool_depth),
+            ("gap", &fmt_num(c.gap)),
+            ("contact", &fmt_num(c.impact_time())),
+            ("rho0", &c.rho0),
+            ("mu", &c.mu),
+            ("c0", &c.c0),
+            ("re", &fmt_num(c.rho0 * c.speed * c.diameter / c.mu)),
+            ("mach", &fmt_num(c.speed / c.c0)),
+            ("paper_resolution", &PAPER_RESOLUTION),
+            (
+                "particles",
+                &gated(runs).map_or("—".into(), |r| r.run.particles.to_string()),
+            ),
+            ("end_time", &cfg.end_time),
+            ("output", &run::OUTPUT_INTERVAL),
+            ("bulk", &Stabilisation::recommended().stabilisers.bulk()),
+            ("detail_time", &DETAIL_TIME),
+        ],
     );
-    s += &format!(
-        "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
-         lumped masses and the recommended scheme (hourglass control, particle shifting, δ-SPH \
-         density diffusion, a linear bulk viscosity b = {}; the wall clearance constraint off, \
-         and no wall anyway).\n\n",
-        Stabilisation::recommended().stabilisers.bulk()
-    );
-    s += "**Budgets.** Mass, linear momentum against the impulse M g t of the body force (zero \
-        without gravity), and energy: kinetic + potential + elastic (eq. 16's) + what viscosity \
-        (2μ d′:d′, with the bulk viscosity's b ρ c h (∇·v)² in the viscous column) and each \
-        stabiliser took out, summed step by step by the solver's energy \
-        budget (`run.energy_budget`, `solver/src/simulation/passes/energy_budget.rs`), against \
-        the initial energy. The closure error is over the initial kinetic energy K₀.\n\n";
-    s += "**Shape metrics**, from the fluid indicator c(x) = Σ_j V_j W(x − x_j) (cubic spline, \
-        h = 1.3 dx, for every variant) whose ½ level is the free surface (a single splashed \
-        particle stays below it): the *crater depth* is how far below y = 0 the free surface \
-        lies on the axis x = 0 (0 while the fluid on the axis still reaches above y = 0); the \
-        *crown height* is the highest point of the pool fluid's own ½ level; the *drop \
-        penetration* is how far the drop's lowest particle is below y = 0. The outline at \
-        t = 0.0396 s is the ½ level of c by marching squares on a grid of dx/2.\n\n";
+    s += "\n\n";
     s += "## Budgets and shape at the end, every resolution\n\nThe study runs two runs at a \
         time, the finest first; wall times are of runs sharing the two cores.\n\n";
     s += &table_of(&budget_columns(), &runs.convergence).to_markdown();
@@ -476,15 +458,15 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     s += "RMS over the outputs of the difference to the finest run, over D:\n\n";
     s += &self_convergence_table("D/dx", &differences(runs));
     if !runs.variants.is_empty() {
-        s += &format!(
-            "\n## Variants at D/dx = {PAPER_RESOLUTION}\n\nThe gated configuration is the \
-             D/dx = {PAPER_RESOLUTION} row above. A run that reaches the end with its energy budget open by more than \
-             {CLOSURE_LIMIT} K₀ says so in its status: it did not stop, but its scheme created \
-             (or lost) that much energy, and its viscous \"dissipation\" then grows with the \
-             spurious velocities. Such runs are chaotic: the paper's scheme stopped at \
-             t = 0.031 s (ρ < 0) in an earlier configuration of this study whose outputs, and so \
-             the steps cut short to land on them, fell at other times.\n\n"
+        s += "\n";
+        s += &PROSE.fill(
+            "variants",
+            &[
+                ("paper_resolution", &PAPER_RESOLUTION),
+                ("closure_limit", &CLOSURE_LIMIT),
+            ],
         );
+        s += "\n\n";
         s += &table_of(&variant_columns(), &runs.variants).to_markdown();
     }
     s

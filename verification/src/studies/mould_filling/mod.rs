@@ -5,6 +5,9 @@
 //! self-convergence of the fronts, wall and approximation variants, and pictures like Figure 5.
 //! The case and its reconstructed geometry are in [`crate::cases::mould_filling`].
 
+/// The report's prose (`mould_filling.md`).
+const PROSE: Template = Template(include_str!("mould_filling.md"));
+
 pub mod run;
 
 use crate::cases::mould_filling::{
@@ -13,7 +16,7 @@ use crate::cases::mould_filling::{
 use crate::cases::Stabilisation;
 use crate::report::{
     col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
-    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, XyPlot,
+    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, Template, XyPlot,
 };
 use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
@@ -330,62 +333,30 @@ fn columns() -> Vec<Column<MouldRun>> {
 /// The markdown sections.
 pub fn body(cfg: &Config, runs: &Runs) -> String {
     let c = cfg.case(PAPER_RESOLUTION);
-    let mut s = String::new();
-    s += "## Setup\n\n";
-    s += &format!(
-        "A circular cavity of radius R = {} m with a concentric core of radius r_c = {} m; a \
-         gate {} m wide in the outer wall at the bottom, fed by a runner (free-slip walls along \
-         the jet's sides), through which an inlet (`[[inlet]]`, `solver/src/inlet.rs`) lets the \
-         jet in upwards at U = {} m/s, aimed at the core. ρ₀ = {} kg/m³, μ = {} Pa·s (the \
-         paper), gravity {} m/s² against the jet (assumed), no-slip cavity and core walls \
-         (dummy particles). The paper's Figure 4 with the dimensions and the Schmid & Klein die \
-         drawing are not available: every number and its reason is in \
-         `references/mould_filling/README.md`. Resolution is w/dx, particle columns across the \
-         gate; the paper's 14 314 particles are the fluid at the end of the w/dx = \
-         {PAPER_RESOLUTION} run (this report: {}). The paper's wave celerity is 1 000 m/s; the \
-         runs here use c₀ = {} m/s (Ma = {}), a fifth of the paper's time steps' cost per \
-         simulated second, and one run at w/dx = {} measures what the paper's c₀ changes. Runs \
-         end at t = {} s after the gate opens, with outputs every {} s; times in the pictures \
-         are from the impact, as in the paper's Figure 5.\n\n",
-        c.radius,
-        c.core_radius,
-        c.gate_width,
-        c.speed,
-        c.rho0,
-        c.mu,
-        c.gravity,
-        gated(runs).map_or("—".into(), |r| r.run.particles.to_string()),
-        cfg.c0,
-        fmt_num(c.speed / cfg.c0),
-        cfg.c0_check.map_or("—".into(), fmt_num),
-        cfg.end_time,
-        run::OUTPUT_INTERVAL,
+    let mut s = PROSE.fill(
+        "setup",
+        &[
+            ("radius", &c.radius),
+            ("core", &c.core_radius),
+            ("gate", &c.gate_width),
+            ("speed", &c.speed),
+            ("rho0", &c.rho0),
+            ("mu", &c.mu),
+            ("gravity", &c.gravity),
+            ("paper_resolution", &PAPER_RESOLUTION),
+            (
+                "particles",
+                &gated(runs).map_or("—".into(), |r| r.run.particles.to_string()),
+            ),
+            ("c0", &cfg.c0),
+            ("mach", &fmt_num(c.speed / cfg.c0)),
+            ("c0_check", &cfg.c0_check.map_or("—".into(), fmt_num)),
+            ("end_time", &cfg.end_time),
+            ("output", &run::OUTPUT_INTERVAL),
+            ("bulk", &Stabilisation::recommended().stabilisers.bulk()),
+        ],
     );
-    s += &format!(
-        "The gated configuration is linear MLS (W_V) with the cubic spline at h = 1.3 dx, \
-         lumped masses, dummy walls and the recommended scheme (hourglass control, particle \
-         shifting, δ-SPH density diffusion, a linear bulk viscosity b = {}; α = 0, tension \
-         kept, the wall clearance constraint off), at the paper's resolution.\n\n",
-        Stabilisation::recommended().stabilisers.bulk()
-    );
-    s += "**Measures** (`verification/src/cases/mould_filling.rs`), from the fluid indicator \
-        c(x) = Σ_j V_j W(x − x_j) (cubic spline, h = 1.3 dx, for every variant), whose ½ level \
-        is the free surface: the *jet front* is the top of the lowest wet stretch of the axis \
-        below the core, scanned up from the gate (drops shed ahead of the jet's tip do not \
-        count); the *impact* is when it first comes within dx of the core (interpolated between \
-        outputs); the *fronts* φ_R, φ_L are the furthest angles either side \
-        (φ = atan2(x, −y): 0 below the core, π above it) of the wet region, cells of dx/2 \
-        where c ≥ ½, *connected to the gate* (a flood fill from the cells just above the gate), \
-        so that splashed drops ahead of a front do not count; their *asymmetry* is \
-        R |φ_R − φ_L|; they *meet* when both come within dx of the top (φ ≥ π − dx/R); \
-        the *filled area* is the wet area inside the cavity, against the injected volume (the \
-        injected mass over ρ₀); the *probes* give the Shepard mean of the fluid pressure at \
-        five points. Penetrations are fluid particles behind a wall line, counted every step \
-        before any correction (there is none: the clearance constraint is off).\n\n";
-    s += "**Reference data.** No published front positions were found for this geometry: the \
-        paper's Figures 5–7 are pictures, and neither Schmid & Klein's measurements nor Cleary \
-        et al.'s (2002) simulated fronts could be obtained. Nothing here is compared with an \
-        experiment; the fronts are checked for symmetry and self-convergence only.\n\n";
+    s += "\n\n";
     s += "## Every resolution\n\nThe study runs two runs at a time, the finest first; wall \
         times are of runs sharing the two cores.\n\n";
     s += &table_of(&columns(), &runs.convergence).to_markdown();
