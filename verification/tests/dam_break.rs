@@ -5,13 +5,17 @@
 //! `galsph report dam_break` (reports/dam_break/README.md; a/dx = 80 and 160 with `--full`).
 
 use galsph_verify::report::{verdicts, Level};
-use galsph_verify::studies::dam_break::{gates, run_all, Config};
+use galsph_verify::studies::dam_break::{gates, run_all, Config, DamBreak};
+use galsph_verify::studies::Study;
 use std::collections::BTreeMap;
 
 #[test]
 fn dam_break_gates_are_evaluated_at_the_quick_level_and_their_verdicts_are_pinned() {
     let cfg = Config::for_level(Level::Quick);
     let runs = run_all(&cfg, &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = DamBreak::body(&cfg, &runs);
+    assert!(body.contains("## Setup"), "{body}");
     let g = gates(&runs.convergence, cfg.tau_end);
     for gate in &g {
         assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");

@@ -5,12 +5,16 @@
 //! resolution, and the mass is each particle's own.
 
 use galsph_verify::report::{verdicts, Level};
-use galsph_verify::studies::drop_impact::{gates, run_all, Config};
+use galsph_verify::studies::drop_impact::{gates, run_all, Config, DropImpact};
+use galsph_verify::studies::Study;
 
 #[test]
 fn drop_impact_budgets_close_and_the_gates_are_pinned() {
     let cfg = Config::for_level(Level::Quick);
     let runs = run_all(&cfg, &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = DropImpact::body(&cfg, &runs);
+    assert!(body.contains("## Setup"), "{body}");
     for r in &runs.convergence {
         let key = format!("D/dx = {}", r.case.resolution);
         assert!(r.run.completed(), "{key}: {:?}", r.run.failure);

@@ -10,12 +10,19 @@
 
 use galsph_verify::cases::elliptical_drop::exact_axes;
 use galsph_verify::report::{failing_gates, verdicts, Level};
-use galsph_verify::studies::elliptical_drop::{gates, run_all, Config, END_TIME};
+use galsph_verify::studies::elliptical_drop::{gates, run_all, Config, EllipticalDrop, END_TIME};
+use galsph_verify::studies::Study;
 use std::collections::BTreeMap;
 
 #[test]
 fn elliptical_drop_gates_are_evaluated_and_their_verdicts_are_pinned() {
     let all = run_all(&Config::for_level(Level::Quick), &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = EllipticalDrop::body(&Config::for_level(Level::Quick), &all);
+    assert!(
+        body.contains("## Setup") && body.contains("## Stability beyond"),
+        "{body}"
+    );
     let (runs, probe) = (all.runs, all.probe);
     assert!(probe.is_some(), "the quick level has the stability probe");
     let g = gates(&runs, probe.as_ref());

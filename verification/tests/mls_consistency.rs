@@ -4,7 +4,10 @@
 
 use galsph::ApproxKind;
 use galsph_verify::report::{failing_gates, verdicts, Level};
-use galsph_verify::studies::mls_consistency::{gates, run_all, Config, VariantResult};
+use galsph_verify::studies::mls_consistency::{
+    gates, run_all, Config, MlsConsistency, VariantResult,
+};
+use galsph_verify::studies::Study;
 
 /// The observed orders theory gives for the L2 error over all points of the cloud: values
 /// O(dx^{k+1}) and gradients O(dx^k) for a basis reproducing degree k (k = 1 for linear MLS and
@@ -22,6 +25,12 @@ fn theory(r: &VariantResult) -> Option<(f64, f64)> {
 #[test]
 fn mls_consistency_gates_pass_and_summary_is_stable() {
     let results = run_all(&Config::for_level(Level::Quick), &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = MlsConsistency::body(&Config::for_level(Level::Quick), &results);
+    assert!(
+        body.contains("## What is measured") && body.contains("## Findings"),
+        "{body}"
+    );
     let failing = failing_gates(&gates(&results));
     assert_eq!(results.len(), 60, "2 clouds × 6 approximations × 5 kernels");
     assert!(failing.is_empty(), "failing gates:\n{}", failing.join("\n"));

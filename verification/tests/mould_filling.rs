@@ -4,12 +4,16 @@
 //! follows the prescribed flux ρ₀ U w t to within one layer of inlet particles.
 
 use galsph_verify::report::{verdicts, Level};
-use galsph_verify::studies::mould_filling::{gates, run_all, Config};
+use galsph_verify::studies::mould_filling::{gates, run_all, Config, MouldFilling};
+use galsph_verify::studies::Study;
 
 #[test]
 fn mould_filling_accounts_for_the_inflow_and_the_gates_are_pinned() {
     let cfg = Config::for_level(Level::Quick);
     let runs = run_all(&cfg, &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = MouldFilling::body(&cfg, &runs);
+    assert!(body.contains("## Setup"), "{body}");
     for r in &runs.convergence {
         let key = format!("w/dx = {}", r.case.resolution);
         assert!(r.run.completed(), "{key}: {:?}", r.run.failure);

@@ -8,7 +8,8 @@
 use galsph_verify::cases::CaseKind;
 use galsph_verify::report::{failing_gates, verdicts, Level};
 use galsph_verify::runner::CollapseJudge;
-use galsph_verify::studies::stability::{gates, run_all, Config};
+use galsph_verify::studies::stability::{gates, run_all, Config, Stability};
+use galsph_verify::studies::Study;
 use galsph_verify::trial::{run_trial, scene, Knobs};
 use std::collections::BTreeMap;
 
@@ -16,6 +17,9 @@ use std::collections::BTreeMap;
 fn stability_map_gates_pass_and_its_trials_can_fail() {
     let cfg = Config::for_level(Level::Quick);
     let runs = run_all(&cfg, &|_| {});
+    // the report's prose fills from these runs (its template's placeholders and values match)
+    let body = Stability::body(&cfg, &runs);
+    assert!(body.contains("## Setup"), "{body}");
     let g = gates(&cfg, &runs);
     for gate in &g {
         assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
