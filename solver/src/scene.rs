@@ -27,13 +27,13 @@ mod assembly;
 mod builders;
 pub mod defaults;
 mod fluid;
-mod inlet;
+mod inlet_spec;
 mod material;
 mod schema;
 mod validation;
 mod walls;
 
-pub use inlet::InletSpec;
+pub use inlet_spec::InletSpec;
 pub use material::{water_preset, water_presets};
 use schema::exact;
 pub use schema::*;

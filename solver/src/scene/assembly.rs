@@ -176,7 +176,7 @@ impl Scene {
             .collect::<Result<_, _>>()?;
         let depth = layers as f64 * dx;
         for (i, gate) in gates.iter().enumerate() {
-            inlet::check_gate_against_walls(&format!("inlet[{i}]"), gate, walls, dx, 4.0 * h)?;
+            inlet_spec::check_gate_against_walls(&format!("inlet[{i}]"), gate, walls, dx, 4.0 * h)?;
             if let Some(p) = fluid.positions.iter().find(|p| gate.in_buffer(p, depth)) {
                 return err(
                     format!("inlet[{i}]"),

@@ -33,7 +33,7 @@
 //! 13. particle shifting with its free-surface treatment, when the scene asks for it
 //!     ([`passes::shifting`]);
 //! 14. with inlets, the inlet particles put back on their prescribed paths, those past their
-//!     gate made fluid and new ones spawned ([`passes::inlet`], [`crate::inlet`]);
+//!     gate made fluid and new ones spawned ([`passes::inlet_particles`], [`crate::inlet`]);
 //! 15. with walls, the fluid particles behind a wall line counted, then the wall clearance
 //!     constraint (a safeguard, [`safeguards`]);
 //! 16. state checks ([`passes::state_checks`]).

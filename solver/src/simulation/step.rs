@@ -3,7 +3,7 @@
 
 use super::pass_times::{Lap, Pass};
 use super::passes::energy_budget;
-use super::passes::inlet::{advance_inlets, hold_inlet_particles};
+use super::passes::inlet_particles::{advance_inlets, hold_inlet_particles};
 use super::passes::internal_force::accelerations;
 use super::passes::leapfrog::{advance_clock, drift_densities_and_positions, kick_velocities};
 use super::passes::mass_treatment::mass_treatment;

@@ -147,7 +147,7 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
 /// measure, with a progress line.
 fn run_point(
     plan: &Plan,
-    variant: &plan::Variant,
+    variant: &plan::Line,
     label: &str,
     resolution: f64,
     multiple: f64,

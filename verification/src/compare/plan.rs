@@ -79,14 +79,14 @@ impl StabiliserChoice {
 
 /// One line of a comparison: a variant of the case's method.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Variant {
+pub struct Line {
     /// Approximation, MLS weighting, kernel and walls (the stability map's row).
     pub base: Discretisation,
     pub mass: MassTreatment,
     pub stabiliser: StabiliserChoice,
 }
 
-impl Variant {
+impl Line {
     /// The default: linear MLS W_V, cubic spline, dummy walls, lumped mass, recommended scheme.
     pub fn default_for(approximation: ApproxKind) -> Self {
         Self {
@@ -149,8 +149,8 @@ impl Axes {
     /// Every combination of the given values (the default's where an axis is empty). The MLS
     /// weighting applies to MLS only, and walls not to the drop: combinations that differ only
     /// there are one variant.
-    pub fn combinations(&self, case: CaseKind) -> Vec<Variant> {
-        let d = Variant::default_for(ApproxKind::MlsLinear);
+    pub fn combinations(&self, case: CaseKind) -> Vec<Line> {
+        let d = Line::default_for(ApproxKind::MlsLinear);
         fn or<T: Copy>(v: &[T], x: T) -> Vec<T> {
             if v.is_empty() {
                 vec![x]
@@ -158,7 +158,7 @@ impl Axes {
                 v.to_vec()
             }
         }
-        let mut out: Vec<Variant> = Vec::new();
+        let mut out: Vec<Line> = Vec::new();
         for &approximation in &or(&self.approximations, d.base.approximation) {
             for &weighting in &or(&self.weightings, d.base.weighting) {
                 for &kernel in &or(&self.kernels, d.base.kernel) {
@@ -169,7 +169,7 @@ impl Axes {
                                     approximation,
                                     ApproxKind::MlsLinear | ApproxKind::MlsQuadratic
                                 );
-                                let v = Variant {
+                                let v = Line {
                                     base: Discretisation {
                                         approximation,
                                         weighting: if mls { weighting } else { d.base.weighting },
@@ -200,9 +200,9 @@ impl Axes {
 /// symmetric form SPH codes run), every approximation of the Galerkin form, the MLS weighting,
 /// a second kernel, the row-sum mass and the paper's scheme; with `full`, the other kernels,
 /// the stabilisers one at a time and the paper's particle walls too.
-pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
+pub fn default_variants(case: CaseKind, full: bool) -> Vec<Line> {
     use ApproxKind::*;
-    let base = Variant::default_for(MlsLinear);
+    let base = Line::default_for(MlsLinear);
     let with_base = |f: &dyn Fn(&mut Discretisation)| {
         let mut v = base;
         f(&mut v.base);
@@ -210,17 +210,17 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
     };
     let mut out = vec![
         base,
-        Variant::default_for(SymmetricSph),
-        Variant::default_for(ClassicSph),
-        Variant::default_for(CorrectedSph),
-        Variant::default_for(MlsQuadratic),
+        Line::default_for(SymmetricSph),
+        Line::default_for(ClassicSph),
+        Line::default_for(CorrectedSph),
+        Line::default_for(MlsQuadratic),
         with_base(&|b| b.weighting = WeightingKind::Kernel),
         with_base(&|b| b.kernel = KernelKind::WendlandC2),
-        Variant {
+        Line {
             mass: MassTreatment::RowSum,
             ..base
         },
-        Variant {
+        Line {
             stabiliser: StabiliserChoice::Paper,
             ..base
         },
@@ -233,9 +233,9 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
         ] {
             out.push(with_base(&|b| b.kernel = kernel));
         }
-        out.push(Variant {
+        out.push(Line {
             stabiliser: StabiliserChoice::Paper,
-            ..Variant::default_for(SymmetricSph)
+            ..Line::default_for(SymmetricSph)
         });
         for stabiliser in [
             StabiliserChoice::Former,
@@ -244,7 +244,7 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
             StabiliserChoice::NoDiffusion,
             StabiliserChoice::NoBulkViscosity,
         ] {
-            out.push(Variant { stabiliser, ..base });
+            out.push(Line { stabiliser, ..base });
         }
         if case.has_walls() {
             out.push(with_base(&|b| b.walls = WallTreatment::Particle));
@@ -257,7 +257,7 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Variant> {
 #[derive(Clone, Debug, Serialize)]
 pub struct Plan {
     pub case: CaseKind,
-    pub variants: Vec<Variant>,
+    pub variants: Vec<Line>,
     /// The case's resolutions, coarse to fine: dx (m) for the drop, H/dx for the column, a/dx
     /// for the dam break.
     pub resolutions: Vec<f64>,
@@ -281,7 +281,7 @@ pub struct Plan {
 impl Plan {
     /// The case at `level`'s resolutions with `variants`: the quick level is what the default
     /// `galsph report` and the tests run, the default level what `galsph compare` runs.
-    pub fn new(case: CaseKind, level: Level, variants: Vec<Variant>) -> Self {
+    pub fn new(case: CaseKind, level: Level, variants: Vec<Line>) -> Self {
         let setup = case.comparison(level);
         Self {
             case,

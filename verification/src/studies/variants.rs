@@ -5,7 +5,7 @@
 //! target, and every variant's observed order.
 
 use crate::cases::CaseKind;
-use crate::compare::plan::{default_variants, Plan, Variant};
+use crate::compare::plan::{default_variants, Line, Plan};
 use crate::compare::write::{convergence_plot, sections, work_precision_plot};
 use crate::compare::{load_peers, run, Comparison};
 use crate::report::{fit_note, fmt_num, Gate, Level, Plot, Table};
@@ -47,8 +47,8 @@ impl Config {
                         case,
                         Level::Quick,
                         vec![
-                            Variant::default_for(ApproxKind::MlsLinear),
-                            Variant::default_for(ApproxKind::SymmetricSph),
+                            Line::default_for(ApproxKind::MlsLinear),
+                            Line::default_for(ApproxKind::SymmetricSph),
                         ],
                     )
                 },

@@ -14,7 +14,7 @@
 //! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
 //! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
 //! | [`shifting`] | particle shifting δr_i down the concentration gradient, tangential at a free surface, with the Taylor correction of ρ and v, when a scene asks | not in the paper |
-//! | [`inlet`] | inlet particles put back on their prescribed paths; those past their gate become fluid, new ones spawned behind | — |
+//! | [`inlet_particles`] | inlet particles put back on their prescribed paths; those past their gate become fluid, new ones spawned behind | — |
 //! | [`wall_penetrations`] | fluid particles behind a wall line, counted before any correction | |
 //! | [`state_checks`] | non-finite or non-positive state, particles out of the domain | |
 //! | [`energy_budget`] | the energy each non-conservative term takes out, when a scene asks (hooks in the passes above) | |
@@ -41,7 +41,7 @@ macro_rules! shapes {
 
 pub mod body_and_boundary;
 pub mod energy_budget;
-pub mod inlet;
+pub mod inlet_particles;
 pub mod internal_force;
 pub mod leapfrog;
 pub mod mass_treatment;
