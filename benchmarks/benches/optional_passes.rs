@@ -14,7 +14,7 @@ use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::scene::Scene;
 use galsph::simulation::pass_times::Pass;
 use galsph::walls::WallTreatment;
-use galsph_bench::{pool, CyclingRun};
+use galsph_bench::{pool, time_steps, CyclingRun};
 use galsph_verify::cases::dam_break::DamBreakCase;
 use galsph_verify::cases::{Stabilisation, STABILISER_ALPHA};
 
@@ -67,12 +67,10 @@ fn configs() -> Vec<(&'static str, Scene)> {
 /// against the whole step.
 fn off_passes(p: &rayon::ThreadPool) {
     let mut sim = base(WallTreatment::Dummy).build().expect("scene");
-    p.install(|| sim.step().expect("step"));
+    time_steps(&mut sim, p, 1, "step");
     let before = sim.pass_times().clone();
     let steps = 100;
-    for _ in 0..steps {
-        p.install(|| sim.step().expect("step"));
-    }
+    time_steps(&mut sim, p, steps, "step");
     let t = sim.pass_times().since(&before);
     let per_step = |s: f64| 1e6 * s / steps as f64;
     let off = [

@@ -17,7 +17,7 @@ use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::simulation::pass_times::Pass;
 use galsph::simulation::{FluidInit, Simulation};
 use galsph::walls::WallTreatment;
-use galsph_bench::pool;
+use galsph_bench::{pool, time_steps};
 use galsph_verify::cases::dam_break::DamBreakCase;
 
 fn main() {
@@ -44,7 +44,7 @@ fn main() {
     println!("         τ    ms/step  ns/pair (no neighbours)  median |i − j|  pairs/node");
     for target in [0.0, 0.8, 1.6, 2.4].into_iter().filter(|&t| t <= last) {
         while tau(sim.time) < target {
-            p.install(|| sim.step().expect("dam break step"));
+            time_steps(&mut sim, &p, 1, "dam break step");
         }
         if target == 0.0 {
             let mut shuffled = shuffled(&sim);
@@ -116,11 +116,7 @@ fn measure(sim: &mut Simulation, steps: u64, p: &rayon::ThreadPool, label: &str)
     for _ in 0..5 {
         snapshot.restore(sim);
         let before = sim.pass_times().clone();
-        let start = std::time::Instant::now();
-        for _ in 0..steps {
-            p.install(|| sim.step().expect("dam break step"));
-        }
-        let wall = start.elapsed().as_secs_f64();
+        let wall = time_steps(sim, p, steps, "dam break step");
         windows.push((wall, before, sim.pass_times().clone()));
     }
     windows.sort_by(|a, b| a.0.total_cmp(&b.0));

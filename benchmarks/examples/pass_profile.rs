@@ -4,7 +4,7 @@
 //! per node and per pair, and the peak resident memory.
 
 use galsph::approx::ApproxKind;
-use galsph_bench::{peak_rss_kib, pool, rotating_drop};
+use galsph_bench::{peak_rss_kib, pool, rotating_drop, time_steps};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -16,13 +16,9 @@ fn main() {
     let threads: usize = arg(3, "0").parse().expect("THREADS: a count (0 = all)");
     let p = pool(threads);
     let mut sim = p.install(|| rotating_drop(n, approx));
-    p.install(|| sim.step().expect("step"));
+    time_steps(&mut sim, &p, 1, "step");
     let before = sim.pass_times().clone();
-    let start = std::time::Instant::now();
-    for _ in 0..steps {
-        p.install(|| sim.step().expect("step"));
-    }
-    let wall = start.elapsed().as_secs_f64();
+    let wall = time_steps(&mut sim, &p, steps, "step");
     let total: f64 = sim.pass_times().total() - before.total();
     println!(
         "{} particles, {}, {} threads: {:.3e} particle-steps/s ({:.2} ms a step)",

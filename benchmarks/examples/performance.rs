@@ -21,7 +21,7 @@ use galsph::simulation::memory::Memory;
 use galsph::simulation::pass_times::PassTimes;
 use galsph::simulation::Simulation;
 use galsph::walls::WallTreatment;
-use galsph_bench::{peak_rss_kib, pool, rotating_drop, thread_counts};
+use galsph_bench::{peak_rss_kib, pool, rotating_drop, thread_counts, time_steps};
 use galsph_verify::cases::dam_break::DamBreakCase;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -202,16 +202,12 @@ fn measure(
     quick: bool,
 ) -> StepRow {
     let p = pool(threads);
-    p.install(|| sim.step().expect("warm-up step"));
+    time_steps(sim, &p, 1, "warm-up step");
     let steps = window(n, quick);
     let mut windows: Vec<(f64, PassTimes, PassTimes)> = (0..3)
         .map(|_| {
             let before = sim.pass_times().clone();
-            let start = Instant::now();
-            for _ in 0..steps {
-                p.install(|| sim.step().expect("bench step"));
-            }
-            let wall = start.elapsed().as_secs_f64() / steps as f64;
+            let wall = time_steps(sim, &p, steps as u64, "bench step") / steps as f64;
             (wall, before, sim.pass_times().clone())
         })
         .collect();
@@ -245,13 +241,9 @@ fn dam_break_passes(threads: usize, steps: u64) -> serde_json::Value {
     );
     let p = pool(threads);
     let mut sim = case.build();
-    p.install(|| sim.step().expect("warm-up step"));
+    time_steps(&mut sim, &p, 1, "warm-up step");
     let before = sim.pass_times().clone();
-    let start = Instant::now();
-    for _ in 0..steps {
-        p.install(|| sim.step().expect("dam break step"));
-    }
-    let wall = start.elapsed().as_secs_f64() / steps as f64;
+    let wall = time_steps(&mut sim, &p, steps, "dam break step") / steps as f64;
     let passes: Vec<(&str, f64)> = sim
         .pass_times()
         .since(&before)

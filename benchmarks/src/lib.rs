@@ -123,6 +123,24 @@ impl CyclingRun {
         if self.sim.steps >= self.start.step + 200 {
             self.start.restore(&mut self.sim);
         }
-        pool.install(|| self.sim.step().expect("bench step"));
+        time_steps(&mut self.sim, pool, 1, "bench step");
     }
+}
+
+/// The benches' one stepping loop: `steps` steps of `sim` on `pool`, with no outputs and no
+/// observer (what a bench times is the step alone; runs with outputs go through the harness's
+/// run loop, `galsph_verify::runner`). Returns the wall time (s). A failed step panics naming
+/// `what`: a bench input that cannot step is a broken bench.
+pub fn time_steps(
+    sim: &mut galsph::simulation::Simulation,
+    pool: &rayon::ThreadPool,
+    steps: u64,
+    what: &str,
+) -> f64 {
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        pool.install(|| sim.step())
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+    }
+    start.elapsed().as_secs_f64()
 }
