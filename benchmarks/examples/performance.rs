@@ -207,7 +207,7 @@ fn measure(
     let mut windows: Vec<(f64, PassTimes, PassTimes)> = (0..3)
         .map(|_| {
             let before = sim.pass_times().clone();
-            let wall = time_steps(sim, &p, steps as u64, "bench step") / steps as f64;
+            let wall = time_steps(sim, &p, steps, "bench step") / steps as f64;
             (wall, before, sim.pass_times().clone())
         })
         .collect();
