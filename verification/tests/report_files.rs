@@ -73,3 +73,41 @@ fn study_folder_and_index_are_written() {
     assert!(index.contains("[demo](demo/README.md)") && index.contains("1/2"));
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+/// A study with no gates judged nothing: it does not pass, and the index says so; a folder of
+/// measurements without a gate list (the performance report) is shown as such, not as a pass.
+#[test]
+fn a_study_without_gates_does_not_pass() {
+    let root = std::env::temp_dir().join(format!("galsph-nogates-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let report = StudyReport {
+        name: "empty",
+        title: "A study without gates",
+        summary: "Made up for the test.".into(),
+        level: Level::Quick,
+        parameters: serde_json::json!({}),
+        gates: Vec::new(),
+        body: String::new(),
+        plots: Vec::new(),
+        results: serde_json::json!({}),
+        wall_seconds: 0.0,
+    };
+    assert!(!report.passed());
+    write_study(&root, &report).unwrap();
+    let measurements = root.join("timings");
+    std::fs::create_dir_all(&measurements).unwrap();
+    std::fs::write(measurements.join("metrics.json"), r#"{"steps": 3}"#).unwrap();
+    write_index(&root).unwrap();
+    let index = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let row = |name: &str| {
+        index
+            .lines()
+            .find(|l| l.contains(&format!("[{name}]")))
+            .unwrap_or_else(|| panic!("no row for {name}:\n{index}"))
+            .to_string()
+    };
+    assert!(row("empty").contains("**FAIL**") && row("empty").contains("no gates"));
+    assert!(row("timings").contains("measurements only") && !row("timings").contains("pass"));
+    std::fs::remove_dir_all(&root).unwrap();
+}

@@ -121,9 +121,10 @@ pub struct StudyReport {
 }
 
 impl StudyReport {
-    /// True when every gate passes.
+    /// True when the study has gates and every one passes (a study that judges nothing does
+    /// not pass).
     pub fn passed(&self) -> bool {
-        self.gates.iter().all(|g| g.pass)
+        !self.gates.is_empty() && self.gates.iter().all(|g| g.pass)
     }
 }
 

@@ -113,28 +113,42 @@ pub fn write_index(root: &Path) -> Result<(), String> {
     );
     let mut table = Table::new(["study", "level", "gates passed", "verdict", "failing gates"]);
     for (name, m) in &entries {
-        let gates = m["gates"].as_array().cloned().unwrap_or_default();
+        let link = format!("[{name}]({name}/README.md)");
+        let level = m["level"].as_str().unwrap_or("?").to_string();
+        let Some(gates) = m["gates"].as_array() else {
+            // a folder of measurements (the performance report) is not a study: it has none
+            table.row([
+                link,
+                level,
+                "—".into(),
+                "no gates (measurements only)".into(),
+                "—".into(),
+            ]);
+            continue;
+        };
         let passed = gates.iter().filter(|g| g["pass"] == true).count();
         let failing: Vec<String> = gates
             .iter()
             .filter(|g| g["pass"] != true)
             .map(|g| g["name"].as_str().unwrap_or("?").to_string())
             .collect();
+        // a study whose gate list is empty judged nothing: it fails
+        let verdict = if gates.is_empty() || !failing.is_empty() {
+            "**FAIL**"
+        } else {
+            "pass"
+        };
+        let why = match (gates.is_empty(), failing.is_empty()) {
+            (true, _) => "no gates".to_string(),
+            (false, true) => "—".to_string(),
+            (false, false) => failing.join("; "),
+        };
         table.row([
-            format!("[{name}]({name}/README.md)"),
-            m["level"].as_str().unwrap_or("?").to_string(),
+            link,
+            level,
             format!("{passed}/{}", gates.len()),
-            if failing.is_empty() {
-                "pass"
-            } else {
-                "**FAIL**"
-            }
-            .to_string(),
-            if failing.is_empty() {
-                "—".to_string()
-            } else {
-                failing.join("; ")
-            },
+            verdict.into(),
+            why,
         ]);
     }
     md += &table.to_markdown();
