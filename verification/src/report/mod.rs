@@ -151,19 +151,22 @@ pub fn fmt_num(x: f64) -> String {
     }
 }
 
-/// The largest of `values`, NaN if any is NaN (a failed run must not pass a gate by being left
-/// out), −∞ for none.
+/// The largest of `values`; NaN if any is NaN (a failed run must not pass a gate by being left
+/// out) and NaN for none (a gate over no values judged nothing, and must not pass).
 pub fn worst(values: impl IntoIterator<Item = f64>) -> f64 {
-    values.into_iter().fold(f64::NEG_INFINITY, |a, b| {
-        if a.is_nan() || b.is_nan() {
-            f64::NAN
-        } else {
-            a.max(b)
-        }
-    })
+    values
+        .into_iter()
+        .fold(None, |a: Option<f64>, b| {
+            Some(match a {
+                Some(a) if a.is_nan() || b.is_nan() => f64::NAN,
+                Some(a) => a.max(b),
+                None => b,
+            })
+        })
+        .unwrap_or(f64::NAN)
 }
 
-/// The least of `values`, NaN if any is NaN, +∞ for none.
+/// The least of `values`; NaN if any is NaN, and for none.
 pub fn least(values: impl IntoIterator<Item = f64>) -> f64 {
     -worst(values.into_iter().map(|v| -v))
 }
@@ -231,6 +234,28 @@ mod tests {
         assert!((order - 1.7).abs() < 1e-12);
         assert!((c - 3f64.ln()).abs() < 1e-12);
         assert!((r2 - 1.0).abs() < 1e-12);
+    }
+
+    /// A NaN anywhere in a fold, first, inside or last, makes it NaN, and so does an empty
+    /// fold: a gate over them fails.
+    #[test]
+    fn folds_are_nan_safe_and_empty_folds_fail() {
+        for values in [
+            vec![f64::NAN, 1.0, 2.0],
+            vec![1.0, f64::NAN, 2.0],
+            vec![1.0, 2.0, f64::NAN],
+        ] {
+            assert!(worst(values.clone()).is_nan(), "{values:?}");
+            assert!(least(values.clone()).is_nan(), "{values:?}");
+        }
+        assert!(worst([]).is_nan() && least([]).is_nan());
+        assert!(!Gate::at_most("over no runs", worst([]), 1.0).pass);
+        assert!(!Gate::at_least("over no runs", least([]), 1.0).pass);
+        assert_eq!(
+            (worst([3.0, -1.0, 2.0]), least([3.0, -1.0, 2.0])),
+            (3.0, -1.0)
+        );
+        assert_eq!(worst([-5.0]), -5.0);
     }
 
     #[test]

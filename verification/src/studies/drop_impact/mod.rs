@@ -11,7 +11,7 @@ pub mod run;
 use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
 use crate::cases::Stabilisation;
 use crate::report::{
-    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
+    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of, worst,
     Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, Template, XyPlot,
 };
 use crate::studies::{Progress, Study};
@@ -291,13 +291,8 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
         }
         // the difference to the finest must fall with every refinement: the largest ratio of
         // a finer run's difference to the next coarser one's must stay below 1
-        let ratio = pts
-            .windows(2)
-            .map(|w| w[1].1 / w[0].1)
-            .fold(
-                0.0,
-                |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) },
-            );
+        // (NaN-safe: a NaN in any window makes the ratio NaN, and the gate fails)
+        let ratio = worst(pts.windows(2).map(|w| w[1].1 / w[0].1));
         g.push(Gate::at_most(
             format!(
                 "{name} self-converges: RMS difference to D/dx = {} over the run, finer / coarser",

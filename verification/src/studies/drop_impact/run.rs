@@ -59,13 +59,8 @@ impl ImpactRun {
 
     /// The worst momentum error over the outputs (NaN without any).
     pub fn worst_momentum_error(&self) -> f64 {
-        if self.samples.is_empty() {
-            return f64::NAN;
-        }
-        self.samples
-            .iter()
-            .map(|s| s.momentum_error)
-            .fold(0.0, f64::max)
+        // NaN for no samples, and for a NaN in any (f64::max would drop it)
+        crate::report::worst(self.samples.iter().map(|s| s.momentum_error))
     }
 }
 
