@@ -10,9 +10,7 @@
 //! study's 180 by default). `HOURGLASS`, `SHIFTING`, `DELTA` and `ALPHA` in the environment set
 //! the stabilisers' coefficients (β, A, δ, α; the recommended scheme's otherwise).
 
-use galsph::method::{
-    ArtificialViscosity, DensityDiffusion, Hourglass, Shifting, DEFAULT_SHIFTING_REGION,
-};
+use galsph::scene::MethodSection;
 use galsph_verify::cases::mould_filling::MouldCase;
 use galsph_verify::studies::mould_filling::run::run_mould;
 use galsph_verify::studies::mould_filling::END_TIME;
@@ -32,27 +30,21 @@ fn main() {
             .ok()
             .map(|v| v.parse::<f64>().expect("a number"))
     };
-    // each knob's coefficient, 0 turning its stabiliser off
-    let on = |x: f64| (x > 0.0).then_some(x);
-    let s = &mut case.stabilisers.stabilisers;
+    // the knobs read as a scene file's keys (0 turns a stabiliser off), over the case's own
+    let mut method = MethodSection::new(1.0).with_stabilisers(&case.stabilisers.stabilisers);
     if let Some(b) = knob("HOURGLASS") {
-        s.hourglass = on(b).map(|beta| Hourglass { beta });
+        method.hourglass = Some(b);
     }
     if let Some(a) = knob("SHIFTING") {
-        s.shifting = on(a).map(|a| Shifting {
-            a,
-            region: DEFAULT_SHIFTING_REGION,
-        });
+        method.shifting = Some(a);
     }
     if let Some(d) = knob("DELTA") {
-        s.density_diffusion = on(d).map(|delta| DensityDiffusion {
-            delta,
-            form: Default::default(),
-        });
+        method.density_diffusion = Some(d);
     }
     if let Some(a) = knob("ALPHA") {
-        s.artificial_viscosity = on(a).map(|alpha| ArtificialViscosity { alpha });
+        method.artificial_viscosity = a;
     }
+    case.stabilisers.stabilisers = method.stabilisers();
     let r = run_mould(&case, END_TIME, false);
     let first = r
         .samples
