@@ -1,16 +1,17 @@
 //! What each stabiliser costs: one step of the dam break (a/dx = 80, 12 800 fluid particles and
 //! their dummy walls, linear MLS W_V, from the initial state) on all threads, with the paper's
-//! scheme, each stabiliser of the recommended scheme alone, the recommended scheme, and the
+//! scheme, each stabiliser of the recommended scheme alone (and the bulk viscosity it no longer
+//! has, at b = 0.03), the recommended scheme, and the
 //! configuration the studies gated on before it (α = 0.1 with the wall clearance). Compare the
 //! medians of one run with each other (the README's table), not across machines.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::method::Stabilisers;
+use galsph::method::{BulkViscosity, Stabilisers};
 use galsph::walls::WallTreatment;
 use galsph_bench::{pool, CyclingRun};
 use galsph_verify::cases::dam_break::DamBreakCase;
-use galsph_verify::cases::Stabilisation;
+use galsph_verify::cases::{Stabilisation, FORMER_BULK_VISCOSITY};
 
 fn stabilisers(c: &mut Criterion) {
     let (paper, rec) = (Stabilisation::paper(), Stabilisation::recommended());
@@ -31,9 +32,14 @@ fn stabilisers(c: &mut Criterion) {
             "density_diffusion",
             only(|s, r| s.density_diffusion = r.density_diffusion),
         ),
+        // off in the recommended scheme: at its former default
         (
             "bulk_viscosity",
-            only(|s, r| s.bulk_viscosity = r.bulk_viscosity),
+            only(|s, _| {
+                s.bulk_viscosity = Some(BulkViscosity {
+                    b: FORMER_BULK_VISCOSITY,
+                })
+            }),
         ),
         ("recommended", rec),
         ("former", Stabilisation::former()),

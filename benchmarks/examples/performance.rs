@@ -453,7 +453,7 @@ fn pass_section(s: &mut String, machine: &Machine, rows: &[StepRow], sizes: &[us
 fn dam_break_section(s: &mut String, dam: &serde_json::Value) {
     let _ = writeln!(
         *s,
-        "\nThe recommended scheme (hourglass control, δ-SPH, shifting, bulk viscosity) on the dam \
+        "\nThe recommended scheme (hourglass control, δ-SPH, shifting) on the dam \
          break, a/dx = 80 ({} particles, {} threads), {:.2} ms a step over its first {} steps:\n",
         dam["particles"],
         dam["threads"],

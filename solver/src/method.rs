@@ -72,10 +72,10 @@ pub struct Stabilisers {
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// The recommended configuration: hourglass control ([`RECOMMENDED_HOURGLASS`]), particle
-    /// shifting ([`RECOMMENDED_SHIFTING`]), δ-SPH density diffusion
-    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]) and a linear bulk viscosity
-    /// ([`RECOMMENDED_BULK_VISCOSITY`]), the combination that runs the studies and the wall
-    /// impacts of `scenes/` with no other stabiliser (see `docs/method.md`).
+    /// shifting ([`RECOMMENDED_SHIFTING`]) and δ-SPH density diffusion
+    /// ([`RECOMMENDED_DENSITY_DIFFUSION`]), the combination that runs the studies and the wall
+    /// impacts of `scenes/` with no other stabiliser (see `docs/method.md`). The linear bulk
+    /// viscosity is off: the tuning rule chose b = 0 (`reports/tuning/`).
     #[default]
     Recommended,
     /// The paper's scheme (§3.2) without any stabiliser: nodal integration grows particle-scale
@@ -89,15 +89,6 @@ pub const RECOMMENDED_HOURGLASS: f64 = 0.5;
 pub const RECOMMENDED_SHIFTING: f64 = 4.0;
 /// δ of the density diffusion in the recommended configuration (Antuono et al.'s value).
 pub const RECOMMENDED_DENSITY_DIFFUSION: f64 = 0.1;
-/// b of the linear bulk viscosity in the recommended configuration: b h = 0.039 dx at
-/// h = 1.3 dx, two-thirds of Abaqus/Explicit's default b₁ L_e = 0.06 L_e. It damps a tank's
-/// acoustic modes (which the density diffusion's gradient term leaves alone); b = 0.1 slowed the
-/// mould's jet past its gate and collapsed its w/dx = 14 run, and at this value the mould's
-/// walls held worse than at b = 0 while the dummies still mirrored −ṽ into the continuity rate
-/// at its no-slip walls (more fluid behind a wall at every gated resolution; since the
-/// tangential condition acts through the viscous stress alone, none at w/dx = 14 and 28;
-/// `docs/findings/mould.md`).
-pub const RECOMMENDED_BULK_VISCOSITY: f64 = 0.03;
 /// The depth of the shift's surface region by default, in lattice spacings: Sun et al.'s two.
 pub const DEFAULT_SHIFTING_REGION: f64 = 2.0;
 
@@ -135,9 +126,8 @@ impl Stabilisers {
     pub const fn recommended() -> Self {
         Self {
             artificial_viscosity: None,
-            bulk_viscosity: Some(BulkViscosity {
-                b: RECOMMENDED_BULK_VISCOSITY,
-            }),
+            // off: the tuning rule's choice on the tuning cases (`reports/tuning/`)
+            bulk_viscosity: None,
             hourglass: Some(Hourglass {
                 beta: RECOMMENDED_HOURGLASS,
             }),

@@ -114,8 +114,8 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<WallTreatment>)]
         walls: Vec<WallTreatment>,
         /// Stabiliser configurations (recommended, paper, paper_alpha, former, no_hourglass,
-        /// no_shifting, no_diffusion, no_bulk_viscosity, narrow_surface_region: the recommended
-        /// scheme with method.shifting_region = 1).
+        /// no_shifting, no_diffusion, bulk_viscosity: the recommended scheme with b = 0.03,
+        /// narrow_surface_region: with method.shifting_region = 1).
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<StabiliserChoice>)]
         stabiliser: Vec<StabiliserChoice>,
         /// Resolutions, comma-separated: dx in m for the drop, H/dx for the column, a/dx for

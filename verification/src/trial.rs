@@ -56,6 +56,9 @@ pub struct Knobs {
     /// The stabilisers and the wall clearance (the case's, the recommended scheme, when None).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stabilisers: Option<Stabilisation>,
+    /// κ(M) above which a row falls back to Shepard functions (the default when None).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub condition_limit: Option<f64>,
 }
 
 /// How a trial ended.
@@ -161,6 +164,9 @@ fn apply(scene: &mut Scene, variant: &Discretisation, knobs: &Knobs, flow_speed:
     if let Some(s) = knobs.stabilisers {
         scene.method = s.apply(scene.method.clone());
         scene.safeguards.wall_clearance = s.clearance;
+    }
+    if let Some(limit) = knobs.condition_limit {
+        scene.safeguards.condition_limit = limit;
     }
 }
 

@@ -123,3 +123,52 @@ fn every_toml_block_of_the_readme_is_a_scene_that_builds() {
         }
     }
 }
+
+/// The figures the README keeps, the recommended scheme's coefficients, are the code's and
+/// those every gated run of the reports ran with: a README, a default or a report that moved
+/// alone fails here (a change of default regenerates the reports with it).
+#[test]
+fn the_readmes_coefficients_are_the_codes_and_the_reports() {
+    use galsph::method::{
+        Stabilisers, RECOMMENDED_DENSITY_DIFFUSION, RECOMMENDED_HOURGLASS, RECOMMENDED_SHIFTING,
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    // "(β = 0.5)": the number after "(<symbol> = " up to ")"
+    let figure = |symbol: &str| -> f64 {
+        let key = format!("({symbol} = ");
+        let start = readme
+            .find(&key)
+            .unwrap_or_else(|| panic!("the README gives no {key}…)"))
+            + key.len();
+        let end = start + readme[start..].find(')').expect("a closing parenthesis");
+        readme[start..end]
+            .parse()
+            .unwrap_or_else(|e| panic!("{key}{}): {e}", &readme[start..end]))
+    };
+    let kept = [
+        ("β", "hourglass", RECOMMENDED_HOURGLASS),
+        ("A", "shifting", RECOMMENDED_SHIFTING),
+        ("δ", "delta", RECOMMENDED_DENSITY_DIFFUSION),
+    ];
+    for study in ["dam_break", "drop_impact", "mould_filling"] {
+        let path = root.join("reports").join(study).join("metrics.json");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let metrics: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let runs = metrics["results"]["convergence"].as_array().expect("runs");
+        assert!(!runs.is_empty(), "{study}: no gated runs");
+        for (symbol, key, code) in kept {
+            assert_eq!(figure(symbol), code, "README's {symbol} against the code");
+            for run in runs {
+                let used = run["case"]["stabilisers"][key].as_f64();
+                assert_eq!(used, Some(code), "{study}: {key} of a gated run");
+            }
+        }
+        // and the stabiliser the README says the scheme does not have
+        let bulk = Stabilisers::recommended().bulk();
+        for run in runs {
+            let used = run["case"]["stabilisers"]["bulk"].as_f64();
+            assert_eq!(used, Some(bulk), "{study}: bulk viscosity of a gated run");
+        }
+    }
+}

@@ -8,7 +8,7 @@
 use galsph_verify::cases::CaseKind;
 use galsph_verify::report::{failing_gates, verdicts, Level};
 use galsph_verify::runner::CollapseJudge;
-use galsph_verify::studies::stability::{gates, run_all, Config, Stability};
+use galsph_verify::studies::stability::{gates, run_all, uncovered, Config, Stability};
 use galsph_verify::studies::Study;
 use galsph_verify::trial::{run_trial, scene, Knobs};
 use std::collections::BTreeMap;
@@ -20,7 +20,9 @@ fn stability_map_gates_pass_and_its_trials_can_fail() {
     // the report's prose fills from these runs (its template's placeholders and values match)
     let body = Stability::body(&cfg, &runs);
     assert!(body.contains("## Setup"), "{body}");
-    let g = gates(&cfg, &runs);
+    // every (case, approximation) pair has a row the scene runs
+    assert_eq!(uncovered(&cfg, &runs), Vec::<String>::new());
+    let g = gates(&runs);
     for gate in &g {
         assert!(gate.value.is_finite(), "gate not evaluated: {gate:?}");
     }
@@ -75,9 +77,9 @@ fn stability_map_gates_pass_and_its_trials_can_fail() {
 
 /// The energy criterion stops a run: the elliptical drop at the Courant number 1, past what
 /// its stretching allows, blows up, and the trial says why and where (the dam break at CFL 1
-/// did too until the recommended scheme took the bulk viscosity, and the column while the wall
-/// nodes' velocities lagged the fluid's by a step; both now run through, as the map's snapshot
-/// says).
+/// does too without the bulk viscosity, which the recommended scheme had at b = 0.03 until the
+/// tuning study chose b = 0, as the map's snapshot says; the column did while the wall nodes'
+/// velocities lagged the fluid's by a step).
 #[test]
 fn a_trial_that_blows_up_does_not_complete_and_says_why() {
     let cfg = Config::for_level(Level::Quick);

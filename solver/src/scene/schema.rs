@@ -99,8 +99,7 @@ pub struct MethodSection {
     pub artificial_viscosity: f64,
     /// b ≥ 0 of the linear bulk viscosity p_b = −b ρ c h ∇·v (–), a stabiliser the paper does
     /// not use: it damps acoustic waves at b c h k²/2 and leaves every divergence-free motion
-    /// alone ([`crate::physics::bulk_viscous_pressure`]). Default: the scheme's
-    /// ([`Scheme::bulk_viscosity`]).
+    /// alone ([`crate::physics::bulk_viscous_pressure`]). Default: 0 in either scheme.
     #[serde(default)]
     pub bulk_viscosity: Option<f64>,
     /// "recommended" (default) or "paper": the stabilisers a scene gets for the keys it leaves
@@ -153,8 +152,7 @@ pub struct MethodSection {
 pub use crate::mass::MassTreatment;
 
 pub use crate::method::{
-    Scheme, RECOMMENDED_BULK_VISCOSITY, RECOMMENDED_DENSITY_DIFFUSION, RECOMMENDED_HOURGLASS,
-    RECOMMENDED_SHIFTING,
+    Scheme, RECOMMENDED_DENSITY_DIFFUSION, RECOMMENDED_HOURGLASS, RECOMMENDED_SHIFTING,
 };
 
 /// `[material]`: ρ₀, μ, and the Tait parameters; either a preset or explicit values.

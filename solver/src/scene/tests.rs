@@ -394,6 +394,14 @@ fn safeguards_are_switched_by_their_keys() {
     assert_eq!(off.build().unwrap().params.safeguards, off.safeguards);
     let e = error_of(&format!("{TANK}\n[safeguards]\nclearance = false\n"));
     assert!(e.reason.contains("unknown field `clearance`"), "{e}");
+    // the fallback's κ limit: a number ≥ 1, inf for singular rows only
+    let wide = Scene::from_toml(&format!("{TANK}\n[safeguards]\ncondition_limit = inf\n"));
+    assert_eq!(wide.unwrap().safeguards.condition_limit, f64::INFINITY);
+    for bad in ["0.5", "nan", "-inf"] {
+        let text = format!("{TANK}\n[safeguards]\ncondition_limit = {bad}\n");
+        let e = error_of(&text);
+        assert_eq!(e.key, "safeguards.condition_limit", "{bad}: {e}");
+    }
 }
 
 /// A simple polygon is accepted, with its vertices in either order, and a repeated point is a

@@ -67,6 +67,13 @@ impl Scene {
     pub fn validate(&self) -> Result<Material, SceneError> {
         self.validate_run()?;
         self.validate_method()?;
+        let limit = self.safeguards.condition_limit;
+        if limit.is_nan() || limit < 1.0 {
+            return err(
+                "safeguards.condition_limit",
+                format!("must be ≥ 1 (a condition number κ(M); inf for singular rows only), got {limit}"),
+            );
+        }
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return err("gravity", "must be finite");
         }

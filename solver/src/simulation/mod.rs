@@ -188,7 +188,12 @@ impl std::error::Error for StepError {}
 pub struct Counters {
     pub rebuilds: u64,
     pub cg_iterations: u64,
-    /// Rows (point × step) that fell back to Shepard functions.
+    /// Free fluid particle-steps (free fluid particles summed over the steps): what the
+    /// per-particle counts are fractions of.
+    pub particle_steps: u64,
+    /// Shape-function rows formed (point × step, 0 where rows are not stored).
+    pub rows: u64,
+    /// Rows (point × step) that fell back to Shepard functions, of [`Counters::rows`].
     pub fallback_rows: u64,
     /// Fluid particle moves by the wall clearance constraint (particle × step).
     pub wall_corrections: u64,
@@ -212,6 +217,18 @@ pub struct Counters {
     pub shift_capped: u64,
     /// Isolated particles whose tension was released (particle × step).
     pub splash_releases: u64,
+}
+
+impl Counters {
+    /// Shepard fallback rows per row formed (NaN where none was).
+    pub fn fallback_fraction(&self) -> f64 {
+        self.fallback_rows as f64 / self.rows as f64
+    }
+
+    /// Splash tension releases per free fluid particle-step (NaN without a step).
+    pub fn release_fraction(&self) -> f64 {
+        self.splash_releases as f64 / self.particle_steps as f64
+    }
 }
 
 /// Conserved and monitored quantities (SI, per unit depth in 2D).

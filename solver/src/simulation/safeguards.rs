@@ -7,7 +7,7 @@
 //!
 //! | safeguard | what it does | why | scene key | default | acts in |
 //! |---|---|---|---|---|---|
-//! | Shepard fallback | a row whose moment matrix is singular, or has κ > [`CONDITION_LIMIT`], is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner, a jet tip) would otherwise stop the run, or blow up from its ill-conditioned gradients | `safeguards.shepard_fallback` | on; off stops the run at the first such row | [`super::passes::shape_functions`] |
+//! | Shepard fallback | a row whose moment matrix is singular, or has κ > `safeguards.condition_limit` ([`CONDITION_LIMIT`] by default), is replaced by Shepard functions, and counted ([`super::Counters::fallback_rows`]) | a node with too few or collinear neighbours (spray, a corner, a jet tip) would otherwise stop the run, or blow up from its ill-conditioned gradients | `safeguards.shepard_fallback`, `safeguards.condition_limit` | on, κ limit 1e4; off stops the run at the first such row | [`super::passes::shape_functions`] |
 //! | dry dummies weightless | a dummy particle whose extrapolated pressure is not positive carries no body weight ([`dummy_body_weight`]) | dummies are ghost fluid whose weight balances the hydrostatic part of their pressure; above a free surface there is none to balance | `safeguards.dry_dummies_weightless` | on | [`super::passes::shape_functions`] |
 //! | wall tension floor | the pressure extrapolated to a wall node is clamped to p ≥ 0 ([`wall_pressure`]), whatever `method.negative_pressure` says; with `wall_mirrors_tension`, only where the node faces no fluid (no fluid node within [`super::passes::wall_state::FACING`] dx of its mirror point), so that a node facing fluid mirrors it, tension included | a wall does not pull on the fluid: above a free surface that meets a wall the extrapolation gives tension. Clamped everywhere, a lid's dummies take p = 0 where the fluid under it is at a slight tension: a tank full to its lid at rest blows up within 3 s (H/dx = 20), and holds with `wall_mirrors_tension` (tested) | `safeguards.wall_tension_floor`, `safeguards.wall_mirrors_tension` | on; mirroring off (it costs the mould filling at c₀ = 1000 m/s and stable CFL in the stability map, see the README) | [`super::passes::wall_state`] |
 //! | particle-wall consistency correction | the force on a fluid node with a particle-wall node within its support is corrected so that a uniform pressure gives none ([`WallConsistency`], with the limited [`reference_pressure`] ≥ 0) | the eq. 33 boundary quadrature does not match the nodal quadrature of the domain term: 0.12 p/(ρ dx) in the uniform-pressure patch test without it | `safeguards.particle_wall_correction` | on (particle walls only) | [`super::passes::internal_force`] |
@@ -23,11 +23,14 @@ use rayon::prelude::*;
 
 /// The `[safeguards]` switches of a scene (each `true` = on, the default but for the wall
 /// clearance and the wall's mirrored tension). See the module table for what each does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Safeguards {
     /// Singular rows fall back to Shepard functions (counted); off: such a row stops the run.
     pub shepard_fallback: bool,
+    /// κ(M) above which a row falls back, with the fallback on ([`CONDITION_LIMIT`] by
+    /// default; ≥ 1, `inf` for singular rows only).
+    pub condition_limit: f64,
     /// Dummy particles without pressure carry no body weight.
     pub dry_dummies_weightless: bool,
     /// The pressure extrapolated to wall nodes is clamped to p ≥ 0.
@@ -48,6 +51,7 @@ impl Default for Safeguards {
     fn default() -> Self {
         Self {
             shepard_fallback: true,
+            condition_limit: CONDITION_LIMIT,
             dry_dummies_weightless: true,
             wall_tension_floor: true,
             wall_mirrors_tension: false,
@@ -76,18 +80,19 @@ impl Safeguards {
     }
 }
 
-/// κ(M) above which a row falls back to Shepard functions, with the Shepard fallback on: 1e3,
-/// against κ ≈ 7 for a full lattice row (cubic spline, h = 1.3 dx, W_V). Chosen on the wall
-/// impact of `scenes/`, whose jet tips reached κ = 2e3 the output before they blew up, and
-/// κ = 180 one before that.
-pub const CONDITION_LIMIT: f64 = 1e3;
+/// κ(M) above which a row falls back to Shepard functions, with the Shepard fallback on, by
+/// default: 1e4, against κ ≈ 7 for a full lattice row (cubic spline, h = 1.3 dx, W_V). The
+/// tuning rule's choice, the largest of {1e2, 1e3, 1e4, ∞} with which every tuning case runs
+/// through (`reports/tuning/`): without a limit the mould's jet at w/dx = 10 collapses its Δt.
+/// It was 1e3, chosen on the wall impact alone.
+pub const CONDITION_LIMIT: f64 = 1e4;
 
-/// The conditioning limit of the shape-function rows: [`CONDITION_LIMIT`] with the Shepard
-/// fallback on; none with it off (the paper's rows, used as they come, singular ones stop the
-/// run).
+/// The conditioning limit of the shape-function rows: `safeguards.condition_limit` with the
+/// Shepard fallback on; none with it off (the paper's rows, used as they come, singular ones
+/// stop the run).
 pub(super) fn condition_limit(safeguards: &Safeguards) -> f64 {
     if safeguards.shepard_fallback {
-        CONDITION_LIMIT
+        safeguards.condition_limit
     } else {
         f64::INFINITY
     }
@@ -297,6 +302,7 @@ mod tests {
         assert_eq!(splash_density(1010.0, 1000.0, true), (1010.0, false));
         let none = Safeguards {
             shepard_fallback: false,
+            condition_limit: CONDITION_LIMIT,
             dry_dummies_weightless: false,
             wall_tension_floor: false,
             wall_mirrors_tension: false,

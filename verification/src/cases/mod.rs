@@ -20,7 +20,7 @@ pub mod uniform_pressure;
 pub use catalogue::{CaseKind, Discretisation, Setting};
 
 use galsph::approx::ApproxKind;
-use galsph::method::{ArtificialViscosity, Stabilisers};
+use galsph::method::{ArtificialViscosity, BulkViscosity, Stabilisers};
 use galsph::physics::NegativePressure;
 use galsph::scene::{MethodSection, Scene};
 use galsph::simulation::{Safeguards, Simulation};
@@ -101,6 +101,10 @@ pub struct Measured {
 /// their variant rows.
 pub const STABILISER_ALPHA: f64 = 0.1;
 
+/// b of the linear bulk viscosity when the recommended scheme had it (until the tuning study
+/// chose b = 0, `reports/tuning/`): a variant of the studies and of `galsph compare`.
+pub const FORMER_BULK_VISCOSITY: f64 = 0.03;
+
 /// The stabilisation of a study run: its stabilisers (the solver's one typed set,
 /// [`galsph::method::Stabilisers`]) and the wall-clearance safeguard
 /// (`safeguards.wall_clearance`).
@@ -153,7 +157,8 @@ impl Stabilisation {
 
     /// The configurations the studies compare with the recommended one: the paper's scheme,
     /// alone and with the former configuration's α (without and with the clearance
-    /// constraint), and the recommended scheme less each of its stabilisers.
+    /// constraint), the recommended scheme less each of its stabilisers, and with the linear
+    /// bulk viscosity at its former default [`FORMER_BULK_VISCOSITY`].
     pub fn comparisons() -> [Self; 7] {
         let rec = Self::recommended();
         [
@@ -163,7 +168,11 @@ impl Stabilisation {
             rec.with(|s| s.hourglass = None),
             rec.with(|s| s.shifting = None),
             rec.with(|s| s.density_diffusion = None),
-            rec.with(|s| s.bulk_viscosity = None),
+            rec.with(|s| {
+                s.bulk_viscosity = Some(BulkViscosity {
+                    b: FORMER_BULK_VISCOSITY,
+                })
+            }),
         ]
     }
 

@@ -249,8 +249,13 @@ pub struct MouldState {
     pub asymmetry: f64,
     /// Area inside the cavity where the indicator is ≥ ½ (m², per metre of depth).
     pub filled_area: f64,
+    /// Length of that area's boundary (m): the edges between its cells and the others, free
+    /// surface and walls alike (a staircase: up to 4/π of a slanted line's length).
+    pub wet_boundary: f64,
     /// Injected volume at ρ₀, injected mass / ρ₀ (m²).
     pub injected_volume: f64,
+    /// The free fluid's volume Σ m/ρ (m²): the injected volume less its compression.
+    pub volume: f64,
     /// Mass of the free fluid (kg/m) and the inlets' injected mass.
     pub mass: f64,
     pub injected_mass: f64,
@@ -335,6 +340,7 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
         })
         .collect();
     let filled = wet.iter().filter(|&&w| w).count();
+    let wet_boundary = boundary_edges(&wet, side) as f64 * cell;
     let connected = connected_to_gate(&wet, side, n, cell, case);
     let (front_right, front_left) = fronts(&connected, side, n, cell);
     let asymmetry = case.radius * (front_right - front_left).abs();
@@ -355,12 +361,33 @@ pub fn measure(case: &MouldCase, sim: &Simulation) -> MouldState {
         front_left,
         asymmetry,
         filled_area: filled as f64 * cell * cell,
+        wet_boundary,
         injected_volume: injected_mass / case.rho0,
+        volume: vol.iter().sum(),
         mass: sim.diagnostics().mass,
         injected_mass,
         probes: probe_p,
         penetrations: sim.counters().penetrations,
     }
+}
+
+/// The edges between wet cells and the others (the grid's edge counts as dry) on a `side` ×
+/// `side` grid.
+fn boundary_edges(wet: &[bool], side: usize) -> usize {
+    let at = |i: i64, j: i64| {
+        (0..side as i64).contains(&i) && (0..side as i64).contains(&j) && {
+            wet[j as usize * side + i as usize]
+        }
+    };
+    let mut edges = 0;
+    for (k, _) in wet.iter().enumerate().filter(|(_, &w)| w) {
+        let (i, j) = ((k % side) as i64, (k / side) as i64);
+        edges += [(-1, 0), (1, 0), (0, -1), (0, 1)]
+            .iter()
+            .filter(|(di, dj)| !at(i + di, j + dj))
+            .count();
+    }
+    edges
 }
 
 /// The jet front on the axis (m): the top of the lowest wet stretch, scanned up in steps of
@@ -445,6 +472,24 @@ impl Case for MouldCase {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A k × k block of wet cells has a boundary of 4k edges wherever it lies, the grid's
+    /// edge counting as dry; a hole inside it adds its own four.
+    #[test]
+    fn the_wet_boundary_counts_the_edges_to_dry_cells() {
+        let side = 6;
+        for (i0, j0) in [(0, 0), (1, 2), (3, 3)] {
+            let mut wet = vec![false; side * side];
+            for j in j0..j0 + 3 {
+                for i in i0..i0 + 3 {
+                    wet[j * side + i] = true;
+                }
+            }
+            assert_eq!(boundary_edges(&wet, side), 12, "at ({i0}, {j0})");
+            wet[(j0 + 1) * side + i0 + 1] = false;
+            assert_eq!(boundary_edges(&wet, side), 16, "hole at ({i0}, {j0})");
+        }
+    }
 
     /// At the paper's resolution the particles that have entered by the end of a run are the
     /// paper's 14 314 within 1 %: w/dx columns, each passing a particle every dx/U, the first

@@ -14,7 +14,7 @@ pub mod plan;
 pub mod write;
 
 use crate::cases::CaseKind;
-use crate::report::rms_difference;
+use crate::report::{rms_difference, SelfConvergence};
 use crate::runner::Progress;
 use crate::trial::{run_trial, Knobs, Trial};
 use analysis::{observed_order, pareto_front, ModelError, Order, Point};
@@ -231,6 +231,28 @@ impl Comparison {
             .map(|p| p.cost_and_error().map_or(f64::NAN, |c| c.1))
             .collect();
         observed_order(&dx, &err)
+    }
+
+    /// A self-converging case's variant `v`: the self-convergence of its error measure over
+    /// the resolution series (None for a case with an exact solution or an experiment).
+    pub fn self_convergence(&self, v: usize) -> Option<SelfConvergence> {
+        if !self.plan.case.self_converging() {
+            return None;
+        }
+        let name = self.plan.error_measure().0;
+        let series = self.series(v);
+        let values: Vec<Option<Vec<f64>>> = series
+            .iter()
+            .map(|p| {
+                p.completed()
+                    .then(|| p.trial.series.iter().find(|m| m.0 == name))
+                    .flatten()
+                    .map(|m| m.1.clone())
+            })
+            .collect();
+        // SelfConvergence's resolutions are inverse spacings: 1/dx serves whatever length
+        let resolutions = series.iter().map(|p| 1.0 / p.dx).collect();
+        Some(SelfConvergence::new(name, resolutions, &values, 1.0))
     }
 
     /// Variant `v`'s model error at the finest resolution (None without c₀ multiples).

@@ -17,8 +17,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StabiliserChoice {
-    /// The default scheme: hourglass control, shifting, δ-SPH and the bulk viscosity, clearance
-    /// off.
+    /// The default scheme: hourglass control, shifting and δ-SPH, clearance off.
     Recommended,
     /// The paper's scheme: no stabiliser.
     Paper,
@@ -32,8 +31,9 @@ pub enum StabiliserChoice {
     NoShifting,
     /// The recommended scheme without δ-SPH density diffusion.
     NoDiffusion,
-    /// The recommended scheme without the linear bulk viscosity.
-    NoBulkViscosity,
+    /// The recommended scheme with the linear bulk viscosity at its former default
+    /// ([`crate::cases::FORMER_BULK_VISCOSITY`]).
+    BulkViscosity,
     /// The recommended scheme with a surface region for the shift one lattice spacing deep,
     /// `method.shifting_region = 1` ([`NARROW_SURFACE_REGION`]; the default is Sun et al.'s two).
     NarrowSurfaceRegion,
@@ -51,13 +51,13 @@ impl StabiliserChoice {
         StabiliserChoice::NoHourglass,
         StabiliserChoice::NoShifting,
         StabiliserChoice::NoDiffusion,
-        StabiliserChoice::NoBulkViscosity,
+        StabiliserChoice::BulkViscosity,
         StabiliserChoice::NarrowSurfaceRegion,
     ];
 
     /// The stabilisers and the clearance of the choice.
     pub fn stabilisers(self) -> Stabilisation {
-        let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion, no_bulk] =
+        let [paper, paper_alpha, former, no_hourglass, no_shifting, no_diffusion, bulk] =
             Stabilisation::comparisons();
         match self {
             StabiliserChoice::Recommended => Stabilisation::recommended(),
@@ -72,7 +72,7 @@ impl StabiliserChoice {
             StabiliserChoice::NoHourglass => no_hourglass,
             StabiliserChoice::NoShifting => no_shifting,
             StabiliserChoice::NoDiffusion => no_diffusion,
-            StabiliserChoice::NoBulkViscosity => no_bulk,
+            StabiliserChoice::BulkViscosity => bulk,
         }
     }
 }
@@ -242,7 +242,7 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Line> {
             StabiliserChoice::NoHourglass,
             StabiliserChoice::NoShifting,
             StabiliserChoice::NoDiffusion,
-            StabiliserChoice::NoBulkViscosity,
+            StabiliserChoice::BulkViscosity,
         ] {
             out.push(Line { stabiliser, ..base });
         }

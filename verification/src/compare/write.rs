@@ -5,6 +5,7 @@ use super::analysis::Point;
 use super::Comparison;
 use crate::report::{
     fit_note, fmt_num, write_atomic, LogLogPlot, Plot, Series, Table, WorkLine, WorkPrecisionPlot,
+    MAX_FINEST_ERROR, MIN_ORDER,
 };
 use std::path::{Path, PathBuf};
 
@@ -82,21 +83,32 @@ pub fn points_table(c: &Comparison) -> String {
     t.to_markdown()
 }
 
-/// Each variant's observed order, its finest completed error and that run's cost.
+/// Each variant's observed order, its finest completed error and that run's cost; for a
+/// self-converging case also the order of its successive differences, the Richardson estimate
+/// of its finest run's error, and whether it converges by them.
 pub fn orders_table(c: &Comparison) -> String {
-    let mut t = Table::new([
+    let self_converging = c.plan.case.self_converging();
+    let mut head = vec![
         "variant",
         "observed order",
         "r²",
         "completed",
         "finest completed error",
         "its wall time (s)",
-    ]);
+    ];
+    if self_converging {
+        head.extend([
+            "order of successive differences (finest three)",
+            "finest run's error (Richardson) / RMS",
+            "converges",
+        ]);
+    }
+    let mut t = Table::new(head);
     for (v, label) in c.labels.iter().enumerate() {
         let o = c.order(v);
         let series = c.series(v);
         let finest = series.iter().rev().find(|p| p.cost_and_error().is_some());
-        t.row([
+        let mut row = vec![
             label.clone(),
             format!("{}{}", fmt_num(o.order), fit_note(o.used, o.given)),
             fmt_num(o.r2),
@@ -113,7 +125,16 @@ pub fn orders_table(c: &Comparison) -> String {
                 )
             }),
             finest.map_or("—".into(), |p| fmt_num(p.wall_seconds())),
-        ]);
+        ];
+        if let Some(q) = c.self_convergence(v) {
+            let converges = q.gates("").iter().all(|g| g.pass);
+            row.extend([
+                fmt_num(q.order()),
+                fmt_num(q.finest_error()),
+                if converges { "yes" } else { "**no**" }.to_string(),
+            ]);
+        }
+        t.row(row);
     }
     t.to_markdown()
 }
@@ -335,6 +356,15 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
     md += &cheapest_table(c);
     md += &format!("\n{heading} Observed order of every variant\n\n");
     md += &orders_table(c);
+    if c.plan.case.self_converging() {
+        md += &format!(
+            "\nAgainst the finest run the observed order is that of the difference between \
+             runs, and a quantity that drifts steadily with resolution shows one too. The \
+             successive differences tell: a variant converges when their order is at least \
+             {MIN_ORDER} and its finest run's Richardson error at most {MAX_FINEST_ERROR} of \
+             the quantity's RMS (the studies' self-convergence gates).\n"
+        );
+    }
     if c.plan.c0_multiples.is_empty() {
         md += &format!(
             "\n{heading} The weakly compressible model's error\n\n\

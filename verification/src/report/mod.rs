@@ -4,6 +4,7 @@
 
 #[macro_use]
 mod canvas;
+mod convergence;
 mod heatmap;
 mod particles;
 mod plot;
@@ -14,12 +15,11 @@ mod work_precision;
 mod write;
 
 pub use canvas::viridis;
+pub use convergence::{order_of_differences, SelfConvergence, MAX_FINEST_ERROR, MIN_ORDER};
 pub use heatmap::{Cell, ColumnGroup, HeatMap};
 pub use particles::ParticlePlot;
 pub use plot::{pressure_picture, Curve, LogLogPlot, Plot, Series, XyPlot};
-pub use self_convergence::{
-    rms_difference, self_convergence_series, self_convergence_table, Differences,
-};
+pub use self_convergence::{rms_difference, self_convergence_series, self_convergence_table};
 pub use table::{col, table_of, Column, Table};
 pub use template::{fill, Template};
 pub use work_precision::{WorkLine, WorkPrecisionPlot};

@@ -1,13 +1,14 @@
-//! Self-convergence against the finest run, shared by the studies without an exact solution:
-//! for each metric, (resolution, difference to the finest) of every coarser run, as a table
-//! with the observed orders and as log-log series against dx over the length that sets the
-//! resolution.
+//! Self-convergence tables and plots, shared by the studies without an exact solution: for
+//! each quantity ([`SelfConvergence`]) the RMS difference between successive resolutions, the
+//! observed order of the finest three and the Richardson estimate of the finest run's error,
+//! as a table and as log-log series against dx over the length that sets the resolution.
 
-use super::{fit_order, fmt_num, Series, Table};
+use super::convergence::{SelfConvergence, MAX_FINEST_ERROR, MIN_ORDER};
+use super::{fmt_num, Series, Table};
 use std::iter::once;
 
 /// The RMS over the outputs where both are finite of `a − reference` (NaN where there is
-/// none): a run's difference to the finest, whose outputs are at the same times (the longer
+/// none): a run's difference to another, whose outputs are at the same times (the longer
 /// series' extra outputs are left out).
 pub fn rms_difference(a: &[f64], reference: &[f64]) -> f64 {
     let d: Vec<f64> = a
@@ -22,51 +23,71 @@ pub fn rms_difference(a: &[f64], reference: &[f64]) -> f64 {
     (d.iter().map(|d| d * d).sum::<f64>() / d.len() as f64).sqrt()
 }
 
-/// Per metric: its name and (resolution, difference to the finest run) of every coarser run.
-pub type Differences = Vec<(&'static str, Vec<(f64, f64)>)>;
-
 fn cell(x: f64) -> String {
     if x.is_finite() {
         fmt_num(x)
+    } else if x == f64::INFINITY {
+        "∞".into()
     } else {
         "—".into()
     }
 }
 
-/// The markdown table (a row per coarser resolution, then the observed orders) and the note on
-/// what the order means; `resolution` heads the first column (e.g. "D/dx").
-pub fn self_convergence_table(resolution: &str, diffs: &Differences) -> String {
+/// The markdown table (a row per pair of successive resolutions, then the observed order and
+/// the finest run's estimated error) and the note on what they mean; `resolution` names the
+/// resolution (e.g. "D/dx").
+pub fn self_convergence_table(resolution: &str, quantities: &[SelfConvergence]) -> String {
     let mut t = Table::new(
         once(resolution.to_string())
-            .chain(diffs.iter().map(|(n, _)| n.to_string()))
+            .chain(quantities.iter().map(|q| q.name.to_string()))
             .collect::<Vec<_>>(),
     );
-    if let Some((_, first)) = diffs.first() {
-        for (k, &(n, _)) in first.iter().enumerate() {
-            t.row(once(fmt_num(n)).chain(diffs.iter().map(|(_, p)| cell(p[k].1))));
+    if let Some(first) = quantities.first() {
+        for (k, w) in first.resolutions.windows(2).enumerate() {
+            t.row(
+                once(format!("{} → {}", fmt_num(w[0]), fmt_num(w[1])))
+                    .chain(quantities.iter().map(|q| cell(q.successive[k]))),
+            );
         }
         t.row(
-            once("observed order".to_string()).chain(diffs.iter().map(|(_, p)| {
-                let (dx, e): (Vec<f64>, Vec<f64>) = p.iter().map(|q| (1.0 / q.0, q.1)).unzip();
-                cell(fit_order(&dx, &e).0)
-            })),
+            once("RMS of the finest run".to_string())
+                .chain(quantities.iter().map(|q| cell(q.magnitude))),
+        );
+        t.row(
+            once("observed order (finest three)".to_string())
+                .chain(quantities.iter().map(|q| cell(q.order()))),
+        );
+        t.row(
+            once("finest run's error (Richardson) / RMS".to_string())
+                .chain(quantities.iter().map(|q| cell(q.finest_error()))),
         );
     }
     t.to_markdown()
-        + "\nWith only the finest as the reference, the observed order is that of the difference \
-           between runs, and two coarser resolutions give one slope.\n"
+        + &format!(
+            "\nEach row above the last three is the RMS over the outputs of the difference \
+             between two successive resolutions. The observed order p solves (h₁ᵖ − h₂ᵖ) / \
+             (h₂ᵖ − h₃ᵖ) = d₁₂ / d₂₃ for the finest three; a quantity converges when p ≥ \
+             {MIN_ORDER}, and the finest run serves as the reference when its Richardson error \
+             d₂₃ / ((h₂/h₃)ᵖ − 1) is at most {MAX_FINEST_ERROR} of the quantity. A quantity that \
+             drifts by equal steps has p ≈ 0 and fails both.\n"
+        )
 }
 
-/// The differences as log-log series against 1/resolution, each with its fitted order.
-pub fn self_convergence_series(diffs: Differences) -> Vec<Series> {
-    diffs
-        .into_iter()
-        .map(|(name, p)| {
-            let pts: Vec<(f64, f64)> = p.iter().map(|q| (1.0 / q.0, q.1)).collect();
+/// The successive differences as log-log series against dx/L of the finer run of each pair,
+/// each with its fitted order.
+pub fn self_convergence_series(quantities: &[SelfConvergence]) -> Vec<Series> {
+    quantities
+        .iter()
+        .map(|q| {
+            let pts: Vec<(f64, f64)> = q.resolutions[1..]
+                .iter()
+                .zip(&q.successive)
+                .map(|(n, d)| (1.0 / n, *d))
+                .collect();
             let (dx, e): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-            let (order, c, _) = fit_order(&dx, &e);
+            let (order, c, _) = super::fit_order(&dx, &e);
             Series {
-                label: name.into(),
+                label: q.name.into(),
                 points: pts,
                 fit: order.is_finite().then_some((order, c)),
             }

@@ -111,7 +111,15 @@ pub fn write_index(root: &Path) -> Result<(), String> {
          (add `--full` for the heavier resolutions). Each study folder holds a README with \
          tables and plots, and `metrics.json` with the gates.\n\n",
     );
-    let mut table = Table::new(["study", "level", "gates passed", "verdict", "failing gates"]);
+    let mut table = Table::new([
+        "study",
+        "level",
+        "gates passed",
+        "verdict",
+        "failing gates (value, limit)",
+        "wall time (min)",
+    ]);
+    let mut total = 0.0;
     for (name, m) in &entries {
         let link = format!("[{name}]({name}/README.md)");
         let level = m["level"].as_str().unwrap_or("?").to_string();
@@ -123,14 +131,26 @@ pub fn write_index(root: &Path) -> Result<(), String> {
                 "—".into(),
                 "no gates (measurements only)".into(),
                 "—".into(),
+                "—".into(),
             ]);
             continue;
         };
+        let wall = m["wall_seconds"].as_f64().unwrap_or(f64::NAN);
+        total += wall;
         let passed = gates.iter().filter(|g| g["pass"] == true).count();
         let failing: Vec<String> = gates
             .iter()
             .filter(|g| g["pass"] != true)
-            .map(|g| g["name"].as_str().unwrap_or("?").to_string())
+            .map(|g| {
+                let num = |k: &str| g[k].as_f64().map_or("NaN".into(), fmt_num);
+                format!(
+                    "{}: {} (limit {} {})",
+                    g["name"].as_str().unwrap_or("?"),
+                    num("value"),
+                    g["comparison"].as_str().unwrap_or("?"),
+                    num("limit")
+                )
+            })
             .collect();
         // a study whose gate list is empty judged nothing: it fails
         let verdict = if gates.is_empty() || !failing.is_empty() {
@@ -149,9 +169,15 @@ pub fn write_index(root: &Path) -> Result<(), String> {
             format!("{passed}/{}", gates.len()),
             verdict.into(),
             why,
+            fmt_num(wall / 60.0),
         ]);
     }
     md += &table.to_markdown();
+    md += &format!(
+        "\nThe studies' wall times add up to {} min (runs of a study share the cores; a study \
+         run beside other work takes longer).\n",
+        fmt_num(total / 60.0)
+    );
     let path = root.join("README.md");
     write_atomic(&path, md.as_bytes()).map_err(|e| io_err(&path, e))
 }

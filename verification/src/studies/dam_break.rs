@@ -7,10 +7,11 @@ use crate::cases::dam_break::{
 };
 use crate::cases::{Stabilisation, STABILISER_ALPHA};
 use crate::report::{
-    col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, Table, Template,
-    XyPlot,
+    col, fmt_num, pressure_picture, table_of, Column, Curve, Gate, Level, Plot, SelfConvergence,
+    Table, Template, XyPlot,
 };
 use crate::runner::{each_output, run_case, schedule, RunRecord};
+use crate::studies::safeguard_share::safeguard_gates;
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::walls::WallTreatment;
@@ -294,21 +295,12 @@ pub fn gates(conv: &[DamRun], tau_end: f64) -> Vec<Gate> {
             |r| if r.run.completed() { f(r) } else { f64::NAN },
         )
     };
-    let z2: Vec<f64> = conv.iter().map(|r| r.front_at_t2).collect();
-    let self_converges = z2.len() >= 3
-        && z2
-            .windows(3)
-            .all(|w| (w[2] - w[1]).abs() < (w[1] - w[0]).abs());
-    let (r_lo, r_mid, r_hi) = match conv {
-        [.., a, b, c] => (a.case.resolution, b.case.resolution, c.case.resolution),
-        _ => (0, 0, 0),
-    };
     let through = r40.map_or(0.0, |r| {
         f64::from(u8::from(
             r.run.completed() && r.case.height_time(r.run.end_time) >= tau_end * (1.0 - 1e-9),
         ))
     });
-    vec![
+    let mut g = vec![
         Gate::at_least(
             format!("a/dx = 40: runs through τ = {tau_end} (1 = yes)"),
             through,
@@ -340,19 +332,23 @@ pub fn gates(conv: &[DamRun], tau_end: f64) -> Vec<Gate> {
             get(&|r| r.run.counters.penetrations as f64),
             0.0,
         ),
-        Gate::at_most(
-            "a/dx = 40: Shepard fallback rows",
-            get(&|r| r.run.counters.fallback_rows as f64),
-            0.0,
-        ),
-        Gate::at_least(
-            format!(
-                "front at T = 2 self-converges: |Z{r_hi} − Z{r_mid}| < |Z{r_mid} − Z{r_lo}| (1 = yes)"
-            ),
-            f64::from(u8::from(self_converges)),
-            1.0,
-        ),
-    ]
+    ];
+    match r40 {
+        Some(r) => g.extend(safeguard_gates("a/dx = 40", &r.run, 40.0, "a")),
+        None => g.push(Gate::at_most("a/dx = 40: the gated run", f64::NAN, 0.0)),
+    }
+    g.extend(front_convergence(conv).gates("a/dx"));
+    g
+}
+
+/// The front at T = 2's self-convergence over the resolution series (Z is over a already).
+pub fn front_convergence(conv: &[DamRun]) -> SelfConvergence {
+    let series: Vec<Option<Vec<f64>>> = conv
+        .iter()
+        .map(|r| r.run.completed().then(|| vec![r.front_at_t2]))
+        .collect();
+    let resolutions = conv.iter().map(|r| r.case.resolution as f64).collect();
+    SelfConvergence::new("front Z at T = 2", resolutions, &series, 1.0)
 }
 
 /// The columns of the run tables.

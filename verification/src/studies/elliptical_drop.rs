@@ -5,7 +5,7 @@ use crate::cases::elliptical_drop::{exact_axes, measure, DropCase, DropMetrics};
 use crate::cases::Stabilisation;
 use crate::report::{
     col, fit_order, fmt_num, table_of, worst, Column, Curve, Gate, Level, LogLogPlot, ParticlePlot,
-    Plot, Series, Template, XyPlot,
+    Plot, Series, Template, XyPlot, MIN_ORDER,
 };
 use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::{Progress, Study};
@@ -326,16 +326,86 @@ pub fn gates(runs: &[DropRun], probe: Option<&DropRun>) -> Vec<Gate> {
             0.25,
         ),
         Gate::at_most(
-            "mls_linear W_V, dx = 0.025 m: momentum drift |ΔP| / Σ M|v|",
+            "mls_linear W_V, dx = 0.025 m: momentum drift |ΔP| / Σ M|v| (limit 10 ε √steps)",
             at(PROBE_DX).map_or(f64::NAN, |r| if r.run.completed() { r.momentum_drift } else { f64::NAN }),
-            1e-12,
+            at(PROBE_DX).map_or(f64::NAN, |r| momentum_roundoff(r.run.steps)),
         ),
     ];
+    g.extend(velocity_gates(runs));
     g.extend(every_approximation_gate(runs));
     if let Some(p) = probe {
         g.extend(probe_gates(p));
     }
     g
+}
+
+/// The momentum drift round-off allows: the pair forces cancel exactly, so the total's
+/// rounding, about ε of Σ M|v| per step, random-walks over the steps; 10 ε √steps.
+fn momentum_roundoff(steps: u64) -> f64 {
+    10.0 * f64::EPSILON * (steps as f64).sqrt()
+}
+
+/// The shipped scheme's field error, from the runs that start at the exact pressure: the
+/// Eulerian velocity error (the shift moves particles off their material paths by design, so
+/// positions do not measure it, and a start at p = 0 adds an acoustic transient of velocity
+/// A₀²R²/(2c₀) that no resolution removes). At the finest resolution it must be below the
+/// weakly compressible model's own O(Ma²) error, Ma = A₀R/c₀, and it must converge: its order
+/// over the resolutions at least [`MIN_ORDER`].
+fn velocity_gates(runs: &[DropRun]) -> Vec<Gate> {
+    let series: Vec<&DropRun> = runs
+        .iter()
+        .filter(|r| {
+            r.case.exact_initial_pressure
+                && r.case.stabilisers == Stabilisation::recommended()
+                && r.case.approximation == ApproxKind::MlsLinear
+                && r.case.weighting == WeightingKind::Volume
+                && r.case.mass == MassTreatment::Lumped
+        })
+        .collect();
+    let error = |r: &DropRun| {
+        r.metrics
+            .as_ref()
+            .filter(|_| r.run.completed())
+            .map_or(f64::NAN, |m| m.rms_velocity_error)
+    };
+    let Some(finest) = series.iter().min_by(|a, b| a.case.dx.total_cmp(&b.case.dx)) else {
+        return vec![Gate::at_most(
+            "recommended scheme, exact p₀: the runs",
+            f64::NAN,
+            0.0,
+        )];
+    };
+    let c = &finest.case;
+    let mach = c.a0 * c.radius / c.c0;
+    let (dx, e): (Vec<f64>, Vec<f64>) = series.iter().map(|r| (r.case.dx, error(r))).unzip();
+    let order = if series.len() >= 2 && e.iter().all(|e| *e > 0.0) {
+        fit_order(&dx, &e).0
+    } else {
+        f64::NAN
+    };
+    vec![
+        Gate::at_most(
+            format!(
+                "mls_linear W_V, recommended scheme, exact p₀, dx = {} m: RMS velocity error / \
+                 A₀R (limit Ma² = (A₀R/c₀)², the model's own error)",
+                c.dx
+            ),
+            error(finest),
+            mach * mach,
+        ),
+        Gate::at_least(
+            format!(
+                "mls_linear W_V, recommended scheme, exact p₀: observed order of the RMS velocity \
+                 error over dx = {}",
+                dx.iter()
+                    .map(|d| format!("{d}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            order,
+            MIN_ORDER,
+        ),
+    ]
 }
 
 /// Every approximation but the Galerkin-form classic SPH (the baseline is its symmetric form),
@@ -394,11 +464,12 @@ fn probe_gates(p: &DropRun) -> Vec<Gate> {
     ));
     gates.push(Gate::at_most(
         format!(
-            "mls_linear W_V, dx = 0.025 m, to t = {} s: momentum drift |ΔP| / Σ M|v|",
+            "mls_linear W_V, dx = 0.025 m, to t = {} s: momentum drift |ΔP| / Σ M|v| (limit 10 ε \
+             √steps)",
             p.run.end_time
         ),
         done(&|p| p.momentum_drift),
-        1e-12,
+        momentum_roundoff(p.run.steps),
     ));
     gates
 }

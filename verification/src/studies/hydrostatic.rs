@@ -438,11 +438,12 @@ pub fn gates(
     // a failed run counts as NaN, so that a gate over all runs cannot pass by leaving it out
     let over_runs =
         |f: fn(&ColumnRun) -> f64| worst(conv.iter().map(|r| if ok(r) { f(r) } else { f64::NAN }));
-    let mut g = vec![
+    let mut g =
+        vec![
         Gate::at_most(
             "dummy walls, mls_linear, H/dx = 40: relative L2 pressure error at the end",
             l2_40,
-            0.01,
+            PRESSURE_LIMIT,
         ),
         Gate::at_least(
             "dummy walls, mls_linear: L2 pressure error decreases with every refinement (1 = yes)",
@@ -450,11 +451,15 @@ pub fn gates(
             1.0,
         ),
         Gate::at_most(
-            "dummy walls, mls_linear, H/dx = 40: kinetic energy per unit mass / (g·H) at the end",
+            format!(
+                "dummy walls, mls_linear, H/dx = 40: kinetic energy per unit mass / (g·H) at the \
+                 end (limit ½ e² gH/c₀², the acoustic waves of a pressure error e = \
+                 {PRESSURE_LIMIT})"
+            ),
             at(40)
                 .filter(|r| ok(r))
                 .map_or(f64::NAN, |r| last(r).kinetic_per_mass_over_gh),
-            1e-4,
+            at(40).map_or(f64::NAN, |r| acoustic_kinetic_limit(&r.case, PRESSURE_LIMIT)),
         ),
         Gate::at_most(
             "dummy walls, mls_linear: fluid particles behind a wall, counted every step before \
@@ -494,6 +499,18 @@ pub fn gates(
     g
 }
 
+/// The relative L2 pressure error the column's gates allow at the end of the gated runs, and
+/// at the end of the long run.
+pub const PRESSURE_LIMIT: f64 = 0.01;
+pub const LONG_PRESSURE_LIMIT: f64 = 0.005;
+
+/// The kinetic energy per unit mass over gH that a pressure error e ρ₀gH can hold in acoustic
+/// waves: their velocity is e ρ₀gH / (ρ₀c₀), so KE/(M g H) = ½ e² gH/c₀². A column at rest
+/// with more has currents the pressure error does not explain.
+pub fn acoustic_kinetic_limit(case: &ColumnCase, e: f64) -> f64 {
+    0.5 * e * e * case.g * case.depth / (case.c0 * case.c0)
+}
+
 /// The long run's gates: its state at `gate_time` (s) and its drift per 10 000 steps.
 fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
     let mut gates = Vec::new();
@@ -505,15 +522,19 @@ fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
     let at = state_at(l, gate_time);
     let at_gate = |f: fn(&ColumnMetrics) -> f64| at.as_ref().map_or(f64::NAN, f);
     let res = l.case.resolution;
+    let kinetic_limit = acoustic_kinetic_limit(&l.case, LONG_PRESSURE_LIMIT);
     gates.push(Gate::at_most(
         format!("long run (H/dx = {res}): relative L2 pressure error at t = {gate_time} s"),
         at_gate(|m| m.l2_pressure),
-        0.005,
+        LONG_PRESSURE_LIMIT,
     ));
     gates.push(Gate::at_most(
-        format!("long run (H/dx = {res}): KE/(M g H) at t = {gate_time} s"),
+        format!(
+            "long run (H/dx = {res}): KE/(M g H) at t = {gate_time} s (limit ½ e² gH/c₀², e = \
+             {LONG_PRESSURE_LIMIT})"
+        ),
         at_gate(|m| m.kinetic_per_mass_over_gh),
-        1e-6,
+        kinetic_limit,
     ));
     gates.push(Gate::at_most(
         format!(
@@ -530,13 +551,16 @@ fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
         },
         1.0,
     ));
-    // the same figure as at 10 s for the kinetic energy; a quarter of a particle spacing
+    // the same limit as at 10 s for the kinetic energy; a quarter of a particle spacing
     // for the surface (a drift of one spacing per 40 000 steps would be visible in a frame)
     let quarter_dx = 0.25 / res as f64;
     gates.push(Gate::at_most(
-        format!("long run (H/dx = {res}): KE/(M g H) at the end of every 10 000 steps, worst"),
+        format!(
+            "long run (H/dx = {res}): KE/(M g H) at the end of every 10 000 steps, worst (limit \
+             ½ e² gH/c₀², e = {LONG_PRESSURE_LIMIT})"
+        ),
         worst(windows.iter().map(|w| w.0)),
-        1e-6,
+        kinetic_limit,
     ));
     gates.push(Gate::at_most(
         format!(

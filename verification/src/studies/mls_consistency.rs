@@ -451,9 +451,14 @@ pub fn gates(results: &[VariantResult]) -> Vec<Gate> {
             .filter(move |r| r.placement == placement && r.approx == approx)
     }
     let mut g = Vec::new();
+    // reproduction to 100 ε (linear) and 1 000 ε (quadratic, whose κ(M) is about ten times
+    // larger): the rows reproduce to a few ε (the round-off gate below bounds each by ε n κ),
+    // and these limits still fail the plain form's gradients (about 1e-13 and 1e-12, the
+    // table's "plain form"), whose round-off grows like 1/dx; the orders are the basis'
+    // degree less 0.1 for the gradients
     for (approx, limit, order_limit) in [
-        (ApproxKind::MlsLinear, 1e-12, 0.9),
-        (ApproxKind::MlsQuadratic, 1e-10, 1.8),
+        (ApproxKind::MlsLinear, 100.0 * f64::EPSILON, 0.9),
+        (ApproxKind::MlsQuadratic, 1000.0 * f64::EPSILON, 1.8),
     ] {
         let deg = approx.degree();
         g.push(Gate::at_most(

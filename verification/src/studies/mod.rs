@@ -6,7 +6,9 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod mls_consistency;
 pub mod mould_filling;
+pub mod safeguard_share;
 pub mod stability;
+pub mod tuning;
 pub mod variants;
 
 use crate::report::{Gate, Level, Plot, StudyReport};
@@ -97,6 +99,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<drop_impact::DropImpact>(),
     StudyDef::of::<mould_filling::MouldFilling>(),
     StudyDef::of::<stability::Stability>(),
+    StudyDef::of::<tuning::Tuning>(),
     StudyDef::of::<variants::Variants>(),
 ];
 

@@ -40,11 +40,13 @@ pub(in crate::simulation) fn drift_densities_and_positions(sim: &mut Simulation,
     drift(&mut sim.pos[..nf], &sim.vhat[..nf], dt);
 }
 
-/// t^{k+1} = t^k + Δt^{k+1}; the step count and Δt^{k+1} for the next kick.
+/// t^{k+1} = t^k + Δt^{k+1}; the step and particle-step counts and Δt^{k+1} for the next
+/// kick.
 pub(in crate::simulation) fn advance_clock(sim: &mut Simulation, dt: f64) {
     sim.time += dt;
     sim.dt_prev = dt;
     sim.steps += 1;
+    sim.counts.particle_steps += sim.fluid_end() as u64;
 }
 
 #[cfg(test)]

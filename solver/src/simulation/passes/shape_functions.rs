@@ -56,6 +56,7 @@ pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
         let limit = condition_limit(&sim.params.safeguards);
         let fallbacks =
             (sim.passes.shape)(&mut sim.sf, h, &sim.pos, &cloud, &sim.nbrs, limit) as u64;
+        sim.counts.rows += sim.pos.len() as u64;
         sim.counts.fallback_rows += fallbacks;
         check_fallback_rows(sim, fallbacks)
     } else {

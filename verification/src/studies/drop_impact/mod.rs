@@ -11,9 +11,10 @@ pub mod run;
 use crate::cases::drop_impact::{ImpactCase, Pool, DETAIL_TIME, PAPER_RESOLUTION};
 use crate::cases::Stabilisation;
 use crate::report::{
-    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of, worst,
-    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, Template, XyPlot,
+    col, fmt_num, self_convergence_series, self_convergence_table, table_of, Column, Curve, Gate,
+    Level, LogLogPlot, ParticlePlot, Plot, SelfConvergence, Template, XyPlot,
 };
+use crate::studies::safeguard_share::safeguard_gates;
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
@@ -35,6 +36,8 @@ pub struct Config {
     pub variants: Vec<(ApproxKind, WeightingKind, KernelKind)>,
     /// Mass treatments besides the lumped one, with linear MLS (W_V).
     pub masses: Vec<MassTreatment>,
+    /// The metrics whose self-convergence is gated.
+    pub gated_convergence: Vec<&'static str>,
 }
 
 impl Config {
@@ -71,18 +74,23 @@ impl Config {
                 end_time: 0.018,
                 variants: vec![],
                 masses: vec![],
+                // the crater has not opened by t = 0.018 s (its depth is 0 in every run), so
+                // its convergence is 0/0 at this level and left out
+                gated_convergence: vec!["crown height", "drop penetration"],
             },
             Level::Default => Self {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0],
                 end_time: END_TIME,
                 variants,
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                gated_convergence: METRICS.iter().map(|m| m.0).collect(),
             },
             Level::Full => Self {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0, 100.0],
                 end_time: END_TIME,
                 variants: every,
                 masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                gated_convergence: METRICS.iter().map(|m| m.0).collect(),
             },
         }
     }
@@ -222,28 +230,22 @@ const METRICS: [(&str, Measure); 3] = [
     ("drop penetration", |s| s.shape.drop_penetration),
 ];
 
-/// The difference of a metric to the finest run: RMS over the outputs both reached, over D.
-pub fn difference_to_finest(r: &ImpactRun, finest: &ImpactRun, f: fn(&Sample) -> f64) -> f64 {
-    if !r.run.completed() {
-        return f64::NAN;
-    }
-    let values = |run: &ImpactRun| run.samples.iter().map(f).collect::<Vec<f64>>();
-    rms_difference(&values(r), &values(finest)) / r.case.diameter
-}
-
-/// For each metric, (D/dx, difference to the finest) of every run coarser than the finest.
-fn differences(runs: &Runs) -> Differences {
-    let Some(finest) = runs.convergence.last() else {
-        return Vec::new();
-    };
+/// Each metric's self-convergence over the resolution series, over D.
+pub fn convergence(runs: &Runs) -> Vec<SelfConvergence> {
+    let resolutions: Vec<f64> = runs.convergence.iter().map(|r| r.case.resolution).collect();
     METRICS
         .iter()
         .map(|&(name, f)| {
-            let pts = runs.convergence[..runs.convergence.len() - 1]
+            let series: Vec<Option<Vec<f64>>> = runs
+                .convergence
                 .iter()
-                .map(|r| (r.case.resolution, difference_to_finest(r, finest, f)))
+                .map(|r| r.run.completed().then(|| r.samples.iter().map(f).collect()))
                 .collect();
-            (name, pts)
+            let diameter = runs
+                .convergence
+                .first()
+                .map_or(f64::NAN, |r| r.case.diameter);
+            SelfConvergence::new(name, resolutions.clone(), &series, diameter)
         })
         .collect()
 }
@@ -275,32 +277,27 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
     } else {
         f64::NAN
     };
+    // the forces cancel in pairs; what is left is the rounding of the N-term sums of the
+    // momentum and of M g t, about ε √N of |P₀| per step, random-walking over the steps
+    let roundoff = 10.0 * f64::EPSILON * (r.run.particles as f64 * r.run.steps as f64).sqrt();
     g.push(Gate::at_most(
-        format!("{at}: momentum budget |P − P₀ − M g t| / |P₀|, worst over the run"),
+        format!(
+            "{at}: momentum budget |P − P₀ − M g t| / |P₀|, worst over the run (limit 10 ε \
+             √(N steps))"
+        ),
         worst_momentum,
-        1e-10,
+        roundoff,
     ));
+    g.extend(safeguard_gates(&at, &r.run, r.case.resolution, "D"));
     g.push(Gate::at_most(
         format!("{at}: runs that stop (NaN, a particle lost, Δt collapse)"),
         f64::from(u8::from(!r.run.completed())),
         0.0,
     ));
-    for (name, pts) in differences(runs) {
-        if pts.len() < 2 {
-            continue;
+    for q in convergence(runs) {
+        if cfg.gated_convergence.contains(&q.name) {
+            g.extend(q.gates("D/dx"));
         }
-        // the difference to the finest must fall with every refinement: the largest ratio of
-        // a finer run's difference to the next coarser one's must stay below 1
-        // (NaN-safe: a NaN in any window makes the ratio NaN, and the gate fails)
-        let ratio = worst(pts.windows(2).map(|w| w[1].1 / w[0].1));
-        g.push(Gate::at_most(
-            format!(
-                "{name} self-converges: RMS difference to D/dx = {} over the run, finer / coarser",
-                runs.convergence.last().unwrap().case.resolution
-            ),
-            ratio,
-            1.0,
-        ));
     }
     g
 }
@@ -359,6 +356,12 @@ fn shape_and_cost_columns() -> Vec<Column<ImpactRun>> {
         }),
         col("fallback rows", |r| {
             r.run.counters.fallback_rows.to_string()
+        }),
+        col("fallback / rows", |r| {
+            fmt_num(r.run.counters.fallback_fraction())
+        }),
+        col("splash releases / particle-step", |r| {
+            fmt_num(r.run.counters.release_fraction())
         }),
         col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
         col("particle-steps/s", |r| fmt_num(r.particle_steps_per_second)),
@@ -450,8 +453,8 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
         time, the finest first; wall times are of runs sharing the two cores.\n\n";
     s += &table_of(&budget_columns(), &runs.convergence).to_markdown();
     s += "\n## Self-convergence\n\n";
-    s += "RMS over the outputs of the difference to the finest run, over D:\n\n";
-    s += &self_convergence_table("D/dx", &differences(runs));
+    s += "RMS over the outputs, over D:\n\n";
+    s += &self_convergence_table("D/dx", &convergence(runs));
     if !runs.variants.is_empty() {
         s += "\n";
         s += &PROSE.fill(
@@ -568,10 +571,10 @@ fn time_plots(runs: &Runs) -> Vec<Plot> {
     }
     plots.push(Plot::LogLog(LogLogPlot {
         stem: "self_convergence".into(),
-        title: "difference to the finest run (RMS over time)".into(),
-        x_label: "dx / D".into(),
+        title: "difference between successive resolutions (RMS over time)".into(),
+        x_label: "dx / D (the finer run)".into(),
         y_label: "difference / D".into(),
-        series: self_convergence_series(differences(runs)),
+        series: self_convergence_series(&convergence(runs)),
     }));
     plots
 }

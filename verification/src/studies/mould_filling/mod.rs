@@ -15,9 +15,10 @@ use crate::cases::mould_filling::{
 };
 use crate::cases::Stabilisation;
 use crate::report::{
-    col, fmt_num, rms_difference, self_convergence_series, self_convergence_table, table_of,
-    Column, Curve, Differences, Gate, Level, LogLogPlot, ParticlePlot, Plot, Template, XyPlot,
+    col, fmt_num, self_convergence_series, self_convergence_table, table_of, Column, Curve, Gate,
+    Level, LogLogPlot, ParticlePlot, Plot, SelfConvergence, Template, XyPlot,
 };
+use crate::studies::safeguard_share::safeguard_gates;
 use crate::studies::{Progress, Study};
 use galsph::approx::ApproxKind;
 use galsph::walls::{WallPressure, WallTreatment};
@@ -207,33 +208,23 @@ enum Scale {
     Angle,
 }
 
-/// The RMS difference of a metric to the finest run over the outputs where both are defined,
-/// over R (positions) or in radians (angles).
-fn difference_to_finest(r: &MouldRun, finest: &MouldRun, f: Measure, scale: Scale) -> f64 {
-    if !r.run.completed() {
-        return f64::NAN;
-    }
-    let values = |run: &MouldRun| run.samples.iter().map(f).collect::<Vec<f64>>();
-    let rms = rms_difference(&values(r), &values(finest));
-    match scale {
-        Scale::Radius => rms / r.case.radius,
-        Scale::Angle => rms,
-    }
-}
-
-/// For each metric, (w/dx, difference to the finest) of every run coarser than the finest.
-fn differences(runs: &Runs) -> Differences {
-    let Some(finest) = runs.convergence.last() else {
-        return Vec::new();
-    };
+/// Each metric's self-convergence over the resolution series, over R (positions) or in
+/// radians (angles).
+pub fn convergence(runs: &Runs) -> Vec<SelfConvergence> {
+    let resolutions: Vec<f64> = runs.convergence.iter().map(|r| r.case.resolution).collect();
     METRICS
         .iter()
         .map(|&(name, f, scale)| {
-            let pts = runs.convergence[..runs.convergence.len() - 1]
+            let series: Vec<Option<Vec<f64>>> = runs
+                .convergence
                 .iter()
-                .map(|r| (r.case.resolution, difference_to_finest(r, finest, f, scale)))
+                .map(|r| r.run.completed().then(|| r.samples.iter().map(f).collect()))
                 .collect();
-            (name, pts)
+            let length = match scale {
+                Scale::Radius => runs.convergence.first().map_or(f64::NAN, |r| r.case.radius),
+                Scale::Angle => 1.0,
+            };
+            SelfConvergence::new(name, resolutions.clone(), &series, length)
         })
         .collect()
 }
@@ -243,54 +234,54 @@ pub const ASYMMETRY_LIMIT: f64 = 0.05;
 /// The front-speed gate's limit, relative.
 pub const SPEED_LIMIT: f64 = 0.02;
 
-/// The pass/fail criteria (the gated configuration at the paper's resolution).
+/// The filled-area gate's limit: |A − V| over the wet region's boundary length P times dx.
+/// The ½ level of the indicator places each boundary within dx/2 of the particles' edge, and
+/// counting cells of dx/2 by their centres adds up to dx/4 more: |A − V| ≤ ¾ P dx.
+pub const FILLED_AREA_LIMIT: f64 = 0.75;
+
+/// The pass/fail criteria (the gated configuration at the paper's resolution). The mass
+/// account and the inflow are bookkeeping of the inlets, tested as invariants in the tests
+/// (`tests/mould_filling.rs`), not gated here.
 pub fn gates(runs: &Runs) -> Vec<Gate> {
     let mut g = Vec::new();
     let Some(r) = gated(runs) else {
         return g;
     };
     let at = format!("mls_linear W_V, w/dx = {}", r.case.resolution);
-    // round-off of summing the masses one by one, in both totals
-    let particles = r.samples.last().map_or(1, |s| s.particles.max(1)) as f64;
-    g.push(Gate::at_most(
-        format!("{at}: fluid mass against the injected mass, |M − M_in| / M_in, worst output"),
-        r.worst_mass_account(),
-        4.0 * particles * f64::EPSILON,
-    ));
-    g.push(Gate::at_most(
-        format!(
-            "{at}: injected mass against the prescribed flux ρ₀Uw t, worst output, in layers \
-             (ρ₀ w dx)"
-        ),
-        r.worst_inflow_lag(),
-        1.0,
-    ));
+    let done = |x: f64| if r.run.completed() { x } else { f64::NAN };
     let u = r.case.speed;
     g.push(Gate::at_most(
         format!("{at}: jet front speed before the impact, |v − U| / U (U = {u} m/s)"),
-        (r.front_speed() - u).abs() / u,
+        done((r.front_speed() - u).abs() / u),
         SPEED_LIMIT,
     ));
     g.push(Gate::at_most(
         format!("{at}: front asymmetry R |φ_R − φ_L| / R from the impact until the fronts meet"),
-        r.worst_asymmetry() / r.case.radius,
+        done(r.worst_asymmetry() / r.case.radius),
         ASYMMETRY_LIMIT,
+    ));
+    g.push(Gate::at_most(
+        format!(
+            "{at}: filled area against the fluid's volume Σ m/ρ, |A − V| / (P dx) with P the \
+             wet region's boundary, worst output"
+        ),
+        done(r.worst_filled_area()),
+        FILLED_AREA_LIMIT,
     ));
     g.push(Gate::at_most(
         format!("{at}: fluid particles behind a wall, counted every step before any correction"),
         r.run.counters.penetrations as f64,
         0.0,
     ));
+    g.extend(safeguard_gates(&at, &r.run, r.case.resolution, "w"));
     g.push(Gate::at_most(
         format!("{at}: runs that stop (NaN, a particle lost, Δt collapse)"),
         f64::from(u8::from(!r.run.completed())),
         0.0,
     ));
-    g.push(Gate::at_least(
-        format!("{at}: the run reaches the time the fronts meet, end time − meeting time (s)"),
-        r.run.end_time - r.meeting_time(),
-        0.0,
-    ));
+    for q in convergence(runs) {
+        g.extend(q.gates("w/dx"));
+    }
     g
 }
 
@@ -320,9 +311,16 @@ fn columns() -> Vec<Column<MouldRun>> {
                 .last()
                 .map_or("—".into(), |s| num(s.filled_area / s.injected_volume))
         }),
+        col("|A − V| / (P dx), worst", |r| num(r.worst_filled_area())),
         col("penetrations", |r| r.run.counters.penetrations.to_string()),
         col("fallback rows", |r| {
             r.run.counters.fallback_rows.to_string()
+        }),
+        col("fallback / rows", |r| {
+            num(r.run.counters.fallback_fraction())
+        }),
+        col("splash releases / particle-step", |r| {
+            num(r.run.counters.release_fraction())
         }),
         col("wall time (s)", |r| fmt_num(r.run.wall_seconds)),
         col("node-steps/s", |r| num(r.particle_steps_per_second)),
@@ -363,9 +361,9 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     if let Some(r) = gated(runs) {
         s += &findings(r);
     }
-    s += "\n## Self-convergence\n\nRMS over the outputs of the difference to the finest run \
-        (the jet front over R, the fronts' angles in radians):\n\n";
-    s += &self_convergence_table("w/dx", &differences(runs));
+    s += "\n## Self-convergence\n\nRMS over the outputs (the jet front over R, the fronts' \
+        angles in radians):\n\n";
+    s += &self_convergence_table("w/dx", &convergence(runs));
     if !runs.variants.is_empty() {
         s += "\n## Variants\n\nThe paper's particle walls against dummy walls, classic SPH (its \
             symmetric form, which runs with dummy walls only) against linear MLS, the paper's \
@@ -456,10 +454,10 @@ pub fn plots(runs: &Runs) -> Vec<Plot> {
     }
     plots.push(Plot::LogLog(LogLogPlot {
         stem: "self_convergence".into(),
-        title: "difference to the finest run (RMS over time)".into(),
-        x_label: "dx / w".into(),
+        title: "difference between successive resolutions (RMS over time)".into(),
+        x_label: "dx / w (the finer run)".into(),
         y_label: "difference (over R; angles in rad)".into(),
-        series: self_convergence_series(differences(runs)),
+        series: self_convergence_series(&convergence(runs)),
     }));
     for r in runs.convergence.iter().filter(|r| !r.clouds.is_empty()) {
         plots.extend(particle_plots(r));

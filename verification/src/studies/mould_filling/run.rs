@@ -3,6 +3,7 @@
 //! output for the pictures, which are chosen after the run from its impact time.
 
 use crate::cases::mould_filling::{measure, MouldCase, MouldState};
+use crate::report::worst;
 use crate::runner::{run_case, CollapseJudge, Hooks, RunRecord};
 use galsph::run::Schedule;
 use galsph::simulation::Simulation;
@@ -94,15 +95,47 @@ impl MouldRun {
     }
 
     /// The largest front asymmetry R |φ_R − φ_L| from the impact until the fronts meet (or
-    /// the end) (m).
+    /// the end) (m); NaN without an impact, or where a front is undefined in between.
     pub fn worst_asymmetry(&self) -> f64 {
         let (t0, t1) = (self.impact_time(), self.meeting_time());
         let t1 = if t1.is_nan() { f64::INFINITY } else { t1 };
-        self.samples
-            .iter()
-            .filter(|s| s.time >= t0 && s.time <= t1)
-            .map(|s| s.asymmetry)
-            .fold(f64::NAN, |a: f64, b| if b.is_nan() { a } else { a.max(b) })
+        worst(
+            self.samples
+                .iter()
+                .filter(|s| s.time >= t0 && s.time <= t1)
+                .map(|s| s.asymmetry),
+        )
+    }
+
+    /// The largest |A − V| / (P dx) over the outputs with fluid: the filled area A against
+    /// the fluid's volume V = Σ m/ρ, over the wet region's boundary length P times dx.
+    pub fn worst_filled_area(&self) -> f64 {
+        let dx = self.case.dx();
+        worst(
+            self.samples
+                .iter()
+                .filter(|s| s.particles > 0)
+                .map(|s| (s.filled_area - s.volume).abs() / (s.wet_boundary * dx)),
+        )
+    }
+
+    /// The inlets' bookkeeping, an invariant of the code rather than a property of the flow
+    /// (tested, not gated): the free fluid's mass is the injected mass to the round-off of
+    /// summing the particles' masses in two orders (4 N ε), and the injected mass follows the
+    /// prescribed flux ρ₀ U w t to within half a layer of inlet particles (ρ₀ w dx), the first
+    /// layer crossing after dx/(2U). One line per broken invariant.
+    pub fn bookkeeping_errors(&self) -> Vec<String> {
+        let mut errors = Vec::new();
+        let n = self.samples.last().map_or(1, |s| s.particles.max(1)) as f64;
+        let account = self.worst_mass_account();
+        if account.is_nan() || account > 4.0 * n * f64::EPSILON {
+            errors.push(format!("fluid mass against the injected mass: {account:e}"));
+        }
+        let lag = self.worst_inflow_lag();
+        if lag.is_nan() || lag > 0.5 + 1e3 * f64::EPSILON {
+            errors.push(format!("injected mass behind the flux by {lag} layers"));
+        }
+        errors
     }
 
     /// The largest |M_fluid − M_injected| / M_injected over the outputs: fluid mass against
@@ -112,7 +145,13 @@ impl MouldRun {
             .iter()
             .filter(|s| s.injected_mass > 0.0)
             .map(|s| (s.mass - s.injected_mass).abs() / s.injected_mass)
-            .fold(0.0, f64::max)
+            .fold(0.0, |a: f64, b| {
+                if a.is_nan() || b.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(b)
+                }
+            })
     }
 
     /// The largest |M_injected − ρ₀ U w t| over the outputs, in layers of inlet particles
@@ -122,7 +161,13 @@ impl MouldRun {
         self.samples
             .iter()
             .map(|s| (s.injected_mass - self.mass_rate * s.time).abs() / self.layer_mass)
-            .fold(0.0, f64::max)
+            .fold(0.0, |a: f64, b| {
+                if a.is_nan() || b.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(b)
+                }
+            })
     }
 }
 

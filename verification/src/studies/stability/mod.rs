@@ -346,20 +346,27 @@ fn gated(row: &Row) -> bool {
     row.variant.kernel == KernelKind::CubicSpline && row.variant.walls == WallTreatment::Dummy
 }
 
-pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
-    let cases = cfg.settings.len() * cfg.approximations.len();
-    let covered = cfg
-        .settings
+/// The (case, approximation) pairs of `cfg` without a row the scene runs: none, unless a
+/// scene refuses a combination. Bookkeeping of the map, tested (`tests/stability.rs`) rather
+/// than gated.
+pub fn uncovered(cfg: &Config, runs: &Runs) -> Vec<String> {
+    cfg.settings
         .iter()
         .flat_map(|s| cfg.approximations.iter().map(move |a| (s.case, *a)))
         .filter(|(case, a)| {
-            runs.rows.iter().any(|r| {
+            !runs.rows.iter().any(|r| {
                 r.case == *case
                     && (r.variant.approximation, r.variant.weighting) == *a
                     && !r.baseline.refused()
             })
         })
-        .count();
+        .map(|(case, (a, w))| format!("{}: {} {}", case.name(), a.name(), w.name()))
+        .collect()
+}
+
+/// The gates: the rows of the studies' own choice (cubic spline, dummy walls) complete at
+/// the defaults, and at the default CFL.
+pub fn gates(runs: &Runs) -> Vec<Gate> {
     let base: Vec<&Row> = runs.rows.iter().filter(|r| gated(r)).collect();
     let not_completing = base.iter().filter(|r| !r.baseline.completed()).count();
     let below_default = base
@@ -371,14 +378,6 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
         })
         .count();
     vec![
-        Gate::at_least(
-            format!(
-                "(case, approximation) pairs with a row the scene runs, of {cases} (3 cases × \
-                 every approximation)"
-            ),
-            covered as f64,
-            cases as f64,
-        ),
         Gate::at_most(
             "cubic-spline, dummy-wall rows whose baseline (the defaults) does not complete",
             not_completing as f64,
@@ -768,8 +767,8 @@ impl Study for Stability {
         run_all(cfg, progress)
     }
 
-    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
-        gates(cfg, runs)
+    fn gates(_: &Config, runs: &Runs) -> Vec<Gate> {
+        gates(runs)
     }
 
     fn body(cfg: &Config, runs: &Runs) -> String {
