@@ -7,8 +7,9 @@
 //! ```
 //!
 //! W_OVER_DX is the gate width over dx (the study's 8, 14, 28), C0 the sound speed (m/s; the
-//! study's 180 by default). `HOURGLASS`, `SHIFTING`, `DELTA` and `ALPHA` in the environment set
-//! the stabilisers' coefficients (β, A, δ, α; the recommended scheme's otherwise).
+//! study's 180 by default). `HOURGLASS`, `SHIFTING`, `DELTA`, `ALPHA` and `BULK` in the
+//! environment set the stabilisers' coefficients (β, A, δ, α, b; the recommended scheme's
+//! otherwise).
 
 use galsph::scene::MethodSection;
 use galsph_verify::cases::mould_filling::MouldCase;
@@ -44,6 +45,9 @@ fn main() {
     if let Some(a) = knob("ALPHA") {
         method.artificial_viscosity = a;
     }
+    if let Some(b) = knob("BULK") {
+        method.bulk_viscosity = Some(b);
+    }
     case.stabilisers.stabilisers = method.stabilisers();
     let r = run_mould(&case, END_TIME, false);
     let first = r
@@ -52,12 +56,15 @@ fn main() {
         .find(|x| x.penetrations > 0)
         .map(|x| x.time);
     println!(
-        "w/dx = {resolution}, c0 = {} m/s: {}, {} steps, penetrations {} (first by t = {:?} s), {:.1} s",
+        "w/dx = {resolution}, c0 = {} m/s: {}, {} steps, penetrations {} (first by t = {:?} s), \
+         worst asymmetry {:.3} R, fallback rows {}, {:.1} s",
         case.c0,
         r.run.status(),
         r.run.steps,
         r.run.counters.penetrations,
         first,
+        r.worst_asymmetry() / case.radius,
+        r.run.counters.fallback_rows,
         r.run.wall_seconds
     );
 }

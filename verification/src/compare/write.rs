@@ -127,11 +127,10 @@ pub fn orders_table(c: &Comparison) -> String {
             finest.map_or("—".into(), |p| fmt_num(p.wall_seconds())),
         ];
         if let Some(q) = c.self_convergence(v) {
-            let converges = q.gates("").iter().all(|g| g.pass);
             row.extend([
                 fmt_num(q.order()),
                 fmt_num(q.finest_error()),
-                if converges { "yes" } else { "**no**" }.to_string(),
+                if q.converges() { "yes" } else { "**no**" }.to_string(),
             ]);
         }
         t.row(row);

@@ -94,6 +94,11 @@ impl SelfConvergence {
         self.successive[n - 2] / (r.powf(p) - 1.0) / self.magnitude
     }
 
+    /// Whether both gates pass: order ≥ [`MIN_ORDER`], finest error ≤ [`MAX_FINEST_ERROR`].
+    pub fn converges(&self) -> bool {
+        self.order() >= MIN_ORDER && self.finest_error() <= MAX_FINEST_ERROR
+    }
+
     /// The two gates: order ≥ [`MIN_ORDER`], finest error ≤ [`MAX_FINEST_ERROR`].
     pub fn gates(&self, resolution: &str) -> [Gate; 2] {
         let n = self.resolutions.len();
@@ -195,7 +200,10 @@ mod tests {
             let h3 = 1.0 / n.last().unwrap();
             let exact = 0.2 * (14.0f64 / 3.0).sqrt() * h3.powf(p) / s.magnitude;
             assert!((s.finest_error() / exact - 1.0).abs() < tol, "{n:?}");
-            assert!(s.gates("L/dx").iter().all(|g| g.pass), "{n:?}");
+            assert!(
+                s.gates("L/dx").iter().all(|g| g.pass) && s.converges(),
+                "{n:?}"
+            );
         }
     }
 
@@ -209,7 +217,7 @@ mod tests {
         let closed_form = ((0.0582f64 - 0.0424) / (0.0726 - 0.0582)).log2();
         assert!((s.order() - closed_form).abs() < 1e-9 && s.order() < 0.14);
         assert!(s.finest_error() > 1.0, "{}", s.finest_error());
-        assert!(s.gates("D/dx").iter().all(|g| !g.pass));
+        assert!(s.gates("D/dx").iter().all(|g| !g.pass) && !s.converges());
         // a quantity that moves away with refinement: negative order, unbounded error
         let q = [1.0, 1.1, 1.3].map(|v| Some(vec![v]));
         let s = SelfConvergence::new("q", vec![10.0, 20.0, 40.0], &q, 1.0);

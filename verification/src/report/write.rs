@@ -142,7 +142,8 @@ pub fn write_index(root: &Path) -> Result<(), String> {
             .iter()
             .filter(|g| g["pass"] != true)
             .map(|g| {
-                let num = |k: &str| g[k].as_f64().map_or("NaN".into(), fmt_num);
+                // JSON has no NaN or ∞: serde_json writes them as null
+                let num = |k: &str| g[k].as_f64().map_or("not finite".into(), fmt_num);
                 format!(
                     "{}: {} (limit {} {})",
                     g["name"].as_str().unwrap_or("?"),

@@ -24,7 +24,7 @@ pub fn safeguard_gates(at: &str, run: &RunRecord, resolution: f64, length: &str)
     [
         Gate::at_most(
             format!(
-                "{at}: Shepard fallback rows per row formed, at most {SHARE} dx/{length} (a \
+                "{at}: Shepard fallback rows per row formed (limit {SHARE} dx/{length}: a \
                  tenth of a first-order error)"
             ),
             done(run.counters.fallback_fraction()),
@@ -32,8 +32,8 @@ pub fn safeguard_gates(at: &str, run: &RunRecord, resolution: f64, length: &str)
         ),
         Gate::at_most(
             format!(
-                "{at}: splash tension releases per fluid particle-step, at most {SHARE} \
-                 dx/{length}"
+                "{at}: splash tension releases per fluid particle-step (limit {SHARE} \
+                 dx/{length}: a tenth of a first-order error)"
             ),
             done(run.counters.release_fraction()),
             limit,
