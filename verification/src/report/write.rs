@@ -92,6 +92,38 @@ pub fn write_study(root: &Path, report: &StudyReport) -> Result<PathBuf, String>
     Ok(dir)
 }
 
+/// A study's gates from its metrics.json: how many pass, the verdict, and each failing gate
+/// with its value and limit ("no gates" for an empty list, which fails: it judged nothing).
+fn verdict_of(gates: &[serde_json::Value]) -> (usize, &'static str, String) {
+    let passed = gates.iter().filter(|g| g["pass"] == true).count();
+    let failing: Vec<String> = gates
+        .iter()
+        .filter(|g| g["pass"] != true)
+        .map(|g| {
+            // JSON has no NaN or ∞: serde_json writes them as null
+            let num = |k: &str| g[k].as_f64().map_or("not finite".into(), fmt_num);
+            format!(
+                "{}: {} (limit {} {})",
+                g["name"].as_str().unwrap_or("?"),
+                num("value"),
+                g["comparison"].as_str().unwrap_or("?"),
+                num("limit")
+            )
+        })
+        .collect();
+    let verdict = if gates.is_empty() || !failing.is_empty() {
+        "**FAIL**"
+    } else {
+        "pass"
+    };
+    let why = match (gates.is_empty(), failing.is_empty()) {
+        (true, _) => "no gates".to_string(),
+        (false, true) => "—".to_string(),
+        (false, false) => failing.join("; "),
+    };
+    (passed, verdict, why)
+}
+
 /// Rewrites `<root>/README.md` from every `<root>/*/metrics.json` present.
 pub fn write_index(root: &Path) -> Result<(), String> {
     let mut entries: Vec<(String, serde_json::Value)> = Vec::new();
@@ -137,33 +169,7 @@ pub fn write_index(root: &Path) -> Result<(), String> {
         };
         let wall = m["wall_seconds"].as_f64().unwrap_or(f64::NAN);
         total += wall;
-        let passed = gates.iter().filter(|g| g["pass"] == true).count();
-        let failing: Vec<String> = gates
-            .iter()
-            .filter(|g| g["pass"] != true)
-            .map(|g| {
-                // JSON has no NaN or ∞: serde_json writes them as null
-                let num = |k: &str| g[k].as_f64().map_or("not finite".into(), fmt_num);
-                format!(
-                    "{}: {} (limit {} {})",
-                    g["name"].as_str().unwrap_or("?"),
-                    num("value"),
-                    g["comparison"].as_str().unwrap_or("?"),
-                    num("limit")
-                )
-            })
-            .collect();
-        // a study whose gate list is empty judged nothing: it fails
-        let verdict = if gates.is_empty() || !failing.is_empty() {
-            "**FAIL**"
-        } else {
-            "pass"
-        };
-        let why = match (gates.is_empty(), failing.is_empty()) {
-            (true, _) => "no gates".to_string(),
-            (false, true) => "—".to_string(),
-            (false, false) => failing.join("; "),
-        };
+        let (passed, verdict, why) = verdict_of(gates);
         table.row([
             link,
             level,
