@@ -361,7 +361,13 @@ pub fn body(cfg: &Config, runs: &Runs) -> String {
     for c in &cfg.cases {
         figures.row([c.name().to_string(), c.figure().to_string()]);
     }
-    let mut s = PROSE.fill("setup", &[("figures", &figures.to_markdown())]);
+    let mut s = PROSE.fill(
+        "setup",
+        &[
+            ("figures", &figures.to_markdown()),
+            ("collapse", &crate::runner::DT_COLLAPSE),
+        ],
+    );
     for &knob in &cfg.knobs {
         let choice = choose(knob, &candidates(runs, knob, &cfg.cases));
         s += &format!(
@@ -385,8 +391,9 @@ impl Study for Tuning {
     const TITLE: &'static str = "Tuning: the defaults chosen on declared tuning cases";
     const SUMMARY: &'static str = "The κ(M) limit of the Shepard fallback, the bulk viscosity \
         b and the depth of the shift's surface region are each swept over their candidates, \
-        the others at their shipped values, on coarse scenes that no study gates and on two \
-        scenes of the project's own, and chosen by a rule stated before the sweep ran. A gate \
+        the others at their shipped values, on the studies' cases at resolutions no study runs \
+        and on two scenes of the project's own, and chosen by a rule stated before the sweep \
+        ran. A gate \
         fails where the shipped value is not the rule's choice.";
     type Config = Config;
     type Runs = Runs;
