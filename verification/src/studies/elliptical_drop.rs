@@ -277,12 +277,17 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     Runs { runs: out, probe }
 }
 
-fn is_primary(r: &DropRun) -> bool {
+/// Linear MLS W_V, lumped mass, the recommended scheme: what a scene gets by default.
+fn is_shipped(r: &DropRun) -> bool {
     r.case.stabilisers == Stabilisation::recommended()
         && r.case.approximation == ApproxKind::MlsLinear
         && r.case.weighting == WeightingKind::Volume
         && r.case.mass == MassTreatment::Lumped
-        && !r.case.exact_initial_pressure
+}
+
+/// The gated runs: the shipped configuration from p₀ = 0.
+fn is_primary(r: &DropRun) -> bool {
+    is_shipped(r) && !r.case.exact_initial_pressure
 }
 
 /// The gates: linear MLS (W_V, p₀ = 0), the recommended stabilisers; the probe's, when the
@@ -354,13 +359,7 @@ fn momentum_roundoff(steps: u64) -> f64 {
 fn velocity_gates(runs: &[DropRun]) -> Vec<Gate> {
     let series: Vec<&DropRun> = runs
         .iter()
-        .filter(|r| {
-            r.case.exact_initial_pressure
-                && r.case.stabilisers == Stabilisation::recommended()
-                && r.case.approximation == ApproxKind::MlsLinear
-                && r.case.weighting == WeightingKind::Volume
-                && r.case.mass == MassTreatment::Lumped
-        })
+        .filter(|r| is_shipped(r) && r.case.exact_initial_pressure)
         .collect();
     let error = |r: &DropRun| {
         r.metrics

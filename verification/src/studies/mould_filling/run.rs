@@ -138,36 +138,26 @@ impl MouldRun {
         errors
     }
 
-    /// The largest |M_fluid − M_injected| / M_injected over the outputs: fluid mass against
-    /// the mass the inlets let in (0/0 before any has).
+    /// The largest |M_fluid − M_injected| / M_injected over the outputs after the inlets let
+    /// fluid in: fluid mass against the mass they let in (NaN where they let in none).
     pub fn worst_mass_account(&self) -> f64 {
-        self.samples
-            .iter()
-            .filter(|s| s.injected_mass > 0.0)
-            .map(|s| (s.mass - s.injected_mass).abs() / s.injected_mass)
-            .fold(0.0, |a: f64, b| {
-                if a.is_nan() || b.is_nan() {
-                    f64::NAN
-                } else {
-                    a.max(b)
-                }
-            })
+        worst(
+            self.samples
+                .iter()
+                .filter(|s| s.injected_mass > 0.0)
+                .map(|s| (s.mass - s.injected_mass).abs() / s.injected_mass),
+        )
     }
 
     /// The largest |M_injected − ρ₀ U w t| over the outputs, in layers of inlet particles
     /// (ρ₀ w dx): the injected mass against the prescribed flux; under 1 when every layer
     /// crossed when it should.
     pub fn worst_inflow_lag(&self) -> f64 {
-        self.samples
-            .iter()
-            .map(|s| (s.injected_mass - self.mass_rate * s.time).abs() / self.layer_mass)
-            .fold(0.0, |a: f64, b| {
-                if a.is_nan() || b.is_nan() {
-                    f64::NAN
-                } else {
-                    a.max(b)
-                }
-            })
+        worst(
+            self.samples
+                .iter()
+                .map(|s| (s.injected_mass - self.mass_rate * s.time).abs() / self.layer_mass),
+        )
     }
 }
 

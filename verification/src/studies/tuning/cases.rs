@@ -3,14 +3,14 @@
 //! with what each measures.
 
 use crate::cases::{CaseKind, Discretisation, Setting, Stabilisation};
+use crate::compare::plan::Line;
 use crate::runner::{run_case, CollapseJudge, Hooks};
+use crate::studies::hydrostatic::kinetic_quarter_ratio;
 use crate::trial::{run_trial, Knobs};
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::kernel::KernelKind;
+use galsph::approx::ApproxKind;
 use galsph::run::Schedule;
 use galsph::scene::Scene;
 use galsph::simulation::Simulation;
-use galsph::walls::WallTreatment;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -66,7 +66,10 @@ impl TuningCase {
                 "none (self-converging): runs through, and its fallback rows"
             }
             TuningCase::RotatingTank => "angular velocity lost, 1 − ω(T)/ω₀",
-            TuningCase::Column => "KE growth, mean over [7.5, 10] s / mean over [5, 7.5] s",
+            TuningCase::Column => {
+                "KE growth, mean over [7.5, 10] s / mean over [5, 7.5] s, time-weighted over \
+                 every step"
+            }
             TuningCase::DamBreak => "front RMS deviation from Martin & Moyce",
             TuningCase::EllipticalDrop => "relative error of b (second moments)",
         }
@@ -97,13 +100,9 @@ impl Outcome {
     }
 }
 
+/// Linear MLS W_V, cubic spline, dummy walls: `galsph compare`'s default line.
 fn recommended_discretisation() -> Discretisation {
-    Discretisation {
-        approximation: ApproxKind::MlsLinear,
-        weighting: WeightingKind::Volume,
-        kernel: KernelKind::CubicSpline,
-        walls: WallTreatment::Dummy,
-    }
+    Line::default_for(ApproxKind::MlsLinear).base
 }
 
 /// Runs `case` with `setup`.
@@ -212,7 +211,10 @@ fn run_scene(scene: Scene, end_time: f64, interval: f64, figure: Figure) -> Outc
         output_interval: interval,
         max_steps: None,
     };
-    let mut samples: Vec<(f64, f64, f64)> = Vec::new();
+    // ω at every output; the kinetic energy after every step (the column's: sampled at the
+    // outputs it aliases with the column's acoustic mode, see hydrostatic::time_mean_kinetic)
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let per_step = matches!(figure, Figure::KineticGrowth);
     let mut collapse = CollapseJudge::default();
     let sim = match scene.build() {
         Ok(sim) => sim,
@@ -225,22 +227,28 @@ fn run_scene(scene: Scene, end_time: f64, interval: f64, figure: Figure) -> Outc
             }
         }
     };
+    let mut kinetic = vec![(sim.time, sim.diagnostics().kinetic)];
     let (record, _) = run_case(
         move || sim,
         &schedule,
         &mut Hooks {
             output: |s: &Simulation| {
-                samples.push((s.time, s.diagnostics().kinetic, angular_velocity(s)));
+                samples.push((s.time, angular_velocity(s)));
                 Ok(())
             },
-            step: |s: &Simulation, _| collapse.judge(s),
+            step: |s: &Simulation, _| {
+                if per_step {
+                    kinetic.push((s.time, s.diagnostics().kinetic));
+                }
+                collapse.judge(s)
+            },
         },
     );
     let value = match figure {
         Figure::Fallbacks => record.counters.fallback_fraction(),
-        Figure::KineticGrowth => kinetic_growth(&samples, end_time),
+        Figure::KineticGrowth => kinetic_quarter_ratio(&kinetic, end_time),
         Figure::AngularVelocityLost => match (samples.first(), samples.last()) {
-            (Some(a), Some(b)) => 1.0 - b.2 / a.2,
+            (Some(a), Some(b)) => 1.0 - b.1 / a.1,
             _ => f64::NAN,
         },
     };
@@ -249,33 +257,5 @@ fn run_scene(scene: Scene, end_time: f64, interval: f64, figure: Figure) -> Outc
         failure: record.failure,
         steps: record.steps,
         fallback_rows: record.counters.fallback_rows,
-    }
-}
-
-/// Mean kinetic energy over the last quarter of the run over its mean over the third quarter
-/// (NaN without samples in either).
-fn kinetic_growth(samples: &[(f64, f64, f64)], end_time: f64) -> f64 {
-    let mean = |lo: f64, hi: f64| {
-        let k: Vec<f64> = samples
-            .iter()
-            .filter(|s| s.0 > lo * end_time && s.0 <= hi * end_time + 1e-12)
-            .map(|s| s.1)
-            .collect();
-        k.iter().sum::<f64>() / k.len() as f64
-    };
-    mean(0.75, 1.0) / mean(0.5, 0.75)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn kinetic_growth_compares_the_last_two_quarters() {
-        let samples: Vec<(f64, f64, f64)> = (0..=40)
-            .map(|k| (k as f64 * 0.25, if k > 30 { 2.0 } else { 1.0 }, 0.0))
-            .collect();
-        assert_eq!(kinetic_growth(&samples, 10.0), 2.0);
-        assert!(kinetic_growth(&[], 10.0).is_nan());
     }
 }
