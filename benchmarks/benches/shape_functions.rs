@@ -67,6 +67,7 @@ fn shape_pass<A: Approximation<2>>(c: &mut Criterion, name: &str, support_dx: f6
         let cloud = Cloud {
             positions: &pts,
             volumes: &vols,
+            periodic: Default::default(),
         };
         let mut sf = ShapeFunctions::<2>::default();
         g.throughput(Throughput::Elements(pts.len() as u64));

@@ -37,6 +37,7 @@ pub mod math;
 pub mod method;
 pub mod neighbours;
 pub mod par;
+pub mod periodic;
 pub mod physics;
 pub mod run;
 pub mod scene;

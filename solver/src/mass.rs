@@ -294,6 +294,7 @@ mod tests {
         let cloud = Cloud {
             positions: &pos,
             volumes: &vol,
+            periodic: Default::default(),
         };
         let sf = ShapeFunctions::compute::<CubicSpline, Mls<Linear, VolumeWeight>>(
             h, &pos, &cloud, &nbrs,

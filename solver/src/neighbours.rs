@@ -5,9 +5,15 @@
 //! point visits the 3^D cells around it. The result is a [`NeighbourList`] in compressed-row form:
 //! for every query point k, the indices j of all particles with |x_k − x_j| < radius, in cell
 //! order (deterministic, independent of the number of threads).
+//!
+//! On a periodic axis ([`CellGrid::periodic`]) the cells tile the period and wrap: a query near
+//! one end visits the cells at the other, the distance is taken to the nearest image
+//! ([`Periodicity`]), and the cells are still visited in increasing index order, so a row lists
+//! its neighbours in the grid's cell order either way.
 
 use crate::math::Vector;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -18,8 +24,11 @@ const BUILD_BLOCK: usize = 4096;
 #[derive(Clone, Debug)]
 pub struct CellGrid<const D: usize> {
     origin: Vector<D>,
-    cell: f64,
+    /// The cells' side along each axis: the search radius (or a multiple) on an open axis, the
+    /// period divided into whole cells on a periodic one.
+    cell: [f64; D],
     dims: [usize; D],
+    periodic: Periodicity<D>,
     /// `starts[c]..starts[c + 1]` is the range of `sorted` holding the particles of cell c.
     starts: Vec<usize>,
     /// particle indices sorted by cell
@@ -33,6 +42,12 @@ impl<const D: usize> CellGrid<D> {
     /// radius only when a sparse, spread-out cloud would otherwise need more than about 4 cells
     /// per particle; queries stay exact either way.
     pub fn new(positions: &[Vector<D>], radius: f64) -> Self {
+        Self::periodic(positions, radius, Periodicity::none())
+    }
+
+    /// As [`Self::new`], with the cells wrapping on the periodic axes of `periodic`. Every
+    /// position must lie inside the period (as the drift keeps them).
+    pub fn periodic(positions: &[Vector<D>], radius: f64, periodic: Periodicity<D>) -> Self {
         assert!(
             radius > 0.0 && radius.is_finite(),
             "search radius must be positive"
@@ -62,24 +77,35 @@ impl<const D: usize> CellGrid<D> {
             )
             .unwrap_or((Vector::<D>::repeat(0.0), Vector::<D>::repeat(0.0)));
         let max_cells = 4 * positions.len() + 64;
-        let mut cell = radius;
+        let mut lo = lo;
+        let mut side = radius;
+        let mut cell = [radius; D];
         let mut dims = [1usize; D];
         loop {
             let mut total = 1usize;
             for a in 0..D {
-                dims[a] = ((hi[a] - lo[a]) / cell).floor() as usize + 1;
+                if let Some((start, end)) = periodic.axis(a) {
+                    // whole cells of side ≥ the radius across the period
+                    dims[a] = (((end - start) / side).floor() as usize).max(1);
+                    cell[a] = (end - start) / dims[a] as f64;
+                    lo[a] = start;
+                } else {
+                    dims[a] = ((hi[a] - lo[a]) / side).floor() as usize + 1;
+                    cell[a] = side;
+                }
                 total = total.saturating_mul(dims[a]);
             }
             if total <= max_cells {
                 break;
             }
-            cell *= 2.0;
+            side *= 2.0;
         }
         let ncells: usize = dims.iter().product();
         let mut grid = Self {
             origin: lo,
             cell,
             dims,
+            periodic,
             starts: vec![0; ncells + 1],
             sorted: Vec::new(),
             sorted_pos: Vec::new(),
@@ -158,7 +184,7 @@ impl<const D: usize> CellGrid<D> {
         let mut c = [0usize; D];
         for a in 0..D {
             // truncation is the floor for x > 0 (and a NaN goes to cell 0, as it would)
-            let x = (p[a] - self.origin[a]) / self.cell;
+            let x = (p[a] - self.origin[a]) / self.cell[a];
             c[a] = if x <= 0.0 {
                 0
             } else {
@@ -182,8 +208,9 @@ impl<const D: usize> CellGrid<D> {
         &self.sorted
     }
 
-    /// Calls `visit(j, x_j)` for every particle j with |x − x_j| < radius. `radius` must not
-    /// exceed the radius the grid was built for.
+    /// Calls `visit(j, x_j)` for every particle j with |x − x_j| < radius, x_j the image
+    /// nearest x on a periodic axis. `radius` must not exceed the radius the grid was built
+    /// for.
     #[inline]
     pub fn for_each_within(
         &self,
@@ -194,8 +221,9 @@ impl<const D: usize> CellGrid<D> {
         let r2 = radius * radius;
         self.for_each_run(x, radius, |s| {
             for (&j, xj) in self.sorted[s.clone()].iter().zip(&self.sorted_pos[s]) {
+                let xj = self.periodic.near(*xj, *x);
                 if (x - xj).norm_squared() < r2 {
-                    visit(j, xj);
+                    visit(j, &xj);
                 }
             }
         });
@@ -216,7 +244,7 @@ impl<const D: usize> CellGrid<D> {
         self.for_each_run(x, radius, |s| {
             for (&j, xj) in self.sorted[s.clone()].iter().zip(&self.sorted_pos[s]) {
                 buf[len] = j;
-                len += usize::from((x - xj).norm_squared() < r2);
+                len += usize::from((x - self.periodic.near(*xj, *x)).norm_squared() < r2);
             }
         });
         out.truncate(len);
@@ -229,6 +257,9 @@ impl<const D: usize> CellGrid<D> {
     fn for_each_run(&self, x: &Vector<D>, radius: f64, mut run: impl FnMut(Range<usize>)) {
         if self.sorted.is_empty() {
             return;
+        }
+        if self.periodic.any() {
+            return self.for_each_wrapped_run(x, radius, run);
         }
         let lo = self.coords(&x.add_scalar(-radius));
         let hi = self.coords(&x.add_scalar(radius));
@@ -252,6 +283,73 @@ impl<const D: usize> CellGrid<D> {
                     break;
                 }
                 c[a] = lo[a];
+                a += 1;
+            }
+        }
+    }
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// [`Self::for_each_run`] on a grid with a periodic axis: the cell coordinates along each
+    /// axis that the box [x − r, x + r] overlaps, wrapped on a periodic axis, sorted and
+    /// without repeats (a period of one or two cells), then visited in increasing cell index,
+    /// axis 0 in runs of consecutive cells.
+    fn for_each_wrapped_run(&self, x: &Vector<D>, radius: f64, mut run: impl FnMut(Range<usize>)) {
+        let (lo, hi) = (
+            self.coords(&x.add_scalar(-radius)),
+            self.coords(&x.add_scalar(radius)),
+        );
+        // at most three cells per axis: the radius is at most a cell's side
+        let mut axes = [([0usize; 3], 0usize); D];
+        for a in 0..D {
+            let (list, n) = &mut axes[a];
+            if self.periodic.axis(a).is_some() {
+                let dims = self.dims[a] as i64;
+                let c = ((x[a] - self.origin[a]) / self.cell[a]).floor() as i64;
+                let span = (radius / self.cell[a]).ceil() as i64;
+                for k in (c - span)..=(c + span) {
+                    let w = k.rem_euclid(dims) as usize;
+                    if !list[..*n].contains(&w) {
+                        list[*n] = w;
+                        *n += 1;
+                    }
+                }
+                list[..*n].sort_unstable();
+            } else {
+                for c in lo[a]..=hi[a] {
+                    list[*n] = c;
+                    *n += 1;
+                }
+            }
+        }
+        let mut at = [0usize; D];
+        loop {
+            let mut base = 0;
+            for a in (1..D).rev() {
+                base = base * self.dims[a] + axes[a].0[at[a]];
+            }
+            base *= self.dims[0];
+            // axis 0 in runs of consecutive cells
+            let (cells, n) = &axes[0];
+            let mut k = 0;
+            while k < *n {
+                let first = cells[k];
+                while k + 1 < *n && cells[k + 1] == cells[k] + 1 {
+                    k += 1;
+                }
+                run(self.starts[base + first]..self.starts[base + cells[k] + 1]);
+                k += 1;
+            }
+            let mut a = 1;
+            loop {
+                if a == D {
+                    return;
+                }
+                if at[a] + 1 < axes[a].1 {
+                    at[a] += 1;
+                    break;
+                }
+                at[a] = 0;
                 a += 1;
             }
         }
@@ -299,7 +397,7 @@ impl NeighbourList {
         radius: f64,
     ) {
         assert!(
-            radius <= grid.cell,
+            grid.cell.iter().all(|&c| radius <= c),
             "query radius exceeds the grid's cell size"
         );
         // one query per point: each block of rows collects its neighbours in its own buffer

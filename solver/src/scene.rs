@@ -29,12 +29,14 @@ pub mod defaults;
 mod fluid;
 mod inlet_spec;
 mod material;
+mod periodic_spec;
 mod schema;
 mod validation;
 mod walls;
 
 pub use inlet_spec::InletSpec;
 pub use material::{water_preset, water_presets};
+pub use periodic_spec::PeriodicSpec;
 use schema::exact;
 pub use schema::*;
 pub use validation::{min_support_dx, MAX_SITES};

@@ -12,6 +12,7 @@ const SCENE: &str = r#"
 end_time = 1.0
 output_interval = 0.1
 domain = { min = [-1.0, -1.0], max = [2.0, 2.0] }
+periodic = { x = [-1.0, 2.0], y = [-1.0, 2.0] }
 
 [method]
 dx = 0.1
@@ -25,10 +26,16 @@ shape = "rectangle"
 min = [0.0, 0.0]
 max = [1.0, 1.0]
 
+[[fluid.modes]]
+wavevector = [6.0, 0.0]
+velocity = [0.1, 0.0]
+
 [[wall]]
 shape = "polyline"
 points = [[0.0, 1.0], [0.0, 0.0]]
 fluid = "left"
+slip = "no_slip"
+velocity = [0.0, 0.5]
 
 [[inlet]]
 from = [0.2, 0.5]

@@ -19,7 +19,7 @@ fn scalar_rows<K: Kernel, const D: usize>(
 ) {
     for (s, &j) in nbrs.iter().enumerate() {
         let j = j as usize;
-        let (w, dw) = kernel.value_gradient(&(x - cloud.positions[j]));
+        let (w, dw) = kernel.value_gradient(&(x - cloud.at(j, x)));
         let v = cloud.volumes[j];
         n[s] = v * w;
         grad[s] = dw * v;
@@ -46,7 +46,7 @@ pub(crate) fn kernel_estimate<K: Kernel, const D: usize>(
             .zip(grad.chunks_exact_mut(4))
         {
             let j = [js[0], js[1], js[2], js[3]].map(|j| j as usize);
-            let p = j.map(|j| cloud.positions[j]);
+            let p = j.map(|j| cloud.at(j, x));
             let rx = f64x4::new(p.map(|p| x[0] - p[0]));
             let ry = f64x4::new(p.map(|p| x[1] - p[1]));
             let v = f64x4::new(j.map(|j| cloud.volumes[j]));

@@ -38,7 +38,7 @@ pub(crate) fn shepard<K: Kernel, const D: usize>(
     for (s, &j) in nbrs.iter().enumerate() {
         n[s] *= inv;
         grad[s] = (grad[s] - dsum * n[s]) * inv;
-        a += (cloud.positions[j as usize] - x) * grad[s].transpose();
+        a += (cloud.at(j as usize, x) - x) * grad[s].transpose();
     }
     Some(a)
 }

@@ -122,7 +122,7 @@ fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
     let mut sum_wr = Vector::<D>::zeros();
     for (s, &j) in nbrs.iter().enumerate() {
         let j = j as usize;
-        let r = cloud.positions[j] - x;
+        let r = cloud.at(j, x) - x;
         let (w, dw) = kernel.value_gradient(&(-r));
         let f = Wt::factor(cloud.volumes[j]);
         n[s] = w * f;
@@ -139,7 +139,7 @@ fn moments<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, const M: us
     let mut dm = [SMatrix::<f64, M, M>::zeros(); D];
     for (s, &j) in nbrs.iter().enumerate() {
         let (w, dw) = (n[s], grad[s]);
-        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h - c));
+        let p = B::p(&((cloud.at(j as usize, x) - x) * inv_h - c));
         // only the upper triangle is accumulated; the lower is mirrored below
         for col in 0..M {
             for row in 0..=col {
@@ -197,7 +197,7 @@ pub(super) fn mls_row<K: Kernel, B: Basis<D, M>, Wt: Weighting, const D: usize, 
     let gamma_d: [SVector<f64, M>; D] =
         std::array::from_fn(|a| chol.solve(&(dp[a] * inv_h - dm[a] * gamma)));
     for (s, &j) in nbrs.iter().enumerate() {
-        let p = B::p(&((cloud.positions[j as usize] - x) * inv_h - c));
+        let p = B::p(&((cloud.at(j as usize, x) - x) * inv_h - c));
         let gp = gamma.dot(&p);
         let w = n[s];
         let dw = grad[s];

@@ -64,7 +64,7 @@ pub fn linear_row_2d<K: Kernel, Wt: Weighting>(
             // so that they carry w = ∇w = 0
             for (k, &j) in nbrs.iter().enumerate() {
                 let j = j as usize;
-                let p = cloud.positions[j];
+                let p = cloud.at(j, x);
                 rx[k] = p.x - x.x;
                 ry[k] = p.y - x.y;
                 w[k] = Wt::factor(cloud.volumes[j]);

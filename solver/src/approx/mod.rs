@@ -24,12 +24,23 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::par::try_fill_rows2;
+use crate::periodic::Periodicity;
 
-/// The particles that carry the nodal values: positions (m) and tributary volumes V_j (m^D).
+/// The particles that carry the nodal values: positions (m) and tributary volumes V_j (m^D),
+/// with the periodic axes the positions wrap on ([`Periodicity::none`] for none).
 #[derive(Clone, Copy, Debug)]
 pub struct Cloud<'a, const D: usize> {
     pub positions: &'a [Vector<D>],
     pub volumes: &'a [f64],
+    pub periodic: Periodicity<D>,
+}
+
+impl<const D: usize> Cloud<'_, D> {
+    /// The position of particle j, its image nearest x on a periodic axis.
+    #[inline(always)]
+    pub fn at(&self, j: usize, x: &Vector<D>) -> Vector<D> {
+        self.periodic.near(self.positions[j], *x)
+    }
 }
 
 /// Why a row of shape functions could not be formed.

@@ -47,6 +47,7 @@ fn check_linear_reproduction<K: Kernel, A: Approximation<D>, const D: usize>(
     let cloud = Cloud {
         positions: &setup.positions,
         volumes: &setup.volumes,
+        periodic: Default::default(),
     };
     let sf = ShapeFunctions::compute::<K, A>(setup.h, &setup.positions, &cloud, &nbrs).unwrap();
     let kernel = ScaledKernel::<K, D>::new(setup.h);
@@ -127,6 +128,7 @@ fn quadratic_mls_reproduces_quadratic_monomials_in_3d() {
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
+        periodic: Default::default(),
     };
     let sf = ShapeFunctions::compute::<CubicSpline, A>(s.h, &s.positions, &cloud, &nbrs).unwrap();
     let kernel = ScaledKernel::<CubicSpline, 3>::new(s.h);
@@ -158,6 +160,7 @@ fn lone_particle_gives_singular_error_not_nan() {
     let cloud = Cloud {
         positions: &positions,
         volumes: &volumes,
+        periodic: Default::default(),
     };
     let nbrs = NeighbourList::of_particles(&positions, 2.0);
     let err = ShapeFunctions::compute::<CubicSpline, Mls<Linear, KernelWeight>>(
@@ -193,6 +196,7 @@ fn collinear_neighbours_give_singular_error() {
     let cloud = Cloud {
         positions: &positions,
         volumes: &volumes,
+        periodic: Default::default(),
     };
     let nbrs = NeighbourList::of_particles(&positions, 2.0);
     let err = ShapeFunctions::compute::<CubicSpline, Mls<Linear, VolumeWeight>>(
@@ -209,6 +213,7 @@ fn shape_functions_do_not_depend_on_thread_count() {
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
+        periodic: Default::default(),
     };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -241,6 +246,7 @@ fn check_fast_linear_row<K: Kernel, Wt: super::Weighting>(h_over_dx: f64) {
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
+        periodic: Default::default(),
     };
     let kernel = ScaledKernel::<K, 2>::new(s.h);
     for k in 0..nbrs.len() {
@@ -294,6 +300,7 @@ fn packed_classic_rows_equal_the_kernel_estimate_bitwise() {
     let cloud = Cloud {
         positions: &s.positions,
         volumes: &s.volumes,
+        periodic: Default::default(),
     };
     let sf = ShapeFunctions::compute::<CubicSpline, ClassicSph>(s.h, &s.positions, &cloud, &nbrs)
         .unwrap();

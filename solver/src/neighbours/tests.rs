@@ -200,3 +200,57 @@ fn transposed_index_points_each_pair_at_its_mirror() {
         }
     }
 }
+
+/// Rows on a periodic grid against brute force over the nearest images, for periods of one,
+/// two, three and many cells, on either axis or both; the rows are symmetric and transpose.
+#[test]
+fn periodic_rows_match_the_nearest_images_and_transpose() {
+    let mut rng = Pcg64::seed_from_u64(11);
+    let r = 0.26;
+    for (lx, ly, px, py) in [
+        (3.0, 2.0, true, false),
+        (3.0, 2.0, false, true),
+        (3.0, 2.0, true, true),
+        (0.6, 0.53, true, true), // two cells and one cell (a period under two radii)
+        (0.8, 1.5, true, false),
+    ] {
+        let per = Periodicity::new([px.then_some((-0.5, lx - 0.5)), py.then_some((0.0, ly))]);
+        let pts: Vec<Vector<2>> = (0..400)
+            .map(|_| {
+                per.wrap(Vector::<2>::new(
+                    rng.gen_range(-0.5..lx - 0.5),
+                    rng.gen_range(0.0..ly),
+                ))
+            })
+            .collect();
+        let grid = CellGrid::periodic(&pts, r, per);
+        let list = NeighbourList::query(&grid, &pts, r);
+        for (k, x) in pts.iter().enumerate() {
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&j| per.separation(pts[j as usize], *x).norm_squared() < r * r)
+                .collect();
+            let mut got = list.row(k).to_vec();
+            // each neighbour once, in the grid's cell order
+            let rank: Vec<usize> = got
+                .iter()
+                .map(|&j| grid.sorted_indices().iter().position(|&s| s == j).unwrap())
+                .collect();
+            assert!(rank.windows(2).all(|w| w[0] < w[1]), "row {k} out of order");
+            got.sort_unstable();
+            if 2.0 * r <= lx.min(ly) {
+                assert_eq!(got, want, "row {k} of {lx}×{ly}");
+            }
+        }
+        if 2.0 * r <= lx.min(ly) {
+            let (mut rank, mut tr) = (Vec::new(), Vec::new());
+            list.transpose_into(&grid, &mut rank, &mut tr);
+            for i in 0..list.len() {
+                let row = list.offsets[i]..list.offsets[i + 1];
+                for (&k, &slot) in list.indices[row.clone()].iter().zip(&tr[row]) {
+                    assert_eq!(list.indices[slot as usize] as usize, i);
+                    assert!(list.row(k as usize).contains(&(i as u32)));
+                }
+            }
+        }
+    }
+}

@@ -21,6 +21,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use crate::physics::Material;
 use rayon::prelude::*;
 
@@ -33,6 +34,8 @@ pub struct PairNodes<'a> {
     pub densities: &'a [f64],
     pub masses: &'a [f64],
     pub neighbours: &'a NeighbourList,
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
 }
 
 /// Monaghan's Π_ij = −α c̄ μ_ij / ρ̄ with μ_ij = h (u·x_ij) / (|x_ij|² + ε) for a pair velocity
@@ -71,6 +74,7 @@ pub fn add_artificial_viscosity<K: Kernel>(
         densities: rho,
         masses: mass,
         neighbours: nbrs,
+        periodic,
     } = *nodes;
     acc.par_iter_mut()
         .with_min_len(ROW_BLOCK)
@@ -80,7 +84,7 @@ pub fn add_artificial_viscosity<K: Kernel>(
             let mut sum = V2::zeros();
             for &j in nbrs.row(i) {
                 let j = j as usize;
-                let r = pos[i] - pos[j];
+                let r = pos[i] - periodic.near(pos[j], pos[i]);
                 let vr = (vel[i] - vel[j]).dot(&r);
                 if vr >= 0.0 {
                     continue; // receding pairs (and i itself) carry no viscosity
@@ -128,6 +132,7 @@ mod tests {
             densities: &rho,
             masses: &mass,
             neighbours: &nbrs,
+            periodic: Default::default(),
         };
         let mut acc = vec![V2::zeros(); pos.len()];
         add_artificial_viscosity::<CubicSpline>(&nodes, &material, 0.1, h, &mut acc);

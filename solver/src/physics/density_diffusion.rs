@@ -38,6 +38,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use crate::physics::Material;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -68,6 +69,8 @@ pub struct DiffusionNodes<'a> {
     /// ∇ρ at every fluid node (kg/m⁴).
     pub gradients: &'a [V2],
     pub neighbours: &'a NeighbourList,
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
 }
 
 /// Adds δ h c₀ Σ_j ψ_ij·∇_i W_ij V_j of the gradient form to `drho[i]` (kg/m³/s) for every
@@ -88,10 +91,17 @@ pub fn add_density_diffusion<K: Kernel>(
         volumes: vol,
         gradients: grad,
         neighbours: nbrs,
+        periodic,
     } = *nodes;
-    pair_sums::<K>(pos, vol, nbrs, delta * h * c0, h, drho, |i, j, r| {
-        2.0 * (rho[j] - rho[i]) - (grad[i] + grad[j]).dot(&r)
-    });
+    pair_sums::<K>(
+        (pos, &periodic),
+        vol,
+        nbrs,
+        delta * h * c0,
+        h,
+        drho,
+        |i, j, r| 2.0 * (rho[j] - rho[i]) - (grad[i] + grad[j]).dot(&r),
+    );
 }
 
 /// Φ = h(ρ) − g·x (m²/s²) and w = ρ/(dp/dρ) (kg s²/m⁵) of a fluid node at `x` with density
@@ -112,6 +122,9 @@ pub struct HydrostaticDiffusionNodes<'a> {
     /// [Φ, w] of every fluid node ([`hydrostatic_potential`]).
     pub potentials: &'a [[f64; 2]],
     pub neighbours: &'a NeighbourList,
+    /// The periodic axes the positions wrap on (the potentials take no body force along
+    /// them, [`crate::periodic::Periodicity::open_part`]).
+    pub periodic: Periodicity<2>,
 }
 
 /// Adds δ h c₀ Σ_j ψ_ij·∇_i W_ij V_j of the hydrostatic form to `drho[i]` (kg/m³/s), as
@@ -128,18 +141,27 @@ pub fn add_hydrostatic_density_diffusion<K: Kernel>(
         volumes: vol,
         potentials: phi,
         neighbours: nbrs,
+        periodic,
     } = *nodes;
-    pair_sums::<K>(pos, vol, nbrs, delta * h * c0, h, drho, |i, j, _| {
-        let ([pi, wi], [pj, wj]) = (phi[i], phi[j]);
-        (pj - pi) * (wi + wj)
-    });
+    pair_sums::<K>(
+        (pos, &periodic),
+        vol,
+        nbrs,
+        delta * h * c0,
+        h,
+        drho,
+        |i, j, _| {
+            let ([pi, wi], [pj, wj]) = (phi[i], phi[j]);
+            (pj - pi) * (wi + wj)
+        },
+    );
 }
 
 /// drho[i] += scale Σ_j (−s_ij) pair(i, j, x_j − x_i) V_j over the fluid neighbours j of
 /// every fluid particle i, s = W′/|r| of kernel K at smoothing length `h`.
 #[inline]
 fn pair_sums<K: Kernel>(
-    pos: &[V2],
+    (pos, periodic): (&[V2], &Periodicity<2>),
     vol: &[f64],
     nbrs: &NeighbourList,
     scale: f64,
@@ -160,7 +182,7 @@ fn pair_sums<K: Kernel>(
                 if j >= nf {
                     continue; // no flux through walls
                 }
-                let r = pos[j] - xi;
+                let r = periodic.separation(pos[j], xi);
                 let (_, s) = kernel.value_radial(r.norm_squared());
                 sum -= s * pair(i, j, r) * vol[j];
             }
@@ -198,6 +220,7 @@ mod tests {
             volumes: vol,
             gradients: grad,
             neighbours: nbrs,
+            periodic: Default::default(),
         };
         let mut drho = vec![0.0; pos.len()];
         add_density_diffusion::<CubicSpline>(&nodes, 0.1, h, 20.0, &mut drho);
@@ -274,6 +297,7 @@ mod tests {
             volumes: &vol,
             potentials: &phi,
             neighbours: nbrs,
+            periodic: Default::default(),
         };
         let mut drho = vec![0.0; pos.len()];
         add_hydrostatic_density_diffusion::<CubicSpline>(&nodes, 0.1, h, 20.0, &mut drho);

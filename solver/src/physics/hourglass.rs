@@ -25,6 +25,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use rayon::prelude::*;
 use wide::f64x4;
 
@@ -42,6 +43,8 @@ pub struct HourglassNodes<'a> {
     /// c(ρ_i) of the same nodes as `gradients` (eq. 38), computed once per node, not per pair.
     pub sound_speeds: &'a [f64],
     pub neighbours: &'a NeighbourList,
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
 }
 
 /// Adds the hourglass-control acceleration to `acc[i]` for every fluid node i. `beta` is the
@@ -58,6 +61,7 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
         gradients: grad_v,
         sound_speeds: sound,
         neighbours: nbrs,
+        periodic,
     } = *nodes;
     let nf = grad_v.len();
     acc[..nf]
@@ -87,8 +91,9 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
                 // looks cheaper, made the pass 1.7x slower (the a/dx = 80 dam break, three
                 // alternated runs: 3.6 s against 2.15 s), so it stays as measured
                 let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
-                let rx = f64x4::splat(xi.x) - at(&|j| pos[j].x);
-                let ry = f64x4::splat(xi.y) - at(&|j| pos[j].y);
+                let pj = js.map(|j| periodic.near(pos[j], xi));
+                let rx = f64x4::splat(xi.x) - f64x4::new(pj.map(|p| p.x));
+                let ry = f64x4::splat(xi.y) - f64x4::new(pj.map(|p| p.y));
                 // (G_i + G_j) r, row by row: (G00 rx + G01 ry, G10 rx + G11 ry)
                 let g = |r: usize, c: usize| f64x4::splat(gi[(r, c)]) + at(&|j| grad_v[j][(r, c)]);
                 let half = f64x4::splat(0.5);
@@ -147,7 +152,7 @@ fn pair_term<K: Kernel>(
         nodes.gradients,
         nodes.sound_speeds,
     );
-    let r = pos[i] - pos[j];
+    let r = pos[i] - nodes.periodic.near(pos[j], pos[i]);
     let residual = (vel[i] - vel[j]) - (grad_v[i] + grad_v[j]) * r * 0.5;
     let c = 0.5 * (sound[i] + sound[j]);
     let u = residual.dot(&r);
@@ -202,6 +207,7 @@ mod tests {
             gradients: grads,
             sound_speeds: &sound,
             neighbours: nbrs,
+            periodic: Default::default(),
         };
         let mut acc = vec![V2::zeros(); pos.len()];
         add_hourglass_control::<CubicSpline>(&nodes, 1.0, *h, &mut acc);
@@ -232,6 +238,7 @@ mod tests {
             gradients: &grads,
             sound_speeds: &sound,
             neighbours: &nbrs,
+            periodic: Default::default(),
         };
         let mut acc = vec![V2::new(0.25, -1.0); nf];
         add_hourglass_control::<CubicSpline>(&nodes, 0.5, h, &mut acc);

@@ -40,6 +40,7 @@ use crate::kernel::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use rayon::prelude::*;
 
 type V2 = Vector<2>;
@@ -76,6 +77,8 @@ pub struct ShiftNodes<'a> {
     pub volumes: &'a [f64],
     pub neighbours: &'a NeighbourList,
     pub n_fluid: usize,
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
 }
 
 /// The shift of one particle.
@@ -233,16 +236,15 @@ fn raw_shift<K: Kernel>(
     i: usize,
 ) -> ShiftRow {
     let (pos, vol, nbrs) = (nodes.positions, nodes.volumes, nodes.neighbours);
+    let rel = |j: usize| pos[i] - nodes.periodic.near(pos[j], pos[i]);
     let row = nbrs.row(i);
-    let r2 = row
-        .iter()
-        .map(|&j| (pos[i] - pos[j as usize]).norm_squared());
+    let r2 = row.iter().map(|&j| rel(j as usize).norm_squared());
     kernel.radial_row(r2, |w, s| {
         let (mut s0, mut s1, mut s2) = (0.0, V2::zeros(), [0.0; 3]);
         let mut g = V2::zeros();
         for ((&j, &w), &s) in row.iter().zip(w).zip(s) {
             let j = j as usize;
-            let r = pos[i] - pos[j];
+            let r = rel(j);
             let vw = vol[j] * w;
             s0 += vw;
             s1 -= r * vw;
@@ -291,7 +293,7 @@ fn surface_treatment<K: Kernel>(
             0.0
         };
         if weight > 0.0 {
-            let taper = kernel.value(&(pos[i] - pos[j])) / w_region;
+            let taper = kernel.value(&(pos[i] - nodes.periodic.near(pos[j], pos[i]))) / w_region;
             normal_part = normal_part.max(weight * taper.min(1.0));
         }
     }
@@ -352,6 +354,7 @@ mod tests {
             volumes: &vol,
             neighbours: &nbrs,
             n_fluid: pos.len(),
+            periodic: Default::default(),
         };
         let mut out = vec![Shift::default(); pos.len()];
         let counts = shift_displacements::<CubicSpline>(

@@ -52,7 +52,9 @@ impl Scene {
             fluid.masses.push(p.mass);
         }
         let buffer_depth = layers as f64 * dx;
-        let wall_particles = self.wall_particles(&walls, inlets.as_ref(), radius, buffer_depth)?;
+        let mut wall_particles =
+            self.wall_particles(&walls, inlets.as_ref(), radius, buffer_depth)?;
+        self.fit_to_period(&fluid, &mut wall_particles)?;
         let domain = self.domain(&fluid, &wall_particles, inlets.as_ref())?;
         let params = Params {
             material,
@@ -62,6 +64,7 @@ impl Scene {
             cfl: self.run.cfl,
             dt_floor: self.run.dt_floor,
             domain,
+            periodic: self.periodicity(),
             stabilisers: self.method.stabilisers(),
             wall_velocities: self.method.wall_velocities,
             wall_pressure: self.method.wall_pressure,
@@ -140,9 +143,26 @@ impl Scene {
                 };
                 site_clear_of_walls(r, site, walls, dx, h)?;
                 // depth along gravity below the surface level
-                let rho = initial_density(profile, material, g, (surface - p.y).max(0.0));
+                let mut rho = initial_density(profile, material, g, (surface - p.y).max(0.0));
+                let mut v = v2(region.velocity) + grad * p;
+                if !region.modes.is_empty() {
+                    let (dv, dp) = region
+                        .modes
+                        .iter()
+                        .map(|m| m.at(p))
+                        .fold((V2::zeros(), 0.0), |(a, b), (c, d)| (a + c, b + d));
+                    v += dv;
+                    let pressure = material.pressure(rho) + dp;
+                    rho = material.density(pressure).ok_or_else(|| SceneError {
+                        key: format!("fluid[{r}].modes"),
+                        reason: format!(
+                            "give a pressure of {pressure:.4e} Pa at ({:.4}, {:.4}) m, below what                              the equation of state reaches",
+                            p.x, p.y
+                        ),
+                    })?;
+                }
                 fluid.positions.push(p);
-                fluid.velocities.push(v2(region.velocity) + grad * p);
+                fluid.velocities.push(v);
                 fluid.densities.push(rho);
                 fluid.masses.push(rho * dx * dx);
                 count += 1;

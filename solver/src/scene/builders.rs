@@ -63,6 +63,7 @@ impl RunSection {
             cfl: defaults::CFL,
             dt_floor: defaults::DT_FLOOR,
             domain: None,
+            periodic: None,
             energy_budget: false,
         }
     }
@@ -188,6 +189,7 @@ impl FluidRegion {
             initial_density: None,
             jitter: 0.0,
             jitter_seed: 0,
+            modes: Vec::new(),
         }
     }
 
@@ -238,6 +240,7 @@ impl WallSpec {
             end_deg: None,
             fluid,
             slip: Slip::default(),
+            velocity: [0.0, 0.0],
         }
     }
 

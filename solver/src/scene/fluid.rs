@@ -134,6 +134,10 @@ impl FluidRegion {
         if let Some(z) = self.surface_level {
             finite("surface_level", &[z])?;
         }
+        for (m, mode) in self.modes.iter().enumerate() {
+            let numbers = [mode.wavevector, mode.velocity, [mode.phase, mode.pressure]];
+            finite(&format!("modes[{m}]"), numbers.as_flattened())?;
+        }
         Ok(())
     }
 

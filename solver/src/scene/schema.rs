@@ -48,6 +48,10 @@ pub struct RunSection {
     /// where the inlets' jets would reach by the end flying free, grown by half.
     #[serde(default)]
     pub domain: Option<BoxSpec>,
+    /// Periodic axes, `periodic = { x = [lo, hi] }` (m): positions wrap into the period and
+    /// pairs are taken across its seam ([`PeriodicSpec`]). None by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<PeriodicSpec>,
     /// Keep the energy budget: the energy viscosity and each stabiliser take out, summed over
     /// the run (columns of diagnostics.csv; `galsph::simulation::passes::energy_budget`).
     /// Off by default: it costs a few sums per step and changes no result.
@@ -216,6 +220,38 @@ pub struct FluidRegion {
     /// Seed of the jitter's random stream (default 0).
     #[serde(default)]
     pub jitter_seed: u64,
+    /// Fourier modes added to the initial velocity and pressure, `[[fluid.modes]]` tables
+    /// ([`Mode`]): a Taylor–Green vortex, a standing acoustic wave. None by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub modes: Vec<Mode>,
+}
+
+/// One Fourier mode of a region's initial state: at a particle at x, the velocity gains
+/// `velocity`·sin(k·x + φ) and the pressure `pressure`·sin(k·x + φ), the density following from
+/// the pressure by the equation of state (eq. 16), with k = `wavevector`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mode {
+    /// k (rad/m).
+    #[serde(deserialize_with = "exact::pair")]
+    pub wavevector: [f64; 2],
+    /// φ (rad), default 0.
+    #[serde(default)]
+    pub phase: f64,
+    /// The velocity amplitude (m/s), default 0.
+    #[serde(default, deserialize_with = "exact::pair")]
+    pub velocity: [f64; 2],
+    /// The pressure amplitude (Pa), default 0.
+    #[serde(default)]
+    pub pressure: f64,
+}
+
+impl Mode {
+    /// This mode's velocity (m/s) and pressure (Pa) at `x`.
+    pub fn at(&self, x: V2) -> (V2, f64) {
+        let s = (self.wavevector[0] * x.x + self.wavevector[1] * x.y + self.phase).sin();
+        (v2(self.velocity) * s, self.pressure * s)
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -256,6 +292,20 @@ pub struct WallSpec {
     pub fluid: Side,
     #[serde(default)]
     pub slip: Slip,
+    /// The velocity of a no-slip wall that slides along itself (m/s; its tangential part at
+    /// each node counts, the geometry stays where it is): the moving plate of Couette flow.
+    /// Default: at rest.
+    #[serde(
+        default,
+        deserialize_with = "exact::pair",
+        skip_serializing_if = "is_rest"
+    )]
+    pub velocity: [f64; 2],
+}
+
+/// A wall at rest (what `[[wall]]` leaves out when written).
+fn is_rest(v: &[f64; 2]) -> bool {
+    *v == [0.0, 0.0]
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

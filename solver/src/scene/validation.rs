@@ -67,6 +67,7 @@ impl Scene {
     pub fn validate(&self) -> Result<Material, SceneError> {
         self.validate_run()?;
         self.validate_method()?;
+        self.validate_periodic()?;
         let limit = self.safeguards.condition_limit;
         if limit.is_nan() || limit < 1.0 {
             return err(

@@ -34,9 +34,19 @@ impl WallSpec {
             }
             WallKind::Arc => self.arc_shape(key)?,
         };
+        if !self.velocity.iter().all(|v| v.is_finite()) {
+            return err(format!("{key}.velocity"), "must be finite");
+        }
+        if self.velocity != [0.0, 0.0] && self.slip != Slip::NoSlip {
+            return err(
+                format!("{key}.velocity"),
+                "a sliding wall drags the fluid through the no-slip condition: give slip = \"no_slip\"",
+            );
+        }
         Ok(Wall {
             shape,
             slip: self.slip,
+            velocity: v2(self.velocity),
         })
     }
 

@@ -22,6 +22,7 @@ pub(super) fn row_conditions<K: Kernel, A: Approximation<2>>(sim: &Simulation) -
     let cloud = Cloud {
         positions: &sim.pos,
         volumes: &sim.vol,
+        periodic: sim.params.periodic,
     };
     (0..sim.n_fluid)
         .into_par_iter()

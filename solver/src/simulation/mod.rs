@@ -120,6 +120,9 @@ pub struct Params {
     pub dt_floor: f64,
     /// Particles outside this box (m) stop the run.
     pub domain: (V2, V2),
+    /// The periodic axes: positions wrap into the period, pairs are taken to the nearest image
+    /// ([`crate::periodic`]).
+    pub periodic: crate::periodic::Periodicity<2>,
     /// The stabilisers the paper does not use, each `None` when off ([`crate::method`]; their
     /// passes in [`passes::stabilisers`] and [`passes::shifting`]).
     pub stabilisers: crate::method::Stabilisers,

@@ -21,17 +21,19 @@ use crate::approx::ShapeFunctions;
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::neighbours::NeighbourList;
 use crate::par::try_fill_rows2;
+use crate::periodic::Periodicity;
 use wide::f64x4;
 
 /// Fills `radial[s]` = (W, s) with ∇W(x_k − x_j) = (x_k − x_j)·s for every pair s = (k, j) of
 /// the neighbour rows (the kernel of the [`KernelEstimate`] passes, chosen once per kernel).
-pub(super) type RadialFn = fn(f64, &[V2], &NeighbourList, &mut Vec<[f64; 2]>);
+pub(super) type RadialFn = fn(f64, &[V2], &Periodicity<2>, &NeighbourList, &mut Vec<[f64; 2]>);
 
 /// The [`RadialFn`] of kernel K: four pairs at a time in packed arithmetic, the operations of
 /// the kernel estimate lane by lane.
 pub(super) fn radial_rows<K: Kernel>(
     h: f64,
     positions: &[V2],
+    periodic: &Periodicity<2>,
     nbrs: &NeighbourList,
     radial: &mut Vec<[f64; 2]>,
 ) {
@@ -47,7 +49,8 @@ pub(super) fn radial_rows<K: Kernel>(
             let row = nbrs.row(k);
             let mut done = 0;
             for (js, out) in row.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
-                let p = [js[0], js[1], js[2], js[3]].map(|j| positions[j as usize]);
+                let p =
+                    [js[0], js[1], js[2], js[3]].map(|j| periodic.near(positions[j as usize], x));
                 let rx = f64x4::new(p.map(|p| x[0] - p[0]));
                 let ry = f64x4::new(p.map(|p| x[1] - p[1]));
                 let (w, s) = kernel.value_radial4(rx * rx + ry * ry);
@@ -58,7 +61,8 @@ pub(super) fn radial_rows<K: Kernel>(
                 done += 4;
             }
             for (&j, out) in row[done..].iter().zip(&mut out[done..]) {
-                let (w, s) = kernel.value_radial((x - positions[j as usize]).norm_squared());
+                let xj = periodic.near(positions[j as usize], x);
+                let (w, s) = kernel.value_radial((x - xj).norm_squared());
                 *out = [w, s];
             }
             Ok::<(), ()>(())
@@ -74,6 +78,8 @@ pub(super) struct Shapes<'a> {
     /// The transposed neighbour index ([`Stored`] only).
     pub transpose: &'a [u32],
     pub positions: &'a [V2],
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
     /// Nodal volumes V (m²).
     pub volumes: &'a [f64],
     /// W and the radial factor of ∇W per pair ([`KernelEstimate`] only).
@@ -182,7 +188,7 @@ impl ShapeMode for KernelEstimate {
         let row = s.nbrs.offsets[i]..s.nbrs.offsets[i + 1];
         for (&j, &[w, f]) in s.nbrs.indices[row.clone()].iter().zip(&s.radial[row]) {
             let j = j as usize;
-            let (r, volume) = (x - s.positions[j], volumes[j]);
+            let (r, volume) = (x - s.periodic.near(s.positions[j], x), volumes[j]);
             visit(j, KernelPair { w, s: f, r, volume });
         }
     }
@@ -193,7 +199,7 @@ impl ShapeMode for KernelEstimate {
         let row = s.nbrs.offsets[i]..s.nbrs.offsets[i + 1];
         for (&k, &[w, f]) in s.nbrs.indices[row.clone()].iter().zip(&s.radial[row]) {
             let k = k as usize;
-            let r = s.positions[k] - x;
+            let r = s.periodic.separation(s.positions[k], x);
             visit(k, KernelPair { w, s: f, r, volume });
         }
     }

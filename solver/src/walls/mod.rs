@@ -100,6 +100,13 @@ pub enum WallPressure {
 pub struct Wall {
     pub shape: WallShape,
     pub slip: Slip,
+    /// The velocity of a no-slip wall sliding along itself (m/s; zero at rest).
+    pub velocity: Vector<2>,
+}
+
+/// The tangential part of wall `w`'s sliding velocity at a node of normal `n`.
+fn sliding(w: &Wall, n: Vector<2>) -> Vector<2> {
+    w.velocity - n * w.velocity.dot(&n)
 }
 
 /// The fixed particles that represent the walls of a run.
@@ -119,6 +126,8 @@ pub struct WallParticles {
     /// the centripetal part of the extrapolated pressure ([`WallPressure::Centripetal`]).
     pub curvature: Vec<f64>,
     pub slip: Vec<Slip>,
+    /// The wall's sliding velocity at each node: its tangential part (m/s; zero at rest).
+    pub velocity: Vec<Vector<2>>,
     /// The walls these particles represent, for the clearance constraint
     /// ([`WallParticles::keep_clear`]).
     pub walls: Vec<Wall>,
@@ -134,6 +143,7 @@ impl WallParticles {
             + vec_bytes(&self.measure)
             + vec_bytes(&self.curvature)
             + vec_bytes(&self.slip)
+            + vec_bytes(&self.velocity)
     }
 
     pub fn len(&self) -> usize {
@@ -156,6 +166,8 @@ impl WallParticles {
         let mut k = kept.iter();
         self.slip.retain(|_| *k.next().unwrap());
         let mut k = kept.iter();
+        self.velocity.retain(|_| *k.next().unwrap());
+        let mut k = kept.iter();
         self.depth.retain(|_| *k.next().unwrap());
         let mut k = kept.iter();
         self.curvature.retain(|_| *k.next().unwrap());
@@ -175,6 +187,7 @@ impl WallParticles {
                 out.measure.push(a);
                 out.curvature.push(w.shape.curvature());
                 out.slip.push(w.slip);
+                out.velocity.push(sliding(w, n));
             }
         }
         out
@@ -205,6 +218,7 @@ impl WallParticles {
                     out.measure.push(dx * dx);
                     out.curvature.push(w.shape.curvature());
                     out.slip.push(w.slip);
+                    out.velocity.push(sliding(w, n));
                 }
                 continue;
             }
@@ -225,6 +239,7 @@ impl WallParticles {
                         out.measure.push(dx * dx);
                         out.curvature.push(w.shape.curvature());
                         out.slip.push(w.slip);
+                        out.velocity.push(sliding(w, n));
                     }
                 }
             }
@@ -273,6 +288,7 @@ mod tests {
                 points: vec![Vector::<2>::new(-1.0, 0.0), Vector::<2>::new(1.0, 0.0)],
                 fluid: Side::Left,
             },
+            velocity: Vector::<2>::zeros(),
             slip: Slip::FreeSlip,
         };
         let walls = WallParticles::on_lines(&[floor], 0.1);

@@ -7,6 +7,7 @@
 //! tests import cases, never the reverse.
 
 pub mod catalogue;
+pub mod channel;
 pub mod cloud;
 pub mod dam_break;
 pub mod drop_impact;
@@ -15,6 +16,7 @@ pub mod hydrostatic;
 pub mod indicator;
 pub mod mould_filling;
 pub mod surface_quadrature;
+pub mod taylor_green;
 pub mod uniform_pressure;
 
 pub use catalogue::{CaseKind, Discretisation, Setting};

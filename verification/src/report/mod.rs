@@ -195,6 +195,23 @@ pub fn fit_note(used: usize, given: usize) -> String {
     }
 }
 
+/// The least-squares slope of y against x over `pts` (NaN for fewer than two points or no
+/// spread in x).
+pub fn slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    if pts.len() < 2 {
+        f64::NAN
+    } else {
+        sxy / sxx
+    }
+}
+
 /// Least-squares fit of log(error) against log(dx): returns (order, intercept, r²). Errors that
 /// are not finite and positive are left out; [`fit_points`] counts the rest.
 pub fn fit_order(dx: &[f64], err: &[f64]) -> (f64, f64, f64) {

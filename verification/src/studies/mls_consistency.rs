@@ -185,6 +185,7 @@ fn evaluate<K: Kernel, A: Approximation<2>>(
     let cloud = Cloud {
         positions: &particles,
         volumes: &volumes,
+        periodic: Default::default(),
     };
     let mut out = AtResolution {
         n,

@@ -1,5 +1,6 @@
 //! The studies `galsph report` knows, by name.
 
+pub mod channel;
 pub mod dam_break;
 pub mod drop_impact;
 pub mod elliptical_drop;
@@ -8,6 +9,7 @@ pub mod mls_consistency;
 pub mod mould_filling;
 pub mod safeguard_share;
 pub mod stability;
+pub mod taylor_green;
 pub mod tuning;
 pub mod variants;
 
@@ -98,6 +100,8 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<dam_break::DamBreak>(),
     StudyDef::of::<drop_impact::DropImpact>(),
     StudyDef::of::<mould_filling::MouldFilling>(),
+    StudyDef::of::<taylor_green::TaylorGreenStudy>(),
+    StudyDef::of::<channel::ChannelStudy>(),
     StudyDef::of::<stability::Stability>(),
     StudyDef::of::<tuning::Tuning>(),
     StudyDef::of::<variants::Variants>(),

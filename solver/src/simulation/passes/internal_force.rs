@@ -151,10 +151,11 @@ pub(in crate::simulation) fn gather<
             } else {
                 f += nda * pressure[k];
             }
-            wc.add_wall(nda, (pos[i] - pos[k]).norm_squared() < c.support2);
+            let r = c.shapes.periodic.separation(pos[k], pos[i]);
+            wc.add_wall(nda, r.norm_squared() < c.support2);
             return;
         }
-        if corrected && (pos[i] - pos[k]).norm_squared() < c.support2 {
+        if corrected && c.shapes.periodic.separation(pos[k], pos[i]).norm_squared() < c.support2 {
             // the mean normal stress −½ tr σ is p up to the viscous part
             let p = if VISCOUS {
                 -0.5 * stress[k].trace()

@@ -38,6 +38,20 @@ pub(in crate::simulation) fn drift_densities_and_positions(sim: &mut Simulation,
     let nf = sim.n_fluid;
     drift(&mut sim.rho[..nf], &sim.drho[..nf], dt);
     drift(&mut sim.pos[..nf], &sim.vhat[..nf], dt);
+    wrap_positions(sim);
+}
+
+/// The fluid positions put back into the period on every periodic axis ([`crate::periodic`]);
+/// nothing without one.
+pub(in crate::simulation) fn wrap_positions(sim: &mut Simulation) {
+    let periodic = sim.params.periodic;
+    if periodic.any() {
+        let nf = sim.n_fluid;
+        sim.pos[..nf]
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .for_each(|x| *x = periodic.wrap(*x));
+    }
 }
 
 /// t^{k+1} = t^k + Δt^{k+1}; the step and particle-step counts and Δt^{k+1} for the next

@@ -33,6 +33,7 @@ macro_rules! shapes {
             sf: &$sim.sf,
             transpose: &$sim.transpose,
             positions: &$sim.pos,
+            periodic: $sim.params.periodic,
             volumes: &$sim.vol,
             radial: &$sim.radial,
         }

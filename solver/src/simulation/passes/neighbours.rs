@@ -16,16 +16,18 @@ pub(in crate::simulation) fn refresh_neighbours(
     transpose: bool,
 ) {
     let skin = sim.skin * radius;
+    let periodic = sim.params.periodic;
+    // (a particle that wrapped across a seam has moved by its distance to the nearest image)
     let moved = sim.grid_positions.len() == sim.pos.len()
         && sim.pos[..sim.n_fluid]
             .par_iter()
             .zip(&sim.grid_positions[..sim.n_fluid])
-            .all(|(a, b)| (a - b).norm_squared() < 0.25 * skin * skin);
+            .all(|(a, b)| (periodic.near(*a, *b) - b).norm_squared() < 0.25 * skin * skin);
     if moved {
         return;
     }
     let reach = radius + skin;
-    let grid = CellGrid::new(&sim.pos, reach);
+    let grid = CellGrid::periodic(&sim.pos, reach, periodic);
     sim.nbrs.rebuild(&grid, &sim.pos, reach);
     sim.grid_positions.clone_from(&sim.pos);
     if transpose {

@@ -52,6 +52,7 @@ pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
         let cloud = Cloud {
             positions: &sim.pos,
             volumes: &sim.vol,
+            periodic: sim.params.periodic,
         };
         let limit = condition_limit(&sim.params.safeguards);
         let fallbacks =
@@ -60,7 +61,13 @@ pub(in crate::simulation) fn shape_functions<S: ShapeMode>(
         sim.counts.fallback_rows += fallbacks;
         check_fallback_rows(sim, fallbacks)
     } else {
-        (sim.passes.radial)(h, &sim.pos, &sim.nbrs, &mut sim.radial);
+        (sim.passes.radial)(
+            h,
+            &sim.pos,
+            &sim.params.periodic,
+            &sim.nbrs,
+            &mut sim.radial,
+        );
         Ok(())
     }
 }

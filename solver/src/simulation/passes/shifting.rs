@@ -111,8 +111,7 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
         [c.x, c.y, mass[i]]
     });
     let mean = V2::new(px, py) / total;
-    let angular = |pos: &[V2], vel: &[V2]| fixed_sum(nf, |i| [mass[i] * pos[i].perp(&vel[i])])[0];
-    let before = angular(&sim.pos, &sim.vel);
+    let before = angular_momentum(sim, nf);
     sim.pos[..nf]
         .par_iter_mut()
         .zip(&mut sim.rho[..nf])
@@ -130,21 +129,13 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
         });
     // nor angular momentum: the change the moves and corrections made, ΔL, is taken off by
     // the rigid rotation ω ẑ × (x − x̄) with ω = ΔL / Σ M |x − x̄|², which leaves the linear
-    // momentum as it is
-    let pos = &sim.pos;
-    let [mx, my] = fixed_sum(nf, |i| [mass[i] * pos[i].x, mass[i] * pos[i].y]);
-    let centre = V2::new(mx, my) / total;
-    let [inertia] = fixed_sum(nf, |i| [mass[i] * (pos[i] - centre).norm_squared()]);
-    let omega = (angular(pos, &sim.vel) - before) / inertia;
-    if omega != 0.0 && inertia > 0.0 {
-        sim.vel[..nf]
-            .par_iter_mut()
-            .zip(&pos[..nf])
-            .with_min_len(ROW_BLOCK)
-            .for_each(|(v, x)| {
-                let r = x - centre;
-                *v -= V2::new(-r.y, r.x) * omega;
-            });
+    // momentum as it is; not on a periodic axis, where angular momentum is no invariant of
+    // the flow and a rigid rotation is not periodic (the positions are wrapped after it)
+    let periodic = sim.params.periodic;
+    if periodic.any() {
+        super::leapfrog::wrap_positions(sim);
+    } else {
+        take_off_rotation(sim, nf, before, total);
     }
     // the splash tension release (a safeguard): an isolated particle carries no tension
     let (rho0, release) = (
@@ -166,6 +157,32 @@ pub(in crate::simulation) fn shift_particles(sim: &mut Simulation, dt: f64) {
     sim.counts.shift_surface += counts.surface;
     sim.counts.shift_isolated += counts.isolated;
     sim.counts.shift_capped += counts.capped;
+}
+
+/// Σ M_i x_i × v_i of the first `nf` fluid particles.
+fn angular_momentum(sim: &Simulation, nf: usize) -> f64 {
+    let (pos, vel, mass) = (&sim.pos, &sim.vel, &sim.mass);
+    fixed_sum(nf, |i| [mass[i] * pos[i].perp(&vel[i])])[0]
+}
+
+/// Takes the change of angular momentum since `before` off the first `nf` fluid particles by a
+/// rigid rotation about their centre of mass (`total` their mass).
+fn take_off_rotation(sim: &mut Simulation, nf: usize, before: f64, total: f64) {
+    let (pos, mass) = (&sim.pos, &sim.mass[..nf]);
+    let [mx, my] = fixed_sum(nf, |i| [mass[i] * pos[i].x, mass[i] * pos[i].y]);
+    let centre = V2::new(mx, my) / total;
+    let [inertia] = fixed_sum(nf, |i| [mass[i] * (pos[i] - centre).norm_squared()]);
+    let omega = (angular_momentum(sim, nf) - before) / inertia;
+    if omega != 0.0 && inertia > 0.0 {
+        sim.vel[..nf]
+            .par_iter_mut()
+            .zip(&sim.pos[..nf])
+            .with_min_len(ROW_BLOCK)
+            .for_each(|(v, x)| {
+                let r = x - centre;
+                *v -= V2::new(-r.y, r.x) * omega;
+            });
+    }
 }
 
 /// The Taylor correction L_i δr_i of a particle's velocity, none at a free surface.
@@ -191,6 +208,7 @@ fn shifting<K: Kernel>(
         volumes: &sim.vol,
         neighbours: &sim.nbrs,
         n_fluid: sim.n_fluid,
+        periodic: sim.params.periodic,
     };
     shift_displacements::<K>(
         &nodes,

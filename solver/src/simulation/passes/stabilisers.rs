@@ -252,6 +252,7 @@ fn hourglass_control<K: Kernel>(sim: &Simulation, pass: &HourglassPass, acc: &mu
         gradients: &sim.gradients.velocity[..sim.fluid_end()],
         sound_speeds: &pass.sound_speeds[..sim.fluid_end()],
         neighbours: &sim.nbrs,
+        periodic: sim.params.periodic,
     };
     add_hourglass_control::<K>(&nodes, pass.of.beta, sim.params.h, acc);
 }
@@ -277,13 +278,16 @@ pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Sim
         }
         DensityDiffusionForm::Hydrostatic => {
             let (pos, rho, p) = (&sim.pos, &sim.rho, &sim.params);
+            // no hydrostatic pressure can balance a body force along a periodic axis, and −g·x
+            // would jump at its seam
+            let g = p.periodic.open_part(p.gravity);
             pass.potentials.resize(nf, [0.0; 2]);
             pass.potentials
                 .par_iter_mut()
                 .with_min_len(ROW_BLOCK)
                 .enumerate()
                 .for_each(|(i, phi)| {
-                    *phi = hydrostatic_potential(&p.material, p.gravity, pos[i], rho[i]);
+                    *phi = hydrostatic_potential(&p.material, g, pos[i], rho[i]);
                 });
         }
     }
@@ -300,6 +304,7 @@ fn artificial_viscosity<K: Kernel>(sim: &Simulation, of: &ArtificialViscosity, a
         densities: &sim.rho,
         masses: &sim.mass,
         neighbours: &sim.nbrs,
+        periodic: sim.params.periodic,
     };
     let p = &sim.params;
     add_artificial_viscosity::<K>(&nodes, &p.material, of.alpha, p.h, acc);
@@ -314,6 +319,7 @@ fn density_diffusion<K: Kernel>(sim: &Simulation, pass: &DensityDiffusionPass, d
         volumes: &sim.vol,
         gradients: &sim.gradients.density,
         neighbours: &sim.nbrs,
+        periodic: sim.params.periodic,
     };
     let p = &sim.params;
     add_density_diffusion::<K>(&nodes, pass.of.delta, p.h, p.material.c0(), drho);
@@ -331,6 +337,7 @@ fn hydrostatic_density_diffusion<K: Kernel>(
         volumes: &sim.vol,
         potentials: &pass.potentials,
         neighbours: &sim.nbrs,
+        periodic: sim.params.periodic,
     };
     let p = &sim.params;
     add_hydrostatic_density_diffusion::<K>(&nodes, pass.of.delta, p.h, p.material.c0(), drho);

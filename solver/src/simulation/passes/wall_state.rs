@@ -18,6 +18,7 @@
 use crate::kernel::{Kernel, ScaledKernel};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
+use crate::periodic::Periodicity;
 use crate::simulation::safeguards::wall_pressure;
 use crate::simulation::{Simulation, V2};
 use crate::walls::{Slip, WallParticles, WallPressure};
@@ -55,13 +56,13 @@ pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
 }
 
 /// How a wall treatment turns the interpolated fluid velocity ṽ in front of a node into the
-/// node's velocity: `kinematic(ṽ, n, slip)` for every pass but the viscous stress (the
-/// continuity rate, eq. 36, the velocity gradients of the stabilisers), `viscous(ṽ, n, slip)`
-/// for the viscous stress.
+/// node's velocity: `kinematic(ṽ, n, slip, u)` for every pass but the viscous stress (the
+/// continuity rate, eq. 36, the velocity gradients of the stabilisers), `viscous(ṽ, n, slip,
+/// u)` for the viscous stress, u the wall's sliding velocity at the node (zero at rest).
 #[derive(Clone, Copy)]
 struct WallVelocityRule {
-    kinematic: fn(V2, V2, Slip) -> V2,
-    viscous: fn(V2, V2, Slip) -> V2,
+    kinematic: fn(V2, V2, Slip, V2) -> V2,
+    viscous: fn(V2, V2, Slip, V2) -> V2,
 }
 
 /// Dummies: the mirror image of ṽ in the wall, its normal part reversed, for the kinematics
@@ -71,11 +72,12 @@ struct WallVelocityRule {
 /// whole in the continuity rate and eq. 36 too (as before), a no-slip wall put the fluid's
 /// tangential velocity jump into ∇·v and v̂ next to it; that is no condition an inviscid fluid
 /// has, and it was an energy source: a column at rest with no-slip walls (H/dx = 20, μ = 0)
-/// reached KE = 1.1e-3 M g H by 40 s against 5.3e-8 with free-slip walls (README).
+/// reached KE = 1.1e-3 M g H by 40 s against 5.3e-8 with free-slip walls (README). A sliding
+/// no-slip wall mirrors about its own velocity u: 2u − ṽ (−ṽ at rest).
 const DUMMY: WallVelocityRule = WallVelocityRule {
-    kinematic: |v, n, _| mirror_normal(v, n),
-    viscous: |v, n, slip| match slip {
-        Slip::NoSlip => -v,
+    kinematic: |v, n, _, _| mirror_normal(v, n),
+    viscous: |v, n, slip, u| match slip {
+        Slip::NoSlip => u * 2.0 - v,
         Slip::FreeSlip => mirror_normal(v, n),
     },
 };
@@ -92,10 +94,10 @@ fn mirror_normal(v: V2, n: V2) -> V2 {
     v - n * (2.0 * v.dot(&n))
 }
 
-/// A particle-wall node's velocity from ṽ: the wall's (at rest) or ṽ's tangential part.
-fn particle_wall_velocity(v: V2, n: V2, slip: Slip) -> V2 {
+/// A particle-wall node's velocity from ṽ: the wall's own (no-slip) or ṽ's tangential part.
+fn particle_wall_velocity(v: V2, n: V2, slip: Slip, u: V2) -> V2 {
     match slip {
-        Slip::NoSlip => V2::zeros(),
+        Slip::NoSlip => u,
         Slip::FreeSlip => v - n * v.dot(&n),
     }
 }
@@ -130,7 +132,7 @@ pub(in crate::simulation) fn particle_wall_velocities<K: Kernel>(
 fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: WallVelocityRule) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
-    let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
+    let (pos, nbrs, walls) = ((&sim.pos[..], sim.params.periodic), &sim.nbrs, &sim.walls);
     let (field, wall_velocity) = match which {
         Velocities::Current => (&mut sim.vel, rule.kinematic),
         Velocities::Predicted => (&mut sim.vstar, rule.viscous),
@@ -149,7 +151,8 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
                 sv += fluid[f] * wk;
             });
             *vw = if sw > 0.0 {
-                wall_velocity(sv / sw, walls.normals[w - nf], walls.slip[w - nf])
+                let k = w - nf;
+                wall_velocity(sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k])
             } else {
                 V2::zeros()
             };
@@ -162,7 +165,7 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
 /// through), is not the fluid this wall bounds.
 #[inline(always)]
 fn for_fluid_in_front(
-    pos: &[V2],
+    (pos, periodic): (&[V2], Periodicity<2>),
     nbrs: &crate::neighbours::NeighbourList,
     walls: &crate::walls::WallParticles,
     nf: usize,
@@ -175,7 +178,7 @@ fn for_fluid_in_front(
         if f >= nf {
             continue;
         }
-        let r = pos[w] - pos[f];
+        let r = pos[w] - periodic.near(pos[f], pos[w]);
         if -r.dot(&normal) < depth {
             continue;
         }
@@ -211,11 +214,11 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
     let mirrors_tension = sim.params.safeguards.wall_mirrors_tension;
     // a wall node faces fluid when a fluid node lies within FACING of its mirror point
     let facing2 = (FACING * sim.params.dx).powi(2);
-    let (pos, nbrs, walls) = (&sim.pos, &sim.nbrs, &sim.walls);
+    let (pos, nbrs, walls) = ((&sim.pos[..], sim.params.periodic), &sim.nbrs, &sim.walls);
     let (vel_f, rho_f) = (&sim.vel[..nf], &sim.rho[..nf]);
     let centripetal = params.wall_pressure == WallPressure::Centripetal;
     let sim_fluid = FluidAround::of(sim);
-    (nf..pos.len())
+    (nf..pos.0.len())
         .into_par_iter()
         .with_min_len(ROW_BLOCK)
         .map(|w| {
@@ -267,8 +270,12 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             } else {
                 Extrapolation::Plain
             };
-            let (v, n, slip) = (sv / sw, walls.normals[w - nf], walls.slip[w - nf]);
-            let (vw, vs) = ((rule.kinematic)(v, n, slip), (rule.viscous)(v, n, slip));
+            let k = w - nf;
+            let (v, n, slip, u) = (sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k]);
+            let (vw, vs) = (
+                (rule.kinematic)(v, n, slip, u),
+                (rule.viscous)(v, n, slip, u),
+            );
             let rho = wall_density(&m, p);
             (p, rho, vw, vs, what)
         })
@@ -285,6 +292,7 @@ impl<'a> FluidAround<'a> {
         let nf = sim.n_fluid;
         Self {
             pos: &sim.pos,
+            periodic: sim.params.periodic,
             nbrs: &sim.nbrs,
             walls: &sim.walls,
             nf,
@@ -301,7 +309,8 @@ fn faces_fluid(fluid: FluidAround, w: usize, to_mirror: V2, facing2: f64) -> boo
     let mirror = fluid.pos[w] + to_mirror;
     fluid.nbrs.row(w).iter().any(|&f| {
         let f = f as usize;
-        f < fluid.nf && (fluid.pos[f] - mirror).norm_squared() < facing2
+        f < fluid.nf
+            && (fluid.periodic.near(fluid.pos[f], mirror) - mirror).norm_squared() < facing2
     })
 }
 
@@ -317,6 +326,7 @@ fn wall_density(m: &crate::physics::Material, p: f64) -> f64 {
 #[derive(Clone, Copy)]
 struct FluidAround<'a> {
     pos: &'a [V2],
+    periodic: Periodicity<2>,
     nbrs: &'a NeighbourList,
     walls: &'a WallParticles,
     nf: usize,
@@ -335,11 +345,18 @@ fn centripetal_sum<K: Kernel>(
     normal: V2,
 ) -> f64 {
     let mut sc = 0.0;
-    for_fluid_in_front(fluid.pos, fluid.nbrs, fluid.walls, fluid.nf, w, |f, r| {
-        let (v, wk) = (fluid.vel[f], kernel.value(&r));
-        let vn = v.dot(&normal);
-        sc += fluid.rho[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
-    });
+    for_fluid_in_front(
+        (fluid.pos, fluid.periodic),
+        fluid.nbrs,
+        fluid.walls,
+        fluid.nf,
+        w,
+        |f, r| {
+            let (v, wk) = (fluid.vel[f], kernel.value(&r));
+            let vn = v.dot(&normal);
+            sc += fluid.rho[f] * wk * (v.norm_squared() - vn * vn) * (-r.dot(&normal));
+        },
+    );
     sc
 }
 

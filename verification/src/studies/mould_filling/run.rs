@@ -84,14 +84,7 @@ impl MouldRun {
         if pts.len() < 3 {
             return f64::NAN;
         }
-        let n = pts.len() as f64;
-        let (mt, my) = (
-            pts.iter().map(|p| p.0).sum::<f64>() / n,
-            pts.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let sxy: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum();
-        let sxx: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
-        sxy / sxx
+        crate::report::slope(&pts)
     }
 
     /// The largest front asymmetry R |φ_R − φ_L| from the impact until the fronts meet (or
