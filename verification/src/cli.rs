@@ -93,8 +93,9 @@ pub enum Command {
     /// the case's error against its reference, wall time, particle-steps per second, wall time
     /// per simulated second, and why a run did not complete.
     Compare {
-        /// elliptical_drop, hydrostatic, dam_break, drop_impact or mould_filling (the last two
-        /// by self-convergence: each run against its variant's finest).
+        /// elliptical_drop, hydrostatic, dam_break, drop_impact, mould_filling (these two by
+        /// self-convergence: each run against its variant's finest), taylor_green (Re = 100)
+        /// or channel (Poiseuille flow).
         case: String,
         /// Approximations (classic_sph, symmetric_sph, corrected_sph, mls_linear,
         /// mls_quadratic), comma-separated. With no axis given, a default set of variants.
@@ -119,15 +120,16 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<StabiliserChoice>)]
         stabiliser: Vec<StabiliserChoice>,
         /// Resolutions, comma-separated: dx in m for the drop, H/dx for the column, a/dx for
-        /// the dam break, D/dx for the drop impact, w/dx for the mould (default: three per
-        /// case, four for the last two, whose finest is the reference; --quick and --full
-        /// choose others).
+        /// the dam break, D/dx for the drop impact, w/dx for the mould, L/dx for the vortex,
+        /// H/dx for the channel (default: three per case, four for the self-converging two,
+        /// whose finest is the reference; --quick and --full choose others).
         #[arg(long, value_delimiter = ',')]
         resolutions: Vec<f64>,
         /// The error measure: b_moments (default) or b_extreme for the drop; l2_pressure for
         /// the column; front (default), front_shifted or height for the dam break;
         /// drop_penetration (default), crater_depth or crown_height for the drop impact;
-        /// front_right (default), front_left or jet_front for the mould.
+        /// front_right (default), front_left or jet_front for the mould; decay_rate (default),
+        /// l1_velocity or l2_velocity for the vortex; profile_l2 for the channel.
         #[arg(long)]
         measure: Option<String>,
         /// Courant number of every run (default: the scene's). `galsph report stability`

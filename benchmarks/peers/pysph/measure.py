@@ -2,6 +2,7 @@
 
     python measure.py drop OUTPUT_DIR        one JSON line: the elliptical drop's error
     python measure.py dam OUTPUT_DIR DX      one JSON line: the dam break's front error
+    python measure.py tg OUTPUT_DIR RE       one JSON line: the Taylor-Green vortex's errors
     python measure.py table PEERS_JSON COMPARE_DIR OUT_MD
 
 The measures are those of galsph's cases (verification/src/cases/): for the drop, b from the
@@ -9,7 +10,10 @@ second moments, R sqrt(<(y - cy)^2> / <y0^2>), against the exact semi-axis (RK4 
 ODE, 20 000 steps), and from the extreme particle, R max|y| / max|y0|; for the dam break, the
 RMS relative deviation of the surge front Z = x/a from Martin & Moyce for T <= 2.5, the front
 being the largest x of fluid particles within 2h (h = 1.3 dx) of the floor that have another
-fluid particle within 2h.
+fluid particle within 2h; for the Taylor-Green vortex (galsph's cases/taylor_green.rs), the
+kinetic energy's decay rate, the least-squares slope of ln KE over the outputs after t = 0,
+against the exact 16 pi^2 / Re, and PySPH's own L1 velocity error at the end (the mean of
+| |v| - |v_e| | over the mean |v_e|, as its taylor_green example's post-processing defines it).
 """
 import glob
 import json
@@ -164,6 +168,39 @@ def dam(directory, dx):
                 wall_seconds=run, setup_seconds=setup, error=raw, measures=measures)
 
 
+def taylor_green(directory, re_):
+    """The decay-rate error (signed, relative), the L1 velocity error at the end and the
+    amplitude error of the kinetic energy at the end."""
+    ts, kes, last = [], [], None
+    for f in outputs(directory):
+        d = load(f)
+        pa = d["arrays"]["fluid"]
+        ts.append(float(d["solver_data"]["t"]))
+        kes.append(0.5 * float(np.sum(pa.m * (pa.u ** 2 + pa.v ** 2))))
+        last = d
+    ts, kes = np.array(ts), np.array(kes)
+    exact = 16.0 * math.pi ** 2 / re_
+    keep = (ts > 0) & (kes > 0) & np.isfinite(kes)
+    ln = np.log(kes[keep] / kes[0])
+    t = ts[keep]
+    rate = -float(np.sum((t - t.mean()) * (ln - ln.mean())) / np.sum((t - t.mean()) ** 2))
+    pa = last["arrays"]["fluid"]
+    t_end = ts[-1]
+    f = math.exp(-exact / 2.0 * t_end)
+    ue = -f * np.cos(2 * math.pi * pa.x) * np.sin(2 * math.pi * pa.y)
+    ve = f * np.sin(2 * math.pi * pa.x) * np.cos(2 * math.pi * pa.y)
+    vmag, vmag_e = np.sqrt(pa.u ** 2 + pa.v ** 2), np.sqrt(ue ** 2 + ve ** 2)
+    l1 = float(np.mean(np.abs(vmag - vmag_e)) / np.mean(vmag_e))
+    run, setup = run_seconds(directory)
+    err = abs(rate - exact) / exact
+    return dict(particles=int(pa.get_number_of_particles()),
+                steps=int(last["solver_data"]["count"]), end_time=t_end,
+                wall_seconds=run, setup_seconds=setup, error=err,
+                measures=dict(decay_rate=err, l1_velocity=l1),
+                signed_decay_rate_error=(rate - exact) / exact,
+                kinetic_ratio_error=float(kes[-1] / kes[0] / math.exp(-exact * t_end) - 1.0))
+
+
 def fmt(x):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "—"
@@ -194,7 +231,7 @@ def table(peers_json, compare_dir, out_md):
               "wall-time ratio galsph / PySPH"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     own = []
-    for case in ["elliptical_drop", "dam_break"]:
+    for case in ["elliptical_drop", "dam_break", "taylor_green"]:
         metrics = os.path.join(compare_dir, case, "metrics.json")
         galsph = []
         if os.path.exists(metrics):
@@ -256,6 +293,8 @@ if __name__ == "__main__":
         print(json.dumps(drop(sys.argv[2])))
     elif what == "dam":
         print(json.dumps(dam(sys.argv[2], float(sys.argv[3]))))
+    elif what == "tg":
+        print(json.dumps(taylor_green(sys.argv[2], float(sys.argv[3]))))
     elif what == "table":
         table(sys.argv[2], sys.argv[3], sys.argv[4])
     else:

@@ -3,11 +3,13 @@
 //! measures it has. Each case's scene and measures live in its own file ([`Case`]); nothing
 //! here branches on a case but to pick that file.
 
+use super::channel::ChannelCase;
 use super::dam_break::DamBreakCase;
 use super::drop_impact::ImpactCase;
 use super::elliptical_drop::DropCase;
 use super::hydrostatic::ColumnCase;
 use super::mould_filling::MouldCase;
+use super::taylor_green::TaylorGreen;
 use super::{Case, Reference};
 use crate::report::Level;
 use galsph::approx::{ApproxKind, WeightingKind};
@@ -15,7 +17,7 @@ use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
 
-/// The cases of the map (the first three) and of `galsph compare` (all five).
+/// The cases of the map (the first three) and of `galsph compare` (all seven).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
@@ -26,6 +28,10 @@ pub enum CaseKind {
     DropImpact,
     /// The paper's mould filling, measured by self-convergence.
     MouldFilling,
+    /// The Taylor–Green vortex at Re = 100 on the periodic unit square.
+    TaylorGreen,
+    /// Plane Poiseuille flow in a channel periodic in x.
+    Channel,
 }
 
 /// Where a case is run: its resolution and end time.
@@ -33,7 +39,8 @@ pub enum CaseKind {
 pub struct Setting {
     pub case: CaseKind,
     /// dx (m) for the drop, H/dx for the column, a/dx for the dam break, D/dx for the drop
-    /// impact, w/dx for the mould.
+    /// impact, w/dx for the mould, particles per period for the Taylor–Green vortex, H/dx for
+    /// the channel.
     pub resolution: f64,
     /// Simulated time (s).
     pub end_time: f64,
@@ -92,12 +99,14 @@ pub struct ComparisonSetup {
 }
 
 impl CaseKind {
-    pub const ALL: [CaseKind; 5] = [
+    pub const ALL: [CaseKind; 7] = [
         CaseKind::EllipticalDrop,
         CaseKind::HydrostaticColumn,
         CaseKind::DamBreak,
         CaseKind::DropImpact,
         CaseKind::MouldFilling,
+        CaseKind::TaylorGreen,
+        CaseKind::Channel,
     ];
 
     /// The case called `name` on the command line (its [`Self::stem`], or `hydrostatic`).
@@ -111,7 +120,7 @@ impl CaseKind {
             .ok_or_else(|| {
                 format!(
                     "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break, \
-                     drop_impact, mould_filling)"
+                     drop_impact, mould_filling, taylor_green, channel)"
                 )
             })
     }
@@ -125,6 +134,8 @@ impl CaseKind {
             CaseKind::DamBreak => Box::new(DamBreakCase::study(res, d)),
             CaseKind::DropImpact => Box::new(ImpactCase::study(res, d)),
             CaseKind::MouldFilling => Box::new(MouldCase::study(res, d)),
+            CaseKind::TaylorGreen => Box::new(TaylorGreen::study(res, d)),
+            CaseKind::Channel => Box::new(ChannelCase::study(res, d)),
         }
     }
 
@@ -135,6 +146,8 @@ impl CaseKind {
             CaseKind::DamBreak => "dam break",
             CaseKind::DropImpact => "drop impact",
             CaseKind::MouldFilling => "mould filling",
+            CaseKind::TaylorGreen => "Taylor–Green vortex",
+            CaseKind::Channel => "Poiseuille channel",
         }
     }
 
@@ -146,18 +159,27 @@ impl CaseKind {
             CaseKind::DamBreak => "dam_break",
             CaseKind::DropImpact => "drop_impact",
             CaseKind::MouldFilling => "mould_filling",
+            CaseKind::TaylorGreen => "taylor_green",
+            CaseKind::Channel => "channel",
         }
     }
 
-    /// Whether the case has walls (the drops have none: the impact's pool is free).
+    /// Whether the case has walls (the drops have none: the impact's pool is free; the vortex
+    /// is periodic).
     pub fn has_walls(self) -> bool {
-        !matches!(self, CaseKind::EllipticalDrop | CaseKind::DropImpact)
+        !matches!(
+            self,
+            CaseKind::EllipticalDrop | CaseKind::DropImpact | CaseKind::TaylorGreen
+        )
     }
 
     /// What the case's error is measured against.
     pub fn reference(self) -> Reference {
         match self {
-            CaseKind::EllipticalDrop | CaseKind::HydrostaticColumn => Reference::Exact,
+            CaseKind::EllipticalDrop
+            | CaseKind::HydrostaticColumn
+            | CaseKind::TaylorGreen
+            | CaseKind::Channel => Reference::Exact,
             CaseKind::DamBreak => Reference::Experiment,
             CaseKind::DropImpact | CaseKind::MouldFilling => Reference::SelfConvergence,
         }
@@ -184,6 +206,8 @@ impl CaseKind {
             CaseKind::DamBreak => format!("a/dx = {resolution}"),
             CaseKind::DropImpact => format!("D/dx = {resolution}"),
             CaseKind::MouldFilling => format!("w/dx = {resolution}"),
+            CaseKind::TaylorGreen => format!("L/dx = {resolution}"),
+            CaseKind::Channel => format!("H/dx = {resolution}"),
         }
     }
 
@@ -195,6 +219,8 @@ impl CaseKind {
             CaseKind::DamBreak => super::dam_break::WIDTH / resolution,
             CaseKind::DropImpact => ImpactCase::paper(1.0).diameter / resolution,
             CaseKind::MouldFilling => MouldCase::paper(1.0).gate_width / resolution,
+            CaseKind::TaylorGreen => 1.0 / resolution,
+            CaseKind::Channel => super::channel::HEIGHT / resolution,
         }
     }
 
@@ -207,6 +233,8 @@ impl CaseKind {
             CaseKind::DamBreak => super::dam_break::MEASURES,
             CaseKind::DropImpact => super::drop_impact::MEASURES,
             CaseKind::MouldFilling => super::mould_filling::MEASURES,
+            CaseKind::TaylorGreen => super::taylor_green::MEASURES,
+            CaseKind::Channel => super::channel::MEASURES,
         }
     }
 
@@ -223,6 +251,8 @@ impl CaseKind {
             CaseKind::DamBreak => super::dam_break::ERROR_NOTE,
             CaseKind::DropImpact => super::drop_impact::ERROR_NOTE,
             CaseKind::MouldFilling => super::mould_filling::ERROR_NOTE,
+            CaseKind::TaylorGreen => super::taylor_green::ERROR_NOTE,
+            CaseKind::Channel => super::channel::ERROR_NOTE,
         }
     }
 
@@ -291,6 +321,28 @@ impl CaseKind {
                     super::mould_filling::END_TIME
                 },
                 vec![0.3, 0.1, 0.03],
+            ),
+            CaseKind::TaylorGreen => (
+                by_level(
+                    &[16.0, 24.0, 32.0],
+                    &[20.0, 40.0, 80.0],
+                    &[20.0, 40.0, 80.0, 160.0],
+                ),
+                if level == Level::Quick {
+                    0.5
+                } else {
+                    super::taylor_green::COMPARE_END
+                },
+                vec![0.1, 0.03, 0.01],
+            ),
+            CaseKind::Channel => (
+                by_level(
+                    &[10.0, 15.0, 20.0],
+                    &[10.0, 20.0, 40.0],
+                    &[10.0, 20.0, 40.0, 80.0],
+                ),
+                ChannelCase::new(super::channel::Channel::Poiseuille, 10).settling_time(),
+                vec![0.05, 0.02, 0.01],
             ),
         };
         ComparisonSetup {

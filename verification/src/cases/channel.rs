@@ -4,8 +4,8 @@
 //! start-up is the series solution of the diffusion equation u_t = ν u_yy with those boundary
 //! conditions (separation of variables, sine modes sin(kπy/H) decaying as e^{−k²π²νt/H²}).
 
-use crate::cases::Stabilisation;
-use galsph::approx::ApproxKind;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
+use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
     FluidRegion, InitialDensity, MaterialSection, MethodSection, PeriodicSpec, RunSection, Scene,
@@ -29,6 +29,17 @@ pub const PERIOD_DX: usize = 8;
 /// than round-off at the times the study measures).
 const SERIES_TERMS: usize = 200;
 
+/// The error measure of `galsph compare` (Poiseuille flow, run to its settling time).
+pub const MEASURES: &[(&str, &str)] = &[(
+    "profile_l2",
+    "L2 error of u(y) against the exact profile at the end over U_max (Poiseuille flow)",
+)];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "The profile is taken at the settling time, when the start-up \
+    series is within 1e-4 of the parabola: the error is the steady profile's, set by the \
+    viscous term and the no-slip wall condition.";
+
 /// Which channel flow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -48,6 +59,7 @@ pub struct ChannelCase {
     pub walls: WallTreatment,
     pub kernel: KernelKind,
     pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
     pub stabilisers: Stabilisation,
 }
 
@@ -60,7 +72,19 @@ impl ChannelCase {
             walls: WallTreatment::Dummy,
             kernel: KernelKind::CubicSpline,
             approximation: ApproxKind::MlsLinear,
+            weighting: galsph::scene::defaults::weighting(),
             stabilisers: Stabilisation::recommended(),
+        }
+    }
+
+    /// The case of `galsph compare`: Poiseuille flow with `n` particles across the channel.
+    pub fn study(n: f64, d: &Discretisation) -> Self {
+        Self {
+            walls: d.walls,
+            kernel: d.kernel,
+            approximation: d.approximation,
+            weighting: d.weighting,
+            ..Self::new(Channel::Poiseuille, n.round() as usize)
         }
     }
 
@@ -123,6 +147,7 @@ impl ChannelCase {
             h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
             kernel: self.kernel,
             approximation: self.approximation,
+            weighting: self.weighting,
             walls: self.walls,
             ..MethodSection::new(dx)
         });
@@ -156,6 +181,39 @@ impl ChannelCase {
             .map(|i| (sim.vel[i].x - self.exact(sim.pos[i].y, t)).powi(2))
             .sum();
         (e / n as f64).sqrt() / U_MAX
+    }
+}
+
+impl Case for ChannelCase {
+    fn scene(&self, end_time: f64) -> Scene {
+        self.scene(end_time)
+    }
+
+    /// U_max, the steady profile's largest velocity.
+    fn flow_speed(&self) -> f64 {
+        U_MAX
+    }
+
+    fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(Profile(self))
+    }
+}
+
+/// The profile error at the end.
+struct Profile<'a>(&'a ChannelCase);
+
+impl Measurer for Profile<'_> {
+    fn output(&mut self, _sim: &Simulation) {}
+
+    fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured {
+        Measured {
+            measures: if completed {
+                vec![("profile_l2", self.0.profile_error(sim))]
+            } else {
+                Vec::new()
+            },
+            series: Vec::new(),
+        }
     }
 }
 

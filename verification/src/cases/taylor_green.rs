@@ -4,8 +4,9 @@
 //! kinetic energy decays as e^{−16π²t/Re}, by viscosity alone: what a scheme's stabilisers add
 //! to that decay is their numerical dissipation.
 
-use crate::cases::Stabilisation;
-use galsph::approx::ApproxKind;
+use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
+use crate::report::slope;
+use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::scene::{
     FluidRegion, InitialDensity, MaterialSection, MethodSection, Mode, PeriodicSpec, RunSection,
@@ -21,6 +22,32 @@ pub const RHO0: f64 = 1.0;
 /// c₀ = 10 U (the issue's, Ma = 0.1).
 pub const C0: f64 = 10.0 * U;
 
+/// `galsph compare`'s Reynolds number and end time (s): the study's convergence runs.
+pub const COMPARE_REYNOLDS: f64 = 100.0;
+pub const COMPARE_END: f64 = 2.0;
+
+/// The error measures of `galsph compare`, the first the default.
+pub const MEASURES: &[(&str, &str)] = &[
+    (
+        "decay_rate",
+        "relative error of the kinetic energy's decay rate (least squares of ln KE over the \
+         outputs)",
+    ),
+    (
+        "l1_velocity",
+        "L1 error of the speed |v| at the end over the mean exact speed (PySPH's measure)",
+    ),
+    (
+        "l2_velocity",
+        "L2 velocity error at the end over the exact amplitude",
+    ),
+];
+
+/// What the error measure does and does not say.
+pub const ERROR_NOTE: &str = "The decay-rate error is a magnitude: a scheme whose numerical \
+    dissipation offsets another error (a too slow decay from a coarse viscous term) can be \
+    small at one resolution by chance, so read a variant's line, not one point.";
+
 /// One run of the vortex.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct TaylorGreen {
@@ -30,6 +57,7 @@ pub struct TaylorGreen {
     pub reynolds: f64,
     pub kernel: KernelKind,
     pub approximation: ApproxKind,
+    pub weighting: WeightingKind,
     pub stabilisers: Stabilisation,
     /// The region's jitter (a fraction of dx; 0: the lattice).
     pub jitter: f64,
@@ -43,8 +71,19 @@ impl TaylorGreen {
             reynolds,
             kernel: KernelKind::CubicSpline,
             approximation: ApproxKind::MlsLinear,
+            weighting: galsph::scene::defaults::weighting(),
             stabilisers: Stabilisation::recommended(),
             jitter: 0.0,
+        }
+    }
+
+    /// The case of `galsph compare` with `n` particles per period (Re = 100).
+    pub fn study(n: f64, d: &Discretisation) -> Self {
+        Self {
+            kernel: d.kernel,
+            approximation: d.approximation,
+            weighting: d.weighting,
+            ..Self::new(n.round() as usize, COMPARE_REYNOLDS)
         }
     }
 
@@ -81,6 +120,7 @@ impl TaylorGreen {
             h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
             kernel: self.kernel,
             approximation: self.approximation,
+            weighting: self.weighting,
             ..MethodSection::new(self.dx())
         });
         let velocity = |k: [f64; 2], a: [f64; 2]| Mode {
@@ -130,6 +170,121 @@ impl TaylorGreen {
             m += sim.mass[i];
         }
         (e / m).sqrt() / (U * (-self.decay_rate() * t).exp())
+    }
+
+    /// PySPH's L1 error of the speed (its `taylor_green` example's post-processing): the mean
+    /// over the particles of ||v| − |v_e|| over the mean |v_e|, v_e half a step back.
+    pub fn speed_l1_error(&self, sim: &Simulation) -> f64 {
+        let t = sim.time - 0.5 * sim.dt_prev;
+        let (mut e, mut m) = (0.0, 0.0);
+        for i in 0..sim.n_fluid {
+            let exact = self.exact_velocity(sim.pos[i], t).norm();
+            e += (sim.vel[i].norm() - exact).abs();
+            m += exact;
+        }
+        e / m
+    }
+}
+
+/// PySPH 1.0b2's runs of its own `taylor_green` example (Re = 100, to t = 2 s, one thread),
+/// measured with galsph's decay rate and PySPH's L1 error by `benchmarks/peers/pysph/measure.py`
+/// (provenance in `references/taylor_green/README.md`), embedded at compile time.
+const PYSPH: &str = include_str!("../../../references/taylor_green/pysph_1.0b2.csv");
+
+/// One PySPH run of the vortex.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PeerRun {
+    /// "edac", "tvf" or "wcsph".
+    pub scheme: String,
+    /// Particles per period.
+    pub nx: usize,
+    pub particles: usize,
+    pub steps: usize,
+    /// |λ − λ_exact|/λ_exact of the kinetic energy's decay rate, and the signed value.
+    pub decay_rate_error: f64,
+    pub signed_decay_rate_error: f64,
+    /// PySPH's L1 speed error at t = 2 s.
+    pub l1_velocity: f64,
+    /// PySPH's own 'Run took' (s), without its setup.
+    pub wall_seconds: f64,
+}
+
+/// PySPH's runs of the vortex ([`PYSPH`]).
+pub fn pysph_runs() -> Vec<PeerRun> {
+    PYSPH
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').map(str::trim).collect();
+            let num = |k: usize| -> f64 { f[k].parse().expect("a number in pysph_1.0b2.csv") };
+            PeerRun {
+                scheme: f[0].to_string(),
+                nx: num(1) as usize,
+                particles: num(2) as usize,
+                steps: num(3) as usize,
+                decay_rate_error: num(4),
+                signed_decay_rate_error: num(5),
+                l1_velocity: num(6),
+                wall_seconds: num(7),
+            }
+        })
+        .collect()
+}
+
+/// The kinetic-energy decay rate (1/s) of `kinetic`, (t, KE) samples: the least-squares slope
+/// of −ln KE over the samples after t = 0.
+pub fn fitted_decay_rate(kinetic: &[(f64, f64)]) -> f64 {
+    let pts: Vec<(f64, f64)> = kinetic
+        .iter()
+        .filter(|(t, k)| *t > 0.0 && *k > 0.0 && k.is_finite())
+        .map(|&(t, k)| (t, k.ln()))
+        .collect();
+    -slope(&pts)
+}
+
+impl Case for TaylorGreen {
+    fn scene(&self, end_time: f64) -> Scene {
+        self.scene(end_time)
+    }
+
+    /// U, the vortex's amplitude at t = 0.
+    fn flow_speed(&self) -> f64 {
+        U
+    }
+
+    fn measurer(&self, _start: &Simulation) -> Box<dyn Measurer + '_> {
+        Box::new(Decay {
+            case: self,
+            kinetic: Vec::new(),
+        })
+    }
+}
+
+/// The kinetic energy at every output; the decay rate and the velocity errors at the end.
+struct Decay<'a> {
+    case: &'a TaylorGreen,
+    kinetic: Vec<(f64, f64)>,
+}
+
+impl Measurer for Decay<'_> {
+    fn output(&mut self, sim: &Simulation) {
+        self.kinetic.push((sim.time, TaylorGreen::kinetic(sim)));
+    }
+
+    fn finish(self: Box<Self>, sim: &Simulation, completed: bool) -> Measured {
+        if !completed {
+            return Measured::default();
+        }
+        let exact = 2.0 * self.case.decay_rate();
+        let rate = fitted_decay_rate(&self.kinetic);
+        Measured {
+            measures: vec![
+                ("decay_rate", ((rate - exact) / exact).abs()),
+                ("l1_velocity", self.case.speed_l1_error(sim)),
+                ("l2_velocity", self.case.velocity_error(sim)),
+            ],
+            series: Vec::new(),
+        }
     }
 }
 

@@ -427,13 +427,7 @@ mod tests {
 
     #[test]
     fn every_case_is_known_by_name() {
-        for case in [
-            CaseKind::EllipticalDrop,
-            CaseKind::HydrostaticColumn,
-            CaseKind::DamBreak,
-            CaseKind::DropImpact,
-            CaseKind::MouldFilling,
-        ] {
+        for case in CaseKind::ALL {
             let name = if case == CaseKind::HydrostaticColumn {
                 "hydrostatic"
             } else {

@@ -8,10 +8,10 @@
 //! share of one stabiliser is the recommended scheme's rate less that of the recommended scheme
 //! without it.
 
-use crate::cases::taylor_green::TaylorGreen;
+use crate::cases::taylor_green::{fitted_decay_rate, pysph_runs, PeerRun, TaylorGreen};
 use crate::cases::Stabilisation;
 use crate::report::{
-    fit_order, fmt_num, slope, Curve, Gate, Level, LogLogPlot, Plot, Series, Table, XyPlot,
+    fit_order, fmt_num, Curve, Gate, Level, LogLogPlot, Plot, Series, Table, XyPlot,
 };
 use crate::runner::{run_case, schedule, watch, RunRecord};
 use crate::studies::{Progress, Study};
@@ -35,6 +35,9 @@ pub struct Config {
     pub variant_n: usize,
     /// End of the variant runs (s).
     pub variant_end: f64,
+    /// Whether the middle Re = 100 resolution is one PySPH ran at
+    /// (`references/taylor_green/`), so that its error is gated against PySPH EDAC's.
+    pub peer_check: bool,
 }
 
 /// One run and what it measured.
@@ -52,6 +55,9 @@ pub struct TgRun {
     /// the run did not reach them).
     pub l2_t1: f64,
     pub l2_t2: f64,
+    /// PySPH's L1 speed error ([`TaylorGreen::speed_l1_error`]) at t = 2 s (NaN where the run
+    /// did not reach it).
+    pub l1_t2: f64,
 }
 
 impl TgRun {
@@ -75,7 +81,7 @@ pub struct Runs {
 /// Runs `case` to `end_time` with `outputs` samples.
 pub fn run(label: String, case: TaylorGreen, end_time: f64, outputs: usize) -> TgRun {
     let scene = case.scene(end_time);
-    let (mut kinetic, mut l2) = (Vec::new(), [f64::NAN; 2]);
+    let (mut kinetic, mut l2, mut l1) = (Vec::new(), [f64::NAN; 2], f64::NAN);
     let mut ke0 = f64::NAN;
     let mut observer = watch(
         |s| {
@@ -87,6 +93,9 @@ pub fn run(label: String, case: TaylorGreen, end_time: f64, outputs: usize) -> T
             for (k, t) in [1.0, 2.0].into_iter().enumerate() {
                 if (s.time - t).abs() <= 1e-9 {
                     l2[k] = case.velocity_error(s);
+                    if k == 1 {
+                        l1 = case.speed_l1_error(s);
+                    }
                 }
             }
         },
@@ -98,14 +107,8 @@ pub fn run(label: String, case: TaylorGreen, end_time: f64, outputs: usize) -> T
         &mut observer,
     );
     drop(observer);
-    // ln KE against t, least squares over the outputs after t = 0
-    let pts: Vec<(f64, f64)> = kinetic
-        .iter()
-        .filter(|(t, k)| *t > 0.0 && *k > 0.0 && k.is_finite())
-        .map(|&(t, k)| (t, k.ln()))
-        .collect();
     let decay_rate = if record.completed() {
-        -slope(&pts)
+        fitted_decay_rate(&kinetic)
     } else {
         f64::NAN
     };
@@ -118,6 +121,7 @@ pub fn run(label: String, case: TaylorGreen, end_time: f64, outputs: usize) -> T
         exact_rate: 2.0 * case.decay_rate(),
         l2_t1: l2[0],
         l2_t2: l2[1],
+        l1_t2: l1,
     }
 }
 
@@ -206,6 +210,7 @@ impl Study for TaylorGreenStudy {
                 outputs: 10,
                 variant_n: 24,
                 variant_end: 0.25,
+                peer_check: false,
             },
             Level::Default => Config {
                 resolutions: vec![20, 40, 80],
@@ -213,6 +218,7 @@ impl Study for TaylorGreenStudy {
                 outputs: 20,
                 variant_n: 40,
                 variant_end: 1.0,
+                peer_check: true,
             },
             Level::Full => Config {
                 resolutions: vec![40, 80, 160],
@@ -220,6 +226,7 @@ impl Study for TaylorGreenStudy {
                 outputs: 20,
                 variant_n: 100,
                 variant_end: 2.0,
+                peer_check: true,
             },
         }
     }
@@ -271,11 +278,11 @@ impl Study for TaylorGreenStudy {
         }
     }
 
-    fn gates(_cfg: &Config, runs: &Runs) -> Vec<Gate> {
+    fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
         let (order, _, _) = decay_order(&runs.re100);
         let finest = runs.re1000.last().expect("three resolutions");
         let completed = runs.re1000.iter().all(|r| r.run.completed());
-        vec![
+        let mut gates = vec![
             Gate::at_least(
                 "Re = 100: observed order of the decay-rate error over three resolutions",
                 order,
@@ -295,7 +302,22 @@ impl Study for TaylorGreenStudy {
                 },
                 1.0,
             ),
-        ]
+        ];
+        if cfg.peer_check {
+            let middle = &runs.re100[1];
+            let peers = pysph_runs();
+            let edac = peer(&peers, "edac", middle.case.n);
+            gates.push(Gate::at_most(
+                format!(
+                    "Re = 100, n = {}: |decay-rate error| within PySPH EDAC's at the same \
+                     particle count (references/taylor_green/)",
+                    middle.case.n
+                ),
+                middle.rate_error().abs(),
+                edac.map_or(f64::NAN, |p| p.decay_rate_error),
+            ));
+        }
+        gates
     }
 
     fn body(cfg: &Config, runs: &Runs) -> String {
@@ -363,6 +385,47 @@ impl Study for TaylorGreenStudy {
     }
 }
 
+/// PySPH's run of `scheme` at `nx` particles per period, if it ran there.
+fn peer<'a>(peers: &'a [PeerRun], scheme: &str, nx: usize) -> Option<&'a PeerRun> {
+    peers.iter().find(|p| p.scheme == scheme && p.nx == nx)
+}
+
+/// galsph's Re = 100 runs beside PySPH's at the same particle counts.
+fn peer_table(runs: &[TgRun]) -> String {
+    let peers = pysph_runs();
+    let mut t = Table::new([
+        "n",
+        "code and scheme",
+        "steps",
+        "decay-rate error",
+        "L1 speed error, t = 2 s",
+        "wall (s)",
+    ]);
+    for r in runs {
+        t.row([
+            r.case.n.to_string(),
+            "galsph, recommended".to_string(),
+            r.run.steps.to_string(),
+            fmt_num(r.rate_error()),
+            fmt_num(r.l1_t2),
+            fmt_num(r.run.wall_seconds),
+        ]);
+        for scheme in ["edac", "tvf", "wcsph"] {
+            if let Some(p) = peer(&peers, scheme, r.case.n) {
+                t.row([
+                    p.nx.to_string(),
+                    format!("PySPH 1.0b2, {}", scheme.to_uppercase()),
+                    p.steps.to_string(),
+                    fmt_num(p.signed_decay_rate_error),
+                    fmt_num(p.l1_velocity),
+                    fmt_num(p.wall_seconds),
+                ]);
+            }
+        }
+    }
+    t.to_markdown()
+}
+
 /// The observed order of |decay-rate error| over the runs (a least-squares fit; NaN unless
 /// all three completed).
 fn decay_order(runs: &[TgRun]) -> (f64, f64, f64) {
@@ -389,7 +452,11 @@ fn table(runs: &[TgRun], with_l2: bool) -> String {
         .into_iter()
         .chain(
             with_l2
-                .then_some(["L2 error t = 1 s", "L2 error t = 2 s"])
+                .then_some([
+                    "L2 error t = 1 s",
+                    "L2 error t = 2 s",
+                    "L1 speed error t = 2 s",
+                ])
                 .into_iter()
                 .flatten(),
         ),
@@ -406,7 +473,7 @@ fn table(runs: &[TgRun], with_l2: bool) -> String {
             fmt_num(r.excess()),
         ];
         if with_l2 {
-            row.extend([fmt_num(r.l2_t1), fmt_num(r.l2_t2)]);
+            row.extend([fmt_num(r.l2_t1), fmt_num(r.l2_t2), fmt_num(r.l1_t2)]);
         }
         t.row(row);
     }
@@ -432,6 +499,15 @@ fn body(cfg: &Config, runs: &Runs) -> String {
         table(&runs.re100, true),
         fmt_num(order),
         fmt_num(r2)
+    );
+    b += &format!(
+        "### PySPH side by side\n\nPySPH 1.0b2's own `taylor_green` example at the same \
+         particle counts, measured with the same decay rate and PySPH's own L1 speed error \
+         (`benchmarks/peers/pysph/run.sh`, data in `references/taylor_green/`). Its wall times \
+         are one thread pinned to one core; galsph's here are its runs in this study, sharing \
+         the cores with the study's other runs: the one-thread, same-core comparison is in \
+         [`reports/performance/peers.md`](../performance/peers.md).\n\n{}\n",
+        peer_table(&runs.re100)
     );
     let (order, _, _) = decay_order(&runs.re1000);
     b += &format!(
