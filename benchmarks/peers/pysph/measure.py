@@ -4,6 +4,7 @@
     python measure.py dam OUTPUT_DIR DX      one JSON line: the dam break's front error
     python measure.py tg OUTPUT_DIR RE       one JSON line: the Taylor-Green vortex's errors
     python measure.py table PEERS_JSON COMPARE_DIR OUT_MD
+    python measure.py tg-reference PEERS_JSON OUT_CSV   the vortex's runs for galsph's study
 
 The measures are those of galsph's cases (verification/src/cases/): for the drop, b from the
 second moments, R sqrt(<(y - cy)^2> / <y0^2>), against the exact semi-axis (RK4 on Monaghan's
@@ -287,6 +288,24 @@ def table(peers_json, compare_dir, out_md):
     open(out_md, "w").write("\n".join(lines) + "\n")
 
 
+def tg_reference(peers_json, out_csv):
+    """PySPH's Taylor-Green runs as references/taylor_green/pysph_1.0b2.csv, which galsph's
+    taylor_green study embeds (its gate against EDAC's decay-rate error)."""
+    rows = ["# PySPH's taylor_green example, Re = 100, t = 2 s, one thread (written by "
+            "benchmarks/peers/pysph/run.sh taylor_green)",
+            "# scheme,nx,particles,steps,decay_rate_error,signed_decay_rate_error,"
+            "l1_velocity,wall_seconds"]
+    for p in json.load(open(peers_json)):
+        if p["case"] != "taylor_green":
+            continue
+        scheme = p["label"].split(" ")[0].lower()
+        nx = int(round(math.sqrt(p["particles"])))
+        rows.append(",".join(str(x) for x in [
+            scheme, nx, p["particles"], p["steps"], p["measures"]["decay_rate"],
+            p["signed_decay_rate_error"], p["measures"]["l1_velocity"], p["wall_seconds"]]))
+    open(out_csv, "w").write("\n".join(rows) + "\n")
+
+
 if __name__ == "__main__":
     what = sys.argv[1]
     if what == "drop":
@@ -295,6 +314,8 @@ if __name__ == "__main__":
         print(json.dumps(dam(sys.argv[2], float(sys.argv[3]))))
     elif what == "tg":
         print(json.dumps(taylor_green(sys.argv[2], float(sys.argv[3]))))
+    elif what == "tg-reference":
+        tg_reference(sys.argv[2], sys.argv[3])
     elif what == "table":
         table(sys.argv[2], sys.argv[3], sys.argv[4])
     else:

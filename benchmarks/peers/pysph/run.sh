@@ -11,7 +11,8 @@
 # 3. measures them with galsph's error measures (measure.py) into reports/performance/peers.json;
 # 4. runs `galsph --threads 1 compare` of both cases on the same core, which adds PySPH's points
 #    to reports/compare/<case>/ (tables and work-precision plots);
-# 5. writes reports/performance/peers.md, the side-by-side table.
+# 5. writes reports/performance/peers.md, the side-by-side table, and the vortex's runs into
+#    references/taylor_green/pysph_1.0b2.csv (galsph's taylor_green study gates against EDAC's).
 # Not part of `cargo test` or CI. Takes about an hour on the project's 2-core machine (the
 # Taylor-Green vortex alone about 30 minutes).
 set -euo pipefail
@@ -94,9 +95,16 @@ fi
 if wants dam_break; then
     $pin target/release/galsph --threads 1 compare dam_break --approx mls_linear,symmetric_sph
 fi
+# the vortex's compare also runs the finest resolution at 2 and 4 c0 (about 20 minutes)
 if wants taylor_green; then
     $pin target/release/galsph --threads 1 compare taylor_green \
         --approx mls_linear,symmetric_sph --stabiliser recommended,paper
 fi
+if wants taylor_green; then
+    "$py" "$here/measure.py" tg-reference reports/performance/peers.json \
+        references/taylor_green/pysph_1.0b2.csv
+fi
 "$py" "$here/measure.py" table reports/performance/peers.json reports/compare reports/performance/peers.md
 echo "wrote reports/performance/peers.json, reports/performance/peers.md and reports/compare/"
+echo "(regenerate the taylor_green study's report after a taylor_green run:"
+echo " cargo run --release -- report taylor_green)"

@@ -311,5 +311,45 @@ mod tests {
             );
         }
         assert_eq!(sim.n_fluid, 256);
+        // the exact field has no error in either measure
+        assert!(case.speed_l1_error(&sim) <= 16.0 * f64::EPSILON);
+        assert!(case.velocity_error(&sim) <= 16.0 * f64::EPSILON);
+    }
+
+    /// The fitted rate is that of an exact exponential (to round-off of the fit), and moves
+    /// with a sample that is off it.
+    #[test]
+    fn the_fitted_decay_rate_is_the_exponential_rate() {
+        let rate = 16.0 * PI * PI / 100.0;
+        let mut samples: Vec<(f64, f64)> = (0..=20)
+            .map(|k| {
+                let t = 0.1 * k as f64;
+                (t, 0.25 * (-rate * t).exp())
+            })
+            .collect();
+        let fitted = fitted_decay_rate(&samples);
+        assert!(
+            (fitted - rate).abs() <= 64.0 * f64::EPSILON * rate,
+            "{fitted}"
+        );
+        samples[20].1 *= 1.1;
+        assert!(fitted_decay_rate(&samples) < rate - 1e-3);
+    }
+
+    /// PySPH's runs are read from the reference file, one per scheme and resolution.
+    #[test]
+    fn the_pysph_reference_has_each_scheme_at_each_resolution() {
+        let runs = pysph_runs();
+        for scheme in ["edac", "tvf", "wcsph"] {
+            for nx in [20, 40, 80] {
+                let r: Vec<&PeerRun> = runs
+                    .iter()
+                    .filter(|r| r.scheme == scheme && r.nx == nx)
+                    .collect();
+                assert_eq!(r.len(), 1, "{scheme} nx = {nx}");
+                assert_eq!(r[0].particles, nx * nx);
+                assert_eq!(r[0].decay_rate_error, r[0].signed_decay_rate_error.abs());
+            }
+        }
     }
 }

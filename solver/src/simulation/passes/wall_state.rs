@@ -37,7 +37,7 @@ pub(in crate::simulation) const FACING: f64 = 0.75;
 pub enum Extrapolation {
     /// The value extrapolated from the fluid.
     Plain,
-    /// No fluid node in the support: p = 0, ρ = ρ₀, v = 0.
+    /// No fluid node in the support: p = 0, ρ = ρ₀, v the wall's velocity (zero at rest).
     NoFluid,
     /// The extrapolated tension was clamped to p = 0 (the wall tension floor).
     TensionClamped,
@@ -53,31 +53,51 @@ pub enum Extrapolation {
 /// nodes in front of the node's wall line, (x_f − x_w)·n ≥ depth.
 pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
     extrapolate_to_walls::<K>(sim, DUMMY);
+    extend_beyond_reach::<K>(sim);
 }
 
 /// How a wall treatment turns the interpolated fluid velocity ṽ in front of a node into the
 /// node's velocity: `kinematic(ṽ, n, slip, u)` for every pass but the viscous stress (the
 /// continuity rate, eq. 36, the velocity gradients of the stabilisers), `viscous(ṽ, n, slip,
-/// u)` for the viscous stress, u the wall's sliding velocity at the node (zero at rest).
+/// u, d_w/ȳ)` for the viscous stress, u the wall's sliding velocity at the node (zero at rest),
+/// d_w the node's depth behind its wall line and ȳ the distance of ṽ's fluid in front of it
+/// ([`lever`]).
 #[derive(Clone, Copy)]
 struct WallVelocityRule {
     kinematic: fn(V2, V2, Slip, V2) -> V2,
-    viscous: fn(V2, V2, Slip, V2) -> V2,
+    viscous: fn(V2, V2, Slip, V2, f64) -> V2,
+}
+
+/// d_w/ȳ of a node at depth `depth` behind its wall line, from the kernel sums Σ W and
+/// Σ W (x_f − x_w)·n of the fluid in front of it: ȳ = Σ W (x_f − x_w)·n / Σ W − d_w is the
+/// distance in front of the wall line at which ṽ is the fluid's velocity (exactly, for a
+/// velocity linear in the distance to the wall), floored at half the lattice spacing `dx`,
+/// where the first fluid layer starts, so that fluid pressed against the wall line does not
+/// make the lever unbounded.
+#[inline(always)]
+fn lever(depth: f64, sw: f64, sd: f64, dx: f64) -> f64 {
+    depth / (sd / sw - depth).max(0.5 * dx)
 }
 
 /// Dummies: the mirror image of ṽ in the wall, its normal part reversed, for the kinematics
 /// whatever the tangential condition (no penetration); the tangential condition acts through
-/// the viscous stress alone, whose velocity is mirrored whole for no-slip (−ṽ), as Adami, Hu &
-/// Adams (2012) use their extrapolated no-slip velocity for the viscous term only. Mirrored
+/// the viscous stress alone, as Adami, Hu & Adams (2012) use their extrapolated no-slip
+/// velocity for the viscous term only. For no-slip the velocity is extrapolated linearly
+/// through the wall's, u + (d_w/ȳ)(u − ṽ), from ṽ at its distance ȳ in front of the wall line
+/// ([`lever`]; Morris, Fox & Zhu 1997 do it pair by pair): a velocity linear in the distance to
+/// the wall (Couette flow) continues into the dummies exactly, so the no-slip condition is
+/// second order. The mirror 2u − ṽ (Adami et al.'s, d_w/ȳ = 1 for every node, tried first)
+/// put ṽ's distance at each node's depth, which holds for no layer: the first fluid layer
+/// slipped, the steady channel profiles converged at first order or less
+/// (`docs/findings/viscous_flows.md`). Mirrored
 /// whole in the continuity rate and eq. 36 too (as before), a no-slip wall put the fluid's
 /// tangential velocity jump into ∇·v and v̂ next to it; that is no condition an inviscid fluid
 /// has, and it was an energy source: a column at rest with no-slip walls (H/dx = 20, μ = 0)
-/// reached KE = 1.1e-3 M g H by 40 s against 5.3e-8 with free-slip walls (README). A sliding
-/// no-slip wall mirrors about its own velocity u: 2u − ṽ (−ṽ at rest).
+/// reached KE = 1.1e-3 M g H by 40 s against 5.3e-8 with free-slip walls (README).
 const DUMMY: WallVelocityRule = WallVelocityRule {
     kinematic: |v, n, _, _| mirror_normal(v, n),
-    viscous: |v, n, slip, u| match slip {
-        Slip::NoSlip => u * 2.0 - v,
+    viscous: |v, n, slip, u, lever| match slip {
+        Slip::NoSlip => u + (u - v) * lever,
         Slip::FreeSlip => mirror_normal(v, n),
     },
 };
@@ -86,7 +106,7 @@ const DUMMY: WallVelocityRule = WallVelocityRule {
 /// tangential part (free-slip), for every pass.
 const PARTICLE_WALL: WallVelocityRule = WallVelocityRule {
     kinematic: particle_wall_velocity,
-    viscous: particle_wall_velocity,
+    viscous: |v, n, slip, u, _| particle_wall_velocity(v, n, slip, u),
 };
 
 /// ṽ with its normal part reversed.
@@ -115,6 +135,59 @@ pub(in crate::simulation) enum Velocities {
 /// the dummies' rule).
 pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities) {
     mirror_velocities::<K>(sim, which, DUMMY);
+    if which == Velocities::Predicted {
+        extend_beyond_reach::<K>(sim);
+    }
+}
+
+/// The viscous velocity of a no-slip dummy with no fluid in reach (one deeper behind its wall
+/// line than the support reaches into the fluid): the same linear continuation through the
+/// wall's velocity u as [`DUMMY`]'s, from the dummies between it and its wall line that have
+/// fluid in reach: u + (d_w/|s̄|)(v̄ − u), v̄ their kernel average and s̄ < 0 their mean
+/// signed distance in front of the line (at most −dx/2). A Poiseuille flow's wall shear
+/// continues into them; left at u, they bent the velocity gradient at the dummies nearer the
+/// wall, whose stress the fluid next to the wall integrates (the first layer of a Poiseuille
+/// flow ran 4 % of U_max fast). Which nodes have fluid in reach is the step's start's
+/// ([`Extrapolation::NoFluid`] of the wall state): the rows are those of the step's start.
+fn extend_beyond_reach<K: Kernel>(sim: &mut Simulation) {
+    let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
+    let (nf, dx) = (sim.n_fluid, sim.params.dx);
+    let (pos, periodic, nbrs, walls) = (&sim.pos, sim.params.periodic, &sim.nbrs, &sim.walls);
+    let reached = |w: usize| sim.dummy_state[w - nf].4 != Extrapolation::NoFluid;
+    let vstar = &sim.vstar;
+    let extended: Vec<(usize, V2)> = (nf..pos.len())
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .filter(|&w| walls.slip[w - nf] == Slip::NoSlip && !reached(w))
+        .filter_map(|w| {
+            let k = w - nf;
+            let (normal, depth, u) = (walls.normals[k], walls.depth[k], walls.velocity[k]);
+            let (mut sw, mut ss, mut sv) = (0.0, 0.0, V2::zeros());
+            for &j in nbrs.row(w) {
+                let j = j as usize;
+                if j < nf || !reached(j) {
+                    continue;
+                }
+                let r = pos[w] - periodic.near(pos[j], pos[w]);
+                // the signed distance of j in front of w's wall line
+                let s = -r.dot(&normal) - depth;
+                if s > 0.0 || s <= -depth {
+                    continue;
+                }
+                let wk = kernel.value(&r);
+                sw += wk;
+                ss += wk * s;
+                sv += vstar[j] * wk;
+            }
+            (sw > 0.0).then(|| {
+                let lever = depth / (-ss / sw).max(0.5 * dx);
+                (w, u + (sv / sw - u) * lever)
+            })
+        })
+        .collect();
+    for (w, v) in extended {
+        sim.vstar[w] = v;
+    }
 }
 
 /// The particle-wall nodes' velocities again from the fluid velocities `which`.
@@ -128,15 +201,21 @@ pub(in crate::simulation) fn particle_wall_velocities<K: Kernel>(
 /// The wall nodes' velocities again from the fluid velocities `which` (at the positions of the
 /// step's start): ṽ = Σ_f v_f W_wf / Σ_f W_wf over the fluid in front of the node's wall line,
 /// turned into the node's velocity by the treatment's rule, the kinematic one for v^{k+½}, the
-/// viscous one for v*; zero for a node without fluid. Each wall node writes only its own entry.
+/// viscous one for v*; the wall's own velocity for a node without fluid (zero at rest; a
+/// sliding wall's deep dummies at rest made its first fluid layer lag by 6 % of the wall's
+/// speed in Couette flow, a drag the wall at rest does not see). Each wall node writes only its
+/// own entry.
 fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: WallVelocityRule) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
-    let nf = sim.n_fluid;
+    let (nf, dx) = (sim.n_fluid, sim.params.dx);
     let (pos, nbrs, walls) = ((&sim.pos[..], sim.params.periodic), &sim.nbrs, &sim.walls);
-    let (field, wall_velocity) = match which {
-        Velocities::Current => (&mut sim.vel, rule.kinematic),
-        Velocities::Predicted => (&mut sim.vstar, rule.viscous),
-    };
+    let (field, kinematic) = (
+        match which {
+            Velocities::Current => &mut sim.vel,
+            Velocities::Predicted => &mut sim.vstar,
+        },
+        which == Velocities::Current,
+    );
     let (fluid, wall) = field.split_at_mut(nf);
     let fluid = &*fluid;
     wall.par_iter_mut()
@@ -144,17 +223,22 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
         .enumerate()
         .for_each(|(w, vw)| {
             let w = nf + w;
-            let (mut sw, mut sv) = (0.0, V2::zeros());
+            let k = w - nf;
+            let (normal, depth) = (walls.normals[k], walls.depth[k]);
+            let (mut sw, mut sd, mut sv) = (0.0, 0.0, V2::zeros());
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
+                sd -= wk * r.dot(&normal);
                 sv += fluid[f] * wk;
             });
-            *vw = if sw > 0.0 {
-                let k = w - nf;
-                wall_velocity(sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k])
+            *vw = if sw <= 0.0 {
+                walls.velocity[k]
+            } else if kinematic {
+                (rule.kinematic)(sv / sw, normal, walls.slip[k], walls.velocity[k])
             } else {
-                V2::zeros()
+                let lever = lever(depth, sw, sd, dx);
+                (rule.viscous)(sv / sw, normal, walls.slip[k], walls.velocity[k], lever)
             };
         });
 }
@@ -223,12 +307,14 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
         .with_min_len(ROW_BLOCK)
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
+            let mut sd = 0.0;
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
+                sd -= wk * r.dot(&normal);
                 sv += vel_f[f] * wk;
             });
             // the signed curvature of the node's wall line where its fluid's centripetal
@@ -245,13 +331,8 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
                 0.0
             };
             if sw <= 0.0 {
-                return (
-                    0.0,
-                    m.rho0,
-                    V2::zeros(),
-                    V2::zeros(),
-                    Extrapolation::NoFluid,
-                );
+                let u = walls.velocity[w - nf];
+                return (0.0, m.rho0, u, u, Extrapolation::NoFluid);
             }
             // the wall tension floor (a safeguard): a wall does not pull on the fluid; with
             // `wall_mirrors_tension`, only where it faces none (above a free surface that meets
@@ -274,7 +355,7 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             let (v, n, slip, u) = (sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k]);
             let (vw, vs) = (
                 (rule.kinematic)(v, n, slip, u),
-                (rule.viscous)(v, n, slip, u),
+                (rule.viscous)(v, n, slip, u, lever(depth, sw, sd, params.dx)),
             );
             let rho = wall_density(&m, p);
             (p, rho, vw, vs, what)
@@ -382,7 +463,57 @@ fn store_wall_state(sim: &mut Simulation, state: Vec<WallState>) {
 mod tests {
     use crate::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
     use crate::simulation::V2;
-    use crate::walls::{Side, WallPressure};
+    use crate::walls::{Side, Slip, WallPressure};
+
+    /// Couette flow u = U y/H between a no-slip wall at rest (y = 0) and one sliding at U
+    /// (y = H), periodic in x: the dummies' viscous velocities continue the linear profile
+    /// exactly, those with fluid in reach from it and those beyond it from the dummies in front
+    /// of them ([`super::extend_beyond_reach`]). Adami et al.'s mirror 2u − ṽ misses by about
+    /// U dx/H at every dummy, and a deep dummy left at rest behind the sliding wall by U.
+    #[test]
+    fn no_slip_dummies_continue_a_linear_profile_exactly() {
+        let (h, u, n) = (1.0, 2.0, 16);
+        let dx = h / n as f64;
+        let run = RunSection {
+            periodic: Some(crate::scene::PeriodicSpec {
+                x: Some([0.0, 8.0 * dx]),
+                y: None,
+            }),
+            ..RunSection::new(1.0, 1.0)
+        };
+        let wall = |y: f64, side: Side, velocity: [f64; 2]| WallSpec {
+            velocity,
+            ..WallSpec::polyline(vec![[-1.0, y], [2.0, y]], side).with_slip(Slip::NoSlip)
+        };
+        let mut sim = Scene::new(
+            run,
+            MethodSection::new(dx),
+            MaterialSection::new(1.0, 10.0, 0.1),
+        )
+        .with_gravity([0.0, 0.0])
+        .with_fluid(FluidRegion {
+            velocity_gradient: [[0.0, u / h], [0.0, 0.0]],
+            ..FluidRegion::rectangle([0.0, 0.0], [8.0 * dx, h])
+        })
+        .with_wall(wall(0.0, Side::Left, [0.0, 0.0]))
+        .with_wall(wall(h, Side::Right, [u, 0.0]))
+        .build()
+        .expect("builds");
+        sim.accelerations().expect("a zero-length step");
+        let nf = sim.n_fluid;
+        let (mut worst, mut deep): (f64, usize) = (0.0, 0);
+        for w in nf..sim.pos.len() {
+            let exact = V2::new(u * sim.pos[w].y / h, 0.0);
+            worst = worst.max((sim.vstar[w] - exact).norm());
+            deep += usize::from(sim.walls().depth[w - nf] > 2.0 * dx);
+        }
+        assert!(deep > 0, "no dummy beyond the fluid's reach");
+        let bound = 1e3 * f64::EPSILON * u;
+        assert!(
+            worst <= bound,
+            "worst dummy velocity error {worst:e} > {bound:e}"
+        );
+    }
 
     /// Fluid in rigid rotation ω inside a circular cavity (no gravity) holds the pressure
     /// p(r) = p₀ + ρ₀ ω² r² / 2, which the dummies behind the wall continue. Eq. 27 with only
