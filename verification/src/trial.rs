@@ -229,12 +229,22 @@ impl Observer for TrialObserver<'_> {
     }
 }
 
+/// Whether energy comes into the scene's fluid from outside: through an inlet, a wall sliding
+/// along itself, or a body force along a periodic axis (whose potential energy has no datum).
+fn driven(scene: &Scene) -> bool {
+    let along_period = scene.run.periodic.is_some_and(|p| {
+        (p.x.is_some() && scene.gravity[0] != 0.0) || (p.y.is_some() && scene.gravity[1] != 0.0)
+    });
+    !scene.inlets.is_empty() || scene.walls.iter().any(|w| w.velocity != [0.0, 0.0]) || along_period
+}
+
 /// Runs one trial.
 pub fn run_trial(setting: &Setting, variant: &Discretisation, knobs: &Knobs) -> Trial {
     let start = Instant::now();
     let (case, scene) = case_and_scene(setting, variant, knobs);
-    // an inlet brings the energy in (the mould starts empty): no runaway bound from t = 0
-    let energy_bound = scene.inlets.is_empty();
+    // an inlet, a sliding wall or a body force along a periodic axis brings energy in (the
+    // mould starts empty, the channels start from rest): no runaway bound from t = 0
+    let energy_bound = !driven(&scene);
     let mut sim = match scene.build() {
         Ok(sim) => sim,
         Err(e) => return Trial::refused_because(e.to_string()),

@@ -1,7 +1,8 @@
 //! Run time against error: `galsph compare` as a user meets it (a refused combination is a row
 //! that says why, bad input is one line and exit status 2, the report folder holds its tables,
-//! plots and metrics), and the `variants` study at its quick level (its gates are evaluated and
-//! pass, the runs' errors converge on the drop, the Pareto front is a front).
+//! plots and metrics), the viscous cases converge on their exact solutions, and the `variants`
+//! study at its quick level (its gates are evaluated and pass, the runs' errors converge on the
+//! drop, the Pareto front is a front).
 
 use galsph_verify::report::{failing_gates, verdicts, Level};
 use galsph_verify::studies::variants::{Config, Variants};
@@ -219,6 +220,49 @@ fn the_mould_compares_against_its_finest_run() {
     let e = points[0]["trial"]["error"].as_f64().unwrap();
     assert!(e.is_finite() && e > 0.0, "{e}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The viscous cases against their exact solutions: the Taylor–Green vortex's decay rate and
+/// the Poiseuille channel's steady profile (driven from rest by a body force along its periodic
+/// axis, so not judged by the runaway-energy bound), each run completing and its error falling
+/// with every refinement at the case's c₀.
+#[test]
+fn the_viscous_cases_converge_on_their_exact_solutions() {
+    for case in ["taylor_green", "channel"] {
+        let out =
+            std::env::temp_dir().join(format!("galsph-compare-{case}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let (code, err) = stderr_and_code(&[
+            "compare",
+            case,
+            "--approx",
+            "mls_linear",
+            "--quick",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{case}: {err}");
+        let m: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(case).join("metrics.json")).unwrap(),
+        )
+        .unwrap();
+        let errors: Vec<f64> = m["comparison"]["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["c0_multiple"].as_f64() == Some(1.0))
+            .map(|p| {
+                assert!(p["trial"]["failure"].is_null(), "{case}: {p}");
+                p["trial"]["error"].as_f64().unwrap()
+            })
+            .collect();
+        assert_eq!(errors.len(), 3, "{case}");
+        assert!(
+            errors.windows(2).all(|e| e[1] < e[0]),
+            "{case}: errors {errors:?} do not fall with refinement"
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }
 
 #[test]
