@@ -309,7 +309,7 @@ impl Study for TaylorGreenStudy {
             let edac = peer(&peers, "edac", middle.case.n);
             gates.push(Gate::at_most(
                 format!(
-                    "Re = 100, n = {}: |decay-rate error| within PySPH EDAC's at the same \
+                    "Re = 100, n = {}: size of the decay-rate error within PySPH EDAC's at the same \
                      particle count (references/taylor_green/)",
                     middle.case.n
                 ),
