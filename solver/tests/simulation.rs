@@ -566,7 +566,7 @@ fn a_dummy_wall_holds_its_tangential_condition_through_the_viscous_stress_alone(
     let (mu, rho, t, thickness) = (1.0, 1000.0, 0.05, 0.05);
     let stokes = 2.0 * mu * (t / (std::f64::consts::PI * mu / rho)).sqrt() / (rho * thickness);
     let taken = kept_free_slip - kept_no_slip;
-    // the boundary layer is 1.4 dx thick here, so only its size is asserted (measured: 1.03
+    // the boundary layer is 1.4 dx thick here, so only its size is asserted (measured: 0.96
     // of Stokes' with the dummies' linear continuation of the velocity, 0.69 with Adami et
     // al.'s mirror 2u − ṽ before it; the free-slip floor keeping 0.989)
     assert!(

@@ -53,51 +53,33 @@ pub enum Extrapolation {
 /// nodes in front of the node's wall line, (x_f − x_w)·n ≥ depth.
 pub(in crate::simulation) fn update_dummies<K: Kernel>(sim: &mut Simulation) {
     extrapolate_to_walls::<K>(sim, DUMMY);
-    extend_beyond_reach::<K>(sim);
+    continue_no_slip::<K>(sim, Velocities::Current);
 }
 
 /// How a wall treatment turns the interpolated fluid velocity ṽ in front of a node into the
 /// node's velocity: `kinematic(ṽ, n, slip, u)` for every pass but the viscous stress (the
 /// continuity rate, eq. 36, the velocity gradients of the stabilisers), `viscous(ṽ, n, slip,
-/// u, d_w/ȳ)` for the viscous stress, u the wall's sliding velocity at the node (zero at rest),
-/// d_w the node's depth behind its wall line and ȳ the distance of ṽ's fluid in front of it
-/// ([`lever`]).
+/// u)` for the viscous stress, u the wall's sliding velocity at the node (zero at rest). A
+/// no-slip dummy's viscous velocity is then set by [`continue_no_slip`].
 #[derive(Clone, Copy)]
 struct WallVelocityRule {
     kinematic: fn(V2, V2, Slip, V2) -> V2,
-    viscous: fn(V2, V2, Slip, V2, f64) -> V2,
-}
-
-/// d_w/ȳ of a node at depth `depth` behind its wall line, from the kernel sums Σ W and
-/// Σ W (x_f − x_w)·n of the fluid in front of it: ȳ = Σ W (x_f − x_w)·n / Σ W − d_w is the
-/// distance in front of the wall line at which ṽ is the fluid's velocity (exactly, for a
-/// velocity linear in the distance to the wall), floored at half the lattice spacing `dx`,
-/// where the first fluid layer starts, so that fluid pressed against the wall line does not
-/// make the lever unbounded.
-#[inline(always)]
-fn lever(depth: f64, sw: f64, sd: f64, dx: f64) -> f64 {
-    depth / (sd / sw - depth).max(0.5 * dx)
+    viscous: fn(V2, V2, Slip, V2) -> V2,
 }
 
 /// Dummies: the mirror image of ṽ in the wall, its normal part reversed, for the kinematics
 /// whatever the tangential condition (no penetration); the tangential condition acts through
 /// the viscous stress alone, as Adami, Hu & Adams (2012) use their extrapolated no-slip
-/// velocity for the viscous term only. For no-slip the velocity is extrapolated linearly
-/// through the wall's, u + (d_w/ȳ)(u − ṽ), from ṽ at its distance ȳ in front of the wall line
-/// ([`lever`]; Morris, Fox & Zhu 1997 do it pair by pair): a velocity linear in the distance to
-/// the wall (Couette flow) continues into the dummies exactly, so the no-slip condition is
-/// second order. The mirror 2u − ṽ (Adami et al.'s, d_w/ȳ = 1 for every node, tried first)
-/// put ṽ's distance at each node's depth, which holds for no layer: the first fluid layer
-/// slipped, the steady channel profiles converged at first order or less
-/// (`docs/findings/viscous_flows.md`). Mirrored
+/// velocity for the viscous term only: for no-slip, the continuation of [`continue_no_slip`]
+/// (here the wall's velocity u, which it replaces). Mirrored
 /// whole in the continuity rate and eq. 36 too (as before), a no-slip wall put the fluid's
 /// tangential velocity jump into ∇·v and v̂ next to it; that is no condition an inviscid fluid
 /// has, and it was an energy source: a column at rest with no-slip walls (H/dx = 20, μ = 0)
 /// reached KE = 1.1e-3 M g H by 40 s against 5.3e-8 with free-slip walls (README).
 const DUMMY: WallVelocityRule = WallVelocityRule {
     kinematic: |v, n, _, _| mirror_normal(v, n),
-    viscous: |v, n, slip, u, lever| match slip {
-        Slip::NoSlip => u + (u - v) * lever,
+    viscous: |v, n, slip, u| match slip {
+        Slip::NoSlip => u,
         Slip::FreeSlip => mirror_normal(v, n),
     },
 };
@@ -106,7 +88,7 @@ const DUMMY: WallVelocityRule = WallVelocityRule {
 /// tangential part (free-slip), for every pass.
 const PARTICLE_WALL: WallVelocityRule = WallVelocityRule {
     kinematic: particle_wall_velocity,
-    viscous: |v, n, slip, u, _| particle_wall_velocity(v, n, slip, u),
+    viscous: particle_wall_velocity,
 };
 
 /// ṽ with its normal part reversed.
@@ -136,57 +118,74 @@ pub(in crate::simulation) enum Velocities {
 pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities) {
     mirror_velocities::<K>(sim, which, DUMMY);
     if which == Velocities::Predicted {
-        extend_beyond_reach::<K>(sim);
+        continue_no_slip::<K>(sim, Velocities::Predicted);
     }
 }
 
-/// The viscous velocity of a no-slip dummy with no fluid in reach (one deeper behind its wall
-/// line than the support reaches into the fluid): the same linear continuation through the
-/// wall's velocity u as [`DUMMY`]'s, from the dummies between it and its wall line that have
-/// fluid in reach: u + (d_w/|s̄|)(v̄ − u), v̄ their kernel average and s̄ < 0 their mean
-/// signed distance in front of the line (at most −dx/2). A Poiseuille flow's wall shear
-/// continues into them; left at u, they bent the velocity gradient at the dummies nearer the
-/// wall, whose stress the fluid next to the wall integrates (the first layer of a Poiseuille
-/// flow ran 4 % of U_max fast). Which nodes have fluid in reach is the step's start's
-/// ([`Extrapolation::NoFluid`] of the wall state): the rows are those of the step's start.
-fn extend_beyond_reach<K: Kernel>(sim: &mut Simulation) {
+/// The viscous velocities of the no-slip dummies (into `vstar`) from the fluid's velocities
+/// `from` (v^{k−½} at the step's start, v* after the kick): the velocity continued linearly through the wall's, u − c d_w, d_w the node's
+/// depth behind its wall line and c the kernel-weighted least-squares slope, through u at the
+/// wall line, of v − u against the signed distance s in front of that line over the nodes of
+/// the node's row whose velocity is known: the fluid in front of the line, and the dummies of
+/// shallower depth bands (c = Σ W s (v − u) / Σ W s², bands dx deep, taken in turn from the
+/// wall outwards; u where none is known). A velocity linear in the distance to the wall
+/// (Couette flow) continues into every dummy exactly, so the no-slip condition is second
+/// order; a node that comes into reach enters with its kernel weight, from zero.
+///
+/// Adami et al.'s mirror 2u − ṽ (tried first) puts the fluid average ṽ's distance at each
+/// node's own depth, which holds for no layer: the first fluid layer slipped and the steady
+/// channel profiles converged at first order or less. Deep dummies out of the fluid's reach
+/// left at rest (also tried) bent the velocity gradient at the dummies nearer a sliding wall,
+/// and broke Galilean invariance (`docs/findings/viscous_flows.md`); taken from the one fluid
+/// node that had just come into reach, their velocity jumped when it did.
+fn continue_no_slip<K: Kernel>(sim: &mut Simulation, from: Velocities) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let (nf, dx) = (sim.n_fluid, sim.params.dx);
-    let (pos, periodic, nbrs, walls) = (&sim.pos, sim.params.periodic, &sim.nbrs, &sim.walls);
-    let reached = |w: usize| sim.dummy_state[w - nf].4 != Extrapolation::NoFluid;
-    let vstar = &sim.vstar;
-    let extended: Vec<(usize, V2)> = (nf..pos.len())
-        .into_par_iter()
-        .with_min_len(ROW_BLOCK)
-        .filter(|&w| walls.slip[w - nf] == Slip::NoSlip && !reached(w))
-        .filter_map(|w| {
-            let k = w - nf;
-            let (normal, depth, u) = (walls.normals[k], walls.depth[k], walls.velocity[k]);
-            let (mut sw, mut ss, mut sv) = (0.0, 0.0, V2::zeros());
-            for &j in nbrs.row(w) {
-                let j = j as usize;
-                if j < nf || !reached(j) {
-                    continue;
-                }
-                let r = pos[w] - periodic.near(pos[j], pos[w]);
-                // the signed distance of j in front of w's wall line
-                let s = -r.dot(&normal) - depth;
-                if s > 0.0 || s <= -depth {
-                    continue;
-                }
-                let wk = kernel.value(&r);
-                sw += wk;
-                ss += wk * s;
-                sv += vstar[j] * wk;
-            }
-            (sw > 0.0).then(|| {
-                let lever = depth / (-ss / sw).max(0.5 * dx);
-                (w, u + (sv / sw - u) * lever)
-            })
-        })
+    let band = |w: usize| (sim.walls.depth[w - nf] / dx).floor() as usize;
+    let no_slip: Vec<usize> = (nf..sim.pos.len())
+        .filter(|&w| sim.walls.slip[w - nf] == Slip::NoSlip)
         .collect();
-    for (w, v) in extended {
-        sim.vstar[w] = v;
+    let Some(last) = no_slip.iter().map(|&w| band(w)).max() else {
+        return;
+    };
+    for b in 0..=last {
+        let (pos, periodic, nbrs, walls) = (&sim.pos, sim.params.periodic, &sim.nbrs, &sim.walls);
+        let (vstar, fluid) = match from {
+            Velocities::Current => (&sim.vstar, &sim.vel),
+            Velocities::Predicted => (&sim.vstar, &sim.vstar),
+        };
+        let values: Vec<(usize, V2)> = no_slip
+            .par_iter()
+            .with_min_len(ROW_BLOCK)
+            .filter(|&&w| band(w) == b)
+            .map(|&w| {
+                let k = w - nf;
+                let (normal, depth, u) = (walls.normals[k], walls.depth[k], walls.velocity[k]);
+                let (mut ss, mut sv) = (0.0, V2::zeros());
+                for &j in nbrs.row(w) {
+                    let j = j as usize;
+                    let r = pos[w] - periodic.near(pos[j], pos[w]);
+                    // the signed distance of j in front of w's wall line
+                    let s = -r.dot(&normal) - depth;
+                    let known = if j < nf {
+                        s >= 0.0
+                    } else {
+                        walls.slip[j - nf] == Slip::NoSlip && band(j) < b && s < 0.0
+                    };
+                    if !known {
+                        continue;
+                    }
+                    let wk = kernel.value(&r);
+                    let vj = if j < nf { fluid[j] } else { vstar[j] };
+                    ss += wk * s * s;
+                    sv += (vj - u) * (wk * s);
+                }
+                (w, if ss > 0.0 { u - sv * (depth / ss) } else { u })
+            })
+            .collect();
+        for (w, v) in values {
+            sim.vstar[w] = v;
+        }
     }
 }
 
@@ -207,7 +206,7 @@ pub(in crate::simulation) fn particle_wall_velocities<K: Kernel>(
 /// own entry.
 fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: WallVelocityRule) {
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
-    let (nf, dx) = (sim.n_fluid, sim.params.dx);
+    let nf = sim.n_fluid;
     let (pos, nbrs, walls) = ((&sim.pos[..], sim.params.periodic), &sim.nbrs, &sim.walls);
     let (field, kinematic) = (
         match which {
@@ -224,21 +223,22 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
         .for_each(|(w, vw)| {
             let w = nf + w;
             let k = w - nf;
-            let (normal, depth) = (walls.normals[k], walls.depth[k]);
-            let (mut sw, mut sd, mut sv) = (0.0, 0.0, V2::zeros());
+            let normal = walls.normals[k];
+            let (mut sw, mut sv) = (0.0, V2::zeros());
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
-                sd -= wk * r.dot(&normal);
                 sv += fluid[f] * wk;
             });
+            let rule = if kinematic {
+                rule.kinematic
+            } else {
+                rule.viscous
+            };
             *vw = if sw <= 0.0 {
                 walls.velocity[k]
-            } else if kinematic {
-                (rule.kinematic)(sv / sw, normal, walls.slip[k], walls.velocity[k])
             } else {
-                let lever = lever(depth, sw, sd, dx);
-                (rule.viscous)(sv / sw, normal, walls.slip[k], walls.velocity[k], lever)
+                rule(sv / sw, normal, walls.slip[k], walls.velocity[k])
             };
         });
 }
@@ -307,14 +307,12 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
         .with_min_len(ROW_BLOCK)
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
-            let mut sd = 0.0;
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
-                sd -= wk * r.dot(&normal);
                 sv += vel_f[f] * wk;
             });
             // the signed curvature of the node's wall line where its fluid's centripetal
@@ -355,7 +353,7 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             let (v, n, slip, u) = (sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k]);
             let (vw, vs) = (
                 (rule.kinematic)(v, n, slip, u),
-                (rule.viscous)(v, n, slip, u, lever(depth, sw, sd, params.dx)),
+                (rule.viscous)(v, n, slip, u),
             );
             let rho = wall_density(&m, p);
             (p, rho, vw, vs, what)
@@ -468,7 +466,7 @@ mod tests {
     /// Couette flow u = U y/H between a no-slip wall at rest (y = 0) and one sliding at U
     /// (y = H), periodic in x: the dummies' viscous velocities continue the linear profile
     /// exactly, those with fluid in reach from it and those beyond it from the dummies in front
-    /// of them ([`super::extend_beyond_reach`]). Adami et al.'s mirror 2u − ṽ misses by about
+    /// of them ([`super::continue_no_slip`]). Adami et al.'s mirror 2u − ṽ misses by about
     /// U dx/H at every dummy, and a deep dummy left at rest behind the sliding wall by U.
     #[test]
     fn no_slip_dummies_continue_a_linear_profile_exactly() {
