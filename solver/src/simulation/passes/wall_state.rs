@@ -123,12 +123,13 @@ pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, w
 }
 
 /// The viscous velocities of the no-slip dummies (into `vstar`) from the fluid's velocities
-/// `from` (v^{k−½} at the step's start, v* after the kick): the velocity continued linearly through the wall's, u − c d_w, d_w the node's
-/// depth behind its wall line and c the kernel-weighted least-squares slope, through u at the
-/// wall line, of v − u against the signed distance s in front of that line over the nodes of
-/// the node's row whose velocity is known: the fluid in front of the line, and the dummies of
-/// shallower depth bands (c = Σ W s (v − u) / Σ W s², bands dx deep, taken in turn from the
-/// wall outwards; u where none is known). A velocity linear in the distance to the wall
+/// `from` (v^{k−½} at the step's start, v* after the kick): the velocity continued linearly
+/// through the wall's, u − c d_w, d_w the node's depth behind its wall line and c the
+/// kernel-weighted least-squares slope, through u at the wall line, of v − u against the
+/// signed distance s in front of that line over the nodes of the node's row whose velocity is
+/// known: the fluid in front of the line, and the dummies of shallower depth bands
+/// (c = Σ W s (v − u) / Σ W s², bands dx deep, taken in turn from the wall outwards; u where
+/// none is known). A velocity linear in the distance to the wall
 /// (Couette flow) continues into every dummy exactly, so the no-slip condition is second
 /// order; a node that comes into reach enters with its kernel weight, from zero.
 ///
@@ -208,13 +209,10 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let nf = sim.n_fluid;
     let (pos, nbrs, walls) = ((&sim.pos[..], sim.params.periodic), &sim.nbrs, &sim.walls);
-    let (field, kinematic) = (
-        match which {
-            Velocities::Current => &mut sim.vel,
-            Velocities::Predicted => &mut sim.vstar,
-        },
-        which == Velocities::Current,
-    );
+    let (field, rule) = match which {
+        Velocities::Current => (&mut sim.vel, rule.kinematic),
+        Velocities::Predicted => (&mut sim.vstar, rule.viscous),
+    };
     let (fluid, wall) = field.split_at_mut(nf);
     let fluid = &*fluid;
     wall.par_iter_mut()
@@ -230,11 +228,6 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
                 sw += wk;
                 sv += fluid[f] * wk;
             });
-            let rule = if kinematic {
-                rule.kinematic
-            } else {
-                rule.viscous
-            };
             *vw = if sw <= 0.0 {
                 walls.velocity[k]
             } else {
