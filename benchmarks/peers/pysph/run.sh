@@ -9,7 +9,7 @@
 #    example (Re = 100, to t = 2) with its edac, tvf and wcsph schemes at nx = 20, 40, 80,
 #    one thread on core 0;
 # 3. measures them with galsph's error measures (measure.py) into reports/performance/peers.json;
-# 4. runs `galsph --threads 1 compare` of both cases on the same core, which adds PySPH's points
+# 4. runs `galsph --threads 1 compare` of each case on the same core, which adds PySPH's points
 #    to reports/compare/<case>/ (tables and work-precision plots);
 # 5. writes reports/performance/peers.md, the side-by-side table, and the vortex's runs into
 #    references/taylor_green/pysph_1.0b2.csv (galsph's taylor_green study gates against EDAC's).
@@ -99,8 +99,6 @@ fi
 if wants taylor_green; then
     $pin target/release/galsph --threads 1 compare taylor_green \
         --approx mls_linear,symmetric_sph --stabiliser recommended,paper
-fi
-if wants taylor_green; then
     "$py" "$here/measure.py" tg-reference reports/performance/peers.json \
         references/taylor_green/pysph_1.0b2.csv
 fi
