@@ -140,15 +140,17 @@ pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, w
 /// and broke Galilean invariance (`docs/findings/viscous_flows.md`); taken from the one fluid
 /// node that had just come into reach, their velocity jumped when it did.
 fn continue_no_slip<K: Kernel>(sim: &mut Simulation, from: Velocities) {
+    // most scenes have free-slip walls only: nothing to do, and nothing allocated per step
+    if !sim.walls.slip.contains(&Slip::NoSlip) {
+        return;
+    }
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let (nf, dx) = (sim.n_fluid, sim.params.dx);
     let band = |w: usize| (sim.walls.depth[w - nf] / dx).floor() as usize;
     let no_slip: Vec<usize> = (nf..sim.pos.len())
         .filter(|&w| sim.walls.slip[w - nf] == Slip::NoSlip)
         .collect();
-    let Some(last) = no_slip.iter().map(|&w| band(w)).max() else {
-        return;
-    };
+    let last = no_slip.iter().map(|&w| band(w)).max().unwrap_or(0);
     for b in 0..=last {
         let (pos, periodic, nbrs, walls) = (&sim.pos, sim.params.periodic, &sim.nbrs, &sim.walls);
         let (vstar, fluid) = match from {
