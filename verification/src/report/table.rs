@@ -21,11 +21,17 @@ impl Table {
         self.rows.push(row);
     }
 
+    /// The table in Markdown; a `|` inside a cell (|v − U|) is escaped, so that it does not
+    /// split the cell.
     pub fn to_markdown(&self) -> String {
-        let mut out = format!("| {} |\n", self.header.join(" | "));
+        let line = |cells: &[String]| {
+            let cells: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();
+            format!("| {} |\n", cells.join(" | "))
+        };
+        let mut out = line(&self.header);
         out += &format!("|{}\n", "---|".repeat(self.header.len()));
         for r in &self.rows {
-            out += &format!("| {} |\n", r.join(" | "));
+            out += &line(r);
         }
         out
     }
@@ -67,5 +73,19 @@ mod tests {
             t.to_markdown(),
             "| n | name |\n|---|---|\n| 1 | a |\n| 2 | b |\n"
         );
+    }
+
+    /// A `|` in a cell stays in its cell: every line has as many unescaped separators as the
+    /// header has columns, plus one.
+    #[test]
+    fn a_pipe_in_a_cell_does_not_split_it() {
+        let mut t = Table::new(["gate", "value"]);
+        t.row(["R |φ_R − φ_L| / R", "0.24"]);
+        let md = t.to_markdown();
+        for line in md.lines() {
+            let separators = line.replace("\\|", "").matches('|').count();
+            assert_eq!(separators, 3, "{line}");
+        }
+        assert!(md.contains("R \\|φ_R − φ_L\\| / R"), "{md}");
     }
 }
