@@ -132,10 +132,10 @@ pub enum Command {
         /// l1_velocity or l2_velocity for the vortex; profile_l2 for the channel.
         #[arg(long)]
         measure: Option<String>,
-        /// Courant number of every run (default: the scene's). `galsph report stability`
-        /// gives each variant's largest stable one.
-        #[arg(long)]
-        cfl: Option<f64>,
+        /// Courant numbers, comma-separated: each is a variant axis like the others (default:
+        /// the scene's). `galsph report stability` gives each variant's largest stable one.
+        #[arg(long, value_delimiter = ',')]
+        cfl: Vec<f64>,
         /// The quick resolutions (those of the default `galsph report variants`).
         #[arg(long, conflicts_with = "full")]
         quick: bool,

@@ -5,7 +5,7 @@ use galsph_verify::cases::CaseKind;
 use galsph_verify::cli::{CheckpointEvery, Cli, Command};
 use galsph_verify::compare::plan::{default_variants, Axes, Plan};
 use galsph_verify::compare::{load_peers, write::write_comparison};
-use galsph_verify::report::{write_index, write_study, Level};
+use galsph_verify::report::{write_atomic, write_index, write_study, Level, WHOLE_RUN};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
 use galsph_verify::studies::{find, STUDIES};
 use std::path::{Path, PathBuf};
@@ -22,7 +22,7 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
 fn compare(
     case: &str,
     axes: &Axes,
-    (resolutions, measure, cfl): (Vec<f64>, Option<String>, Option<f64>),
+    (resolutions, measure): (Vec<f64>, Option<String>),
     (quick, full): (bool, bool),
     out: &Path,
     peers: &Path,
@@ -31,6 +31,16 @@ fn compare(
         Ok(k) => k,
         Err(e) => return fail(e),
     };
+    for &c in &axes.cfls {
+        if !(c.is_finite() && c > 0.0) {
+            return fail(format!("--cfl: {c} is not a positive number"));
+        }
+        if c > 1.0 {
+            return fail(format!(
+                "--cfl: {c} is above 1, the Courant number's bound (eq. 37)"
+            ));
+        }
+    }
     let level = Level::from_flags(quick, full);
     let variants = if axes.is_empty() {
         default_variants(kind, full)
@@ -48,12 +58,6 @@ fn compare(
         if let Err(e) = plan.set_measure(&name) {
             return fail(e);
         }
-    }
-    if let Some(c) = cfl {
-        if !(c.is_finite() && c > 0.0) {
-            return fail(format!("--cfl: {c} is not a positive number"));
-        }
-        plan.cfl = Some(c);
     }
     let peers = match load_peers(peers, &plan) {
         Ok(p) => p,
@@ -132,9 +136,10 @@ fn main() -> ExitCode {
                 masses: mass,
                 walls,
                 stabilisers: stabiliser,
+                cfls: cfl,
             };
             let levels = (quick, full);
-            let choices = (resolutions, measure, cfl);
+            let choices = (resolutions, measure);
             compare(&case, &axes, choices, levels, &out, &peers)
         }
         Command::List => {
@@ -202,31 +207,39 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
     if let Err(e) = std::fs::create_dir_all(out) {
         return fail(format!("cannot create {}: {e}", out.display()));
     }
+    // The studies run side by side, their runs sharing one pool: a study's serial stretches
+    // (the column's long run, a study's last and largest run) no longer leave a core idle.
+    // Every run gives the same bits for any thread count, so this changes wall times only.
+    let start = Instant::now();
+    let outcomes: Vec<Result<usize, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = chosen
+            .iter()
+            .map(|study| scope.spawn(move || run_one(study, level, out, start)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err("a study panicked".into())))
+            .collect()
+    });
     let mut failed_gates = 0;
-    for study in chosen {
-        eprintln!("galsph: running {} ({level:?})", study.name);
-        let start = Instant::now();
-        let progress = |line: &str| {
-            eprintln!(
-                "  [{:7.1} s] {} {line}",
-                start.elapsed().as_secs_f64(),
-                study.name
-            )
-        };
-        let report = (study.run)(level, &progress);
-        let dir = match write_study(out, &report) {
-            Ok(d) => d,
+    for outcome in outcomes {
+        match outcome {
+            Ok(n) => failed_gates += n,
             Err(e) => return fail(e),
-        };
-        for g in &report.gates {
-            let verdict = if g.pass { "pass" } else { "FAIL" };
-            eprintln!(
-                "  {verdict}  {} = {:.3e} ({} {:.3e})",
-                g.name, g.value, g.comparison, g.limit
-            );
-            failed_gates += usize::from(!g.pass);
         }
-        eprintln!("galsph: wrote {}", dir.join("README.md").display());
+    }
+    let wall = start.elapsed().as_secs_f64();
+    eprintln!("galsph: {} studies in {:.1} min", chosen.len(), wall / 60.0);
+    if chosen.len() == STUDIES.len() {
+        let run = serde_json::json!({
+            "level": level,
+            "wall_seconds": wall,
+            "threads": rayon::current_num_threads(),
+        });
+        let path = out.join(WHOLE_RUN);
+        if let Err(e) = write_atomic(&path, run.to_string().as_bytes()) {
+            return fail(format!("cannot write {}: {e}", path.display()));
+        }
     }
     if let Err(e) = write_index(out) {
         return fail(e);
@@ -239,4 +252,39 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
         }
     }
     ExitCode::SUCCESS
+}
+
+/// Runs one study of `galsph report`, writes its folder under `out` as soon as it is done, and
+/// returns how many of its gates failed.
+fn run_one(
+    study: &galsph_verify::studies::StudyDef,
+    level: Level,
+    out: &Path,
+    start: Instant,
+) -> Result<usize, String> {
+    eprintln!("galsph: running {} ({level:?})", study.name);
+    let progress = |line: &str| {
+        eprintln!(
+            "  [{:7.1} s] {} {line}",
+            start.elapsed().as_secs_f64(),
+            study.name
+        )
+    };
+    let report = (study.run)(level, &progress);
+    let dir = write_study(out, &report)?;
+    let mut failed = 0;
+    for g in &report.gates {
+        let verdict = if g.pass { "pass" } else { "FAIL" };
+        eprintln!(
+            "  {verdict}  {}: {} = {:.3e} ({} {:.3e})",
+            study.name, g.name, g.value, g.comparison, g.limit
+        );
+        failed += usize::from(!g.pass);
+    }
+    eprintln!(
+        "galsph: wrote {} ({:.1} min)",
+        dir.join("README.md").display(),
+        report.wall_seconds / 60.0
+    );
+    Ok(failed)
 }

@@ -45,6 +45,10 @@ fn bad_compare_input_is_one_line_and_exit_status_2() {
             &["compare", "hydrostatic", "--cfl", "0"][..],
             "--cfl: 0 is not a positive number",
         ),
+        (
+            &["compare", "hydrostatic", "--cfl", "0.2,1.5"][..],
+            "--cfl: 1.5 is above 1",
+        ),
     ] {
         let (code, err) = stderr_and_code(args);
         assert_eq!(code, 2, "{args:?}: {err}");

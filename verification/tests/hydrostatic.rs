@@ -4,7 +4,7 @@
 //! it must at least hold.
 //!
 //! The runs use the recommended scheme with the wall clearance constraint off. The full verdict
-//! — to 1 s at H/dx = 20, 40, 80 and a 200 000-step long run gated at t = 10 s, beside the
+//! — to 1 s at H/dx = 20, 40, 80 and a 100 000-step long run gated at t = 10 s, beside the
 //! paper's unstabilised scheme — is `galsph report hydrostatic` (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;

@@ -2,7 +2,10 @@
 
 use super::*;
 
-pub const CFL: f64 = 0.2;
+/// The Courant number of eq. 37: **tuned** (`galsph report tuning`, `docs/defaults.md`), the
+/// largest of {0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1} with which every tuning case runs through and
+/// keeps its figure within 10 % of its figure at 0.1. It was 0.2, not tuned.
+pub const CFL: f64 = 0.5;
 pub const H_OVER_DX: f64 = 1.3;
 pub const GAMMA: f64 = 7.0;
 pub const DT_FLOOR: f64 = 1e-12;

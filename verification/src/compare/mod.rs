@@ -155,7 +155,6 @@ fn run_point(
 ) -> Trial {
     let knobs = Knobs {
         c0_multiple: (multiple != 1.0).then_some(multiple),
-        cfl: plan.cfl,
         ..variant.knobs()
     };
     let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);

@@ -84,6 +84,10 @@ pub struct Line {
     pub base: Discretisation,
     pub mass: MassTreatment,
     pub stabiliser: StabiliserChoice,
+    /// The Courant number (the scene's default when None): a larger step is part of a
+    /// variant's cost, and its error shows what the time discretisation adds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cfl: Option<f64>,
 }
 
 impl Line {
@@ -98,6 +102,7 @@ impl Line {
             },
             mass: MassTreatment::Lumped,
             stabiliser: StabiliserChoice::Recommended,
+            cfl: None,
         }
     }
 
@@ -111,6 +116,9 @@ impl Line {
         if self.stabiliser != StabiliserChoice::Recommended {
             label += &format!(" · {}", galsph::scene::scene_name(&self.stabiliser));
         }
+        if let Some(cfl) = self.cfl {
+            label += &format!(" · CFL {cfl}");
+        }
         label
     }
 
@@ -119,13 +127,14 @@ impl Line {
         trial::Knobs {
             mass: Some(self.mass),
             stabilisers: Some(self.stabiliser.stabilisers()),
+            cfl: self.cfl,
             ..trial::Knobs::default()
         }
     }
 }
 
 /// The axes a user can give (`--approx`, `--weighting`, `--kernel`, `--mass`, `--walls`,
-/// `--stabiliser`); an empty axis takes the default variant's value.
+/// `--stabiliser`, `--cfl`); an empty axis takes the default variant's value.
 #[derive(Clone, Debug, Default)]
 pub struct Axes {
     pub approximations: Vec<ApproxKind>,
@@ -134,6 +143,8 @@ pub struct Axes {
     pub masses: Vec<MassTreatment>,
     pub walls: Vec<WallTreatment>,
     pub stabilisers: Vec<StabiliserChoice>,
+    /// Courant numbers (the scene's default where empty).
+    pub cfls: Vec<f64>,
 }
 
 impl Axes {
@@ -144,6 +155,7 @@ impl Axes {
             && self.masses.is_empty()
             && self.walls.is_empty()
             && self.stabilisers.is_empty()
+            && self.cfls.is_empty()
     }
 
     /// Every combination of the given values (the default's where an axis is empty). The MLS
@@ -158,13 +170,19 @@ impl Axes {
                 v.to_vec()
             }
         }
+        let cfls: Vec<Option<f64>> = self.cfls.iter().map(|&c| Some(c)).collect();
         let mut out: Vec<Line> = Vec::new();
         for &approximation in &or(&self.approximations, d.base.approximation) {
             for &weighting in &or(&self.weightings, d.base.weighting) {
                 for &kernel in &or(&self.kernels, d.base.kernel) {
                     for &walls in &or(&self.walls, d.base.walls) {
                         for &mass in &or(&self.masses, d.mass) {
-                            for &stabiliser in &or(&self.stabilisers, d.stabiliser) {
+                            let stabilisers = or(&self.stabilisers, d.stabiliser);
+                            let cfls = or(&cfls, None);
+                            let pairs = stabilisers
+                                .iter()
+                                .flat_map(|&s| cfls.iter().map(move |&c| (s, c)));
+                            for (stabiliser, cfl) in pairs {
                                 let mls = matches!(
                                     approximation,
                                     ApproxKind::MlsLinear | ApproxKind::MlsQuadratic
@@ -182,6 +200,7 @@ impl Axes {
                                     },
                                     mass,
                                     stabiliser,
+                                    cfl,
                                 };
                                 if !out.contains(&v) {
                                     out.push(v);
@@ -271,9 +290,6 @@ pub struct Plan {
     pub end_time: f64,
     /// The error measure ([`CaseKind::measures`]; the case's first when None).
     pub measure: Option<&'static str>,
-    /// Courant number of every run (the scene's default, 0.2, when None): the stability map's
-    /// largest stable one is part of a variant's cost.
-    pub cfl: Option<f64>,
     /// Error targets of the cheapest-variant table, in the case's error measure.
     pub targets: Vec<f64>,
 }
@@ -299,7 +315,6 @@ impl Plan {
             c0_variants: (level == Level::Quick).then_some(2),
             end_time: setup.end_time,
             measure: None,
-            cfl: None,
             targets: setup.targets,
         }
     }
@@ -405,6 +420,18 @@ mod tests {
         // the drop has no walls: 1 + 2
         assert_eq!(axes.combinations(CaseKind::EllipticalDrop).len(), 3);
         assert!(Axes::default().is_empty());
+        // the Courant number is an axis like the others, named in the label where it is given
+        let axes = Axes {
+            stabilisers: vec![StabiliserChoice::Recommended, StabiliserChoice::Paper],
+            cfls: vec![0.1, 0.5],
+            ..Axes::default()
+        };
+        let lines = axes.combinations(CaseKind::DamBreak);
+        assert_eq!(lines.len(), 4);
+        assert_eq!(lines[1].cfl, Some(0.5));
+        assert_eq!(lines[1].knobs().cfl, Some(0.5));
+        assert!(lines[1].label(CaseKind::DamBreak).ends_with(" · CFL 0.5"));
+        assert_eq!(Line::default_for(ApproxKind::MlsLinear).knobs().cfl, None);
         assert_eq!(Axes::default().combinations(CaseKind::DamBreak).len(), 1);
     }
 

@@ -23,7 +23,7 @@ pub use self_convergence::{rms_difference, self_convergence_series, self_converg
 pub use table::{col, table_of, Column, Table};
 pub use template::{fill, Template};
 pub use work_precision::{WorkLine, WorkPrecisionPlot};
-pub use write::{write_atomic, write_index, write_study};
+pub use write::{write_atomic, write_index, write_study, WHOLE_RUN};
 
 use serde::Serialize;
 

@@ -124,6 +124,10 @@ fn verdict_of(gates: &[serde_json::Value]) -> (usize, &'static str, String) {
     (passed, verdict, why)
 }
 
+/// The file under the reports' root in which `galsph report`, when it ran every study, records
+/// its level, wall time (s) and thread count; the index quotes it.
+pub const WHOLE_RUN: &str = "report_run.json";
+
 /// Rewrites `<root>/README.md` from every `<root>/*/metrics.json` present.
 pub fn write_index(root: &Path) -> Result<(), String> {
     let mut entries: Vec<(String, serde_json::Value)> = Vec::new();
@@ -181,10 +185,27 @@ pub fn write_index(root: &Path) -> Result<(), String> {
     }
     md += &table.to_markdown();
     md += &format!(
-        "\nThe studies' wall times add up to {} min (runs of a study share the cores; a study \
-         run beside other work takes longer).\n",
+        "\nThe studies' wall times add up to {} min. `galsph report` runs its studies side by \
+         side, their runs sharing the cores, so each wall time counts the time its study shared \
+         them.",
         fmt_num(total / 60.0)
     );
+    if let Ok(text) = fs::read_to_string(root.join(WHOLE_RUN)) {
+        let run: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not valid JSON: {e}", root.join(WHOLE_RUN).display()))?;
+        md += &format!(
+            " The last run of every study (`galsph report`, level `{}`) took {} min on {} \
+             threads.",
+            run["level"].as_str().unwrap_or("?"),
+            run["wall_seconds"]
+                .as_f64()
+                .map_or("?".into(), |s| fmt_num(s / 60.0)),
+            run["threads"]
+                .as_u64()
+                .map_or("?".into(), |n| n.to_string()),
+        );
+    }
+    md += "\n";
     let path = root.join("README.md");
     write_atomic(&path, md.as_bytes()).map_err(|e| io_err(&path, e))
 }

@@ -161,7 +161,7 @@ pub struct Row {
     pub case: CaseKind,
     pub variant: Discretisation,
     pub label: String,
-    /// The trial with the defaults (CFL 0.2, the studies' h/dx, no jitter, the case's c₀ and
+    /// The trial with the defaults (the default CFL, the studies' h/dx, no jitter, the case's c₀ and
     /// μ); a refused baseline means the scene refuses the row, and nothing else is run.
     pub baseline: Trial,
     pub cfl: CflSearch,

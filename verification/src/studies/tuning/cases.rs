@@ -81,6 +81,8 @@ impl TuningCase {
 pub struct Setup {
     pub stabilisation: Stabilisation,
     pub condition_limit: f64,
+    /// The Courant number (`run.cfl`).
+    pub cfl: f64,
 }
 
 /// How a tuning run ended.
@@ -110,6 +112,7 @@ pub fn run(case: TuningCase, setup: &Setup) -> Outcome {
     let knobs = Knobs {
         stabilisers: Some(setup.stabilisation),
         condition_limit: Some(setup.condition_limit),
+        cfl: Some(setup.cfl),
         ..Knobs::default()
     };
     let trial = |kind: CaseKind, resolution: f64, end_time: f64| {
@@ -180,6 +183,7 @@ fn own_scene(text: &str, setup: &Setup) -> Scene {
     scene.method = setup.stabilisation.apply(scene.method.clone());
     scene.safeguards.wall_clearance = setup.stabilisation.clearance;
     scene.safeguards.condition_limit = setup.condition_limit;
+    scene.run.cfl = setup.cfl;
     scene.run.energy_budget = false;
     scene
 }

@@ -28,6 +28,8 @@ pub enum Knob {
     BulkViscosity,
     /// `method.shifting_region`: the depth of the shift's surface region (lattice spacings).
     ShiftingRegion,
+    /// `run.cfl`: the Courant number of eq. 37.
+    Cfl,
 }
 
 impl Knob {
@@ -36,6 +38,7 @@ impl Knob {
             Knob::ConditionLimit => "safeguards.condition_limit",
             Knob::BulkViscosity => "method.bulk_viscosity",
             Knob::ShiftingRegion => "method.shifting_region",
+            Knob::Cfl => "run.cfl",
         }
     }
 
@@ -45,6 +48,7 @@ impl Knob {
             Knob::ConditionLimit => CONDITION_LIMIT,
             Knob::BulkViscosity => Stabilisers::recommended().bulk(),
             Knob::ShiftingRegion => DEFAULT_SHIFTING_REGION,
+            Knob::Cfl => galsph::scene::defaults::CFL,
         }
     }
 
@@ -54,6 +58,7 @@ impl Knob {
             Knob::ConditionLimit => vec![1e2, 1e3, 1e4, f64::INFINITY],
             Knob::BulkViscosity => vec![0.0, 0.01, 0.03, 0.1],
             Knob::ShiftingRegion => vec![1.0, 2.0],
+            Knob::Cfl => vec![CFL_REFERENCE, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0],
         }
     }
 
@@ -74,6 +79,12 @@ impl Knob {
                  least sum over the elliptical drop, the dam break and the rotating tank of its \
                  figure over the best region's; a tie goes to 2 (Sun et al.'s region)"
             }
+            Knob::Cfl => {
+                "the largest Courant number with which every tuning case runs through and every \
+                 case's figure stays within 10 % of its figure at CFL 0.1 (|figure| ≤ 1.1 \
+                 |figure at 0.1|, where the case has one): the largest step whose time \
+                 discretisation error stays a tenth of the rest of the error"
+            }
         }
     }
 
@@ -82,9 +93,11 @@ impl Knob {
         let mut setup = Setup {
             stabilisation: Stabilisation::recommended(),
             condition_limit: CONDITION_LIMIT,
+            cfl: galsph::scene::defaults::CFL,
         };
         match self {
             Knob::ConditionLimit => setup.condition_limit = value,
+            Knob::Cfl => setup.cfl = value,
             Knob::BulkViscosity => {
                 setup.stabilisation = setup.stabilisation.with(|s| {
                     s.bulk_viscosity =
@@ -129,6 +142,7 @@ impl Config {
                     Knob::ConditionLimit,
                     Knob::BulkViscosity,
                     Knob::ShiftingRegion,
+                    Knob::Cfl,
                 ],
             },
         }
@@ -203,16 +217,17 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
     Runs { runs }
 }
 
-/// "κ ≤ 1e3, b = 0.03, region 2".
+/// "κ ≤ 1e3, b = 0.03, region 2, CFL 0.2".
 fn label(s: &Setup) -> String {
     format!(
-        "κ ≤ {}, b = {}, region {}",
+        "κ ≤ {}, b = {}, region {}, CFL {}",
         fmt_num(s.condition_limit),
         s.stabilisation.stabilisers.bulk(),
         s.stabilisation
             .stabilisers
             .shifting
-            .map_or(f64::NAN, |sh| sh.region)
+            .map_or(f64::NAN, |sh| sh.region),
+        s.cfl
     )
 }
 
@@ -257,6 +272,9 @@ pub fn candidates(runs: &Runs, knob: Knob, cases: &[TuningCase]) -> Vec<Candidat
         .collect()
 }
 
+/// The Courant number whose figures the others' are held to (the smallest candidate).
+pub const CFL_REFERENCE: f64 = 0.1;
+
 /// The rule's choice among `candidates` ([`Knob::rule`]); NaN when no candidate qualifies.
 pub fn choose(knob: Knob, candidates: &[Candidate]) -> f64 {
     let through = candidates.iter().filter(|c| c.all_completed);
@@ -296,6 +314,23 @@ pub fn choose(knob: Knob, candidates: &[Candidate]) -> f64 {
                 }
             }
             choice
+        }
+        Knob::Cfl => {
+            let Some(reference) = candidates.iter().find(|c| c.value == CFL_REFERENCE) else {
+                return f64::NAN;
+            };
+            if !reference.all_completed {
+                return f64::NAN;
+            }
+            through
+                .filter(|c| {
+                    reference
+                        .figures
+                        .iter()
+                        .all(|&(case, r)| !r.is_finite() || c.figure(case).abs() <= 1.1 * r.abs())
+                })
+                .map(|c| c.value)
+                .fold(f64::NAN, f64::max)
         }
     }
 }
@@ -390,7 +425,7 @@ impl Study for Tuning {
     const ABOUT: &'static str = "the tuned defaults swept on the declared tuning cases";
     const TITLE: &'static str = "Tuning: the defaults chosen on declared tuning cases";
     const SUMMARY: &'static str = "The κ(M) limit of the Shepard fallback, the bulk viscosity \
-        b and the depth of the shift's surface region are each swept over their candidates, \
+        b, the depth of the shift's surface region and the Courant number are each swept over their candidates, \
         the others at their shipped values, on the studies' cases at resolutions no study runs \
         and on two scenes of the project's own, and chosen by a rule stated before the sweep \
         ran. A gate \
@@ -477,5 +512,56 @@ mod tests {
         assert_eq!(choose(Knob::ShiftingRegion, &c), 2.0);
         let c = [candidate(1.0, true, &one), candidate(2.0, false, &one)];
         assert_eq!(choose(Knob::ShiftingRegion, &c), 1.0);
+    }
+
+    #[test]
+    fn the_courant_number_is_the_largest_within_a_tenth_of_the_smallest_ones_figures() {
+        use TuningCase::*;
+        let c = [
+            candidate(
+                0.1,
+                true,
+                &[(DamBreak, 0.10), (Column, 0.9), (DropImpact, f64::NAN)],
+            ),
+            candidate(
+                0.2,
+                true,
+                &[(DamBreak, 0.105), (Column, 0.95), (DropImpact, f64::NAN)],
+            ),
+            candidate(
+                0.4,
+                true,
+                &[(DamBreak, 0.109), (Column, 0.98), (DropImpact, f64::NAN)],
+            ),
+            candidate(
+                0.5,
+                true,
+                &[(DamBreak, 0.111), (Column, 0.9), (DropImpact, f64::NAN)],
+            ),
+            candidate(
+                0.7,
+                false,
+                &[(DamBreak, 0.1), (Column, 0.9), (DropImpact, f64::NAN)],
+            ),
+            candidate(
+                1.0,
+                true,
+                &[(DamBreak, 0.1), (Column, 1.0), (DropImpact, f64::NAN)],
+            ),
+        ];
+        // 0.5 exceeds the dam break's 0.11, 0.7 does not run through, 1.0 the column's 0.99
+        assert_eq!(choose(Knob::Cfl, &c), 0.4);
+        // a smaller error than the reference's qualifies (the limit is one-sided)
+        let c = [
+            candidate(0.1, true, &[(DamBreak, 0.10)]),
+            candidate(1.0, true, &[(DamBreak, 0.01)]),
+        ];
+        assert_eq!(choose(Knob::Cfl, &c), 1.0);
+        // no choice without the reference run
+        let c = [
+            candidate(0.1, false, &[(DamBreak, f64::NAN)]),
+            candidate(0.2, true, &[(DamBreak, 0.1)]),
+        ];
+        assert!(choose(Knob::Cfl, &c).is_nan());
     }
 }
