@@ -901,6 +901,7 @@ fn setup_section(case: &ColumnCase) -> String {
                 &crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
             ),
             ("cfl", &galsph::scene::defaults::CFL),
+            ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
             ("alpha", &STABILISER_ALPHA),
             ("delta", &stabilisers.delta()),
             ("bulk", &stabilisers.bulk()),

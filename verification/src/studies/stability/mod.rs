@@ -374,7 +374,7 @@ pub fn gates(runs: &Runs) -> Vec<Gate> {
         .filter(|r| {
             r.cfl
                 .largest_completed
-                .is_none_or(|c| c < galsph::scene::defaults::CFL)
+                .is_none_or(|c| c < galsph::scene::defaults::cfl_for(r.variant.approximation))
         })
         .count();
     vec![
@@ -385,9 +385,10 @@ pub fn gates(runs: &Runs) -> Vec<Gate> {
         ),
         Gate::at_most(
             format!(
-                "cubic-spline, dummy-wall rows whose largest completing CFL is below the default \
-                 {}",
-                galsph::scene::defaults::CFL
+                "cubic-spline, dummy-wall rows whose largest completing CFL is below their \
+                 approximation's default ({}; quadratic MLS {})",
+                galsph::scene::defaults::CFL,
+                galsph::scene::defaults::QUADRATIC_CFL
             ),
             below_default as f64,
             0.0,
@@ -462,6 +463,7 @@ fn setup_section(cfg: &Config) -> String {
             "setup",
             &[
                 ("cfl", &galsph::scene::defaults::CFL),
+                ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
                 ("bisections", &cfg.cfl_bisections),
                 (
                     "h_over_dx",

@@ -33,6 +33,12 @@ pub enum TuningCase {
     /// The mould filling at w/dx = 10 (the study runs 8, 14, 28): a jet through a gate into a
     /// cavity, the kind of flow where rows fall back.
     MouldFilling,
+    /// The column at H/dx = 32 to 10 s: the Courant number's second resolution.
+    ColumnFine,
+    /// The dam break at a/dx = 32: the Courant number's second resolution.
+    DamBreakFine,
+    /// The elliptical drop at dx = 0.04 m: the Courant number's second resolution.
+    EllipticalDropFine,
 }
 
 impl TuningCase {
@@ -46,6 +52,14 @@ impl TuningCase {
         TuningCase::MouldFilling,
     ];
 
+    /// The finer resolutions of the cases with a figure that the Courant number's rule also
+    /// judges (a time step's error, unlike a spatial one, need not fall with the resolution's).
+    pub const FINE: [TuningCase; 3] = [
+        TuningCase::ColumnFine,
+        TuningCase::DamBreakFine,
+        TuningCase::EllipticalDropFine,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             TuningCase::WallImpact => "wall impact (scenes/wall_impact.toml)",
@@ -55,6 +69,9 @@ impl TuningCase {
             TuningCase::EllipticalDrop => "elliptical drop, dx = 0.08 m",
             TuningCase::DropImpact => "drop impact, D/dx = 16",
             TuningCase::MouldFilling => "mould filling, w/dx = 10",
+            TuningCase::ColumnFine => "column, H/dx = 32, to 10 s",
+            TuningCase::DamBreakFine => "dam break, a/dx = 32",
+            TuningCase::EllipticalDropFine => "elliptical drop, dx = 0.04 m",
         }
     }
 
@@ -66,12 +83,16 @@ impl TuningCase {
                 "none (self-converging): runs through, and its fallback rows"
             }
             TuningCase::RotatingTank => "angular velocity lost, 1 − ω(T)/ω₀",
-            TuningCase::Column => {
+            TuningCase::Column | TuningCase::ColumnFine => {
                 "KE growth, mean over [7.5, 10] s / mean over [5, 7.5] s, time-weighted over \
                  every step"
             }
-            TuningCase::DamBreak => "front RMS deviation from Martin & Moyce",
-            TuningCase::EllipticalDrop => "relative error of b (second moments)",
+            TuningCase::DamBreak | TuningCase::DamBreakFine => {
+                "front RMS deviation from Martin & Moyce"
+            }
+            TuningCase::EllipticalDrop | TuningCase::EllipticalDropFine => {
+                "relative error of b (second moments)"
+            }
         }
     }
 }
@@ -130,14 +151,22 @@ pub fn run(case: TuningCase, setup: &Setup) -> Outcome {
         }
     };
     match case {
-        TuningCase::DamBreak => trial(
+        TuningCase::DamBreak | TuningCase::DamBreakFine => trial(
             CaseKind::DamBreak,
-            16.0,
+            if case == TuningCase::DamBreak {
+                16.0
+            } else {
+                32.0
+            },
             crate::cases::dam_break::end_time(crate::cases::dam_break::HEIGHT_T_MAX),
         ),
-        TuningCase::EllipticalDrop => trial(
+        TuningCase::EllipticalDrop | TuningCase::EllipticalDropFine => trial(
             CaseKind::EllipticalDrop,
-            0.08,
+            if case == TuningCase::EllipticalDrop {
+                0.08
+            } else {
+                0.04
+            },
             crate::cases::elliptical_drop::END_TIME,
         ),
         TuningCase::DropImpact => Outcome {
@@ -156,10 +185,14 @@ pub fn run(case: TuningCase, setup: &Setup) -> Outcome {
                 crate::cases::mould_filling::END_TIME,
             )
         },
-        TuningCase::Column => {
+        TuningCase::Column | TuningCase::ColumnFine => {
             let setting = Setting {
                 case: CaseKind::HydrostaticColumn,
-                resolution: 16.0,
+                resolution: if case == TuningCase::Column {
+                    16.0
+                } else {
+                    32.0
+                },
                 end_time: 10.0,
             };
             let scene = crate::trial::scene(&setting, &recommended_discretisation(), &knobs);
@@ -183,7 +216,7 @@ fn own_scene(text: &str, setup: &Setup) -> Scene {
     scene.method = setup.stabilisation.apply(scene.method.clone());
     scene.safeguards.wall_clearance = setup.stabilisation.clearance;
     scene.safeguards.condition_limit = setup.condition_limit;
-    scene.run.cfl = setup.cfl;
+    scene.run.cfl = Some(setup.cfl);
     scene.run.energy_budget = false;
     scene
 }

@@ -80,10 +80,12 @@ impl Knob {
                  figure over the best region's; a tie goes to 2 (Sun et al.'s region)"
             }
             Knob::Cfl => {
-                "the largest Courant number with which every tuning case runs through and every \
-                 case's figure stays within 10 % of its figure at CFL 0.1 (|figure| ≤ 1.1 \
-                 |figure at 0.1|, where the case has one): the largest step whose time \
-                 discretisation error stays a tenth of the rest of the error"
+                "the largest Courant number with which every tuning case runs through and keeps \
+                 its figure within 10 % of its figure at CFL 0.1 (|figure| ≤ 1.1 |figure at \
+                 0.1|, where the case has one): the largest step whose time discretisation \
+                 error stays a tenth of the rest of the error. The last three columns, the \
+                 column, the dam break and the drop at a finer resolution, are measured beside \
+                 the rule and are not in it"
             }
         }
     }
@@ -121,10 +123,24 @@ impl Knob {
 #[derive(Clone, Debug, Serialize)]
 pub struct Config {
     pub cases: Vec<TuningCase>,
+    /// The cases at a second, finer resolution that the Courant number's sweep also runs, as
+    /// a measurement beside its rule, not in it (`docs/findings/tuning.md`: the time step's
+    /// share of the error grows under refinement).
+    pub fine_cases: Vec<TuningCase>,
     pub knobs: Vec<Knob>,
 }
 
 impl Config {
+    /// The cases `knob` is swept on: the tuning cases its rule judges, and for the Courant
+    /// number the finer ones its table shows beside them.
+    pub fn cases_of(&self, knob: Knob) -> Vec<TuningCase> {
+        let mut cases = self.cases.clone();
+        if knob == Knob::Cfl {
+            cases.extend(&self.fine_cases);
+        }
+        cases
+    }
+
     pub fn for_level(level: Level) -> Self {
         match level {
             // the cheap cases and the κ limit: seconds
@@ -134,10 +150,12 @@ impl Config {
                     TuningCase::EllipticalDrop,
                     TuningCase::DropImpact,
                 ],
+                fine_cases: Vec::new(),
                 knobs: vec![Knob::ConditionLimit],
             },
             Level::Default | Level::Full => Self {
                 cases: TuningCase::ALL.to_vec(),
+                fine_cases: TuningCase::FINE.to_vec(),
                 knobs: vec![
                     Knob::ConditionLimit,
                     Knob::BulkViscosity,
@@ -178,19 +196,18 @@ impl Runs {
 }
 
 pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
-    let mut setups: Vec<Setup> = Vec::new();
-    for knob in &cfg.knobs {
+    // every distinct (setup, case) of the sweeps, each run once
+    let mut jobs: Vec<(Setup, TuningCase)> = Vec::new();
+    for &knob in &cfg.knobs {
         for v in knob.candidates() {
-            let s = knob.setup(v);
-            if !setups.contains(&s) {
-                setups.push(s);
+            for case in cfg.cases_of(knob) {
+                let job = (knob.setup(v), case);
+                if !jobs.contains(&job) {
+                    jobs.push(job);
+                }
             }
         }
     }
-    let jobs: Vec<(Setup, TuningCase)> = setups
-        .iter()
-        .flat_map(|s| cfg.cases.iter().map(move |c| (*s, *c)))
-        .collect();
     let runs = jobs
         .par_iter()
         .with_max_len(1)
@@ -358,11 +375,12 @@ pub fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
 
 /// A table per knob: a row per candidate, a column per case.
 fn knob_table(knob: Knob, cfg: &Config, runs: &Runs) -> String {
+    let cases = cfg.cases_of(knob);
     let mut head = vec![knob.key().to_string()];
-    head.extend(cfg.cases.iter().map(|c| c.name().to_string()));
+    head.extend(cases.iter().map(|c| c.name().to_string()));
     head.push("all run through".into());
     let mut t = Table::new(head);
-    for c in candidates(runs, knob, &cfg.cases) {
+    for c in candidates(runs, knob, &cases) {
         let mut row = vec![format!(
             "{}{}",
             fmt_num(c.value),
@@ -372,7 +390,7 @@ fn knob_table(knob: Knob, cfg: &Config, runs: &Runs) -> String {
                 ""
             }
         )];
-        for &case in &cfg.cases {
+        for &case in &cases {
             row.push(match runs.outcome(knob, c.value, case) {
                 Some(o) if o.completed() => {
                     format!("{} ({} fallback rows)", fmt_num(o.figure), o.fallback_rows)
@@ -393,7 +411,7 @@ fn knob_table(knob: Knob, cfg: &Config, runs: &Runs) -> String {
 /// The markdown sections.
 pub fn body(cfg: &Config, runs: &Runs) -> String {
     let mut figures = Table::new(["tuning case", "figure"]);
-    for c in &cfg.cases {
+    for c in cfg.cases.iter().chain(&cfg.fine_cases) {
         figures.row([c.name().to_string(), c.figure().to_string()]);
     }
     let mut s = PROSE.fill(
