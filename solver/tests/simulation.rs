@@ -142,9 +142,9 @@ fn the_bulk_viscosity_acts_on_the_divergence_only_and_conserves_momentum() {
 }
 
 /// The bulk viscosity is a viscosity to the time step: ν_b = b c h joins the viscous limit
-/// C_ν h²/ν, which binds past b = C_ν/CFL. At b = 2 and the default CFL the first step is
-/// C_ν h/(b (c + |v|)) against the Courant step CFL h/(c + |v|): their ratio C_ν/(CFL b)
-/// (0.125 at CFL 0.5), less the drop's own ν = 5e-5 m²/s, about 2e-6 of b c h.
+/// C_ν h²/ν, which binds past b = C_ν/CFL. At b = 2 and CFL 0.2 the first step is
+/// C_ν h/(b (c + |v|)) against the Courant step 0.2 h/(c + |v|): their ratio C_ν/(0.2 b) =
+/// 0.3125, less the drop's own ν = 5e-5 m²/s, about 2e-6 of b c h.
 #[test]
 fn the_bulk_viscosity_limits_the_time_step_as_a_viscosity() {
     let first_step = |b: f64| {
@@ -155,7 +155,7 @@ fn the_bulk_viscosity_limits_the_time_step_as_a_viscosity() {
         sim.dt_prev
     };
     let (plain, bulk) = (first_step(0.0), first_step(2.0));
-    let expected = galsph::simulation::C_VISCOUS / (galsph::scene::defaults::CFL * 2.0);
+    let expected = galsph::simulation::C_VISCOUS / (0.2 * 2.0);
     assert!(
         (bulk / plain / expected - 1.0).abs() < 1e-4,
         "Δt {plain:e} s without, {bulk:e} s with b = 2: ratio {} against {expected}",

@@ -142,7 +142,7 @@ fn apply(scene: &mut Scene, variant: &Discretisation, knobs: &Knobs, flow_speed:
         .h_over_dx
         .unwrap_or_else(|| h_over_dx(variant.kernel, variant.approximation));
     if let Some(cfl) = knobs.cfl {
-        scene.run.cfl = Some(cfl);
+        scene.run.cfl = cfl;
     }
     for region in &mut scene.fluids {
         region.jitter = knobs.jitter;

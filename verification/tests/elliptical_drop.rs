@@ -42,7 +42,7 @@ fn elliptical_drop_gates_are_evaluated_and_their_verdicts_are_pinned() {
         // the end time
         let h = r.case.h_over_dx * r.case.dx;
         let (_, b_end, _) = exact_axes(r.case.radius, r.case.a0, END_TIME, 20_000);
-        let cfl = galsph::scene::defaults::cfl_for(r.case.approximation);
+        let cfl = galsph::scene::defaults::CFL;
         let lower = END_TIME * r.case.c0 / (cfl * h);
         let upper = END_TIME * (1.01 * r.case.c0 + r.case.a0 * b_end) / (cfl * h) + 2.0;
         let steps = r.run.steps as f64;

@@ -4,7 +4,7 @@
 //! it must at least hold.
 //!
 //! The runs use the recommended scheme with the wall clearance constraint off. The full verdict
-//! — to 1 s at H/dx = 20, 40, 80 and a 100 000-step long run gated at t = 10 s, beside the
+//! — to 1 s at H/dx = 20, 40, 80 and a 200 000-step long run gated at t = 10 s, beside the
 //! paper's unstabilised scheme — is `galsph report hydrostatic` (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;
@@ -47,8 +47,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
         // steps, and at most that times c(ρ_floor)/c₀ = (ρ_floor/ρ₀)^{(γ−1)/2}, with
         // ρ_floor/ρ₀ = (1 + ρ₀gH/κ)^{1/γ} (eq. 17) — 1.029 for this column (ρ₀gH/κ = 0.070).
         let h = r.case.dx() * galsph_verify::cases::h_over_dx(r.case.kernel, r.case.approximation);
-        let cfl = galsph::scene::defaults::cfl_for(r.case.approximation);
-        let lower = cfg.end_time * r.case.c0 / (cfl * h);
+        let lower = cfg.end_time * r.case.c0 / (galsph::scene::defaults::CFL * h);
         let gamma = galsph::scene::defaults::GAMMA;
         let kappa = r.case.rho0 * r.case.c0 * r.case.c0 / gamma;
         let rho_floor = (1.0 + r.case.rho0 * r.case.g * r.case.depth / kappa).powf(1.0 / gamma);

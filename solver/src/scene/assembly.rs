@@ -12,14 +12,6 @@ impl Scene {
         }
     }
 
-    /// The Courant number of the run: `run.cfl`, or the approximation's default
-    /// ([`defaults::cfl_for`]).
-    pub fn cfl(&self) -> f64 {
-        self.run
-            .cfl
-            .unwrap_or_else(|| defaults::cfl_for(self.method.approximation))
-    }
-
     /// The method variant.
     pub fn variant(&self) -> Variant {
         Variant {
@@ -69,7 +61,7 @@ impl Scene {
             gravity: v2(self.gravity),
             dx,
             h,
-            cfl: self.cfl(),
+            cfl: self.run.cfl,
             dt_floor: self.run.dt_floor,
             domain,
             periodic: self.periodicity(),

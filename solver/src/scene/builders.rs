@@ -60,7 +60,7 @@ impl RunSection {
         Self {
             end_time,
             output_interval,
-            cfl: None,
+            cfl: defaults::CFL,
             dt_floor: defaults::DT_FLOOR,
             domain: None,
             periodic: None,

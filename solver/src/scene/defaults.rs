@@ -2,14 +2,7 @@
 
 use super::*;
 
-/// The Courant number of eq. 37 of every approximation but quadratic MLS: **tuned**
-/// (`galsph report tuning`, `docs/defaults.md`) on the default scheme (linear MLS). It was
-/// 0.2, not tuned.
-pub const CFL: f64 = 0.5;
-/// The Courant number of quadratic MLS: the former default, not tuned (no tuning case runs
-/// quadratic MLS). The stability map finds its largest stable Courant number at 0.19–0.47 on
-/// its cases, below the linear approximations' 0.84–1 (`reports/stability/`).
-pub const QUADRATIC_CFL: f64 = 0.2;
+pub const CFL: f64 = 0.2;
 pub const H_OVER_DX: f64 = 1.3;
 pub const GAMMA: f64 = 7.0;
 pub const DT_FLOOR: f64 = 1e-12;
@@ -41,12 +34,8 @@ pub fn shifting_region() -> f64 {
 pub fn h_over_dx() -> f64 {
     H_OVER_DX
 }
-/// The Courant number of `approximation` when the scene gives none.
-pub fn cfl_for(approximation: ApproxKind) -> f64 {
-    match approximation {
-        ApproxKind::MlsQuadratic => QUADRATIC_CFL,
-        _ => CFL,
-    }
+pub fn cfl() -> f64 {
+    CFL
 }
 pub fn dt_floor() -> f64 {
     DT_FLOOR

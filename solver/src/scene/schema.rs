@@ -38,10 +38,9 @@ pub struct RunSection {
     pub end_time: f64,
     /// Interval between output frames (s), > 0.
     pub output_interval: f64,
-    /// Courant number of eq. 37, in (0, 1]; when absent, the approximation's default
-    /// ([`defaults::cfl_for`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cfl: Option<f64>,
+    /// Courant number of eq. 37, in (0, 1].
+    #[serde(default = "defaults::cfl")]
+    pub cfl: f64,
     /// A time step below this (s) stops the run.
     #[serde(default = "defaults::dt_floor")]
     pub dt_floor: f64,

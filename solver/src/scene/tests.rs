@@ -53,32 +53,6 @@ fn tank_scene_builds_with_defaults() {
     assert!(sim.rho[deepest] > sim.rho[top]);
 }
 
-/// A scene without `run.cfl` runs at its approximation's default Courant number (quadratic
-/// MLS at its own, smaller one); a scene with one runs at it, whatever the approximation.
-#[test]
-fn the_courant_number_defaults_per_approximation() {
-    let cfl = |approximation: &str, key: &str| {
-        let text = TANK
-            .replace(
-                "output_interval = 0.01",
-                &format!("output_interval = 0.01\n{key}"),
-            )
-            .replace(
-                "dx = 0.05",
-                &format!("dx = 0.05\napproximation = \"{approximation}\"\nh_over_dx = 1.6"),
-            );
-        let scene = Scene::from_toml(&text).unwrap();
-        (scene.cfl(), scene.build().unwrap().params.cfl)
-    };
-    assert_eq!(cfl("mls_linear", ""), (defaults::CFL, defaults::CFL));
-    assert_eq!(cfl("symmetric_sph", ""), (defaults::CFL, defaults::CFL));
-    let quadratic = defaults::QUADRATIC_CFL;
-    assert_eq!(cfl("mls_quadratic", ""), (quadratic, quadratic));
-    assert!(quadratic < defaults::CFL);
-    assert_eq!(cfl("mls_quadratic", "cfl = 0.35"), (0.35, 0.35));
-    assert_eq!(cfl("mls_linear", "cfl = 0.35"), (0.35, 0.35));
-}
-
 /// Each initial-density key gives its profile: eq. 17, the weakly compressible equilibrium
 /// (denser than eq. 17's at depth, by the weight eq. 17 leaves unbalanced), or ρ₀.
 #[test]

@@ -108,10 +108,8 @@ impl Scene {
         let r = &self.run;
         positive("run.end_time", r.end_time)?;
         positive("run.output_interval", r.output_interval)?;
-        if let Some(cfl) = r.cfl {
-            if !(cfl > 0.0 && cfl <= 1.0) {
-                return err("run.cfl", format!("must lie in (0, 1], got {cfl}"));
-            }
+        if !(r.cfl > 0.0 && r.cfl <= 1.0) {
+            return err("run.cfl", format!("must lie in (0, 1], got {}", r.cfl));
         }
         positive("run.dt_floor", r.dt_floor)?;
         if let Some(d) = r.domain {

@@ -336,11 +336,7 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
          (expect ±20 %).\n\n",
         c.plan.error_measure().1,
         fmt_num(c.plan.end_time),
-        format!(
-            "{} (the scene's default; quadratic MLS {})",
-            fmt_num(galsph::scene::defaults::CFL),
-            fmt_num(galsph::scene::defaults::QUADRATIC_CFL)
-        ),
+        format!("{} (the scene's default)", fmt_num(galsph::scene::defaults::CFL)),
         c.threads
     );
     md += c.plan.case.error_note();

@@ -551,7 +551,6 @@ fn setup_section(case: &DamBreakCase) -> String {
                 &fmt_num(10.0 * (G * crate::cases::dam_break::N2 * case.a).sqrt()),
             ),
             ("cfl", &galsph::scene::defaults::CFL),
-            ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
             ("beta", &case.stabilisers.stabilisers.beta()),
             ("shift", &case.stabilisers.stabilisers.shift()),
             ("delta", &case.stabilisers.stabilisers.delta()),

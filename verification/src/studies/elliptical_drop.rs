@@ -697,7 +697,6 @@ fn setup_section(case: &DropCase, b_end: f64) -> String {
             ("c0", &case.c0),
             ("hdx", &case.h_over_dx),
             ("cfl", &galsph::scene::defaults::CFL),
-            ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
             ("beta", &s.beta()),
             ("shift", &s.shift()),
             ("delta", &s.delta()),

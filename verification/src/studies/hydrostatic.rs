@@ -214,7 +214,7 @@ impl Config {
                 resolutions: vec![20, 40, 80, 160],
                 end_time: 1.0,
                 long_resolution: 40,
-                long_steps: 200_000,
+                long_steps: 250_000,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -222,7 +222,7 @@ impl Config {
     }
 }
 
-/// The long run passes t = 10 s (at step ≈ 19 000 at H/dx = 40 and the default CFL), where its
+/// The long run passes t = 10 s (at step ≈ 48 000 at H/dx = 40 and the default CFL), where its
 /// state is gated: pressure error, kinetic energy and its trend over [0, 10 s].
 pub const LONG_GATE_TIME: f64 = 10.0;
 
@@ -304,7 +304,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             WallTreatment::Dummy,
         )
     };
-    // the long run (100 000 steps of a small column, 200 000 with --full: most of the study's
+    // the long run (100 000 steps of a small column, 250 000 with --full: most of the study's
     // time) runs on a thread of its own beside the other runs: its step alone leaves the two
     // cores idle between passes,
     // and each run's results are the same bits however its steps are scheduled (their wall
@@ -901,7 +901,6 @@ fn setup_section(case: &ColumnCase) -> String {
                 &crate::cases::h_over_dx(case.kernel, ApproxKind::MlsQuadratic),
             ),
             ("cfl", &galsph::scene::defaults::CFL),
-            ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
             ("alpha", &STABILISER_ALPHA),
             ("delta", &stabilisers.delta()),
             ("bulk", &stabilisers.bulk()),

@@ -413,7 +413,7 @@ mod tests {
             ..MethodSection::new(0.1)
         };
         let run = RunSection {
-            cfl: Some(cfl),
+            cfl,
             energy_budget: budget,
             ..RunSection::new(1.0, 1.0)
         };
@@ -455,7 +455,7 @@ mod tests {
                 ..MethodSection::new(0.1).paper()
             };
             let run = RunSection {
-                cfl: Some(cfl),
+                cfl,
                 energy_budget: true,
                 ..RunSection::new(1.0, 1.0)
             };
@@ -529,7 +529,7 @@ mod tests {
         use crate::scene::WallSpec;
         use crate::walls::{Side, Slip};
         let run = RunSection {
-            cfl: Some(cfl),
+            cfl,
             energy_budget: true,
             ..RunSection::new(end, 1.0)
         };

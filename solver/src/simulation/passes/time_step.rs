@@ -2,7 +2,7 @@
 //! speed of eq. 38, and two limits the paper does not state but every explicit scheme with
 //! viscosity and strong forces needs, C_ν h²/ν and C_a √(h / max_i |a_i|). With the linear bulk
 //! viscosity on, ν takes its kinematic viscosity b c h too (at the largest c + |v|, a bound on
-//! it): b c h with C_ν = 1/8 binds only where b exceeds C_ν/CFL (0.25 at the default CFL 0.5).
+//! it): b c h with C_ν = 1/8 binds only where b exceeds C_ν/CFL (0.625 at the default CFL).
 
 use crate::par::ROW_BLOCK;
 use crate::simulation::{Simulation, StepError, C_ACCEL, C_VISCOUS};

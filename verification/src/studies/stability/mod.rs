@@ -161,7 +161,7 @@ pub struct Row {
     pub case: CaseKind,
     pub variant: Discretisation,
     pub label: String,
-    /// The trial with the defaults (the default CFL, the studies' h/dx, no jitter, the case's c₀ and
+    /// The trial with the defaults (CFL 0.2, the studies' h/dx, no jitter, the case's c₀ and
     /// μ); a refused baseline means the scene refuses the row, and nothing else is run.
     pub baseline: Trial,
     pub cfl: CflSearch,
@@ -374,7 +374,7 @@ pub fn gates(runs: &Runs) -> Vec<Gate> {
         .filter(|r| {
             r.cfl
                 .largest_completed
-                .is_none_or(|c| c < galsph::scene::defaults::cfl_for(r.variant.approximation))
+                .is_none_or(|c| c < galsph::scene::defaults::CFL)
         })
         .count();
     vec![
@@ -385,10 +385,9 @@ pub fn gates(runs: &Runs) -> Vec<Gate> {
         ),
         Gate::at_most(
             format!(
-                "cubic-spline, dummy-wall rows whose largest completing CFL is below their \
-                 approximation's default ({}; quadratic MLS {})",
-                galsph::scene::defaults::CFL,
-                galsph::scene::defaults::QUADRATIC_CFL
+                "cubic-spline, dummy-wall rows whose largest completing CFL is below the default \
+                 {}",
+                galsph::scene::defaults::CFL
             ),
             below_default as f64,
             0.0,
@@ -463,7 +462,6 @@ fn setup_section(cfg: &Config) -> String {
             "setup",
             &[
                 ("cfl", &galsph::scene::defaults::CFL),
-                ("cfl_quadratic", &galsph::scene::defaults::QUADRATIC_CFL),
                 ("bisections", &cfg.cfl_bisections),
                 (
                     "h_over_dx",

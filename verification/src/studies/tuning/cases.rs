@@ -216,7 +216,7 @@ fn own_scene(text: &str, setup: &Setup) -> Scene {
     scene.method = setup.stabilisation.apply(scene.method.clone());
     scene.safeguards.wall_clearance = setup.stabilisation.clearance;
     scene.safeguards.condition_limit = setup.condition_limit;
-    scene.run.cfl = Some(setup.cfl);
+    scene.run.cfl = setup.cfl;
     scene.run.energy_budget = false;
     scene
 }
