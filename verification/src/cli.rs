@@ -47,6 +47,8 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// The subcommands (parsed once per process: the size of the largest variant costs nothing).
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 pub enum Command {
     /// Run verification studies and write reports/<study>/ (README.md, plots, metrics.json)

@@ -7,7 +7,7 @@ use galsph_verify::compare::plan::{default_variants, Axes, Plan};
 use galsph_verify::compare::{load_peers, write::write_comparison};
 use galsph_verify::report::{write_atomic, write_index, write_study, Level, WHOLE_RUN};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
-use galsph_verify::studies::{find, STUDIES};
+use galsph_verify::studies::{find, StudyDef, STUDIES};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -209,10 +209,13 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
     }
     // The studies run side by side, their runs sharing one pool: a study's serial stretches
     // (the column's long run, a study's last and largest run) no longer leave a core idle.
-    // Every run gives the same bits for any thread count, so this changes wall times only.
+    // Every run gives the same bits for any thread count, so this changes wall times only;
+    // a study whose figures are wall times runs alone afterwards.
     let start = Instant::now();
-    let outcomes: Vec<Result<usize, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = chosen
+    let (timed, shared): (Vec<&StudyDef>, Vec<&StudyDef>) =
+        chosen.iter().copied().partition(|s| s.timed);
+    let mut outcomes: Vec<Result<usize, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = shared
             .iter()
             .map(|study| scope.spawn(move || run_one(study, level, out, start)))
             .collect();
@@ -221,6 +224,7 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
             .map(|h| h.join().unwrap_or_else(|_| Err("a study panicked".into())))
             .collect()
     });
+    outcomes.extend(timed.iter().map(|study| run_one(study, level, out, start)));
     let mut failed_gates = 0;
     for outcome in outcomes {
         match outcome {
@@ -256,12 +260,7 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
 
 /// Runs one study of `galsph report`, writes its folder under `out` as soon as it is done, and
 /// returns how many of its gates failed.
-fn run_one(
-    study: &galsph_verify::studies::StudyDef,
-    level: Level,
-    out: &Path,
-    start: Instant,
-) -> Result<usize, String> {
+fn run_one(study: &StudyDef, level: Level, out: &Path, start: Instant) -> Result<usize, String> {
     eprintln!("galsph: running {} ({level:?})", study.name);
     let progress = |line: &str| {
         eprintln!(

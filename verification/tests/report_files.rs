@@ -71,6 +71,23 @@ fn study_folder_and_index_are_written() {
     assert!(readme.contains("cloud.png") && !readme.contains("cloud.svg"));
     let index = std::fs::read_to_string(root.join("README.md")).unwrap();
     assert!(index.contains("[demo](demo/README.md)") && index.contains("1/2"));
+    assert!(!index.contains("The last run of every study"), "{index}");
+    // the whole report's wall time, when `galsph report` recorded one, is quoted; a broken
+    // record is an error, not a silent omission
+    let record = root.join(galsph_verify::report::WHOLE_RUN);
+    std::fs::write(
+        &record,
+        r#"{"level": "default", "wall_seconds": 900.0, "threads": 2}"#,
+    )
+    .unwrap();
+    write_index(&root).unwrap();
+    let index = std::fs::read_to_string(root.join("README.md")).unwrap();
+    assert!(
+        index.contains("(`galsph report`, level `default`) took 15.0 min on 2 threads"),
+        "{index}"
+    );
+    std::fs::write(&record, "{").unwrap();
+    assert!(write_index(&root).unwrap_err().contains("not valid JSON"));
     std::fs::remove_dir_all(&root).unwrap();
 }
 

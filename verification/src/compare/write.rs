@@ -329,14 +329,15 @@ pub fn convergence_plot(c: &Comparison, stem: &str) -> Plot {
 /// floor, the peers, and every run (`heading` is the markdown heading level of the sections).
 pub fn sections(c: &Comparison, heading: &str) -> String {
     let mut md = format!(
-        "Error: {}, at t = {} s; Courant number {} where a line names none. Every run goes through the stability map's trial (it completes \
+        "Error: {}, at t = {} s; Courant number {} (the scene's default) where a line names \
+         none. Every run goes through the stability map's trial (it completes \
          with no step error, no Δt collapse, no fluid particle behind a wall counted before any \
          correction, and a bounded kinetic energy), one run at a time on {} thread(s); wall \
          times include building the scene and are of one run each on a shared machine \
          (expect ±20 %).\n\n",
         c.plan.error_measure().1,
         fmt_num(c.plan.end_time),
-        format!("{} (the scene's default)", fmt_num(galsph::scene::defaults::CFL)),
+        fmt_num(galsph::scene::defaults::CFL),
         c.threads
     );
     md += c.plan.case.error_note();

@@ -206,7 +206,7 @@ impl Config {
                 resolutions: vec![20, 40, 80],
                 end_time: 1.0,
                 long_resolution: 40,
-                long_steps: 100_000,
+                long_steps: 200_000,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -304,7 +304,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             WallTreatment::Dummy,
         )
     };
-    // the long run (100 000 steps of a small column, 250 000 with --full: most of the study's
+    // the long run (200 000 steps of a small column, 250 000 with --full: most of the study's
     // time) runs on a thread of its own beside the other runs: its step alone leaves the two
     // cores idle between passes,
     // and each run's results are the same bits however its steps are scheduled (their wall

@@ -29,6 +29,9 @@ pub trait Study {
     const ABOUT: &'static str;
     /// The report's title.
     const TITLE: &'static str;
+    /// Whether the study's figures are wall times (run time against error): `galsph report`
+    /// then runs it alone, after the others, whose runs would otherwise share its cores.
+    const TIMED: bool = false;
     /// One paragraph: what the study checks and how.
     const SUMMARY: &'static str;
     type Config: Serialize;
@@ -78,6 +81,8 @@ pub fn run_study<S: Study>(level: Level, progress: Progress) -> StudyReport {
 pub struct StudyDef {
     pub name: &'static str,
     pub about: &'static str,
+    /// [`Study::TIMED`].
+    pub timed: bool,
     pub run: fn(Level, Progress) -> StudyReport,
 }
 
@@ -87,6 +92,7 @@ impl StudyDef {
         Self {
             name: S::NAME,
             about: S::ABOUT,
+            timed: S::TIMED,
             run: run_study::<S>,
         }
     }

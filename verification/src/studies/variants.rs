@@ -136,6 +136,7 @@ pub struct Variants;
 
 impl Study for Variants {
     const NAME: &'static str = "variants";
+    const TIMED: bool = true;
     const ABOUT: &'static str =
         "run time against error: every variant on the cases with a reference";
     const TITLE: &'static str =
