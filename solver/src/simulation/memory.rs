@@ -65,6 +65,7 @@ impl Simulation {
             + vec_bytes(&self.force)
             + vec_bytes(&self.mass_solution)
             + vec_bytes(&self.dummy_state)
+            + self.no_slip.heap_bytes()
             + self.walls.heap_bytes()
             + self.budget.heap_bytes()
             + self.inlets.as_ref().map_or(0, |i| i.heap_bytes())

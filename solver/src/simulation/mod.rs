@@ -324,6 +324,8 @@ pub struct Simulation {
     mass_solution: Vec<V2>,
     /// (p, ρ, v, v*, what the extrapolation did) of the wall nodes, reused every step.
     dummy_state: Vec<passes::wall_state::WallState>,
+    /// The no-slip wall nodes by depth band ([`passes::wall_state`]'s continuation).
+    no_slip: passes::wall_state::NoSlipBands,
     /// Neighbour-list skin as a fraction of the support radius ([`SKIN`]).
     skin: f64,
     /// What the step has counted so far: rebuilds, CG iterations, and how often each safeguard
@@ -342,6 +344,7 @@ impl Simulation {
     /// Builds a simulation; the variant's step function is chosen here, once.
     pub fn new(params: Params, fluid: FluidInit, walls: WallParticles) -> Self {
         let n_fluid = fluid.positions.len();
+        let no_slip = passes::wall_state::NoSlipBands::of(&walls, params.dx);
         let mut pos = fluid.positions;
         let mut vel = fluid.velocities;
         let mut rho = fluid.densities;
@@ -396,6 +399,7 @@ impl Simulation {
             force: Vec::new(),
             mass_solution: vec![V2::zeros(); n_fluid],
             dummy_state: Vec::new(),
+            no_slip,
             skin: SKIN,
             counts: Counters::default(),
             budget: Default::default(),

@@ -140,29 +140,29 @@ pub(in crate::simulation) fn dummy_velocities<K: Kernel>(sim: &mut Simulation, w
 /// and broke Galilean invariance (`docs/findings/viscous_flows.md`); taken from the one fluid
 /// node that had just come into reach, their velocity jumped when it did.
 fn continue_no_slip<K: Kernel>(sim: &mut Simulation, from: Velocities) {
-    // most scenes have free-slip walls only: nothing to do, and nothing allocated per step
-    if !sim.walls.slip.contains(&Slip::NoSlip) {
+    // most scenes have free-slip walls only: no band, nothing to do
+    if sim.no_slip.bands.is_empty() {
         return;
     }
     let kernel = ScaledKernel::<K, 2>::new(sim.params.h);
     let (nf, dx) = (sim.n_fluid, sim.params.dx);
+    let mut no_slip = std::mem::take(&mut sim.no_slip);
     let band = |w: usize| (sim.walls.depth[w - nf] / dx).floor() as usize;
-    let no_slip: Vec<usize> = (nf..sim.pos.len())
-        .filter(|&w| sim.walls.slip[w - nf] == Slip::NoSlip)
-        .collect();
-    let last = no_slip.iter().map(|&w| band(w)).max().unwrap_or(0);
-    for b in 0..=last {
+    for (b, nodes) in no_slip.bands.iter().enumerate() {
         let (pos, periodic, nbrs, walls) = (&sim.pos, sim.params.periodic, &sim.nbrs, &sim.walls);
         let (vstar, fluid) = match from {
             Velocities::Current => (&sim.vstar, &sim.vel),
             Velocities::Predicted => (&sim.vstar, &sim.vstar),
         };
-        let values: Vec<(usize, V2)> = no_slip
-            .par_iter()
+        no_slip.values.resize(nodes.len(), V2::zeros());
+        no_slip
+            .values
+            .par_iter_mut()
+            .zip(nodes)
             .with_min_len(ROW_BLOCK)
-            .filter(|&&w| band(w) == b)
-            .map(|&w| {
-                let k = w - nf;
+            .for_each(|(value, &k)| {
+                let k = k as usize;
+                let w = nf + k;
                 let (normal, depth, u) = (walls.normals[k], walls.depth[k], walls.velocity[k]);
                 let (mut ss, mut sv) = (0.0, V2::zeros());
                 for &j in nbrs.row(w) {
@@ -183,12 +183,48 @@ fn continue_no_slip<K: Kernel>(sim: &mut Simulation, from: Velocities) {
                     ss += wk * s * s;
                     sv += (vj - u) * (wk * s);
                 }
-                (w, if ss > 0.0 { u - sv * (depth / ss) } else { u })
-            })
-            .collect();
-        for (w, v) in values {
-            sim.vstar[w] = v;
+                *value = if ss > 0.0 { u - sv * (depth / ss) } else { u };
+            });
+        for (&k, &v) in nodes.iter().zip(&no_slip.values) {
+            sim.vstar[nf + k as usize] = v;
         }
+    }
+    sim.no_slip = no_slip;
+}
+
+/// The no-slip wall nodes by depth band (wall-node indices, ascending in each band), which
+/// [`continue_no_slip`] processes outward, and its scratch: fixed with the walls, so found once
+/// when the simulation is built, and nothing is allocated per step.
+#[derive(Clone, Debug, Default)]
+pub(in crate::simulation) struct NoSlipBands {
+    /// Band b holds the no-slip nodes between b dx and (b + 1) dx behind their wall line; empty
+    /// when no wall is no-slip.
+    bands: Vec<Vec<u32>>,
+    /// The viscous velocities of one band, before they are written.
+    values: Vec<V2>,
+}
+
+impl NoSlipBands {
+    pub fn of(walls: &WallParticles, dx: f64) -> Self {
+        let mut bands: Vec<Vec<u32>> = Vec::new();
+        for (k, slip) in walls.slip.iter().enumerate() {
+            if *slip == Slip::NoSlip {
+                let b = (walls.depth[k] / dx).floor() as usize;
+                if bands.len() <= b {
+                    bands.resize(b + 1, Vec::new());
+                }
+                bands[b].push(k as u32);
+            }
+        }
+        Self {
+            bands,
+            values: Vec::new(),
+        }
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        use crate::simulation::memory::vec_bytes;
+        self.bands.iter().map(vec_bytes).sum::<usize>() + vec_bytes(&self.values)
     }
 }
 

@@ -535,37 +535,21 @@ mod tests {
     #[test]
     fn the_courant_number_is_the_largest_within_a_tenth_of_the_smallest_ones_figures() {
         use TuningCase::*;
+        // a dam-break and a column figure, and a case without one
+        let at = |cfl: f64, through: bool, dam: f64, column: f64| {
+            candidate(
+                cfl,
+                through,
+                &[(DamBreak, dam), (Column, column), (DropImpact, f64::NAN)],
+            )
+        };
         let c = [
-            candidate(
-                0.1,
-                true,
-                &[(DamBreak, 0.10), (Column, 0.9), (DropImpact, f64::NAN)],
-            ),
-            candidate(
-                0.2,
-                true,
-                &[(DamBreak, 0.105), (Column, 0.95), (DropImpact, f64::NAN)],
-            ),
-            candidate(
-                0.4,
-                true,
-                &[(DamBreak, 0.109), (Column, 0.98), (DropImpact, f64::NAN)],
-            ),
-            candidate(
-                0.5,
-                true,
-                &[(DamBreak, 0.111), (Column, 0.9), (DropImpact, f64::NAN)],
-            ),
-            candidate(
-                0.7,
-                false,
-                &[(DamBreak, 0.1), (Column, 0.9), (DropImpact, f64::NAN)],
-            ),
-            candidate(
-                1.0,
-                true,
-                &[(DamBreak, 0.1), (Column, 1.0), (DropImpact, f64::NAN)],
-            ),
+            at(0.1, true, 0.10, 0.9),
+            at(0.2, true, 0.105, 0.95),
+            at(0.4, true, 0.109, 0.98),
+            at(0.5, true, 0.111, 0.9),
+            at(0.7, false, 0.1, 0.9),
+            at(1.0, true, 0.1, 1.0),
         ];
         // 0.5 exceeds the dam break's 0.11, 0.7 does not run through, 1.0 the column's 0.99
         assert_eq!(choose(Knob::Cfl, &c), 0.4);
