@@ -4,7 +4,8 @@
 //! it must at least hold.
 //!
 //! The runs use the recommended scheme with the wall clearance constraint off. The full verdict
-//! — to 1 s at H/dx = 20, 40, 80 and a 200 000-step long run gated at t = 10 s, beside the
+//! — to 1 s at H/dx = 20, 40, 80 and a 50 000-step long run gated at t = 10 s (250 000 steps
+//! with `--full`, whose second half is gated too), beside the
 //! paper's unstabilised scheme — is `galsph report hydrostatic` (reports/hydrostatic/README.md).
 
 use galsph::approx::ApproxKind;
@@ -34,7 +35,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
     let g = gates(
         &conv,
         None,
-        cfg.long_gate_time,
+        (cfg.long_gate_time, cfg.long_growth_gate),
         &[],
         cfg.approximations_time,
     );

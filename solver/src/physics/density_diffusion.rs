@@ -93,15 +93,19 @@ pub fn add_density_diffusion<K: Kernel>(
         neighbours: nbrs,
         periodic,
     } = *nodes;
-    pair_sums::<K>(
-        (pos, &periodic),
-        vol,
-        nbrs,
-        delta * h * c0,
-        h,
-        drho,
-        |i, j, r| 2.0 * (rho[j] - rho[i]) - (grad[i] + grad[j]).dot(&r),
-    );
+    let pairs = DiffusionPairs {
+        positions: pos,
+        volumes: vol,
+        neighbours: nbrs,
+        periodic,
+        fluid: drho.len(),
+        scale: delta * h * c0,
+        bracket: GradientBracket {
+            densities: rho,
+            gradients: grad,
+        },
+    };
+    pairs.add_to::<K>(h, drho);
 }
 
 /// Φ = h(ρ) − g·x (m²/s²) and w = ρ/(dp/dρ) (kg s²/m⁵) of a fluid node at `x` with density
@@ -143,51 +147,100 @@ pub fn add_hydrostatic_density_diffusion<K: Kernel>(
         neighbours: nbrs,
         periodic,
     } = *nodes;
-    pair_sums::<K>(
-        (pos, &periodic),
-        vol,
-        nbrs,
-        delta * h * c0,
-        h,
-        drho,
-        |i, j, _| {
-            let ([pi, wi], [pj, wj]) = (phi[i], phi[j]);
-            (pj - pi) * (wi + wj)
-        },
-    );
+    let pairs = DiffusionPairs {
+        positions: pos,
+        volumes: vol,
+        neighbours: nbrs,
+        periodic,
+        fluid: drho.len(),
+        scale: delta * h * c0,
+        bracket: HydrostaticBracket { potentials: phi },
+    };
+    pairs.add_to::<K>(h, drho);
 }
 
-/// drho[i] += scale Σ_j (−s_ij) pair(i, j, x_j − x_i) V_j over the fluid neighbours j of
-/// every fluid particle i, s = W′/|r| of kernel K at smoothing length `h`.
-#[inline]
-fn pair_sums<K: Kernel>(
-    (pos, periodic): (&[V2], &Periodicity<2>),
-    vol: &[f64],
-    nbrs: &NeighbourList,
-    scale: f64,
-    h: f64,
-    drho: &mut [f64],
-    pair: impl Fn(usize, usize, V2) -> f64 + Sync,
-) {
-    let kernel = ScaledKernel::<K, 2>::new(h);
-    let nf = drho.len();
-    drho.par_iter_mut()
-        .with_min_len(ROW_BLOCK)
-        .enumerate()
-        .for_each(|(i, d)| {
-            let xi = pos[i];
-            let mut sum = 0.0;
-            for &j in nbrs.row(i) {
-                let j = j as usize;
-                if j >= nf {
-                    continue; // no flux through walls
-                }
-                let r = periodic.separation(pos[j], xi);
-                let (_, s) = kernel.value_radial(r.norm_squared());
-                sum -= s * pair(i, j, r) * vol[j];
+/// The pair bracket b_ij of a form, ψ_ij·∇_i W_ij = (−s) b_ij with s = W′/|r|.
+pub trait Bracket: Sync {
+    /// b_ij for the fluid pair (i, j) at separation `r` = x_j − x_i.
+    fn of(&self, i: usize, j: usize, r: V2) -> f64;
+}
+
+/// The gradient form's bracket 2(ρ_j − ρ_i) − (∇ρ_i + ∇ρ_j)·x_ji.
+#[derive(Clone, Copy)]
+pub struct GradientBracket<'a> {
+    pub densities: &'a [f64],
+    /// ∇ρ at every fluid node (kg/m⁴).
+    pub gradients: &'a [V2],
+}
+
+impl Bracket for GradientBracket<'_> {
+    #[inline(always)]
+    fn of(&self, i: usize, j: usize, r: V2) -> f64 {
+        let (rho, grad) = (self.densities, self.gradients);
+        2.0 * (rho[j] - rho[i]) - (grad[i] + grad[j]).dot(&r)
+    }
+}
+
+/// The hydrostatic form's bracket (Φ_j − Φ_i)(w_i + w_j).
+#[derive(Clone, Copy)]
+pub struct HydrostaticBracket<'a> {
+    /// [Φ, w] of every fluid node ([`hydrostatic_potential`]).
+    pub potentials: &'a [[f64; 2]],
+}
+
+impl Bracket for HydrostaticBracket<'_> {
+    #[inline(always)]
+    fn of(&self, i: usize, j: usize, _: V2) -> f64 {
+        let ([pi, wi], [pj, wj]) = (self.potentials[i], self.potentials[j]);
+        (pj - pi) * (wi + wj)
+    }
+}
+
+/// The pair sums of one form over the first `fluid` nodes: its own pass
+/// ([`DiffusionPairs::add_to`]) or summed in the hourglass control's pair loop, which reads
+/// the same pairs and their kernel ([`crate::physics::add_hourglass_control_and_density_diffusion`]).
+pub struct DiffusionPairs<'a, B: Bracket> {
+    pub positions: &'a [V2],
+    /// Nodal volumes V = M/ρ (m²).
+    pub volumes: &'a [f64],
+    pub neighbours: &'a NeighbourList,
+    /// The periodic axes the positions wrap on.
+    pub periodic: Periodicity<2>,
+    /// The fluid nodes, which alone take part (no flux through walls).
+    pub fluid: usize,
+    /// δ h c₀ (m²/s).
+    pub scale: f64,
+    pub bracket: B,
+}
+
+impl<B: Bracket> DiffusionPairs<'_, B> {
+    /// drho[i] += scale Σ_j (−s_ij) b_ij V_j over the fluid neighbours j of every fluid node
+    /// i < `drho.len()`, s = W′/|r| of kernel K at smoothing length `h`.
+    pub fn add_to<K: Kernel>(&self, h: f64, drho: &mut [f64]) {
+        let kernel = ScaledKernel::<K, 2>::new(h);
+        drho.par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(i, d)| *d += self.scale * self.row_sum(&kernel, i));
+    }
+
+    /// Σ_j (−s_ij) b_ij V_j over node i's fluid neighbours, in row order, one pair at a time.
+    #[inline]
+    pub fn row_sum<K: Kernel>(&self, kernel: &ScaledKernel<K, 2>, i: usize) -> f64 {
+        let (pos, vol) = (self.positions, self.volumes);
+        let xi = pos[i];
+        let mut sum = 0.0;
+        for &j in self.neighbours.row(i) {
+            let j = j as usize;
+            if j >= self.fluid {
+                continue; // no flux through walls
             }
-            *d += scale * sum;
-        });
+            let r = self.periodic.separation(pos[j], xi);
+            let (_, s) = kernel.value_radial(r.norm_squared());
+            sum -= s * self.bracket.of(i, j, r) * vol[j];
+        }
+        sum
+    }
 }
 
 #[cfg(test)]

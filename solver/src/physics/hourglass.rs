@@ -26,6 +26,7 @@ use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::par::ROW_BLOCK;
 use crate::periodic::Periodicity;
+use crate::physics::density_diffusion::{Bracket, DiffusionPairs};
 use rayon::prelude::*;
 use wide::f64x4;
 
@@ -51,6 +52,90 @@ pub struct HourglassNodes<'a> {
 /// coefficient β (–), `h` the smoothing length (m). One parallel loop over particles, each
 /// writing only its own entry: deterministic for any thread count.
 pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f64, acc: &mut [V2]) {
+    let nf = nodes.gradients.len();
+    acc[..nf]
+        .par_iter_mut()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, a)| *a += hourglass_row::<K, ()>(nodes, (beta, h), &(), i).0);
+}
+
+/// [`add_hourglass_control`] and, in the same pair loop, the density diffusion's rates
+/// `rates[i]` = δ h c₀ Σ_j (−s_ij) b_ij V_j of every fluid node i < `diffusion.fluid`: the
+/// two terms read the same pairs at the same positions x^k, so their separations, distances
+/// and kernel gradients are formed once. Each sum keeps its own pass's order and operations:
+/// the same bits as the two passes one after the other (tested). The rates are of ρ^k, which
+/// the kick does not change; the caller adds them to the continuity rates after that pass.
+/// Inlet particles (fluid nodes past `nodes.gradients`) take no part in the hourglass
+/// control but do in the diffusion, their rows summed one pair at a time as in its own pass.
+pub fn add_hourglass_control_and_density_diffusion<K: Kernel, B: Bracket>(
+    nodes: &HourglassNodes,
+    (beta, h): (f64, f64),
+    diffusion: &DiffusionPairs<B>,
+    acc: &mut [V2],
+    rates: &mut [f64],
+) {
+    let nd = diffusion.fluid;
+    acc[..nd]
+        .par_iter_mut()
+        .zip(&mut rates[..nd])
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, (a, d))| {
+            let (force, rate) = hourglass_row::<K, _>(nodes, (beta, h), diffusion, i);
+            *a += force;
+            *d = diffusion.scale * rate;
+        });
+}
+
+/// What the hourglass pair loop sums besides its own term, per lane of four pairs.
+trait PairSum: Sync {
+    /// Whether anything is summed (no lanes, no work, when not).
+    const ON: bool;
+    /// The nodes below this take part.
+    fn fluid(&self) -> usize;
+    /// Node i's whole row, one pair at a time (for rows the hourglass control does not take).
+    fn row<K: Kernel>(&self, kernel: &ScaledKernel<K, 2>, i: usize) -> f64;
+    /// Node i's term of the pair (i, j), at separation `r` = x_j − x_i with s = W′/|r|.
+    fn pair(&self, i: usize, j: usize, r: V2, s: f64) -> f64;
+}
+
+/// Nothing besides the hourglass control.
+impl PairSum for () {
+    const ON: bool = false;
+    fn fluid(&self) -> usize {
+        0
+    }
+    fn row<K: Kernel>(&self, _: &ScaledKernel<K, 2>, _: usize) -> f64 {
+        0.0
+    }
+    fn pair(&self, _: usize, _: usize, _: V2, _: f64) -> f64 {
+        0.0
+    }
+}
+
+impl<B: Bracket> PairSum for DiffusionPairs<'_, B> {
+    const ON: bool = true;
+    fn fluid(&self) -> usize {
+        self.fluid
+    }
+    fn row<K: Kernel>(&self, kernel: &ScaledKernel<K, 2>, i: usize) -> f64 {
+        self.row_sum(kernel, i)
+    }
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize, r: V2, s: f64) -> f64 {
+        s * self.bracket.of(i, j, r) * self.volumes[j]
+    }
+}
+/// Node i's hourglass acceleration and the sum `extra` adds over the same row (zero for the
+/// nodes that take no part in either).
+#[inline(always)]
+fn hourglass_row<K: Kernel, E: PairSum>(
+    nodes: &HourglassNodes,
+    (beta, h): (f64, f64),
+    extra: &E,
+    i: usize,
+) -> (V2, f64) {
     let kernel = ScaledKernel::<K, 2>::new(h);
     let eps = 0.01 * h * h;
     let HourglassNodes {
@@ -64,59 +149,75 @@ pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f6
         periodic,
     } = *nodes;
     let nf = grad_v.len();
-    acc[..nf]
-        .par_iter_mut()
-        .with_min_len(ROW_BLOCK)
-        .enumerate()
-        .for_each(|(i, a)| {
-            let row = nbrs.row(i);
-            let (xi, vi, gi, ci, ri) = (pos[i], vel[i], grad_v[i], sound[i], rho[i]);
-            let mut sum = V2::zeros();
-            // four pairs at a time: the divisions and the square root, which bound this loop,
-            // run packed, with the operations of the scalar pair term lane by lane
-            // ([`pair_term`]); the terms are then summed in row order, as before (the same bits)
-            for js in row.chunks(4) {
-                // lanes past the row's end and pairs that take no part (wall nodes, the node
-                // itself) read node i and are not added
-                let lane = |l: usize| match js.get(l) {
-                    Some(&j) if (j as usize) < nf && j as usize != i => Some(j as usize),
-                    _ => None,
-                };
-                let lanes = [lane(0), lane(1), lane(2), lane(3)];
-                if lanes.iter().all(Option::is_none) {
-                    continue;
-                }
-                let js = lanes.map(|l| l.unwrap_or(i));
-                // a gather through `&dyn Fn`: a generic `gather(js, impl Fn)` instead, which
-                // looks cheaper, made the pass 1.7x slower (the a/dx = 80 dam break, three
-                // alternated runs: 3.6 s against 2.15 s), so it stays as measured
-                let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
-                let pj = js.map(|j| periodic.near(pos[j], xi));
-                let rx = f64x4::splat(xi.x) - f64x4::new(pj.map(|p| p.x));
-                let ry = f64x4::splat(xi.y) - f64x4::new(pj.map(|p| p.y));
-                // (G_i + G_j) r, row by row: (G00 rx + G01 ry, G10 rx + G11 ry)
-                let g = |r: usize, c: usize| f64x4::splat(gi[(r, c)]) + at(&|j| grad_v[j][(r, c)]);
-                let half = f64x4::splat(0.5);
-                let ex =
-                    (f64x4::splat(vi.x) - at(&|j| vel[j].x)) - (g(0, 0) * rx + g(0, 1) * ry) * half;
-                let ey =
-                    (f64x4::splat(vi.y) - at(&|j| vel[j].y)) - (g(1, 0) * rx + g(1, 1) * ry) * half;
-                let c = half * (f64x4::splat(ci) + at(&|j| sound[j]));
-                let u = ex * rx + ey * ry;
-                let r2 = rx * rx + ry * ry;
-                let pi = monaghan_pi4(beta, h, eps, u, r2, c, f64x4::splat(ri) + at(&|j| rho[j]));
-                let (_, s) = kernel.value_radial4(r2);
-                let f = at(&|j| mass[j]) * pi;
-                let (tx, ty) = ((rx * s) * f, (ry * s) * f);
-                let (tx, ty) = (tx.to_array(), ty.to_array());
-                for l in 0..4 {
-                    if lanes[l].is_some() {
-                        sum -= V2::new(tx[l], ty[l]);
-                    }
+    if i >= nf {
+        // an inlet particle: no hourglass control, its row of the other sum alone
+        return (V2::zeros(), extra.row(&kernel, i));
+    }
+    let ne = extra.fluid();
+    let row = nbrs.row(i);
+    let (xi, vi, gi, ci, ri) = (pos[i], vel[i], grad_v[i], sound[i], rho[i]);
+    let (mut sum, mut other) = (V2::zeros(), 0.0);
+    // four pairs at a time: the divisions and the square root, which bound this loop, run
+    // packed, with the operations of the scalar pair term lane by lane ([`pair_term`]); the
+    // terms are then summed in row order, as before (the same bits)
+    for js in row.chunks(4) {
+        // lanes past the row's end and pairs that take no part (wall nodes, the node itself)
+        // read node i and are not added
+        let lane = |l: usize, n: usize| match js.get(l) {
+            Some(&j) if (j as usize) < n && j as usize != i => Some(j as usize),
+            _ => None,
+        };
+        let lanes = [lane(0, nf), lane(1, nf), lane(2, nf), lane(3, nf)];
+        let others = if E::ON {
+            [lane(0, ne), lane(1, ne), lane(2, ne), lane(3, ne)]
+        } else {
+            [None; 4]
+        };
+        if lanes.iter().chain(&others).all(Option::is_none) {
+            continue;
+        }
+        let js = lanes.map(|l| l.unwrap_or(i));
+        // the positions of every pair either sum takes (the other sum's nodes may be inlet
+        // particles, which have no velocity gradient: the hourglass lanes read node i there)
+        let at_pos: [usize; 4] = std::array::from_fn(|l| others[l].unwrap_or(js[l]));
+        // a gather through `&dyn Fn`: a generic `gather(js, impl Fn)` instead, which looks
+        // cheaper, made the pass 1.7x slower (the a/dx = 80 dam break, three alternated runs:
+        // 3.6 s against 2.15 s), so it stays as measured
+        let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
+        let pj = at_pos.map(|j| periodic.near(pos[j], xi));
+        let rx = f64x4::splat(xi.x) - f64x4::new(pj.map(|p| p.x));
+        let ry = f64x4::splat(xi.y) - f64x4::new(pj.map(|p| p.y));
+        // (G_i + G_j) r, row by row: (G00 rx + G01 ry, G10 rx + G11 ry)
+        let g = |r: usize, c: usize| f64x4::splat(gi[(r, c)]) + at(&|j| grad_v[j][(r, c)]);
+        let half = f64x4::splat(0.5);
+        let ex = (f64x4::splat(vi.x) - at(&|j| vel[j].x)) - (g(0, 0) * rx + g(0, 1) * ry) * half;
+        let ey = (f64x4::splat(vi.y) - at(&|j| vel[j].y)) - (g(1, 0) * rx + g(1, 1) * ry) * half;
+        let c = half * (f64x4::splat(ci) + at(&|j| sound[j]));
+        let u = ex * rx + ey * ry;
+        let r2 = rx * rx + ry * ry;
+        let pi = monaghan_pi4(beta, h, eps, u, r2, c, f64x4::splat(ri) + at(&|j| rho[j]));
+        let (_, s) = kernel.value_radial4(r2);
+        let f = at(&|j| mass[j]) * pi;
+        let (tx, ty) = ((rx * s) * f, (ry * s) * f);
+        let (tx, ty) = (tx.to_array(), ty.to_array());
+        for l in 0..4 {
+            if lanes[l].is_some() {
+                sum -= V2::new(tx[l], ty[l]);
+            }
+        }
+        if E::ON {
+            // the other sum one pair at a time: packing its gathers too was slower (the
+            // a/dx = 80 dam break: 3.24 against 3.06 ms for the fused pass, three runs each)
+            let (rx, ry, s) = (rx.to_array(), ry.to_array(), s.to_array());
+            for (l, j) in others.iter().enumerate() {
+                if let Some(j) = *j {
+                    // x_j − x_i, the other pass's separation: a negation, exact
+                    other -= extra.pair(i, j, V2::new(-rx[l], -ry[l]), s[l]);
                 }
             }
-            *a += sum;
-        });
+        }
+    }
+    (sum, other)
 }
 
 /// [`crate::physics::artificial_viscosity::monaghan_pi`] of four pairs, the same operations lane by lane.
@@ -254,6 +355,91 @@ mod tests {
             let expected = V2::new(0.25, -1.0) + sum;
             assert_eq!(a.map(f64::to_bits), expected.map(f64::to_bits), "node {i}");
         }
+    }
+
+    /// The fused pass gives the bits of the hourglass control and the density diffusion run
+    /// one after the other, in both forms, on a patch whose last nodes stand for wall nodes
+    /// (in the rows, in neither sum) and the ten before them for inlet particles (in the
+    /// density diffusion only).
+    #[test]
+    fn the_fused_pass_gives_the_bits_of_the_two_passes() {
+        use crate::physics::{DiffusionPairs, GradientBracket, HydrostaticBracket};
+        let mut rng = Rng::new(23);
+        let (pos, _, rho, mass, _, nbrs, h) = setup(|_| V2::zeros(), Tensor::<2>::zeros());
+        let vel: Vec<V2> = pos
+            .iter()
+            .map(|_| V2::new(rng.next(), rng.next()))
+            .collect();
+        let (walls, inlets) = (20, 10);
+        let nd = pos.len() - walls;
+        let nf = nd - inlets;
+        let grads: Vec<Tensor<2>> = (0..nf)
+            .map(|_| Tensor::<2>::new(rng.next(), rng.next(), rng.next(), rng.next()) * 10.0)
+            .collect();
+        let sound: Vec<f64> = (0..nf).map(|_| 20.0 + rng.next()).collect();
+        let vol: Vec<f64> = mass.iter().zip(&rho).map(|(m, r)| m / r).collect();
+        let rho_grad: Vec<V2> = (0..nd)
+            .map(|_| V2::new(rng.next(), rng.next()) * 50.0)
+            .collect();
+        let phi: Vec<[f64; 2]> = (0..nd).map(|_| [rng.next(), 1.0 + rng.next()]).collect();
+        let nodes = HourglassNodes {
+            positions: &pos,
+            velocities: &vel,
+            densities: &rho,
+            masses: &mass,
+            gradients: &grads,
+            sound_speeds: &sound,
+            neighbours: &nbrs,
+            periodic: Default::default(),
+        };
+        fn pairs<'a, B: Bracket>(
+            (pos, vol, nbrs): (&'a [V2], &'a [f64], &'a NeighbourList),
+            (nd, h): (usize, f64),
+            bracket: B,
+        ) -> DiffusionPairs<'a, B> {
+            DiffusionPairs {
+                positions: pos,
+                volumes: vol,
+                neighbours: nbrs,
+                periodic: Default::default(),
+                fluid: nd,
+                scale: 0.1 * h * 20.0,
+                bracket,
+            }
+        }
+        let at = (&pos[..], &vol[..], &nbrs);
+        fn check<B: Bracket>(nodes: &HourglassNodes, pairs: &DiffusionPairs<B>, h: f64) {
+            let nd = pairs.fluid;
+            let start = vec![V2::new(0.25, -1.0); nd];
+            let mut acc = start.clone();
+            add_hourglass_control::<CubicSpline>(nodes, 0.5, h, &mut acc);
+            let mut rates = vec![0.0; nd];
+            pairs.add_to::<CubicSpline>(h, &mut rates);
+            let (mut fused_acc, mut fused_rates) = (start, vec![f64::NAN; nd]);
+            add_hourglass_control_and_density_diffusion::<CubicSpline, _>(
+                nodes,
+                (0.5, h),
+                pairs,
+                &mut fused_acc,
+                &mut fused_rates,
+            );
+            for i in 0..nd {
+                assert_eq!(
+                    acc[i].map(f64::to_bits),
+                    fused_acc[i].map(f64::to_bits),
+                    "{i}"
+                );
+                assert_eq!(rates[i].to_bits(), fused_rates[i].to_bits(), "node {i}");
+            }
+            assert!(rates.iter().any(|&r| r != 0.0));
+        }
+        let gradient = GradientBracket {
+            densities: &rho,
+            gradients: &rho_grad,
+        };
+        check(&nodes, &pairs(at, (nd, h), gradient), h);
+        let hydrostatic = HydrostaticBracket { potentials: &phi };
+        check(&nodes, &pairs(at, (nd, h), hydrostatic), h);
     }
 
     /// A linear velocity field with its exact gradient (a rigid rotation plus a stretch) has no

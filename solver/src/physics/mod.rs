@@ -14,11 +14,14 @@ mod stress;
 pub use artificial_viscosity::{add_artificial_viscosity, PairNodes};
 pub use bulk_viscosity::bulk_viscous_pressure;
 pub use density_diffusion::{
-    add_density_diffusion, add_hydrostatic_density_diffusion, hydrostatic_potential,
-    DensityDiffusionForm, DiffusionNodes, HydrostaticDiffusionNodes,
+    add_density_diffusion, add_hydrostatic_density_diffusion, hydrostatic_potential, Bracket,
+    DensityDiffusionForm, DiffusionNodes, DiffusionPairs, GradientBracket, HydrostaticBracket,
+    HydrostaticDiffusionNodes,
 };
 pub use eos::{Material, NegativePressure};
-pub use hourglass::{add_hourglass_control, HourglassNodes};
+pub use hourglass::{
+    add_hourglass_control, add_hourglass_control_and_density_diffusion, HourglassNodes,
+};
 pub use shifting::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 pub use stress::{cauchy_stress, deviatoric_rate};
 

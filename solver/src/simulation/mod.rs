@@ -21,7 +21,9 @@
 //! 6. the row-sum or consistent mass matrix instead of M_i (eq. 30–31,
 //!    [`passes::mass_treatment`]);
 //! 7. artificial viscosity and hourglass control, when the scene asks for them
-//!    ([`passes::stabilisers`]);
+//!    ([`passes::stabilisers`]); with both the hourglass control and the density diffusion
+//!    on, the diffusion's pair sums (of ρ^k and x^k, which the kick leaves alone) are taken in
+//!    the hourglass control's pair loop, the same bits as its own pass (step 11 adds them);
 //! 8. Δt^{k+1} = min(CFL·h / max(c_i + |v_i|) (eq. 37–38), C_ν h²/ν, C_a √(h/max|a|))
 //!    ([`passes::time_step`]);
 //! 9. the kick v^{k+½} = v^{k−½} + ½(Δt^k + Δt^{k+1}) a^k (eq. 34, [`passes::leapfrog`]);

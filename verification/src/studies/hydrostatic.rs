@@ -185,6 +185,10 @@ pub struct Config {
     /// H/dx and step count of the long run.
     pub long_resolution: usize,
     pub long_steps: u64,
+    /// Whether the long run's second half is gated (its kinetic energy must not grow): only a
+    /// run of [`GROWTH_GATE_STEPS`] or more, whose second half lies well past the gate time
+    /// (at 50 000 steps it is [5, 10.4] s and would repeat the gate up to t = 10 s).
+    pub long_growth_gate: bool,
     /// The time at which the long run's state is gated against the profile (s).
     pub long_gate_time: f64,
     /// How long every approximation runs at H/dx = 40 ([`APPROXIMATIONS`]; 0 = not run) (s).
@@ -199,6 +203,7 @@ impl Config {
                 end_time: 0.5,
                 long_resolution: 40,
                 long_steps: 0,
+                long_growth_gate: false,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 0.0,
             },
@@ -206,7 +211,11 @@ impl Config {
                 resolutions: vec![20, 40, 80],
                 end_time: 1.0,
                 long_resolution: 40,
-                long_steps: 200_000,
+                // past the gate time (t ≈ 10.4 s); the 250 000 steps of --full were the
+                // default's 200 000 before #43 and the critical path of the report (a chain
+                // of small steps that two cores cannot share out)
+                long_steps: 50_000,
+                long_growth_gate: false,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -215,6 +224,7 @@ impl Config {
                 end_time: 1.0,
                 long_resolution: 40,
                 long_steps: 250_000,
+                long_growth_gate: true,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -225,6 +235,9 @@ impl Config {
 /// The long run passes t = 10 s (at step ≈ 48 000 at H/dx = 40 and the default CFL), where its
 /// state is gated: pressure error, kinetic energy and its trend over [0, 10 s].
 pub const LONG_GATE_TIME: f64 = 10.0;
+
+/// The long-run length (steps) from which its second half is gated ([`Config::long_growth_gate`]).
+pub const GROWTH_GATE_STEPS: u64 = 200_000;
 
 /// The study's runs.
 #[derive(Clone, Debug, Serialize)]
@@ -304,7 +317,7 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
             WallTreatment::Dummy,
         )
     };
-    // the long run (200 000 steps of a small column, 250 000 with --full: most of the study's
+    // the long run (50 000 steps of a small column, 250 000 with --full: most of the study's
     // time) runs on a thread of its own beside the other runs: its step alone leaves the two
     // cores idle between passes,
     // and each run's results are the same bits however its steps are scheduled (their wall
@@ -424,7 +437,7 @@ fn state_at(l: &ColumnRun, t: f64) -> Option<ColumnMetrics> {
 pub fn gates(
     conv: &[ColumnRun],
     long: Option<&ColumnRun>,
-    gate_time: f64,
+    (gate_time, growth_gate): (f64, bool),
     approximations: &[ColumnRun],
     approximations_time: f64,
 ) -> Vec<Gate> {
@@ -495,7 +508,7 @@ pub fn gates(
         ));
     }
     if let Some(l) = long {
-        g.extend(long_run_gates(l, gate_time));
+        g.extend(long_run_gates(l, gate_time, growth_gate));
     }
     g
 }
@@ -512,8 +525,9 @@ pub fn acoustic_kinetic_limit(case: &ColumnCase, e: f64) -> f64 {
     0.5 * e * e * case.g * case.depth / (case.c0 * case.c0)
 }
 
-/// The long run's gates: its state at `gate_time` (s) and its drift per 10 000 steps.
-fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
+/// The long run's gates: its state at `gate_time` (s), its drift per 10 000 steps and, with
+/// `growth_gate`, its kinetic energy over the second half.
+fn long_run_gates(l: &ColumnRun, gate_time: f64, growth_gate: bool) -> Vec<Gate> {
     let mut gates = Vec::new();
     let windows = if l.run.completed() && !l.drift_per_window.is_empty() {
         l.drift_per_window.clone()
@@ -571,16 +585,18 @@ fn long_run_gates(l: &ColumnRun, gate_time: f64) -> Vec<Gate> {
         worst(windows.iter().map(|w| w.1)),
         quarter_dx,
     ));
-    gates.push(Gate::at_most(
-        "long run: kinetic energy does not grow over the second half (mean over the last \
-         quarter / mean over the third)",
-        if l.run.completed() {
-            l.kinetic_quarter_ratio
-        } else {
-            f64::NAN
-        },
-        1.0,
-    ));
+    if growth_gate {
+        gates.push(Gate::at_most(
+            "long run: kinetic energy does not grow over the second half (mean over the last \
+             quarter / mean over the third)",
+            if l.run.completed() {
+                l.kinetic_quarter_ratio
+            } else {
+                f64::NAN
+            },
+            1.0,
+        ));
+    }
     gates
 }
 
@@ -816,7 +832,7 @@ impl Study for Hydrostatic {
         gates(
             &runs.convergence,
             runs.long_run.as_ref(),
-            cfg.long_gate_time,
+            (cfg.long_gate_time, cfg.long_growth_gate),
             &runs.approximations,
             cfg.approximations_time,
         )
@@ -1138,7 +1154,7 @@ mod tests {
         assert_eq!(w[1].0, 3e-9);
         assert!((w[1].1 - 0.0005).abs() < 1e-15);
         // without runs nothing is measured, and the gates fail rather than pass
-        let g = gates(&[], None, LONG_GATE_TIME, &[], 2.0);
+        let g = gates(&[], None, (LONG_GATE_TIME, true), &[], 2.0);
         assert!(
             g.iter().any(|g| !g.pass),
             "no runs: the gates must not pass"

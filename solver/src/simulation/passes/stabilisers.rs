@@ -20,8 +20,10 @@ use crate::method::{ArtificialViscosity, BulkViscosity, DensityDiffusion, Hourgl
 use crate::par::{fixed_sum, ROW_BLOCK};
 use crate::physics::{
     add_artificial_viscosity, add_density_diffusion, add_hourglass_control,
-    add_hydrostatic_density_diffusion, bulk_viscous_pressure, hydrostatic_potential,
-    DensityDiffusionForm, DiffusionNodes, HourglassNodes, HydrostaticDiffusionNodes, PairNodes,
+    add_hourglass_control_and_density_diffusion, add_hydrostatic_density_diffusion,
+    bulk_viscous_pressure, hydrostatic_potential, Bracket, DensityDiffusionForm, DiffusionNodes,
+    DiffusionPairs, GradientBracket, HourglassNodes, HydrostaticBracket, HydrostaticDiffusionNodes,
+    PairNodes,
 };
 use crate::simulation::memory::vec_bytes;
 use crate::simulation::shapes::{self, PairShape, ShapeMode};
@@ -69,21 +71,31 @@ pub(in crate::simulation) struct BulkViscosityPass {
     run: fn(&mut Simulation, &BulkViscosity),
 }
 
-/// The hourglass control of one kernel, with the sound speeds c(ρ_i) it reads.
+/// The hourglass control of one kernel, with the sound speeds c(ρ_i) it reads. When the
+/// density diffusion runs too, its pair sums are taken in the hourglass control's pair loop
+/// (`with_diffusion`, chosen once for the kernel and the form), which reads the same pairs at
+/// the same positions.
 #[derive(Clone)]
 pub(in crate::simulation) struct HourglassPass {
     pub of: Hourglass,
     run: fn(&Simulation, &HourglassPass, &mut [V2]),
+    with_diffusion: Option<FusedRun>,
     sound_speeds: Vec<f64>,
 }
 
+/// The hourglass control with the density diffusion's pair sums into the rates.
+type FusedRun = fn(&Simulation, &HourglassPass, &DensityDiffusionPass, &mut [V2], &mut [f64]);
+
 /// The density diffusion of one kernel and form, with the nodal [Φ, w] its hydrostatic form
-/// reads ([`crate::physics::hydrostatic_potential`]).
+/// reads ([`crate::physics::hydrostatic_potential`]), and, when the hourglass control sums its
+/// pairs (`fused`), the rates that pass leaves for it to add after the continuity pass.
 #[derive(Clone)]
 pub(in crate::simulation) struct DensityDiffusionPass {
     pub of: DensityDiffusion,
     run: fn(&Simulation, &DensityDiffusionPass, &mut [f64]),
+    fused: bool,
     potentials: Vec<[f64; 2]>,
+    rates: Vec<f64>,
 }
 
 impl StabiliserPasses {
@@ -107,6 +119,16 @@ impl StabiliserPasses {
             hourglass: s.hourglass.map(|of| HourglassPass {
                 of,
                 run: crate::with_kernel!(kernel, K => hourglass_control::<K>),
+                with_diffusion: s.density_diffusion.map(|d| -> FusedRun {
+                    match d.form {
+                        DensityDiffusionForm::Gradient => crate::with_kernel!(
+                            kernel, K => hourglass_and_diffusion::<K, GradientForm>
+                        ),
+                        DensityDiffusionForm::Hydrostatic => crate::with_kernel!(
+                            kernel, K => hourglass_and_diffusion::<K, HydrostaticForm>
+                        ),
+                    }
+                }),
                 sound_speeds: Vec::new(),
             }),
             density_diffusion: s.density_diffusion.map(|of| DensityDiffusionPass {
@@ -119,7 +141,9 @@ impl StabiliserPasses {
                         crate::with_kernel!(kernel, K => hydrostatic_density_diffusion::<K>)
                     }
                 },
+                fused: s.hourglass.is_some(),
                 potentials: Vec::new(),
+                rates: Vec::new(),
             }),
             shifting: s.shifting.map(|of| ShiftingPass::new(of, kernel)),
         }
@@ -133,7 +157,7 @@ impl StabiliserPasses {
             + self
                 .density_diffusion
                 .as_ref()
-                .map_or(0, |p| vec_bytes(&p.potentials))
+                .map_or(0, |p| vec_bytes(&p.potentials) + vec_bytes(&p.rates))
             + self.shifting.as_ref().map_or(0, |p| p.heap_bytes())
     }
 
@@ -214,10 +238,17 @@ fn bulk_viscosity<S: ShapeMode, const VISCOUS: bool>(sim: &mut Simulation, of: &
 
 /// Adds the hourglass control to the accelerations, when the scene asks for it, with the nodal
 /// velocity gradients L_i of the current velocities from this step's shape functions.
+///
+/// With the density diffusion on, its nodal quantities (∇ρ^k or [Φ, w]) are taken first and
+/// its pair sums in the same pair loop, into the rates [`apply_density_diffusion`] adds.
 pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Simulation) {
     let Some(mut pass) = sim.passes.stabilisers.hourglass.take() else {
         return;
     };
+    let mut diffusion = sim.passes.stabilisers.density_diffusion.take();
+    if let Some(d) = diffusion.as_mut() {
+        density_diffusion_nodes::<S>(sim, d);
+    }
     let nf = sim.n_fluid;
     let (vel, rho, shapes) = (&sim.vel, &sim.rho, shapes!(sim));
     let material = &sim.params.material;
@@ -233,15 +264,31 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
             *l = velocity_gradient::<S>(&shapes, vel, i);
             *c = material.sound_speed(rho[i]);
         });
-    with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
-        (pass.run)(sim, &pass, acc)
-    });
+    match (pass.with_diffusion, diffusion.as_mut()) {
+        (Some(run), Some(d)) => {
+            let mut rates = std::mem::take(&mut d.rates);
+            rates.resize(nf, 0.0);
+            with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
+                run(sim, &pass, d, acc, &mut rates)
+            });
+            d.rates = rates;
+        }
+        _ => with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
+            (pass.run)(sim, &pass, acc)
+        }),
+    }
     sim.passes.stabilisers.hourglass = Some(pass);
+    sim.passes.stabilisers.density_diffusion = diffusion;
 }
 
 /// The hourglass-control pass of kernel K over the current velocities and gradients.
 fn hourglass_control<K: Kernel>(sim: &Simulation, pass: &HourglassPass, acc: &mut [V2]) {
-    let nodes = HourglassNodes {
+    add_hourglass_control::<K>(&hourglass_nodes(sim, pass), pass.of.beta, sim.params.h, acc);
+}
+
+/// The nodes the hourglass control reads: the current velocities and gradients.
+fn hourglass_nodes<'a>(sim: &'a Simulation, pass: &'a HourglassPass) -> HourglassNodes<'a> {
+    HourglassNodes {
         positions: &sim.pos,
         velocities: &sim.vel,
         densities: &sim.rho,
@@ -253,17 +300,93 @@ fn hourglass_control<K: Kernel>(sim: &Simulation, pass: &HourglassPass, acc: &mu
         sound_speeds: &pass.sound_speeds[..sim.fluid_end()],
         neighbours: &sim.nbrs,
         periodic: sim.params.periodic,
+    }
+}
+
+/// The two density-diffusion forms' pair brackets, of this step's state.
+trait Form {
+    type Of<'a>: Bracket;
+    fn bracket<'a>(sim: &'a Simulation, pass: &'a DensityDiffusionPass) -> Self::Of<'a>;
+}
+
+/// Antuono et al.'s gradient form.
+struct GradientForm;
+
+impl Form for GradientForm {
+    type Of<'a> = GradientBracket<'a>;
+    fn bracket<'a>(sim: &'a Simulation, _: &'a DensityDiffusionPass) -> GradientBracket<'a> {
+        GradientBracket {
+            densities: &sim.rho,
+            gradients: &sim.gradients.density,
+        }
+    }
+}
+
+/// The hydrostatic form.
+struct HydrostaticForm;
+
+impl Form for HydrostaticForm {
+    type Of<'a> = HydrostaticBracket<'a>;
+    fn bracket<'a>(_: &'a Simulation, pass: &'a DensityDiffusionPass) -> HydrostaticBracket<'a> {
+        HydrostaticBracket {
+            potentials: &pass.potentials,
+        }
+    }
+}
+
+/// The hourglass control of kernel K with the density diffusion of form F in its pair loop.
+fn hourglass_and_diffusion<K: Kernel, F: Form>(
+    sim: &Simulation,
+    pass: &HourglassPass,
+    diffusion: &DensityDiffusionPass,
+    acc: &mut [V2],
+    rates: &mut [f64],
+) {
+    let p = &sim.params;
+    let pairs = DiffusionPairs {
+        positions: &sim.pos,
+        volumes: &sim.vol,
+        neighbours: &sim.nbrs,
+        periodic: p.periodic,
+        fluid: sim.n_fluid,
+        scale: diffusion.of.delta * p.h * p.material.c0(),
+        bracket: F::bracket(sim, diffusion),
     };
-    add_hourglass_control::<K>(&nodes, pass.of.beta, sim.params.h, acc);
+    add_hourglass_control_and_density_diffusion::<K, _>(
+        &hourglass_nodes(sim, pass),
+        (pass.of.beta, p.h),
+        &pairs,
+        acc,
+        rates,
+    );
 }
 
 /// Adds the density diffusion to the continuity rates, when the scene asks for it, with what
 /// its form reads at the nodes: ∇ρ from this step's shape functions (exact for a linear ρ
 /// under MLS), or Φ and w of the current densities and positions.
+///
+/// When the hourglass control runs, it has summed the pairs already, before the kick (the
+/// term reads ρ^k and x^k, which the kick leaves alone): its rates are added here.
 pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Simulation) {
     let Some(mut pass) = sim.passes.stabilisers.density_diffusion.take() else {
         return;
     };
+    if pass.fused {
+        with_density_term(sim, |_, drho| {
+            for (d, r) in drho.iter_mut().zip(&pass.rates) {
+                *d += r;
+            }
+        });
+    } else {
+        density_diffusion_nodes::<S>(sim, &mut pass);
+        with_density_term(sim, |sim, drho| (pass.run)(sim, &pass, drho));
+    }
+    sim.passes.stabilisers.density_diffusion = Some(pass);
+}
+
+/// What the density diffusion's form reads at the nodes, of this step's ρ^k and x^k: ∇ρ from
+/// this step's shape functions (exact for a linear ρ under MLS), or Φ and w.
+fn density_diffusion_nodes<S: ShapeMode>(sim: &mut Simulation, pass: &mut DensityDiffusionPass) {
     let nf = sim.n_fluid;
     match pass.of.form {
         DensityDiffusionForm::Gradient => {
@@ -291,8 +414,6 @@ pub(in crate::simulation) fn apply_density_diffusion<S: ShapeMode>(sim: &mut Sim
                 });
         }
     }
-    with_density_term(sim, |sim, drho| (pass.run)(sim, &pass, drho));
-    sim.passes.stabilisers.density_diffusion = Some(pass);
 }
 
 /// The artificial-viscosity pass of kernel K over the current state (v^{k−½} for fluid, the

@@ -54,7 +54,10 @@ impl Config {
                 c0_check: None,
             },
             Level::Default => Self {
-                resolutions: vec![8.0, 14.0, PAPER_RESOLUTION],
+                // the paper's w/dx = 28 is with --full: at 20 the finest run costs a third as
+                // much (particles ∝ (w/dx)², steps ∝ w/dx), and at 28 it was a sixth of the
+                // default report's particle-steps (#43: the report in 20 minutes)
+                resolutions: vec![8.0, 14.0, 20.0],
                 end_time: END_TIME,
                 c0: STUDY_C0,
                 variants_at: Some(14.0),
@@ -239,7 +242,8 @@ pub const SPEED_LIMIT: f64 = 0.02;
 /// counting cells of dx/2 by their centres adds up to dx/4 more: |A − V| ≤ ¾ P dx.
 pub const FILLED_AREA_LIMIT: f64 = 0.75;
 
-/// The pass/fail criteria (the gated configuration at the paper's resolution). The mass
+/// The pass/fail criteria (the gated configuration at the paper's resolution, w/dx = 28, with
+/// `--full`; at the finest resolution of the level otherwise). The mass
 /// account and the inflow are bookkeeping of the inlets, tested as invariants in the tests
 /// (`tests/mould_filling.rs`), not gated here.
 pub fn gates(runs: &Runs) -> Vec<Gate> {

@@ -83,9 +83,9 @@ impl Knob {
                 "the largest Courant number with which every tuning case runs through and keeps \
                  its figure within 10 % of its figure at CFL 0.1 (|figure| ≤ 1.1 |figure at \
                  0.1|, where the case has one): the largest step whose time discretisation \
-                 error stays a tenth of the rest of the error. The last three columns, the \
-                 column, the dam break and the drop at a finer resolution, are measured beside \
-                 the rule and are not in it"
+                 error stays a tenth of the rest of the error. With `--full`, the last three \
+                 columns, the column, the dam break and the drop at a finer resolution, are \
+                 measured beside the rule and are not in it"
             }
         }
     }
@@ -155,7 +155,12 @@ impl Config {
             },
             Level::Default | Level::Full => Self {
                 cases: TuningCase::ALL.to_vec(),
-                fine_cases: TuningCase::FINE.to_vec(),
+                // measured beside the rule, not in it: with --full (#43: the report in 20 minutes)
+                fine_cases: if level == Level::Full {
+                    TuningCase::FINE.to_vec()
+                } else {
+                    Vec::new()
+                },
                 knobs: vec![
                     Knob::ConditionLimit,
                     Knob::BulkViscosity,
