@@ -2,6 +2,7 @@
 
 use galsph::approx::ApproxKind;
 use galsph::kernel::KernelKind;
+use galsph::method::Scheme;
 use galsph::scene::{
     FluidRegion, InitialDensity, MaterialSection, MethodSection, RunSection, Scene,
 };
@@ -66,13 +67,26 @@ pub fn rotating_drop(
     particles: usize,
     approximation: ApproxKind,
 ) -> galsph::simulation::Simulation {
+    rotating_drop_with(particles, approximation, Scheme::Paper)
+}
+
+/// [`rotating_drop`] with the stabilisers of `scheme`.
+pub fn rotating_drop_with(
+    particles: usize,
+    approximation: ApproxKind,
+    scheme: Scheme,
+) -> galsph::simulation::Simulation {
     let radius = 1.0;
     let dx = (std::f64::consts::PI * radius * radius / particles as f64).sqrt();
+    let stabilised = match scheme {
+        Scheme::Paper => MethodSection::new(dx).paper(),
+        Scheme::Recommended => MethodSection::new(dx),
+    };
     let method = MethodSection {
         // the studies' h/dx: 1.3 (cubic spline), 1.6 for quadratic MLS
         h_over_dx: galsph_verify::cases::h_over_dx(KernelKind::CubicSpline, approximation),
         approximation,
-        ..MethodSection::new(dx).paper()
+        ..stabilised
     };
     let drop = FluidRegion {
         initial_density: Some(InitialDensity::Reference),

@@ -18,7 +18,9 @@ use super::passes::state_checks::check_state;
 use super::passes::stress::{predicted_velocities, pressures, viscous_stress};
 use super::passes::symmetric_sph::{symmetric_accelerations, symmetric_continuity};
 use super::passes::time_step::next_time_step;
-use super::passes::velocity_gradient::continuity_and_interpolated_velocity;
+use super::passes::velocity_gradient::{
+    continuity_and_interpolated_velocity, continuity_and_velocity_gradient,
+};
 use super::passes::wall_penetrations::count_penetrations;
 use super::passes::wall_state::Velocities;
 use super::safeguards::wall_clearance;
@@ -31,6 +33,9 @@ pub(super) trait Form: 'static {
     /// The energy budget counts the walls' work for this form, and the body force's nodal
     /// quadrature, which only the Galerkin form has ([`energy_budget`]).
     const WALL_WORK_COUNTED: bool;
+    /// With the shift on, [`Form::continuity`] also takes the velocity gradient of v^{k+½}
+    /// that the shift's Taylor correction reads (in the same sweep over each row).
+    const VELOCITY_GRADIENT_IN_CONTINUITY: bool;
     /// a_i at every fluid node from the stresses and the body force; `radius` is the support
     /// radius.
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
@@ -49,6 +54,7 @@ pub(super) struct SymmetricSph;
 
 impl Form for Galerkin {
     const WALL_WORK_COUNTED: bool = true;
+    const VELOCITY_GRADIENT_IN_CONTINUITY: bool = true;
     #[inline(always)]
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
         sim: &mut Simulation,
@@ -58,12 +64,17 @@ impl Form for Galerkin {
     }
     #[inline(always)]
     fn continuity<S: ShapeMode>(sim: &mut Simulation) {
-        continuity_and_interpolated_velocity::<S>(sim);
+        if sim.passes.stabilisers.shifting.is_some() {
+            continuity_and_velocity_gradient::<S>(sim);
+        } else {
+            continuity_and_interpolated_velocity::<S>(sim);
+        }
     }
 }
 
 impl Form for SymmetricSph {
     const WALL_WORK_COUNTED: bool = false;
+    const VELOCITY_GRADIENT_IN_CONTINUITY: bool = false;
     #[inline(always)]
     fn accelerations<B: WallModel, S: ShapeMode, const VISCOUS: bool, const GRAVITY: bool>(
         sim: &mut Simulation,
@@ -130,7 +141,7 @@ pub(super) fn step<
     lap.lap(&mut sim.pass_times, Pass::Continuity);
     apply_density_diffusion::<S>(sim); // not in the paper
     lap.lap(&mut sim.pass_times, Pass::DensityDiffusion);
-    shifting_gradients::<S>(sim); // not in the paper
+    shifting_gradients::<S>(sim, F::VELOCITY_GRADIENT_IN_CONTINUITY); // not in the paper
     lap.lap(&mut sim.pass_times, Pass::ShiftGradients);
     energy_budget::record_density_term(sim, dt);
     if F::WALL_WORK_COUNTED {

@@ -60,15 +60,23 @@ impl ShiftingPass {
 
 /// The gradients the Taylor correction of the shift reads, ∇ρ^k and L_i of v^{k+½} at the
 /// positions x^k of this step's shape functions: run after the kick and before the drift.
-pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulation) {
+/// `velocity_fresh`: the continuity pass has taken L_i already (the Galerkin form does, in
+/// its sweep over each row).
+pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(
+    sim: &mut Simulation,
+    velocity_fresh: bool,
+) {
     if sim.passes.stabilisers.shifting.is_none() {
         return;
     }
     let nf = sim.n_fluid;
     let (rho, vel, shapes) = (&sim.rho, &sim.vel, shapes!(sim));
-    // the density diffusion's gradient form, when on, has just taken ∇ρ^k from the same shape
-    // functions and densities (the drift comes after both): it is not taken twice
+    // the density diffusion's gradient form, when on, has taken ∇ρ^k from the same shape
+    // functions and densities (the drift comes after it): it is not taken twice
     let density_gradient_fresh = sim.passes.stabilisers.diffuses_gradient();
+    if density_gradient_fresh && velocity_fresh {
+        return;
+    }
     let gradients = &mut sim.gradients;
     gradients.density.resize(nf, V2::zeros());
     gradients.velocity.resize(nf, T2::zeros());
@@ -82,7 +90,9 @@ pub(in crate::simulation) fn shifting_gradients<S: ShapeMode>(sim: &mut Simulati
             if !density_gradient_fresh {
                 *g = density_gradient::<S>(&shapes, rho, i);
             }
-            *l = velocity_gradient::<S>(&shapes, vel, i);
+            if !velocity_fresh {
+                *l = velocity_gradient::<S>(&shapes, vel, i);
+            }
         });
 }
 

@@ -41,6 +41,34 @@ pub(in crate::simulation) fn continuity_and_interpolated_velocity<S: ShapeMode>(
     });
 }
 
+/// D_i and v̂_i as [`continuity_and_interpolated_velocity`] and, in the same sweep over each
+/// row, L_i of v^{k+½} as [`velocity_gradient`] (the shift's Taylor correction reads it): each
+/// sum in its own order, the same bits as the two sweeps.
+pub(in crate::simulation) fn continuity_and_velocity_gradient<S: ShapeMode>(sim: &mut Simulation) {
+    let nf = sim.n_fluid;
+    let (vel, rho) = (&sim.vel, &sim.rho);
+    let shapes = shapes!(sim);
+    let gradients = &mut sim.gradients.velocity;
+    gradients.resize(nf, T2::zeros());
+    sim.drho[..nf]
+        .par_iter_mut()
+        .zip(&mut sim.vhat[..])
+        .zip(&mut gradients[..])
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each(|(i, ((d, vh), l))| {
+            let vi = vel[i];
+            let (mut div, mut v, mut g) = (0.0, V2::zeros(), T2::zeros());
+            S::own(&shapes, i, |j, pair| {
+                let vj = vel[j];
+                div += (vj - vi).dot(&pair.grad());
+                v += vj * pair.n();
+                g += (vj - vi) * pair.grad().transpose();
+            });
+            (*d, *vh, *l) = (-rho[i] * div, v, g);
+        });
+}
+
 /// Sets the continuity rate D_i and the drift velocity v̂_i of every fluid node to
 /// `node(shapes, velocities, densities, i)`, in parallel over the nodes (the loop both forms of
 /// the equations share).
