@@ -48,16 +48,84 @@ pub struct HourglassNodes<'a> {
     pub periodic: Periodicity<2>,
 }
 
+/// What the pair loop reads of a node, in one record: position, velocity, velocity gradient
+/// (row by row), sound speed, density and mass ([`Record::X`] …). A neighbour's data is then
+/// one gather from two cache lines instead of one from each of six arrays.
+#[derive(Clone, Copy, Default)]
+#[repr(C, align(32))]
+pub struct Record([f64; 12]);
+
+impl Record {
+    const X: usize = 0;
+    const V: usize = 2;
+    const G: usize = 4;
+    const C: usize = 8;
+    const RHO: usize = 9;
+    const M: usize = 10;
+}
+
+/// The hourglass control's work array, kept by the caller so that a step does not allocate.
+#[derive(Clone, Default)]
+pub struct HourglassScratch {
+    records: Vec<Record>,
+}
+
+impl HourglassScratch {
+    pub fn heap_bytes(&self) -> usize {
+        self.records.capacity() * std::mem::size_of::<Record>()
+    }
+
+    /// The records of the first `n` nodes (the fluid's; those past `nodes.gradients`, inlet
+    /// particles, without a gradient or sound speed, which no hourglass lane reads).
+    fn fill(&mut self, nodes: &HourglassNodes, n: usize) -> &[Record] {
+        let nf = nodes.gradients.len();
+        self.records.resize(n, Record::default());
+        self.records
+            .par_iter_mut()
+            .with_min_len(ROW_BLOCK)
+            .enumerate()
+            .for_each(|(k, r)| {
+                let (x, v) = (nodes.positions[k], nodes.velocities[k]);
+                let (g, c) = if k < nf {
+                    (nodes.gradients[k], nodes.sound_speeds[k])
+                } else {
+                    (Tensor::<2>::zeros(), 0.0)
+                };
+                *r = Record([
+                    x.x,
+                    x.y,
+                    v.x,
+                    v.y,
+                    g[(0, 0)],
+                    g[(0, 1)],
+                    g[(1, 0)],
+                    g[(1, 1)],
+                    c,
+                    nodes.densities[k],
+                    nodes.masses[k],
+                    0.0,
+                ]);
+            });
+        &self.records
+    }
+}
+
 /// Adds the hourglass-control acceleration to `acc[i]` for every fluid node i. `beta` is the
 /// coefficient β (–), `h` the smoothing length (m). One parallel loop over particles, each
 /// writing only its own entry: deterministic for any thread count.
-pub fn add_hourglass_control<K: Kernel>(nodes: &HourglassNodes, beta: f64, h: f64, acc: &mut [V2]) {
+pub fn add_hourglass_control<K: Kernel>(
+    nodes: &HourglassNodes,
+    (beta, h): (f64, f64),
+    scratch: &mut HourglassScratch,
+    acc: &mut [V2],
+) {
     let nf = nodes.gradients.len();
+    let records = scratch.fill(nodes, nf);
     acc[..nf]
         .par_iter_mut()
         .with_min_len(ROW_BLOCK)
         .enumerate()
-        .for_each(|(i, a)| *a += hourglass_row::<K, ()>(nodes, (beta, h), &(), i).0);
+        .for_each(|(i, a)| *a += hourglass_row::<K, ()>(nodes, records, (beta, h), &(), i).0);
 }
 
 /// [`add_hourglass_control`] and, in the same pair loop, the density diffusion's rates
@@ -72,17 +140,18 @@ pub fn add_hourglass_control_and_density_diffusion<K: Kernel, B: Bracket>(
     nodes: &HourglassNodes,
     (beta, h): (f64, f64),
     diffusion: &DiffusionPairs<B>,
-    acc: &mut [V2],
-    rates: &mut [f64],
+    scratch: &mut HourglassScratch,
+    (acc, rates): (&mut [V2], &mut [f64]),
 ) {
     let nd = diffusion.fluid;
+    let records = scratch.fill(nodes, nd.max(nodes.gradients.len()));
     acc[..nd]
         .par_iter_mut()
         .zip(&mut rates[..nd])
         .with_min_len(ROW_BLOCK)
         .enumerate()
         .for_each(|(i, (a, d))| {
-            let (force, rate) = hourglass_row::<K, _>(nodes, (beta, h), diffusion, i);
+            let (force, rate) = hourglass_row::<K, _>(nodes, records, (beta, h), diffusion, i);
             *a += force;
             *d = diffusion.scale * rate;
         });
@@ -132,30 +201,23 @@ impl<B: Bracket> PairSum for DiffusionPairs<'_, B> {
 #[inline(always)]
 fn hourglass_row<K: Kernel, E: PairSum>(
     nodes: &HourglassNodes,
+    records: &[Record],
     (beta, h): (f64, f64),
     extra: &E,
     i: usize,
 ) -> (V2, f64) {
     let kernel = ScaledKernel::<K, 2>::new(h);
     let eps = 0.01 * h * h;
-    let HourglassNodes {
-        positions: pos,
-        velocities: vel,
-        densities: rho,
-        masses: mass,
-        gradients: grad_v,
-        sound_speeds: sound,
-        neighbours: nbrs,
-        periodic,
-    } = *nodes;
-    let nf = grad_v.len();
+    let (nbrs, periodic) = (nodes.neighbours, nodes.periodic);
+    let nf = nodes.gradients.len();
     if i >= nf {
         // an inlet particle: no hourglass control, its row of the other sum alone
         return (V2::zeros(), extra.row(&kernel, i));
     }
     let ne = extra.fluid();
     let row = nbrs.row(i);
-    let (xi, vi, gi, ci, ri) = (pos[i], vel[i], grad_v[i], sound[i], rho[i]);
+    let Record(ri) = records[i];
+    let xi = V2::new(ri[Record::X], ri[Record::X + 1]);
     let (mut sum, mut other) = (V2::zeros(), 0.0);
     // four pairs at a time: the divisions and the square root, which bound this loop, run
     // packed, with the operations of the scalar pair term lane by lane ([`pair_term`]); the
@@ -180,24 +242,27 @@ fn hourglass_row<K: Kernel, E: PairSum>(
         // the positions of every pair either sum takes (the other sum's nodes may be inlet
         // particles, which have no velocity gradient: the hourglass lanes read node i there)
         let at_pos: [usize; 4] = std::array::from_fn(|l| others[l].unwrap_or(js[l]));
-        // a gather through `&dyn Fn`: a generic `gather(js, impl Fn)` instead, which looks
-        // cheaper, made the pass 1.7x slower (the a/dx = 80 dam break, three alternated runs:
-        // 3.6 s against 2.15 s), so it stays as measured
-        let at = |f: &dyn Fn(usize) -> f64| f64x4::new(js.map(f));
-        let pj = at_pos.map(|j| periodic.near(pos[j], xi));
+        let rj = js.map(|j| &records[j].0);
+        // field k of the four lanes' records, and node i's
+        let at = |k: usize| f64x4::new(rj.map(|r| r[k]));
+        let own = |k: usize| f64x4::splat(ri[k]);
+        let pj = at_pos.map(|j| {
+            let r = &records[j].0;
+            periodic.near(V2::new(r[Record::X], r[Record::X + 1]), xi)
+        });
         let rx = f64x4::splat(xi.x) - f64x4::new(pj.map(|p| p.x));
         let ry = f64x4::splat(xi.y) - f64x4::new(pj.map(|p| p.y));
         // (G_i + G_j) r, row by row: (G00 rx + G01 ry, G10 rx + G11 ry)
-        let g = |r: usize, c: usize| f64x4::splat(gi[(r, c)]) + at(&|j| grad_v[j][(r, c)]);
+        let g = |r: usize, c: usize| own(Record::G + 2 * r + c) + at(Record::G + 2 * r + c);
         let half = f64x4::splat(0.5);
-        let ex = (f64x4::splat(vi.x) - at(&|j| vel[j].x)) - (g(0, 0) * rx + g(0, 1) * ry) * half;
-        let ey = (f64x4::splat(vi.y) - at(&|j| vel[j].y)) - (g(1, 0) * rx + g(1, 1) * ry) * half;
-        let c = half * (f64x4::splat(ci) + at(&|j| sound[j]));
+        let ex = (own(Record::V) - at(Record::V)) - (g(0, 0) * rx + g(0, 1) * ry) * half;
+        let ey = (own(Record::V + 1) - at(Record::V + 1)) - (g(1, 0) * rx + g(1, 1) * ry) * half;
+        let c = half * (own(Record::C) + at(Record::C));
         let u = ex * rx + ey * ry;
         let r2 = rx * rx + ry * ry;
-        let pi = monaghan_pi4(beta, h, eps, u, r2, c, f64x4::splat(ri) + at(&|j| rho[j]));
+        let pi = monaghan_pi4(beta, h, eps, u, r2, c, own(Record::RHO) + at(Record::RHO));
         let (_, s) = kernel.value_radial4(r2);
-        let f = at(&|j| mass[j]) * pi;
+        let f = at(Record::M) * pi;
         let (tx, ty) = ((rx * s) * f, (ry * s) * f);
         let (tx, ty) = (tx.to_array(), ty.to_array());
         for l in 0..4 {
@@ -311,7 +376,7 @@ mod tests {
             periodic: Default::default(),
         };
         let mut acc = vec![V2::zeros(); pos.len()];
-        add_hourglass_control::<CubicSpline>(&nodes, 1.0, *h, &mut acc);
+        add_hourglass_control::<CubicSpline>(&nodes, (1.0, *h), &mut Default::default(), &mut acc);
         acc
     }
 
@@ -342,7 +407,7 @@ mod tests {
             periodic: Default::default(),
         };
         let mut acc = vec![V2::new(0.25, -1.0); nf];
-        add_hourglass_control::<CubicSpline>(&nodes, 0.5, h, &mut acc);
+        add_hourglass_control::<CubicSpline>(&nodes, (0.5, h), &mut Default::default(), &mut acc);
         let kernel = ScaledKernel::<CubicSpline, 2>::new(h);
         for (i, a) in acc.iter().enumerate() {
             let mut sum = V2::zeros();
@@ -412,7 +477,12 @@ mod tests {
             let nd = pairs.fluid;
             let start = vec![V2::new(0.25, -1.0); nd];
             let mut acc = start.clone();
-            add_hourglass_control::<CubicSpline>(nodes, 0.5, h, &mut acc);
+            add_hourglass_control::<CubicSpline>(
+                nodes,
+                (0.5, h),
+                &mut Default::default(),
+                &mut acc,
+            );
             let mut rates = vec![0.0; nd];
             pairs.add_to::<CubicSpline>(h, &mut rates);
             let (mut fused_acc, mut fused_rates) = (start, vec![f64::NAN; nd]);
@@ -420,8 +490,8 @@ mod tests {
                 nodes,
                 (0.5, h),
                 pairs,
-                &mut fused_acc,
-                &mut fused_rates,
+                &mut Default::default(),
+                (&mut fused_acc, &mut fused_rates),
             );
             for i in 0..nd {
                 assert_eq!(

@@ -22,8 +22,8 @@ use crate::physics::{
     add_artificial_viscosity, add_density_diffusion, add_hourglass_control,
     add_hourglass_control_and_density_diffusion, add_hydrostatic_density_diffusion,
     bulk_viscous_pressure, hydrostatic_potential, Bracket, DensityDiffusionForm, DiffusionNodes,
-    DiffusionPairs, GradientBracket, HourglassNodes, HydrostaticBracket, HydrostaticDiffusionNodes,
-    PairNodes,
+    DiffusionPairs, GradientBracket, HourglassNodes, HourglassScratch, HydrostaticBracket,
+    HydrostaticDiffusionNodes, PairNodes,
 };
 use crate::simulation::memory::vec_bytes;
 use crate::simulation::shapes::{self, PairShape, ShapeMode};
@@ -78,13 +78,20 @@ pub(in crate::simulation) struct BulkViscosityPass {
 #[derive(Clone)]
 pub(in crate::simulation) struct HourglassPass {
     pub of: Hourglass,
-    run: fn(&Simulation, &HourglassPass, &mut [V2]),
+    run: fn(&Simulation, &HourglassPass, &mut HourglassScratch, &mut [V2]),
     with_diffusion: Option<FusedRun>,
     sound_speeds: Vec<f64>,
+    scratch: HourglassScratch,
 }
 
 /// The hourglass control with the density diffusion's pair sums into the rates.
-type FusedRun = fn(&Simulation, &HourglassPass, &DensityDiffusionPass, &mut [V2], &mut [f64]);
+type FusedRun = fn(
+    &Simulation,
+    &HourglassPass,
+    &DensityDiffusionPass,
+    &mut HourglassScratch,
+    (&mut [V2], &mut [f64]),
+);
 
 /// The density diffusion of one kernel and form, with the nodal [Φ, w] its hydrostatic form
 /// reads ([`crate::physics::hydrostatic_potential`]), and, when the hourglass control sums its
@@ -130,6 +137,7 @@ impl StabiliserPasses {
                     }
                 }),
                 sound_speeds: Vec::new(),
+                scratch: HourglassScratch::default(),
             }),
             density_diffusion: s.density_diffusion.map(|of| DensityDiffusionPass {
                 of,
@@ -153,7 +161,7 @@ impl StabiliserPasses {
     pub fn heap_bytes(&self) -> usize {
         self.hourglass
             .as_ref()
-            .map_or(0, |p| vec_bytes(&p.sound_speeds))
+            .map_or(0, |p| vec_bytes(&p.sound_speeds) + p.scratch.heap_bytes())
             + self
                 .density_diffusion
                 .as_ref()
@@ -264,26 +272,34 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
             *l = velocity_gradient::<S>(&shapes, vel, i);
             *c = material.sound_speed(rho[i]);
         });
+    let mut scratch = std::mem::take(&mut pass.scratch);
     match (pass.with_diffusion, diffusion.as_mut()) {
         (Some(run), Some(d)) => {
             let mut rates = std::mem::take(&mut d.rates);
             rates.resize(nf, 0.0);
             with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
-                run(sim, &pass, d, acc, &mut rates)
+                run(sim, &pass, d, &mut scratch, (acc, &mut rates))
             });
             d.rates = rates;
         }
         _ => with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
-            (pass.run)(sim, &pass, acc)
+            (pass.run)(sim, &pass, &mut scratch, acc)
         }),
     }
+    pass.scratch = scratch;
     sim.passes.stabilisers.hourglass = Some(pass);
     sim.passes.stabilisers.density_diffusion = diffusion;
 }
 
 /// The hourglass-control pass of kernel K over the current velocities and gradients.
-fn hourglass_control<K: Kernel>(sim: &Simulation, pass: &HourglassPass, acc: &mut [V2]) {
-    add_hourglass_control::<K>(&hourglass_nodes(sim, pass), pass.of.beta, sim.params.h, acc);
+fn hourglass_control<K: Kernel>(
+    sim: &Simulation,
+    pass: &HourglassPass,
+    scratch: &mut HourglassScratch,
+    acc: &mut [V2],
+) {
+    let nodes = hourglass_nodes(sim, pass);
+    add_hourglass_control::<K>(&nodes, (pass.of.beta, sim.params.h), scratch, acc);
 }
 
 /// The nodes the hourglass control reads: the current velocities and gradients.
@@ -339,8 +355,8 @@ fn hourglass_and_diffusion<K: Kernel, F: Form>(
     sim: &Simulation,
     pass: &HourglassPass,
     diffusion: &DensityDiffusionPass,
-    acc: &mut [V2],
-    rates: &mut [f64],
+    scratch: &mut HourglassScratch,
+    out: (&mut [V2], &mut [f64]),
 ) {
     let p = &sim.params;
     let pairs = DiffusionPairs {
@@ -356,8 +372,8 @@ fn hourglass_and_diffusion<K: Kernel, F: Form>(
         &hourglass_nodes(sim, pass),
         (pass.of.beta, p.h),
         &pairs,
-        acc,
-        rates,
+        scratch,
+        out,
     );
 }
 
