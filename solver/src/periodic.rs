@@ -22,6 +22,9 @@ pub struct Periodicity<const D: usize> {
     len: [f64; D],
     /// L/2 on a periodic axis, +∞ on an open one.
     half: [f64; D],
+    /// No axis is periodic: [`Periodicity::near`] returns its point without a comparison (the
+    /// same result, the comparisons' work left out of every pair loop of an open scene).
+    open: bool,
 }
 
 impl<const D: usize> Default for Periodicity<D> {
@@ -37,6 +40,7 @@ impl<const D: usize> Periodicity<D> {
             lo: [0.0; D],
             len: [0.0; D],
             half: [f64::INFINITY; D],
+            open: true,
         }
     }
 
@@ -49,6 +53,7 @@ impl<const D: usize> Periodicity<D> {
                 p.lo[a] = lo;
                 p.len[a] = hi - lo;
                 p.half[a] = 0.5 * (hi - lo);
+                p.open = false;
             }
         }
         p
@@ -63,13 +68,16 @@ impl<const D: usize> Periodicity<D> {
 
     /// True when some axis is periodic.
     pub fn any(&self) -> bool {
-        self.half.iter().any(|h| h.is_finite())
+        !self.open
     }
 
     /// The image of `p` nearest `x`, both inside the period: p itself on an open axis and
     /// wherever |p − x| ≤ L/2, p ∓ L otherwise.
     #[inline(always)]
     pub fn near(&self, p: Vector<D>, x: Vector<D>) -> Vector<D> {
+        if self.open {
+            return p;
+        }
         let mut q = p;
         for a in 0..D {
             let r = p[a] - x[a];
