@@ -53,7 +53,7 @@ pub struct HourglassNodes<'a> {
 /// one gather from two cache lines instead of one from each of six arrays.
 #[derive(Clone, Copy, Default)]
 #[repr(C, align(32))]
-pub struct Record([f64; 12]);
+struct Record([f64; 12]);
 
 impl Record {
     const X: usize = 0;
@@ -143,8 +143,13 @@ pub fn add_hourglass_control_and_density_diffusion<K: Kernel, B: Bracket>(
     scratch: &mut HourglassScratch,
     (acc, rates): (&mut [V2], &mut [f64]),
 ) {
-    let nd = diffusion.fluid;
-    let records = scratch.fill(nodes, nd.max(nodes.gradients.len()));
+    let (nd, hourglass_nodes) = (diffusion.fluid, nodes.gradients.len());
+    // the diffusion's fluid holds the hourglass control's (and the inlet particles after it)
+    assert!(
+        nd >= hourglass_nodes,
+        "the diffusion's nodes cover the hourglass control's"
+    );
+    let records = scratch.fill(nodes, nd);
     acc[..nd]
         .par_iter_mut()
         .zip(&mut rates[..nd])
@@ -152,7 +157,9 @@ pub fn add_hourglass_control_and_density_diffusion<K: Kernel, B: Bracket>(
         .enumerate()
         .for_each(|(i, (a, d))| {
             let (force, rate) = hourglass_row::<K, _>(nodes, records, (beta, h), diffusion, i);
-            *a += force;
+            if i < hourglass_nodes {
+                *a += force;
+            }
             *d = diffusion.scale * rate;
         });
 }
