@@ -6,11 +6,8 @@
 //! medians of one run with each other (the README's table), not across machines.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::method::{BulkViscosity, Stabilisers};
-use galsph::walls::WallTreatment;
-use galsph_bench::{pool, CyclingRun};
-use galsph_verify::cases::dam_break::DamBreakCase;
+use galsph_bench::{dam_break, pool, CyclingRun};
 use galsph_verify::cases::{Stabilisation, FORMER_BULK_VISCOSITY};
 
 fn stabilisers(c: &mut Criterion) {
@@ -48,16 +45,7 @@ fn stabilisers(c: &mut Criterion) {
     let mut g = c.benchmark_group("stabilisers/dam_break_80");
     g.sample_size(20);
     for (name, stabilisers) in configs {
-        let case = DamBreakCase {
-            stabilisers,
-            ..DamBreakCase::standard(
-                80,
-                ApproxKind::MlsLinear,
-                WeightingKind::Volume,
-                WallTreatment::Dummy,
-            )
-        };
-        let mut run = CyclingRun::new(case.build());
+        let mut run = CyclingRun::new(dam_break(80, stabilisers));
         run.step(&p);
         g.throughput(Throughput::Elements(run.sim.pos.len() as u64));
         g.bench_function(name, |b| b.iter(|| run.step(&p)));

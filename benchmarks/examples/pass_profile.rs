@@ -5,36 +5,28 @@
 //! (the recommended scheme by default). Prints each pass's share, the throughput, the arrays'
 //! bytes per node and per pair, and the peak resident memory.
 
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::walls::WallTreatment;
-use galsph_bench::{peak_rss_kib, pool, rotating_drop, time_steps};
-use galsph_verify::cases::dam_break::DamBreakCase;
+use galsph::approx::ApproxKind;
+use galsph_bench::{dam_break, peak_rss_kib, pool, rotating_drop, time_steps};
 use galsph_verify::cases::Stabilisation;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let arg = |k: usize, default: &str| args.get(k).cloned().unwrap_or_else(|| default.into());
-    let dam_break = arg(0, "") == "dam_break";
+    let on_dam_break = arg(0, "") == "dam_break";
     let steps: u64 = arg(2, "50").parse().expect("STEPS: a count");
     let threads: usize = arg(3, "0").parse().expect("THREADS: a count (0 = all)");
     let p = pool(threads);
-    let (mut sim, approx) = if dam_break {
+    let (mut sim, approx) = if on_dam_break {
         let resolution: usize = arg(1, "80").parse().expect("A_OVER_DX: a count");
         let stabilisers = match arg(4, "recommended").as_str() {
             "recommended" => Stabilisation::recommended(),
             "paper" => Stabilisation::paper(),
             other => panic!("scheme {other}: recommended or paper"),
         };
-        let case = DamBreakCase {
-            stabilisers,
-            ..DamBreakCase::standard(
-                resolution,
-                ApproxKind::MlsLinear,
-                WeightingKind::Volume,
-                WallTreatment::Dummy,
-            )
-        };
-        (p.install(|| case.build()), ApproxKind::MlsLinear)
+        (
+            p.install(|| dam_break(resolution, stabilisers)),
+            ApproxKind::MlsLinear,
+        )
     } else {
         let n: usize = arg(0, "100000").parse().expect("PARTICLES: a count");
         let approx: ApproxKind = serde_json::from_value(serde_json::json!(arg(1, "mls_linear")))

@@ -12,13 +12,11 @@
 //! few hundred steps neither scene changes much (the dam break's column has barely started to
 //! fall).
 
-use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::approx::ApproxKind;
 use galsph::method::Scheme;
 use galsph::simulation::pass_times::PassTimes;
 use galsph::simulation::Simulation;
-use galsph::walls::WallTreatment;
-use galsph_bench::{pool, rotating_drop_with, time_steps};
-use galsph_verify::cases::dam_break::DamBreakCase;
+use galsph_bench::{dam_break, pool, rotating_drop_with, time_steps};
 use galsph_verify::cases::Stabilisation;
 use std::fmt::Write as _;
 
@@ -81,19 +79,6 @@ fn measure(scene: &str, mut paper: Simulation, mut rec: Simulation, steps: u64) 
     }
 }
 
-fn dam_break(stabilisers: Stabilisation) -> Simulation {
-    DamBreakCase {
-        stabilisers,
-        ..DamBreakCase::standard(
-            80,
-            ApproxKind::MlsLinear,
-            WeightingKind::Volume,
-            WallTreatment::Dummy,
-        )
-    }
-    .build()
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let out = args
@@ -113,8 +98,8 @@ fn main() {
     }
     rows.push(measure(
         "dam break, a/dx = 80",
-        dam_break(Stabilisation::paper()),
-        dam_break(Stabilisation::recommended()),
+        dam_break(80, Stabilisation::paper()),
+        dam_break(80, Stabilisation::recommended()),
         40,
     ));
     let commit = std::process::Command::new("git")

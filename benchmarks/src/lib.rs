@@ -104,6 +104,28 @@ pub fn rotating_drop_with(
     .expect("bench scene is valid")
 }
 
+/// The dam break at a/dx = `resolution` with linear MLS W_V and dummy walls (the studies'
+/// gated configuration) and the stabilisers of `stabilisers`, built: the scene the stabiliser
+/// benches, `pass_profile` and `scheme_cost` time.
+pub fn dam_break(
+    resolution: usize,
+    stabilisers: galsph_verify::cases::Stabilisation,
+) -> galsph::simulation::Simulation {
+    use galsph::approx::WeightingKind;
+    use galsph::walls::WallTreatment;
+    use galsph_verify::cases::dam_break::DamBreakCase;
+    DamBreakCase {
+        stabilisers,
+        ..DamBreakCase::standard(
+            resolution,
+            ApproxKind::MlsLinear,
+            WeightingKind::Volume,
+            WallTreatment::Dummy,
+        )
+    }
+    .build()
+}
+
 /// The process's peak resident set (KiB), from /proc (0 where there is none).
 pub fn peak_rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")

@@ -35,7 +35,7 @@ fn column_holds_the_hydrostatic_profile_for_half_a_second() {
     let g = gates(
         &conv,
         None,
-        (cfg.long_gate_time, cfg.long_growth_gate),
+        (cfg.long_gate_time, cfg.long_growth_gate()),
         &[],
         cfg.approximations_time,
     );

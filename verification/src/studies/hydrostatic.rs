@@ -185,10 +185,6 @@ pub struct Config {
     /// H/dx and step count of the long run.
     pub long_resolution: usize,
     pub long_steps: u64,
-    /// Whether the long run's second half is gated (its kinetic energy must not grow): only a
-    /// run of [`GROWTH_GATE_STEPS`] or more, whose second half lies well past the gate time
-    /// (at 50 000 steps it is [5, 10.4] s and would repeat the gate up to t = 10 s).
-    pub long_growth_gate: bool,
     /// The time at which the long run's state is gated against the profile (s).
     pub long_gate_time: f64,
     /// How long every approximation runs at H/dx = 40 ([`APPROXIMATIONS`]; 0 = not run) (s).
@@ -196,6 +192,13 @@ pub struct Config {
 }
 
 impl Config {
+    /// Whether the long run's second half is gated (its kinetic energy must not grow): only a
+    /// run of [`GROWTH_GATE_STEPS`] or more, whose second half lies well past the gate time
+    /// (at 50 000 steps it is [5, 10.4] s and would repeat the gate up to t = 10 s).
+    pub fn long_growth_gate(&self) -> bool {
+        self.long_steps >= GROWTH_GATE_STEPS
+    }
+
     pub fn for_level(level: Level) -> Self {
         match level {
             Level::Quick => Self {
@@ -203,7 +206,6 @@ impl Config {
                 end_time: 0.5,
                 long_resolution: 40,
                 long_steps: 0,
-                long_growth_gate: false,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 0.0,
             },
@@ -215,7 +217,6 @@ impl Config {
                 // default's 200 000 before #43 and the critical path of the report (a chain
                 // of small steps that two cores cannot share out)
                 long_steps: 50_000,
-                long_growth_gate: false,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -224,7 +225,6 @@ impl Config {
                 end_time: 1.0,
                 long_resolution: 40,
                 long_steps: 250_000,
-                long_growth_gate: true,
                 long_gate_time: LONG_GATE_TIME,
                 approximations_time: 2.0,
             },
@@ -832,7 +832,7 @@ impl Study for Hydrostatic {
         gates(
             &runs.convergence,
             runs.long_run.as_ref(),
-            (cfg.long_gate_time, cfg.long_growth_gate),
+            (cfg.long_gate_time, cfg.long_growth_gate()),
             &runs.approximations,
             cfg.approximations_time,
         )
