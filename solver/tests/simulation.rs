@@ -256,6 +256,14 @@ fn fluid_at_rest_without_gravity_stays_at_rest() {
 }
 
 fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
+    tank_with_mass(walls, approximation, MassTreatment::Lumped)
+}
+
+fn tank_with_mass(
+    walls: WallTreatment,
+    approximation: ApproxKind,
+    mass: MassTreatment,
+) -> Simulation {
     let method = MethodSection {
         approximation,
         walls,
@@ -263,8 +271,15 @@ fn tank(walls: WallTreatment, approximation: ApproxKind) -> Simulation {
         hourglass: Some(0.1),
         shifting: Some(4.0),
         density_diffusion: Some(0.1),
+        // the consistent mass blows up with the cubic spline (reports/mass_matrix)
+        kernel: if mass == MassTreatment::Lumped {
+            galsph::kernel::KernelKind::CubicSpline
+        } else {
+            galsph::kernel::KernelKind::WendlandC2
+        },
         ..MethodSection::new(0.02)
-    };
+    }
+    .with_mass(mass);
     Scene::new(
         RunSection::new(1.0, 0.1),
         method,
@@ -348,6 +363,32 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
     }
 }
 
+/// The consistent mass (sparse Cholesky, whose factorisation runs on one thread; its assembly
+/// and residual are parallel gathers) and the mixed mass (CG with block-ordered dot products)
+/// give the same bits on one, two and three threads.
+#[test]
+fn the_mass_solves_give_the_same_bits_for_any_thread_count() {
+    for mass in [MassTreatment::Consistent, MassTreatment::Mixed(0.5)] {
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut sim = tank_with_mass(WallTreatment::Dummy, ApproxKind::MlsLinear, mass);
+                for _ in 0..20 {
+                    sim.step().unwrap();
+                }
+                let it = sim.counters().cg_iterations;
+                (sim.pos, sim.vel, sim.rho, it)
+            })
+        };
+        let (a, b, c) = (run(1), run(2), run(3));
+        assert!(a.0.len() > 4 * galsph::par::ROW_BLOCK);
+        assert!(a == b && a == c, "{mass:?}");
+    }
+}
+
 /// Row-sum lumping (eq. 31) with the body force of the same quadrature: a drop at rest with
 /// p = 0 (no internal forces) in gravity accelerates at exactly g everywhere, surface included,
 /// while the lumped physical masses leave the surface rows off g.
@@ -357,7 +398,7 @@ fn row_sum_mass_gives_free_fall_exactly() {
     scene.fluids[0].initial_density = Some(InitialDensity::Reference);
     let worst = |mass: MassTreatment| {
         let mut scene = scene.clone();
-        scene.method.mass = mass;
+        scene.method = scene.method.clone().with_mass(mass);
         let mut sim = scene.build().unwrap();
         let acc = sim.accelerations().unwrap();
         acc.iter()

@@ -110,8 +110,9 @@ pub enum Command {
         /// truncated_gaussian).
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<KernelKind>)]
         kernel: Vec<KernelKind>,
-        /// Mass matrices (lumped, row_sum, consistent).
-        #[arg(long, value_delimiter = ',', value_parser = parse_name::<MassTreatment>)]
+        /// Mass matrices (lumped, row_sum, consistent, mixed, or mixed:α with α in (0, 1);
+        /// mixed alone is α = 0.5).
+        #[arg(long, value_delimiter = ',', value_parser = MassTreatment::parse)]
         mass: Vec<MassTreatment>,
         /// Wall treatments (dummy, particle).
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<WallTreatment>)]

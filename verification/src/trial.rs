@@ -159,7 +159,7 @@ fn apply(scene: &mut Scene, variant: &Discretisation, knobs: &Knobs, flow_speed:
         scene.material.c0 = Some(m * c0);
     }
     if let Some(mass) = knobs.mass {
-        scene.method.mass = mass;
+        scene.method = scene.method.clone().with_mass(mass);
     }
     if let Some(s) = knobs.stabilisers {
         scene.method = s.apply(scene.method.clone());

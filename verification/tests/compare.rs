@@ -85,17 +85,18 @@ fn a_comparison_writes_its_table_plots_and_metrics_with_refusals_as_rows() {
         assert!(dir.join(f).is_file(), "{f} missing: {err}");
     }
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
-    // the consistent mass is refused by the scene, at every resolution, and says why
-    let refused = readme
+    // the consistent mass (factorised) blows up in the drop within its first steps, at every
+    // resolution (reports/mass_matrix/ shows why), and the table says how
+    let failed = readme
         .lines()
-        .filter(|l| l.contains("consistent mass") && l.contains("refused: "))
+        .filter(|l| l.contains("consistent mass") && l.contains("exceeds twice the initial"))
         .count();
-    assert_eq!(refused, 2, "{readme}");
+    assert_eq!(failed, 2, "{readme}");
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
     let points = m["comparison"]["points"].as_array().unwrap();
     // 2 variants × 2 resolutions, the lumped one also at 2 and 4 c₀ on the finest; the
-    // refused one's multiples are not run, and say so
+    // failed one's multiples are not run, and say so
     assert_eq!(points.len(), 8);
     let not_run = points
         .iter()

@@ -19,7 +19,7 @@ impl Scene {
             approximation: self.method.approximation,
             weighting: self.method.weighting,
             walls: self.method.walls,
-            mass: self.method.mass,
+            mass: self.method.mass_treatment(),
         }
     }
 

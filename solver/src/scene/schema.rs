@@ -88,11 +88,14 @@ pub struct MethodSection {
     /// MLS weighting: "kernel" (W, eq. 8) or "volume" (W_V, eq. 7).
     #[serde(default = "defaults::weighting")]
     pub weighting: WeightingKind,
-    /// Mass matrix (eq. 30–31): "lumped" (physical masses, the paper's choice, default) or
-    /// "row_sum" (eq. 31); "consistent" (eq. 30) is refused, with the measured reason: with
-    /// nodal integration the matrix is nearly singular and its solve stalls (`galsph::mass`).
+    /// Mass matrix (eq. 30–31): "lumped" (physical masses, the paper's choice, default),
+    /// "row_sum" (eq. 31), "consistent" (eq. 30, factorised every step) or "mixed" ((1 − α)
+    /// lumped + α consistent, with α from `mass_mix`); see [`crate::mass`].
     #[serde(default)]
-    pub mass: MassTreatment,
+    pub mass: MassKey,
+    /// α in (0, 1) of the mixed mass (–), only with `mass = "mixed"`. Default 0.5.
+    #[serde(default)]
+    pub mass_mix: Option<f64>,
     /// "dummy" (Adami et al. 2012) or "particle" (the paper's walls, eq. 33).
     #[serde(default = "defaults::walls")]
     pub walls: WallTreatment,
@@ -154,6 +157,43 @@ pub struct MethodSection {
 }
 
 pub use crate::mass::MassTreatment;
+
+/// The scene's `method.mass` key; with `method.mass_mix` it names a [`MassTreatment`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassKey {
+    #[default]
+    Lumped,
+    RowSum,
+    Consistent,
+    Mixed,
+}
+
+/// α of `mass = "mixed"` when the scene gives no `mass_mix`.
+pub const DEFAULT_MASS_MIX: f64 = 0.5;
+
+impl MethodSection {
+    /// The mass treatment the keys name (validated by [`Scene::validate`]).
+    pub fn mass_treatment(&self) -> MassTreatment {
+        match self.mass {
+            MassKey::Lumped => MassTreatment::Lumped,
+            MassKey::RowSum => MassTreatment::RowSum,
+            MassKey::Consistent => MassTreatment::Consistent,
+            MassKey::Mixed => MassTreatment::Mixed(self.mass_mix.unwrap_or(DEFAULT_MASS_MIX)),
+        }
+    }
+
+    /// The same section with the keys set to name `mass`.
+    pub fn with_mass(mut self, mass: MassTreatment) -> Self {
+        (self.mass, self.mass_mix) = match mass {
+            MassTreatment::Lumped => (MassKey::Lumped, None),
+            MassTreatment::RowSum => (MassKey::RowSum, None),
+            MassTreatment::Consistent => (MassKey::Consistent, None),
+            MassTreatment::Mixed(alpha) => (MassKey::Mixed, Some(alpha)),
+        };
+        self
+    }
+}
 
 pub use crate::method::{
     Scheme, RECOMMENDED_DENSITY_DIFFUSION, RECOMMENDED_HOURGLASS, RECOMMENDED_SHIFTING,

@@ -129,8 +129,16 @@ fn invalid_scenes_name_the_key() {
         ),
         (TANK.replace("dx = 0.05", "dx = 0.0"), "method.dx"),
         (
-            TANK.replace("dx = 0.05", "dx = 0.05\nmass = \"consistent\""),
-            "nearly singular",
+            TANK.replace("dx = 0.05", "dx = 0.05\nmass_mix = 0.5"),
+            "method.mass_mix",
+        ),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nmass = \"mixed\"\nmass_mix = 1.0"),
+            "method.mass_mix",
+        ),
+        (
+            TANK.replace("dx = 0.05", "dx = 0.05\nmass = \"mixed\"\nmass_mix = 0.0"),
+            "strictly between 0",
         ),
         (
             TANK.replace(
@@ -595,4 +603,33 @@ fn jitter_moves_particles_off_the_lattice_within_its_bound() {
         let e = error_of(&text).to_string();
         assert!(e.contains("fluid[0].jitter"), "{bad}: {e}");
     }
+}
+
+/// `method.mass` and `method.mass_mix` name the treatment the run gets, and the command line's
+/// spelling parses to the same.
+#[test]
+fn mass_keys_name_the_treatment() {
+    let variant = |extra: &str| {
+        Scene::from_toml(&TANK.replace("dx = 0.05", &format!("dx = 0.05\n{extra}")))
+            .unwrap()
+            .build()
+            .unwrap()
+            .params
+            .variant
+            .mass
+    };
+    assert_eq!(variant(""), MassTreatment::Lumped);
+    assert_eq!(variant("mass = \"consistent\""), MassTreatment::Consistent);
+    assert_eq!(variant("mass = \"mixed\""), MassTreatment::Mixed(0.5));
+    assert_eq!(
+        variant("mass = \"mixed\"\nmass_mix = 0.25"),
+        MassTreatment::Mixed(0.25)
+    );
+    assert_eq!(
+        MassTreatment::parse("mixed:0.25"),
+        Ok(MassTreatment::Mixed(0.25))
+    );
+    assert_eq!(MassTreatment::parse("row_sum"), Ok(MassTreatment::RowSum));
+    assert!(MassTreatment::parse("mixed:1").is_err());
+    assert!(MassTreatment::parse("diagonal").is_err());
 }

@@ -157,18 +157,35 @@ impl Scene {
                 ),
             );
         }
-        if m.mass == MassTreatment::Consistent {
-            return err("method.mass", crate::mass::CONSISTENT_REFUSAL);
+        if let Some(alpha) = m.mass_mix {
+            if m.mass != MassKey::Mixed {
+                return err(
+                    "method.mass_mix",
+                    format!(
+                        "is α of mass = \"mixed\" only, and the scene's mass is \"{}\"",
+                        m.mass_treatment().key()
+                    ),
+                );
+            }
+            if !(alpha > 0.0 && alpha < 1.0) {
+                return err(
+                    "method.mass_mix",
+                    format!(
+                        "must lie strictly between 0 (\"lumped\") and 1 (\"consistent\"), got \
+                         {alpha}"
+                    ),
+                );
+            }
         }
         if m.approximation.is_symmetric_sph() {
             // its accelerations come straight from the pair sums (no mass matrix), and its walls
             // are nodes of those sums (dummies), not a boundary term
-            if m.mass != MassTreatment::Lumped {
+            if m.mass != MassKey::Lumped {
                 return err(
                     "method.mass",
                     format!(
                         "symmetric_sph has no mass matrix: use \"lumped\", got \"{}\"",
-                        m.mass.name()
+                        m.mass_treatment().key()
                     ),
                 );
             }

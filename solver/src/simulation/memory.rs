@@ -62,6 +62,7 @@ impl Simulation {
             + vec_bytes(&self.row_mass)
             + vec_bytes(&self.node_scratch)
             + self.cg.heap_bytes()
+            + self.consistent.heap_bytes()
             + vec_bytes(&self.force)
             + vec_bytes(&self.mass_solution)
             + vec_bytes(&self.dummy_state)

@@ -62,7 +62,7 @@ pub mod step;
 use crate::approx::{ApproxKind, Cloud, ShapeFunctions, WeightingKind};
 use crate::inlet::Inlets;
 use crate::kernel::KernelKind;
-use crate::mass::{CgBuffers, MassTreatment};
+use crate::mass::{CgBuffers, ConsistentSolver, MassTreatment};
 use crate::math::{Tensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::physics::Material;
@@ -320,8 +320,10 @@ pub struct Simulation {
     /// mass treatments).
     row_mass: Vec<f64>,
     node_scratch: Vec<f64>,
-    /// The consistent mass solve: CG buffers, forces, and the previous solution (warm start).
+    /// The mass solves: the mixed mass's CG buffers, the consistent mass's factorisation, the
+    /// forces, and the previous solution (CG's warm start).
     cg: CgBuffers,
+    consistent: ConsistentSolver,
     force: Vec<V2>,
     mass_solution: Vec<V2>,
     /// (p, ρ, v, v*, what the extrapolation did) of the wall nodes, reused every step.
@@ -400,6 +402,7 @@ impl Simulation {
             cg: CgBuffers::default(),
             force: Vec::new(),
             mass_solution: vec![V2::zeros(); n_fluid],
+            consistent: ConsistentSolver::default(),
             dummy_state: Vec::new(),
             no_slip,
             skin: SKIN,
@@ -457,6 +460,37 @@ impl Simulation {
     /// [`Diagnostics::dissipation`]. It changes no result.
     pub fn track_energy(&mut self) {
         self.budget.on = true;
+    }
+    /// The fluid block of the consistent mass matrix m_ij of eq. 30 as of the last step's shape
+    /// functions (dense, for diagnostics on small clouds: its spectrum, in the `mass_matrix`
+    /// study). Empty before the first step, and for symmetric SPH, whose rows are not stored.
+    pub fn consistent_mass_matrix(&self) -> nalgebra::DMatrix<f64> {
+        let nf = self.n_fluid;
+        if self.sf.n.len() != self.nbrs.indices.len() || self.nbrs.len() != self.pos.len() {
+            return nalgebra::DMatrix::zeros(0, 0);
+        }
+        let op = crate::mass::MassOperator {
+            neighbours: &self.nbrs,
+            transpose: &self.transpose,
+            n: &self.sf.n,
+            quadrature_mass: &self.body_weight,
+            n_fluid: nf,
+        };
+        let mut m = nalgebra::DMatrix::zeros(nf, nf);
+        let (mut e, mut node, mut out) = (
+            vec![V2::zeros(); nf],
+            vec![V2::zeros(); self.pos.len()],
+            vec![V2::zeros(); nf],
+        );
+        for j in 0..nf {
+            e[j] = V2::new(1.0, 0.0);
+            op.apply(&e, &mut node, &mut out);
+            for i in 0..nf {
+                m[(i, j)] = out[i].x;
+            }
+            e[j] = V2::zeros();
+        }
+        m
     }
 
     /// Advances one step. The step runs on a thread of the rayon pool (the caller's, if it is

@@ -143,14 +143,16 @@ impl ImpactCase {
             energy_budget: true,
             ..RunSection::new(1.0, 1.0)
         };
-        let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
-            kernel: self.kernel,
-            approximation: self.approximation,
-            weighting: self.weighting,
-            mass: self.mass,
-            ..MethodSection::new(self.dx())
-        });
+        let method = self.stabilisers.apply(
+            MethodSection {
+                h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
+                kernel: self.kernel,
+                approximation: self.approximation,
+                weighting: self.weighting,
+                ..MethodSection::new(self.dx())
+            }
+            .with_mass(self.mass),
+        );
         let drop = FluidRegion {
             initial_density: Some(InitialDensity::Reference),
             velocity: [0.0, -self.speed],

@@ -84,13 +84,15 @@ impl DropCase {
             }),
             ..RunSection::new(end_time, end_time)
         };
-        let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: self.h_over_dx,
-            approximation: self.approximation,
-            weighting: self.weighting,
-            mass: self.mass,
-            ..MethodSection::new(self.dx)
-        });
+        let method = self.stabilisers.apply(
+            MethodSection {
+                h_over_dx: self.h_over_dx,
+                approximation: self.approximation,
+                weighting: self.weighting,
+                ..MethodSection::new(self.dx)
+            }
+            .with_mass(self.mass),
+        );
         let drop = FluidRegion {
             initial_density: Some(InitialDensity::Reference),
             velocity_gradient: [[-self.a0, 0.0], [0.0, self.a0]],

@@ -6,6 +6,7 @@
 //! the stability map and `galsph compare` run by name. Studies, `compare`, the map and the
 //! tests import cases, never the reverse.
 
+pub mod acoustic_box;
 pub mod catalogue;
 pub mod channel;
 pub mod cloud;

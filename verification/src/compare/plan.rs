@@ -111,7 +111,7 @@ impl Line {
     pub fn label(&self, case: CaseKind) -> String {
         let mut label = self.base.label(case);
         if self.mass != MassTreatment::Lumped {
-            label += &format!(" · {} mass", galsph::scene::scene_name(&self.mass));
+            label += &format!(" · {} mass", self.mass.name());
         }
         if self.stabiliser != StabiliserChoice::Recommended {
             label += &format!(" · {}", galsph::scene::scene_name(&self.stabiliser));

@@ -5,6 +5,7 @@ pub mod dam_break;
 pub mod drop_impact;
 pub mod elliptical_drop;
 pub mod hydrostatic;
+pub mod mass_matrix;
 pub mod mls_consistency;
 pub mod mould_filling;
 pub mod safeguard_share;
@@ -107,6 +108,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<drop_impact::DropImpact>(),
     StudyDef::of::<mould_filling::MouldFilling>(),
     StudyDef::of::<taylor_green::TaylorGreenStudy>(),
+    StudyDef::of::<mass_matrix::MassMatrix>(),
     StudyDef::of::<channel::ChannelStudy>(),
     StudyDef::of::<stability::Stability>(),
     StudyDef::of::<tuning::Tuning>(),
