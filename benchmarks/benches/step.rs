@@ -6,10 +6,17 @@
 //! ([`galsph::simulation::memory`]).
 //!
 //! `GALSPH_BENCH_SIZES=10000,100000` limits the sizes (the 1M benches take a few minutes).
+//!
+//! The `step/mass` group times the mass matrices (eq. 30–31: lumped, row-sum, mixed α = 0.5 by
+//! CG, consistent by sparse Cholesky) on the same drop with linear MLS and Wendland C2 (with
+//! which the consistent mass is stable, `reports/mass_matrix/`), at the smallest size only:
+//! the consistent factorisation grows as about N^1.5.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use galsph::approx::ApproxKind;
-use galsph_bench::{bench_sizes, pool, rotating_drop, thread_counts, CyclingRun};
+use galsph_bench::{
+    bench_sizes, pool, rotating_drop, rotating_drop_mass, thread_counts, CyclingRun,
+};
 
 fn step(c: &mut Criterion) {
     for approx in [
@@ -49,5 +56,28 @@ fn step(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, step);
+fn mass(c: &mut Criterion) {
+    use galsph::kernel::KernelKind;
+    use galsph::mass::MassTreatment;
+    let n = bench_sizes()[0];
+    let mut g = c.benchmark_group("step/mass");
+    g.sample_size(10);
+    for mass in [
+        MassTreatment::Lumped,
+        MassTreatment::RowSum,
+        MassTreatment::Mixed(0.5),
+        MassTreatment::Consistent,
+    ] {
+        let mut run = CyclingRun::new(rotating_drop_mass(n, KernelKind::WendlandC2, mass));
+        let p = pool(0);
+        run.step(&p);
+        g.throughput(Throughput::Elements(run.sim.pos.len() as u64));
+        g.bench_with_input(BenchmarkId::new(mass.key(), n), &n, |b, _| {
+            b.iter(|| run.step(&p))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, step, mass);
 criterion_main!(benches);

@@ -70,12 +70,36 @@ pub fn rotating_drop(
     rotating_drop_with(particles, approximation, Scheme::Paper)
 }
 
+/// [`rotating_drop`] with linear MLS, the kernel `kernel` and the mass matrix `mass`: the step
+/// bench's mass-matrix group.
+pub fn rotating_drop_mass(
+    particles: usize,
+    kernel: KernelKind,
+    mass: galsph::mass::MassTreatment,
+) -> galsph::simulation::Simulation {
+    let mut sim_scene = rotating_drop_scene(particles, ApproxKind::MlsLinear, Scheme::Paper);
+    sim_scene.method = MethodSection {
+        kernel,
+        h_over_dx: galsph_verify::cases::h_over_dx(kernel, ApproxKind::MlsLinear),
+        ..sim_scene.method.clone()
+    }
+    .with_mass(mass);
+    sim_scene.build().expect("bench scene is valid")
+}
+
 /// [`rotating_drop`] with the stabilisers of `scheme`.
 pub fn rotating_drop_with(
     particles: usize,
     approximation: ApproxKind,
     scheme: Scheme,
 ) -> galsph::simulation::Simulation {
+    rotating_drop_scene(particles, approximation, scheme)
+        .build()
+        .expect("bench scene is valid")
+}
+
+/// The scene of [`rotating_drop_with`].
+pub fn rotating_drop_scene(particles: usize, approximation: ApproxKind, scheme: Scheme) -> Scene {
     let radius = 1.0;
     let dx = (std::f64::consts::PI * radius * radius / particles as f64).sqrt();
     let stabilised = match scheme {
@@ -100,8 +124,6 @@ pub fn rotating_drop_with(
     )
     .with_gravity([0.0, 0.0])
     .with_fluid(drop)
-    .build()
-    .expect("bench scene is valid")
 }
 
 /// The dam break at a/dx = `resolution` with linear MLS W_V and dummy walls (the studies'

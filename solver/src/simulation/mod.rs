@@ -461,6 +461,39 @@ impl Simulation {
     pub fn track_energy(&mut self) {
         self.budget.on = true;
     }
+    /// ½ vᵀ M_α v, the kinetic energy of the consistent (α = 1) or mixed mass the accelerations
+    /// are solved with, M_α = (1 − α) diag(M) + α m, with m from the last step's shape
+    /// functions: the energy whose rate is the forces' power vᵀ f, which the energy budget
+    /// counts. vᵀ m v = Σ_k ρ_k V_k |Σ_j N_j(x_k) v_j|² (eq. 30). None for the lumped and
+    /// row-sum masses (½ Σ M_i |v_i|²) and before the first step.
+    fn matrix_kinetic_energy(&self) -> Option<f64> {
+        let alpha = match self.params.variant.mass {
+            MassTreatment::Consistent | MassTreatment::Mixed(_) => self.params.variant.mass.alpha(),
+            MassTreatment::Lumped | MassTreatment::RowSum => return None,
+        };
+        if self.sf.n.len() != self.nbrs.indices.len() || self.nbrs.len() != self.pos.len() {
+            return None;
+        }
+        let nf = self.n_fluid;
+        let (nbrs, n) = (&self.nbrs, &self.sf.n);
+        let [lumped, matrix] = crate::par::fixed_sum(self.pos.len(), |k| {
+            let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
+            let mut u = V2::zeros();
+            for (&j, &nj) in nbrs.indices[row.clone()].iter().zip(&n[row]) {
+                if (j as usize) < nf {
+                    u += self.vel[j as usize] * nj;
+                }
+            }
+            let own = if k < nf {
+                self.mass[k] * self.vel[k].norm_squared()
+            } else {
+                0.0
+            };
+            [own, self.body_weight[k] * u.norm_squared()]
+        });
+        Some(0.5 * ((1.0 - alpha) * lumped + alpha * matrix))
+    }
+
     /// The fluid block of the consistent mass matrix m_ij of eq. 30 as of the last step's shape
     /// functions (dense, for diagnostics on small clouds: its spectrum, in the `mass_matrix`
     /// study). Empty before the first step, and for symmetric SPH, whose rows are not stored.
@@ -580,6 +613,9 @@ impl Simulation {
             d.rho_max = d.rho_max.max(self.rho[i]);
         }
         d.momentum = [mom.x, mom.y];
+        if let Some(k) = self.matrix_kinetic_energy() {
+            d.kinetic = k;
+        }
         let kappa = conditioning::summarise(if self.nbrs.len() == self.pos.len() {
             (self.passes.condition)(self)
         } else {

@@ -5,6 +5,7 @@
 use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
 use galsph::scene::{
     BoxSpec, FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec,
 };
@@ -40,6 +41,8 @@ pub struct DamBreakCase {
     pub walls: WallTreatment,
     /// The stabilisers and the wall clearance.
     pub stabilisers: Stabilisation,
+    /// The mass matrix (eq. 30–31; lumped unless a study's variant row sets it).
+    pub mass: MassTreatment,
 }
 
 pub const G: f64 = 9.81;
@@ -102,6 +105,7 @@ impl DamBreakCase {
             weighting,
             walls,
             stabilisers: Stabilisation::recommended(),
+            mass: MassTreatment::Lumped,
         }
     }
 
@@ -134,13 +138,16 @@ impl DamBreakCase {
             }),
             ..RunSection::new(1.0, 1.0)
         };
-        let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: crate::cases::h_over_dx(KernelKind::CubicSpline, self.approximation),
-            approximation: self.approximation,
-            weighting: self.weighting,
-            walls: self.walls,
-            ..MethodSection::new(self.dx())
-        });
+        let method = self.stabilisers.apply(
+            MethodSection {
+                h_over_dx: crate::cases::h_over_dx(KernelKind::CubicSpline, self.approximation),
+                approximation: self.approximation,
+                weighting: self.weighting,
+                walls: self.walls,
+                ..MethodSection::new(self.dx())
+            }
+            .with_mass(self.mass),
+        );
         Scene::new(run, method, MaterialSection::preset("water_20c", self.c0))
             .with_safeguards(self.stabilisers.safeguards())
             .with_fluid(FluidRegion::rectangle([0.0, 0.0], [a, N2 * a]))

@@ -4,6 +4,7 @@
 use crate::cases::{Case, Discretisation, Measured, Measurer, Stabilisation};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
 use galsph::scene::{FluidRegion, MaterialSection, MethodSection, RunSection, Scene, WallSpec};
 use galsph::simulation::Simulation;
 use galsph::walls::{Side, Slip, WallTreatment};
@@ -36,6 +37,8 @@ pub struct ColumnCase {
     pub walls: WallTreatment,
     /// The stabilisers and the wall clearance.
     pub stabilisers: Stabilisation,
+    /// The mass matrix (eq. 30–31; lumped unless a study's variant row sets it).
+    pub mass: MassTreatment,
 }
 
 impl ColumnCase {
@@ -59,6 +62,7 @@ impl ColumnCase {
             kernel,
             walls,
             stabilisers: Stabilisation::recommended(),
+            mass: MassTreatment::Lumped,
         }
     }
 
@@ -73,14 +77,17 @@ impl ColumnCase {
 
     /// The scene of the case (its end time is the schedule's, not the scene's).
     pub fn scene(&self) -> Scene {
-        let method = self.stabilisers.apply(MethodSection {
-            h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
-            kernel: self.kernel,
-            approximation: self.approximation,
-            weighting: self.weighting,
-            walls: self.walls,
-            ..MethodSection::new(self.dx())
-        });
+        let method = self.stabilisers.apply(
+            MethodSection {
+                h_over_dx: crate::cases::h_over_dx(self.kernel, self.approximation),
+                kernel: self.kernel,
+                approximation: self.approximation,
+                weighting: self.weighting,
+                walls: self.walls,
+                ..MethodSection::new(self.dx())
+            }
+            .with_mass(self.mass),
+        );
         let (w, d, top) = (self.width, self.depth, 1.5 * self.depth);
         Scene::new(
             RunSection::new(1.0, 1.0),

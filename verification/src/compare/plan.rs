@@ -217,7 +217,7 @@ impl Axes {
 
 /// The variants a comparison runs when no axis is given: the classic-SPH baseline (the
 /// symmetric form SPH codes run), every approximation of the Galerkin form, the MLS weighting,
-/// a second kernel, the row-sum mass and the paper's scheme; with `full`, the other kernels,
+/// a second kernel, the row-sum and mixed (α = 0.5) masses and the paper's scheme; with `full`, the other kernels,
 /// the stabilisers one at a time and the paper's particle walls too.
 pub fn default_variants(case: CaseKind, full: bool) -> Vec<Line> {
     use ApproxKind::*;
@@ -237,6 +237,10 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Line> {
         with_base(&|b| b.kernel = KernelKind::WendlandC2),
         Line {
             mass: MassTreatment::RowSum,
+            ..base
+        },
+        Line {
+            mass: MassTreatment::Mixed(0.5),
             ..base
         },
         Line {

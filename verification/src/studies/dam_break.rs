@@ -14,6 +14,7 @@ use crate::runner::{each_output, run_case, schedule, RunRecord};
 use crate::studies::safeguard_share::safeguard_gates;
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
+use galsph::mass::MassTreatment;
 use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -196,6 +197,13 @@ const OTHER_VARIANTS: [(ApproxKind, WeightingKind, WallTreatment); 4] = [
     ),
 ];
 
+/// The mass matrices of the variant rows besides the lumped one.
+const MASSES: [MassTreatment; 3] = [
+    MassTreatment::RowSum,
+    MassTreatment::Consistent,
+    MassTreatment::Mixed(0.5),
+];
+
 /// The runs of the study.
 #[derive(Clone, Debug, Serialize)]
 pub struct Runs {
@@ -243,6 +251,10 @@ pub fn run_all(cfg: &Config, progress: Progress) -> Runs {
                 stabilisers,
                 ..base
             });
+        }
+        // the other mass matrices (eq. 30–31, `reports/mass_matrix/`)
+        for mass in MASSES {
+            variant_cases.push(DamBreakCase { mass, ..base });
         }
         // the other approximations and the particle walls only with --full (the default
         // report's budget: these four rows took 115 s of its wall time)
@@ -365,6 +377,7 @@ fn run_columns() -> Vec<Column<DamRun>> {
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
         col("c₀ (m/s)", |r| r.case.c0.to_string()),
         col("stabilisers", |r| r.case.stabilisers.label()),
+        col("mass", |r| r.case.mass.name()),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
         col("front RMS (raw)", |r| fmt_num(r.front_rms)),

@@ -159,13 +159,21 @@ impl Config {
             Level::Default => Self {
                 dxs: vec![0.1, 0.05, 0.025],
                 variants: all.clone(),
-                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                masses: vec![
+                    MassTreatment::RowSum,
+                    MassTreatment::Consistent,
+                    MassTreatment::Mixed(0.5),
+                ],
                 probe_end_time: PROBE_END_TIME,
             },
             Level::Full => Self {
                 dxs: vec![0.1, 0.05, 0.025, 0.0125, 0.00625],
                 variants: all,
-                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                masses: vec![
+                    MassTreatment::RowSum,
+                    MassTreatment::Consistent,
+                    MassTreatment::Mixed(0.5),
+                ],
                 probe_end_time: PROBE_END_TIME,
             },
         }

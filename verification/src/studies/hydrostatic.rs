@@ -13,6 +13,7 @@ use crate::runner::{run_case, schedule, watch, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
+use galsph::mass::MassTreatment;
 use galsph::scene::InitialDensity;
 use galsph::walls::WallTreatment;
 use serde::Serialize;
@@ -374,6 +375,14 @@ fn run_others(
             )
         })
         .collect();
+    // the other mass matrices (eq. 30–31, `reports/mass_matrix/`)
+    for mass in [
+        MassTreatment::RowSum,
+        MassTreatment::Consistent,
+        MassTreatment::Mixed(0.5),
+    ] {
+        variants.push(run(&ColumnCase { mass, ..base }, "variant"));
+    }
     for walls in [WallTreatment::Dummy, WallTreatment::Particle] {
         // quadratic MLS is among the approximations run to 2 s below (its four rows here took
         // 90 s of the default report's budget)
@@ -617,6 +626,7 @@ fn run_columns() -> Vec<Column<ColumnRun>> {
         col("kernel", |r| r.case.kernel.name().into()),
         col("walls", |r| format!("{:?}", r.case.walls).to_lowercase()),
         col("stabilisers", |r| r.case.stabilisers.label()),
+        col("mass", |r| r.case.mass.name()),
         col("particles", |r| r.run.particles.to_string()),
         col("steps", |r| r.run.steps.to_string()),
         col("t end (s)", |r| format!("{:.3}", r.run.end_time)),

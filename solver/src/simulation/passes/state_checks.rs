@@ -2,8 +2,22 @@
 //! velocity, or a particle outside the scene's domain stops the run, naming the lowest offending
 //! particle (the same for any thread count) and the scene key to look at.
 
+use crate::mass::MassTreatment;
 use crate::par::first_where;
 use crate::simulation::{Simulation, StepError};
+
+/// Where a run that blew up should look first: the consistent mass's particle-scale modes
+/// (measured in `reports/mass_matrix/`), or the step and the discretisation.
+fn blow_up_hint(sim: &Simulation) -> &'static str {
+    match sim.params.variant.mass {
+        MassTreatment::Consistent => {
+            "method.mass: the consistent mass gives the particle-scale modes of nodal \
+             integration nearly no mass and blows up with the cubic spline \
+             (reports/mass_matrix/README.md); \"mixed\" or \"lumped\" hold them"
+        }
+        _ => "run.cfl (smaller), method.h_over_dx, material.c0",
+    }
+}
 
 /// Checks the fluid state after a step.
 pub(in crate::simulation) fn check_state(sim: &Simulation) -> Result<(), StepError> {
@@ -27,7 +41,7 @@ pub(in crate::simulation) fn check_state(sim: &Simulation) -> Result<(), StepErr
                 "non-finite or non-positive state (ρ = {:e}, v = ({:e}, {:e}))",
                 rho[i], vel[i].x, vel[i].y
             ),
-            hint: "run.cfl (smaller), method.h_over_dx, material.c0",
+            hint: blow_up_hint(sim),
         });
     }
     let out = first_where(nf, |i| {

@@ -82,14 +82,22 @@ impl Config {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0],
                 end_time: END_TIME,
                 variants,
-                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                masses: vec![
+                    MassTreatment::RowSum,
+                    MassTreatment::Consistent,
+                    MassTreatment::Mixed(0.5),
+                ],
                 gated_convergence: METRICS.iter().map(|m| m.0).collect(),
             },
             Level::Full => Self {
                 resolutions: vec![12.5, PAPER_RESOLUTION, 50.0, 100.0],
                 end_time: END_TIME,
                 variants: every,
-                masses: vec![MassTreatment::RowSum, MassTreatment::Consistent],
+                masses: vec![
+                    MassTreatment::RowSum,
+                    MassTreatment::Consistent,
+                    MassTreatment::Mixed(0.5),
+                ],
                 gated_convergence: METRICS.iter().map(|m| m.0).collect(),
             },
         }
