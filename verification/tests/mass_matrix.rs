@@ -30,7 +30,14 @@ fn mass_matrix_gates_are_evaluated_and_their_verdicts_are_pinned() {
         // the paper's scheme is inviscid and adds no dissipation: the mode keeps its amplitude
         assert!(o.damping.abs() < 1e-3, "{o:?}");
     }
-    assert!(!runs.spectrum.is_empty() && runs.spectrum[0] > 0.0);
+    for sp in &runs.spectra {
+        let e = &sp.eigenvalues;
+        // m is positive definite and bounded by the lumped masses (m ≤ M in the mean)
+        assert!(
+            !e.is_empty() && e[0] > 0.0 && e[e.len() - 1] < 1.5,
+            "{sp:?}"
+        );
+    }
     let g = MassMatrix::gates(&cfg, &runs);
     insta::assert_json_snapshot!("mass_matrix_quick_verdicts", verdicts(&g));
 }

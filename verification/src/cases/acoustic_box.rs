@@ -190,6 +190,20 @@ pub fn lattice_symbols(
     h_over_dx: f64,
     kdx: f64,
 ) -> (f64, f64) {
+    let (g, n) = lattice_symbols_2d(kernel, approximation, weighting, h_over_dx, [kdx, 0.0]);
+    (g, n)
+}
+
+/// [`lattice_symbols`] for the wavevector k·dx = `kdx` (2D): Ĝ along x and N̂. At (π, π), the
+/// lattice's checkerboard, N̂² is the consistent mass's symbol over the lumped one: how little
+/// mass m gives the particle-scale mode.
+pub fn lattice_symbols_2d(
+    kernel: KernelKind,
+    approximation: ApproxKind,
+    weighting: WeightingKind,
+    h_over_dx: f64,
+    kdx: [f64; 2],
+) -> (f64, f64) {
     let half = (kernel.support() * h_over_dx).ceil() as i64 + 2;
     let positions: Vec<Vector<2>> = (-half..=half)
         .flat_map(|j| (-half..=half).map(move |i| Vector::<2>::new(i as f64, j as f64)))
@@ -202,8 +216,9 @@ pub fn lattice_symbols(
             let (mut g, mut n) = (0.0, 0.0);
             for p in &positions {
                 let (value, grad_i) = w.value_gradient(&(positions[centre] - p));
-                g += grad_i.x * (kdx * p.x).sin();
-                n += value * (kdx * p.x).cos();
+                let phase = kdx[0] * p.x + kdx[1] * p.y;
+                g += grad_i.x * phase.sin();
+                n += value * phase.cos();
             }
             (g, n)
         } else {
@@ -216,7 +231,7 @@ fn symbols_of<K: Kernel, A: Approximation<2>>(
     positions: &[Vector<2>],
     centre: usize,
     h: f64,
-    kdx: f64,
+    kdx: [f64; 2],
 ) -> (f64, f64) {
     let radius = K::SUPPORT * h;
     let grid = CellGrid::new(positions, radius);
@@ -232,9 +247,10 @@ fn symbols_of<K: Kernel, A: Approximation<2>>(
         .expect("the regular lattice's row is regular");
     let (mut g, mut n) = (0.0, 0.0);
     for (slot, &j) in nbrs.indices.iter().enumerate() {
-        let s = positions[j as usize].x - positions[centre].x;
-        g += sf.grad[slot].x * (kdx * s).sin();
-        n += sf.n[slot] * (kdx * s).cos();
+        let s = positions[j as usize] - positions[centre];
+        let phase = kdx[0] * s.x + kdx[1] * s.y;
+        g += sf.grad[slot].x * phase.sin();
+        n += sf.n[slot] * phase.cos();
     }
     (g, n)
 }

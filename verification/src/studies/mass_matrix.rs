@@ -113,8 +113,19 @@ pub struct Run {
 #[derive(Clone, Debug, Serialize)]
 pub struct Runs {
     pub runs: Vec<Run>,
-    /// The generalised eigenvalues λ of m v = λ M v (consistent against lumped), ascending.
-    pub spectrum: Vec<f64>,
+    /// Per kernel, the generalised eigenvalues λ of m v = λ M v (consistent against lumped) on
+    /// the periodic box, ascending.
+    pub spectra: Vec<Spectrum>,
+}
+
+/// The consistent matrix's spectrum with one kernel.
+#[derive(Clone, Debug, Serialize)]
+pub struct Spectrum {
+    pub kernel: KernelKind,
+    pub eigenvalues: Vec<f64>,
+    /// N̂² at the lattice's checkerboard k·dx = (π, π) (linear MLS): the symbol of m over M
+    /// that the lattice analysis gives its particle-scale mode.
+    pub checkerboard_symbol: f64,
 }
 
 pub struct MassMatrix;
@@ -178,9 +189,11 @@ fn run_one(variant: Variant, cells: usize, mode: usize, periods: f64) -> Run {
 
 /// The generalised eigenvalues of (m, M) on the box at `cells`, after one step of the
 /// consistent treatment (which forms its shape functions).
-fn spectrum(cells: usize) -> Vec<f64> {
+fn spectrum(cells: usize, kernel: KernelKind) -> Vec<f64> {
     let case = AcousticBox {
         mass: MassTreatment::Consistent,
+        kernel,
+        walls: false,
         ..AcousticBox::new(cells, 1)
     };
     let mut sim = case.scene().build().expect("a valid scene");
@@ -303,10 +316,31 @@ impl Study for MassMatrix {
                 r
             })
             .collect();
-        Runs {
-            runs,
-            spectrum: spectrum(cfg.spectrum_cells),
+        let mut kernels: Vec<KernelKind> = Vec::new();
+        for v in &cfg.variants {
+            if !kernels.contains(&v.kernel) {
+                kernels.push(v.kernel);
+            }
         }
+        let spectra = kernels
+            .into_iter()
+            .map(|kernel| {
+                let h = crate::cases::h_over_dx(kernel, ApproxKind::MlsLinear);
+                let (_, n) = crate::cases::acoustic_box::lattice_symbols_2d(
+                    kernel,
+                    ApproxKind::MlsLinear,
+                    WeightingKind::Volume,
+                    h,
+                    [std::f64::consts::PI; 2],
+                );
+                Spectrum {
+                    kernel,
+                    eigenvalues: spectrum(cfg.spectrum_cells, kernel),
+                    checkerboard_symbol: n * n,
+                }
+            })
+            .collect();
+        Runs { runs, spectra }
     }
 
     fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
@@ -484,23 +518,30 @@ impl Study for MassMatrix {
                 r.run.status()
             );
         }
-        let sp = &runs.spectrum;
-        if !sp.is_empty() {
-            let small = sp.iter().filter(|&&l| l < 1e-2).count();
+        if !runs.spectra.is_empty() {
             s += &format!(
                 "\n## The consistent matrix's spectrum\n\nThe generalised eigenvalues of m v = \
-                 λ M v on the box at L/dx = {} ({} fluid particles) after one step: λ from {} \
-                 to {}; {} of them below 1e-2. m = Nᵀ Q N, so these are the squared singular \
-                 values of N weighted by the quadrature: the eigenvectors of the smallest are \
-                 the particle-scale fields that the shape functions barely see, and under the \
-                 consistent mass they are accelerated 1/λ times harder than under the lumped \
-                 one. The mixed mass bounds λ below by 1 − α.\n",
+                 λ M v on the periodic box at L/dx = {} after one step (linear MLS W_V, its \
+                 {} fluid particles), and the lattice analysis's N̂² at the checkerboard k·dx = \
+                 (π, π): m = Nᵀ Q N, so λ are the squared singular values of N weighted by the \
+                 quadrature, and under the consistent mass a mode of eigenvalue λ is \
+                 accelerated 1/λ times harder than under the lumped one. The mixed mass bounds λ \
+                 below by 1 − α.\n\n| kernel | smallest λ | largest λ | λ below 1e-2 | N̂²(π, \
+                 π) |\n|---|---|---|---|---|\n",
                 cfg.spectrum_cells,
-                sp.len(),
-                fmt_num(sp[0]),
-                fmt_num(sp[sp.len() - 1]),
-                small
+                runs.spectra[0].eigenvalues.len()
             );
+            for sp in &runs.spectra {
+                let e = &sp.eigenvalues;
+                s += &format!(
+                    "| {} | {} | {} | {} | {} |\n",
+                    sp.kernel.name(),
+                    e.first().map_or("—".into(), |&x| fmt_num(x)),
+                    e.last().map_or("—".into(), |&x| fmt_num(x)),
+                    e.iter().filter(|&&l| l < 1e-2).count(),
+                    fmt_num(sp.checkerboard_symbol)
+                );
+            }
         }
         s
     }
@@ -544,25 +585,29 @@ impl Study for MassMatrix {
             y_label: "|ω/(c₀k) − 1|".into(),
             series,
         })];
-        if !runs.spectrum.is_empty() {
+        if runs.spectra.iter().any(|sp| !sp.eigenvalues.is_empty()) {
             plots.push(Plot::Xy(XyPlot {
                 stem: "spectrum".into(),
                 title: format!(
-                    "Consistent mass: eigenvalues of m v = λ M v (L/dx = {})",
+                    "Consistent mass: eigenvalues of m v = λ M v (periodic box, L/dx = {})",
                     cfg.spectrum_cells
                 ),
                 x_label: "eigenvalue index".into(),
                 y_label: "λ".into(),
-                curves: vec![Curve {
-                    label: "λ(m, M)".into(),
-                    points: runs
-                        .spectrum
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &l)| (i as f64, l.max(1e-16)))
-                        .collect(),
-                    dots: true,
-                }],
+                curves: runs
+                    .spectra
+                    .iter()
+                    .map(|sp| Curve {
+                        label: sp.kernel.name().into(),
+                        points: sp
+                            .eigenvalues
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &l)| (i as f64, l.max(1e-16)))
+                            .collect(),
+                        dots: true,
+                    })
+                    .collect(),
                 log_y: true,
                 equal_aspect: false,
             }));
