@@ -8,14 +8,17 @@ use crate::simulation::{Simulation, StepError};
 
 /// Where a run that blew up should look first: the consistent mass's particle-scale modes
 /// (measured in `reports/mass_matrix/`), or the step and the discretisation.
-fn blow_up_hint(sim: &Simulation) -> &'static str {
+pub(in crate::simulation) fn blow_up_hint(
+    sim: &Simulation,
+    otherwise: &'static str,
+) -> &'static str {
     match sim.params.variant.mass {
         MassTreatment::Consistent => {
             "method.mass: the consistent mass gives the particle-scale modes of nodal \
              integration nearly no mass and blows up with the cubic spline \
              (reports/mass_matrix/README.md); \"mixed\" or \"lumped\" hold them"
         }
-        _ => "run.cfl (smaller), method.h_over_dx, material.c0",
+        _ => otherwise,
     }
 }
 
@@ -41,7 +44,7 @@ pub(in crate::simulation) fn check_state(sim: &Simulation) -> Result<(), StepErr
                 "non-finite or non-positive state (ρ = {:e}, v = ({:e}, {:e}))",
                 rho[i], vel[i].x, vel[i].y
             ),
-            hint: blow_up_hint(sim),
+            hint: blow_up_hint(sim, "run.cfl (smaller), method.h_over_dx, material.c0"),
         });
     }
     let out = first_where(nf, |i| {

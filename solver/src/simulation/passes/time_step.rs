@@ -50,7 +50,10 @@ pub(in crate::simulation) fn next_time_step<const VISCOUS: bool>(
                  max c + |v| = {max_signal:.3e} m/s)",
                 sim.params.dt_floor
             ),
-            hint: "run.dt_floor, run.cfl, or the scene's speeds against material.c0",
+            hint: super::state_checks::blow_up_hint(
+                sim,
+                "run.dt_floor, run.cfl, or the scene's speeds against material.c0",
+            ),
         });
     }
     Ok(dt.min(sim.dt_cap_time - sim.time).max(0.0))
