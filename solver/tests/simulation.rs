@@ -616,3 +616,25 @@ fn a_dummy_wall_holds_its_tangential_condition_through_the_viscous_stress_alone(
          ({kept_free_slip} kept), Stokes' first problem {stokes}"
     );
 }
+
+/// The consistent mass with the cubic spline blows up on the stretching drop (its
+/// checkerboard's mass is 2.5e-7 of the lumped one, `reports/mass_matrix/`), and the error
+/// that stops the run names method.mass; the mixed mass runs through the same steps.
+#[test]
+fn a_consistent_mass_blow_up_names_the_mass_matrix() {
+    let run = |mass: MassTreatment, steps: u64| {
+        let mut scene = drop_scene(ApproxKind::MlsLinear, WeightingKind::Volume);
+        scene.method = scene.method.clone().with_mass(mass);
+        let mut sim = scene.build().unwrap();
+        while sim.steps < steps {
+            sim.step()?;
+        }
+        Ok::<_, galsph::simulation::StepError>(sim.steps)
+    };
+    let err = run(MassTreatment::Consistent, 3000).expect_err("the consistent mass blows up");
+    assert!(err.hint.contains("method.mass"), "{err}");
+    assert_eq!(
+        run(MassTreatment::Mixed(0.5), err.step).map_err(|e| e.to_string()),
+        Ok(err.step)
+    );
+}

@@ -57,7 +57,10 @@ pub(in crate::simulation) fn check_state(sim: &Simulation) -> Result<(), StepErr
             time: sim.time,
             particle: Some((i, pos[i])),
             what: "particle left the domain".into(),
-            hint: "run.domain, or the walls (is the fluid leaking through a wall?)",
+            hint: blow_up_hint(
+                sim,
+                "run.domain, or the walls (is the fluid leaking through a wall?)",
+            ),
         });
     }
     Ok(())
