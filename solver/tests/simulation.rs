@@ -320,6 +320,15 @@ fn open_column(
         )
 }
 
+/// `f` run in a rayon pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 /// Both wall treatments (the particle walls with their boundary-quadrature correction), viscous,
 /// with the three pair stabilisers (artificial viscosity, hourglass control, density
 /// diffusion), linear MLS and classic SPH (whose passes form the kernel estimate from per-pair
@@ -336,11 +345,7 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
         (Particle, ClassicSph),
     ] {
         let run = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
+            on_threads(threads, || {
                 let mut sim = tank(walls, approximation);
                 for _ in 0..100 {
                     sim.step().unwrap();
@@ -370,11 +375,7 @@ fn one_two_and_three_threads_give_bitwise_identical_states() {
 fn the_mass_solves_give_the_same_bits_for_any_thread_count() {
     for mass in [MassTreatment::Consistent, MassTreatment::Mixed(0.5)] {
         let run = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
+            on_threads(threads, || {
                 let mut sim = tank_with_mass(WallTreatment::Dummy, ApproxKind::MlsLinear, mass);
                 for _ in 0..20 {
                     sim.step().unwrap();

@@ -18,6 +18,7 @@
 use super::cg::dot;
 use super::MassOperator;
 use crate::math::Vector;
+use crate::par::ROW_BLOCK;
 use faer::linalg::solvers::SolveCore;
 use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
@@ -214,27 +215,33 @@ fn assemble(op: &MassOperator, pattern: &SymbolicSparseColMat<usize>, values: &m
         columns.push(c);
         rest = r;
     }
-    columns.into_par_iter().enumerate().for_each_init(
-        || vec![0.0; nf],
-        |dense, (i, column)| {
-            for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
-                let k = nbrs.indices[slot] as usize;
-                let w = n[tr[slot] as usize] * qm[k];
-                if w == 0.0 {
-                    continue;
-                }
-                let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
-                for (&j, &nj) in nbrs.indices[row.clone()].iter().zip(&n[row]) {
-                    let j = j as usize;
-                    if j >= i && j < nf {
-                        dense[j] += w * nj;
+    // at least a row block per task, so that the dense scratch column (nf values) is made a
+    // bounded number of times per step
+    columns
+        .into_par_iter()
+        .with_min_len(ROW_BLOCK)
+        .enumerate()
+        .for_each_init(
+            || vec![0.0; nf],
+            |dense, (i, column)| {
+                for slot in nbrs.offsets[i]..nbrs.offsets[i + 1] {
+                    let k = nbrs.indices[slot] as usize;
+                    let w = n[tr[slot] as usize] * qm[k];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let row = nbrs.offsets[k]..nbrs.offsets[k + 1];
+                    for (&j, &nj) in nbrs.indices[row.clone()].iter().zip(&n[row]) {
+                        let j = j as usize;
+                        if j >= i && j < nf {
+                            dense[j] += w * nj;
+                        }
                     }
                 }
-            }
-            for (v, &j) in column.iter_mut().zip(&row_idx[col_ptr[i]..col_ptr[i + 1]]) {
-                *v = dense[j];
-                dense[j] = 0.0;
-            }
-        },
-    );
+                for (v, &j) in column.iter_mut().zip(&row_idx[col_ptr[i]..col_ptr[i + 1]]) {
+                    *v = dense[j];
+                    dense[j] = 0.0;
+                }
+            },
+        );
 }

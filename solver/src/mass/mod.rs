@@ -45,6 +45,9 @@ use serde::{Deserialize, Serialize};
 
 type V2 = Vector<2>;
 
+/// α of the mixed mass when a scene or the command line gives none.
+pub const DEFAULT_MASS_MIX: f64 = 0.5;
+
 /// The mass matrix of a run (eq. 30–31).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -86,7 +89,7 @@ impl MassTreatment {
             "lumped" => Ok(MassTreatment::Lumped),
             "row_sum" => Ok(MassTreatment::RowSum),
             "consistent" => Ok(MassTreatment::Consistent),
-            "mixed" => Ok(MassTreatment::Mixed(crate::scene::DEFAULT_MASS_MIX)),
+            "mixed" => Ok(MassTreatment::Mixed(DEFAULT_MASS_MIX)),
             _ => match text.strip_prefix("mixed:").map(str::parse::<f64>) {
                 Some(Ok(alpha)) if alpha > 0.0 && alpha < 1.0 => Ok(MassTreatment::Mixed(alpha)),
                 Some(_) => Err(format!(
@@ -199,6 +202,27 @@ impl MassOperator<'_> {
         self.interpolate(a, work);
         self.project(work, out);
     }
+
+    /// The fluid block of m_ij, dense, column by column from [`MassOperator::apply`] (for
+    /// diagnostics and tests on small clouds).
+    pub fn dense(&self) -> nalgebra::DMatrix<f64> {
+        let nf = self.n_fluid;
+        let mut m = nalgebra::DMatrix::zeros(nf, nf);
+        let (mut e, mut node, mut out) = (
+            vec![V2::zeros(); nf],
+            vec![V2::zeros(); self.neighbours.len()],
+            vec![V2::zeros(); nf],
+        );
+        for j in 0..nf {
+            e[j] = V2::new(1.0, 0.0);
+            self.apply(&e, &mut node, &mut out);
+            for i in 0..nf {
+                m[(i, j)] = out[i].x;
+            }
+            e[j] = V2::zeros();
+        }
+        m
+    }
 }
 
 #[cfg(test)]
@@ -244,17 +268,21 @@ mod tests {
         (nbrs, tr, sf, qm)
     }
 
+    /// The mass operator of the patch: every node fluid.
+    fn operator(p: &(NeighbourList, Vec<u32>, ShapeFunctions<2>, Vec<f64>)) -> MassOperator<'_> {
+        MassOperator {
+            neighbours: &p.0,
+            transpose: &p.1,
+            n: &p.2.n,
+            quadrature_mass: &p.3,
+            n_fluid: p.0.len(),
+        }
+    }
+
     #[test]
     fn mass_matrix_is_symmetric_and_its_row_sums_are_m_times_one() {
-        let (nbrs, tr, sf, qm) = patch();
-        let nf = nbrs.len();
-        let op = MassOperator {
-            neighbours: &nbrs,
-            transpose: &tr,
-            n: &sf.n,
-            quadrature_mass: &qm,
-            n_fluid: nf,
-        };
+        let p = patch();
+        let (op, nf) = (operator(&p), p.0.len());
         let mut rng = Pcg64::seed_from_u64(3);
         let mut rand_field = || -> Vec<V2> {
             (0..nf)
@@ -284,50 +312,23 @@ mod tests {
         for (r, m) in rows.iter().zip(&ma) {
             assert!((r - m.x).abs() <= 64.0 * f64::EPSILON * r.abs() && m.y == 0.0);
         }
-        let total: f64 = qm.iter().sum();
+        let total: f64 = p.3.iter().sum();
         let sum_rows: f64 = rows.iter().sum();
         assert!((sum_rows - total).abs() <= 1e3 * f64::EPSILON * total);
-    }
-
-    /// The dense m of the patch, column by column from the matrix-free product.
-    fn dense(op: &MassOperator) -> nalgebra::DMatrix<f64> {
-        let nf = op.n_fluid;
-        let mut m = nalgebra::DMatrix::zeros(nf, nf);
-        let (mut e, mut node, mut out) = (
-            vec![V2::zeros(); nf],
-            vec![V2::zeros(); op.neighbours.len()],
-            vec![V2::zeros(); nf],
-        );
-        for j in 0..nf {
-            e[j] = V2::new(1.0, 0.0);
-            op.apply(&e, &mut node, &mut out);
-            for i in 0..nf {
-                m[(i, j)] = out[i].x;
-            }
-            e[j] = V2::zeros();
-        }
-        m
     }
 
     /// The factorised consistent solve and the mixed CG solve agree with a dense LU solve of
     /// the same matrices on the jittered patch, to round-off times the condition number.
     #[test]
     fn consistent_and_mixed_solves_match_a_dense_solve() {
-        let (nbrs, tr, sf, qm) = patch();
-        let nf = nbrs.len();
-        let op = MassOperator {
-            neighbours: &nbrs,
-            transpose: &tr,
-            n: &sf.n,
-            quadrature_mass: &qm,
-            n_fluid: nf,
-        };
-        let m = dense(&op);
+        let p = patch();
+        let (op, nf) = (operator(&p), p.0.len());
+        let m = op.dense();
         let mut rng = Pcg64::seed_from_u64(11);
         let f: Vec<V2> = (0..nf)
             .map(|_| V2::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)))
             .collect();
-        let lumped: Vec<f64> = qm.clone();
+        let lumped: Vec<f64> = p.3.clone();
         let check = |matrix: &nalgebra::DMatrix<f64>, a: &[V2]| {
             let svd = matrix.clone().svd(false, false);
             let kappa = svd.singular_values.max() / svd.singular_values.min();
@@ -388,15 +389,8 @@ mod tests {
     /// A second solve on the same pattern reuses the symbolic factor and gives the same bits.
     #[test]
     fn consistent_solve_is_repeatable() {
-        let (nbrs, tr, sf, qm) = patch();
-        let nf = nbrs.len();
-        let op = MassOperator {
-            neighbours: &nbrs,
-            transpose: &tr,
-            n: &sf.n,
-            quadrature_mass: &qm,
-            n_fluid: nf,
-        };
+        let p = patch();
+        let (op, nf) = (operator(&p), p.0.len());
         let f: Vec<V2> = (0..nf).map(|i| V2::new((i as f64).sin(), 1.0)).collect();
         let mut solver = ConsistentSolver::default();
         let (mut a, mut b) = (vec![V2::zeros(); nf], vec![V2::zeros(); nf]);

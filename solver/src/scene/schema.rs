@@ -156,7 +156,7 @@ pub struct MethodSection {
     pub wall_pressure: crate::walls::WallPressure,
 }
 
-pub use crate::mass::MassTreatment;
+pub use crate::mass::{MassTreatment, DEFAULT_MASS_MIX};
 
 /// The scene's `method.mass` key; with `method.mass_mix` it names a [`MassTreatment`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -168,9 +168,6 @@ pub enum MassKey {
     Consistent,
     Mixed,
 }
-
-/// α of `mass = "mixed"` when the scene gives no `mass_mix`.
-pub const DEFAULT_MASS_MIX: f64 = 0.5;
 
 impl MethodSection {
     /// The mass treatment the keys name (validated by [`Scene::validate`]).

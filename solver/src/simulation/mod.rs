@@ -461,6 +461,12 @@ impl Simulation {
     pub fn track_energy(&mut self) {
         self.budget.on = true;
     }
+    /// Whether the stored shape-function rows belong to the current neighbour rows of every
+    /// node (not before the first step, nor when the rows are not stored).
+    fn stored_rows_are_current(&self) -> bool {
+        self.sf.n.len() == self.nbrs.indices.len() && self.nbrs.len() == self.pos.len()
+    }
+
     /// ½ vᵀ M_α v, the kinetic energy of the consistent (α = 1) or mixed mass the accelerations
     /// are solved with, M_α = (1 − α) diag(M) + α m, with m from the last step's shape
     /// functions: the energy whose rate is the forces' power vᵀ f, which the energy budget
@@ -471,7 +477,7 @@ impl Simulation {
             MassTreatment::Consistent | MassTreatment::Mixed(_) => self.params.variant.mass.alpha(),
             MassTreatment::Lumped | MassTreatment::RowSum => return None,
         };
-        if self.sf.n.len() != self.nbrs.indices.len() || self.nbrs.len() != self.pos.len() {
+        if !self.stored_rows_are_current() {
             return None;
         }
         let nf = self.n_fluid;
@@ -498,32 +504,17 @@ impl Simulation {
     /// functions (dense, for diagnostics on small clouds: its spectrum, in the `mass_matrix`
     /// study). Empty before the first step, and for symmetric SPH, whose rows are not stored.
     pub fn consistent_mass_matrix(&self) -> nalgebra::DMatrix<f64> {
-        let nf = self.n_fluid;
-        if self.sf.n.len() != self.nbrs.indices.len() || self.nbrs.len() != self.pos.len() {
+        if !self.stored_rows_are_current() {
             return nalgebra::DMatrix::zeros(0, 0);
         }
-        let op = crate::mass::MassOperator {
+        crate::mass::MassOperator {
             neighbours: &self.nbrs,
             transpose: &self.transpose,
             n: &self.sf.n,
             quadrature_mass: &self.body_weight,
-            n_fluid: nf,
-        };
-        let mut m = nalgebra::DMatrix::zeros(nf, nf);
-        let (mut e, mut node, mut out) = (
-            vec![V2::zeros(); nf],
-            vec![V2::zeros(); self.pos.len()],
-            vec![V2::zeros(); nf],
-        );
-        for j in 0..nf {
-            e[j] = V2::new(1.0, 0.0);
-            op.apply(&e, &mut node, &mut out);
-            for i in 0..nf {
-                m[(i, j)] = out[i].x;
-            }
-            e[j] = V2::zeros();
+            n_fluid: self.n_fluid,
         }
-        m
+        .dense()
     }
 
     /// Advances one step. The step runs on a thread of the rayon pool (the caller's, if it is

@@ -190,8 +190,7 @@ pub fn lattice_symbols(
     h_over_dx: f64,
     kdx: f64,
 ) -> (f64, f64) {
-    let (g, n) = lattice_symbols_2d(kernel, approximation, weighting, h_over_dx, [kdx, 0.0]);
-    (g, n)
+    lattice_symbols_2d(kernel, approximation, weighting, h_over_dx, [kdx, 0.0])
 }
 
 /// [`lattice_symbols`] for the wavevector k·dx = `kdx` (2D): Ĝ along x and N̂. At (π, π), the

@@ -149,6 +149,18 @@ fn masses(full_set: bool) -> Vec<MassTreatment> {
     }
 }
 
+/// The runs of variant `v` at the refinement mode, coarsest first.
+fn refinement<'a>(cfg: &Config, runs: &'a Runs, v: &Variant) -> Vec<&'a Run> {
+    cfg.cells
+        .iter()
+        .filter_map(|&c| {
+            runs.runs
+                .iter()
+                .find(|r| r.variant == *v && r.cells == c && r.mode == cfg.refinement_mode)
+        })
+        .collect()
+}
+
 fn run_one(variant: Variant, cells: usize, mode: usize, periods: f64) -> Run {
     let case = AcousticBox {
         periods,
@@ -158,11 +170,6 @@ fn run_one(variant: Variant, cells: usize, mode: usize, periods: f64) -> Run {
         case: &case,
         samples: Vec::new(),
     };
-    let probe_cell = std::cell::RefCell::new(&mut probe);
-    let mut hooks = Hooks {
-        output: |_: &galsph::simulation::Simulation| Ok(()),
-        step: |s: &galsph::simulation::Simulation, _| probe_cell.borrow_mut().record(s),
-    };
     let (run, sim) = run_case(
         || {
             case.scene()
@@ -170,10 +177,13 @@ fn run_one(variant: Variant, cells: usize, mode: usize, periods: f64) -> Run {
                 .expect("the acoustic box is a valid scene")
         },
         &schedule(case.end_time(), 1, None),
-        &mut hooks,
+        &mut Hooks {
+            output: |_: &galsph::simulation::Simulation| Ok(()),
+            step: |s: &galsph::simulation::Simulation, _| probe.record(s),
+        },
     );
     let oscillation = if run.completed() {
-        probe_cell.borrow().finish(&sim)
+        probe.finish(&sim)
     } else {
         None
     };
@@ -345,16 +355,7 @@ impl Study for MassMatrix {
 
     fn gates(cfg: &Config, runs: &Runs) -> Vec<Gate> {
         let mut gates = Vec::new();
-        let refinement = |v: &Variant| -> Vec<&Run> {
-            cfg.cells
-                .iter()
-                .filter_map(|&c| {
-                    runs.runs
-                        .iter()
-                        .find(|r| r.variant == *v && r.cells == c && r.mode == cfg.refinement_mode)
-                })
-                .collect()
-        };
+        let refinement = |v: &Variant| refinement(cfg, runs, v);
         let phase = |r: &Run| r.oscillation.map_or(f64::NAN, |o| o.phase_error);
         let predicted = |r: &Run| r.oscillation.map_or(f64::NAN, |o| o.predicted_phase_error);
         // the lumped phase error: sign and order as the analysis predicts
@@ -463,19 +464,14 @@ impl Study for MassMatrix {
             cfg.modes,
             cfg.middle()
         );
-        s += "## Observed orders\n\nThe phase error's order in k·dx under refinement at \
-              n = 2 (least squares over the resolutions), measured and as the lattice analysis \
-              predicts it:\n\n| variant | observed | predicted |\n|---|---|---|\n";
+        s += &format!(
+            "## Observed orders\n\nThe phase error's order in k·dx under refinement at n = {} \
+             (least squares over the resolutions), measured and as the lattice analysis \
+             predicts it:\n\n| variant | observed | predicted |\n|---|---|---|\n",
+            cfg.refinement_mode
+        );
         for v in &cfg.variants {
-            let rows: Vec<&Run> = cfg
-                .cells
-                .iter()
-                .filter_map(|&c| {
-                    runs.runs
-                        .iter()
-                        .find(|r| r.variant == *v && r.cells == c && r.mode == cfg.refinement_mode)
-                })
-                .collect();
+            let rows = refinement(cfg, runs, v);
             let k: Vec<f64> = rows.iter().map(|r| r.kdx).collect();
             let of = |f: fn(&Oscillation) -> f64| -> String {
                 let e: Vec<f64> = rows
