@@ -62,12 +62,14 @@ pub enum Command {
         /// Only the quick resolutions that `cargo test` uses.
         #[arg(long)]
         quick: bool,
-        /// Output folder.
-        #[arg(long, default_value = "reports")]
-        out: PathBuf,
+        /// Output folder (default: reports). With --plan-only, the plan's folder (required).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Exit with status 1 when a gate fails (the report is written either way).
         #[arg(long)]
         strict: bool,
+        #[command(flatten)]
+        sweep: SweepArgs,
     },
     /// Run a scene file and write VTK frames (a ParaView .pvd time series), diagnostics.csv and
     /// summary.json into the output folder.
@@ -97,8 +99,9 @@ pub enum Command {
     Compare {
         /// elliptical_drop, hydrostatic, dam_break, drop_impact, mould_filling (these two by
         /// self-convergence: each run against its variant's finest), taylor_green (Re = 100)
-        /// or channel (Poiseuille flow).
-        case: String,
+        /// or channel (Poiseuille flow). Optional with --collect, which reads it from the plan.
+        #[arg(required_unless_present = "collect")]
+        case: Option<String>,
         /// Approximations (classic_sph, symmetric_sph, corrected_sph, mls_linear,
         /// mls_quadratic), comma-separated. With no axis given, a default set of variants.
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<ApproxKind>)]
@@ -145,16 +148,50 @@ pub enum Command {
         /// The heavier resolutions and, with no axis given, more variants.
         #[arg(long)]
         full: bool,
-        /// Output folder; the case's report goes in OUT/<case>/.
-        #[arg(long, default_value = "reports/compare")]
-        out: PathBuf,
+        /// Output folder (default: reports/compare); the case's report goes in OUT/<case>/.
+        /// With --plan-only, the plan's folder (required).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Other codes' runs to add to the plots (written by benchmarks/peers/pysph/run.sh;
         /// ignored when missing).
         #[arg(long, default_value = "reports/performance/peers.json")]
         peers: PathBuf,
+        #[command(flatten)]
+        sweep: SweepArgs,
+    },
+    /// Run task N of a plan written by `compare … --plan-only` or `report … --plan-only` into
+    /// DIR/records/N.json (skipped when that record is there already).
+    Task {
+        /// The plan's folder.
+        dir: PathBuf,
+        /// The task's index (0 to the number of tasks − 1; Slurm's $SLURM_ARRAY_TASK_ID).
+        n: usize,
     },
     /// List the studies.
     List,
+}
+
+/// How a sweep runs: in this process (the default), as a plan of tasks for a batch system
+/// (`--plan-only`), or collected from such a plan's records (`--collect`).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct SweepArgs {
+    /// Write the plan into --out (plan.json, tasks.txt, slurm.sbatch) instead of running it;
+    /// run its tasks with `galsph task DIR N`, then collect them with --collect DIR.
+    #[arg(long, conflicts_with = "collect")]
+    pub plan_only: bool,
+    /// Assemble the report from the records of the plan in DIR (status 1 when some are
+    /// missing).
+    #[arg(long, value_name = "DIR")]
+    pub collect: Option<PathBuf>,
+    /// With --collect: leave out the tasks that have no record, and say so in the report.
+    #[arg(long, requires = "collect")]
+    pub allow_missing: bool,
+    /// With --plan-only: worker threads of each task (Slurm's --cpus-per-task).
+    #[arg(long, default_value_t = 1, requires = "plan_only")]
+    pub cpus_per_task: usize,
+    /// With --plan-only: tasks of the Slurm array running at once.
+    #[arg(long, default_value_t = 64, requires = "plan_only")]
+    pub max_parallel: usize,
 }
 
 /// A variant name as a scene file spells it ("mls_linear", "wendland_c2", ...).

@@ -5,6 +5,7 @@
 //! cases over resolutions and variants and produces a [`report::StudyReport`]; the same study
 //! function serves `cargo test` (at [`report::Level::Quick`]) and `galsph report`.
 
+pub mod batch;
 pub mod cases;
 pub mod cli;
 pub mod compare;

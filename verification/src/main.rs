@@ -1,13 +1,16 @@
 //! The `galsph` command line: `galsph report [STUDY…]` regenerates the verification reports.
 
 use clap::Parser;
+use galsph_verify::batch::collect::{comparison_from_records, install_studies, report_job};
+use galsph_verify::batch::task::TaskDone;
+use galsph_verify::batch::{self, Outcome as TaskOutcome, PlanFile, PlanOptions, Record};
 use galsph_verify::cases::CaseKind;
-use galsph_verify::cli::{CheckpointEvery, Cli, Command};
+use galsph_verify::cli::{CheckpointEvery, Cli, Command, SweepArgs};
 use galsph_verify::compare::plan::{default_variants, Axes, Plan};
 use galsph_verify::compare::{load_peers, write::write_comparison};
-use galsph_verify::report::{write_atomic, write_index, write_study, Level, WHOLE_RUN};
+use galsph_verify::report::{fmt_num, write_atomic, write_index, Collected, Level, WHOLE_RUN};
 use galsph_verify::run_scene::{run_scene, Outcome, RunOptions};
-use galsph_verify::studies::{find, StudyDef, STUDIES};
+use galsph_verify::studies::{find, STUDIES};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -18,16 +21,85 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// `galsph compare`: the plan from the arguments, its runs, and its report.
+/// The command line as the reports quote it.
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!("galsph {}", args.join(" "))
+}
+
+/// A line of progress with the time since `start`.
+fn progress_line(start: Instant, line: &str) {
+    eprintln!("  [{:7.1} s] {line}", start.elapsed().as_secs_f64());
+}
+
+/// `--out` where --plan-only needs it.
+fn plan_dir(out: Option<&Path>) -> Result<&Path, String> {
+    out.ok_or_else(|| "--plan-only needs --out DIR, the folder to write the plan into".into())
+}
+
+/// Writes `plan` into `dir` and says how to run it.
+fn write_plan(plan: &PlanFile, dir: &Path, sweep: &SweepArgs, collect: &str) -> ExitCode {
+    let options = PlanOptions {
+        threads_per_task: sweep.cpus_per_task,
+        max_parallel: sweep.max_parallel,
+    };
+    match batch::write_plan_dir(dir, plan, &options) {
+        Ok(dir) => {
+            let core_hours: f64 = plan
+                .tasks
+                .iter()
+                .filter_map(|t| t.cost.as_ref().and_then(|c| c.core_seconds))
+                .sum::<f64>()
+                / 3600.0;
+            eprintln!(
+                "galsph: wrote the plan of {} tasks (about {} core-hours) to {}\n  \
+                 on Slurm:      sbatch {}/slurm.sbatch\n  \
+                 on one machine: xargs -d '\\n' -n 1 -P 2 sh -c < {}/tasks.txt\n  \
+                 then:          galsph {collect} --collect {}",
+                plan.tasks.len(),
+                fmt_num(core_hours),
+                dir.display(),
+                dir.display(),
+                dir.display(),
+                dir.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
+/// The records of the plan in `dir`, or the exit status: 2 for a folder that holds no
+/// readable plan of this build, 1 for a broken collection (a missing record, a record of
+/// another plan).
+fn collect_records(
+    dir: &Path,
+    allow_missing: bool,
+) -> Result<(PlanFile, Vec<Option<Record>>, Collected), ExitCode> {
+    if let Err(e) = PlanFile::read(dir) {
+        return Err(fail(e));
+    }
+    batch::collect_from_disk(dir, allow_missing).map_err(|e| {
+        eprintln!("galsph: error: {e}");
+        ExitCode::from(1)
+    })
+}
+
+/// `galsph compare`: the plan from the arguments, then its plan written (`--plan-only`), or
+/// its tasks run here and collected; or a plan's records collected (`--collect`).
 fn compare(
-    case: &str,
+    case: Option<&str>,
     axes: &Axes,
     (resolutions, measure): (Vec<f64>, Option<String>),
     (quick, full): (bool, bool),
-    out: &Path,
-    peers: &Path,
+    (out, peers): (Option<&Path>, &Path),
+    sweep: &SweepArgs,
 ) -> ExitCode {
-    let kind = match CaseKind::named(case) {
+    let out_root = out.unwrap_or(Path::new("reports/compare"));
+    if let Some(dir) = &sweep.collect {
+        return compare_collect(case, dir, sweep.allow_missing, out_root, peers);
+    }
+    let kind = match CaseKind::named(case.unwrap_or_default()) {
         Ok(k) => k,
         Err(e) => return fail(e),
     };
@@ -63,7 +135,22 @@ fn compare(
         Ok(p) => p,
         Err(e) => return fail(e),
     };
-    let runs = plan.runs();
+    let command = command_line();
+    if sweep.plan_only {
+        let dir = match plan_dir(out) {
+            Ok(d) => d,
+            Err(e) => return fail(e),
+        };
+        return match batch::plan_compare(&plan, &command, true, sweep.cpus_per_task) {
+            Ok(p) => write_plan(&p, dir, sweep, "compare"),
+            Err(e) => fail(e),
+        };
+    }
+    let file = match batch::plan_compare(&plan, &command, false, rayon::current_num_threads()) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    let runs = file.tasks.len();
     eprintln!(
         "galsph: comparing {} variants of the {} at {} resolutions ({runs} runs at most)",
         plan.variants.len(),
@@ -74,18 +161,96 @@ fn compare(
     let done = std::sync::atomic::AtomicUsize::new(0);
     let progress = |line: &str| {
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        eprintln!(
-            "  [{:7.1} s] {k}/{runs} {line}",
-            start.elapsed().as_secs_f64()
-        );
+        progress_line(start, &format!("{k}/{runs} {line}"));
     };
-    let mut comparison = galsph_verify::compare::run(&plan, &progress);
+    let records = match batch::run_in_process(&file, out_root, &progress) {
+        Ok(r) => r,
+        Err(e) => return fail(e),
+    };
+    let records: Vec<Option<Record>> = records.into_iter().map(Some).collect();
+    let mut comparison = match comparison_from_records(&file, &records, None) {
+        Ok(c) => c,
+        Err(e) => return fail(e),
+    };
     comparison.peers = peers;
-    let command: Vec<String> = std::env::args().skip(1).collect();
-    let command = format!("galsph {}", command.join(" "));
-    match write_comparison(&out.join(kind.stem()), &comparison, &command) {
+    write_compare(&out_root.join(kind.stem()), &comparison, &command)
+}
+
+/// `galsph compare --collect DIR`.
+fn compare_collect(
+    case: Option<&str>,
+    dir: &Path,
+    allow_missing: bool,
+    out_root: &Path,
+    peers: &Path,
+) -> ExitCode {
+    let (plan, records, collected) = match collect_records(dir, allow_missing) {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
+    let batch::Job::Compare { plan: cp, command } = &plan.job else {
+        return fail(format!(
+            "{} holds a report's plan: collect it with `galsph report --collect`",
+            dir.display()
+        ));
+    };
+    if let Some(name) = case {
+        if CaseKind::named(name) != Ok(cp.case) {
+            return fail(format!(
+                "{} holds a plan of the {}, not of '{name}'",
+                dir.display(),
+                cp.case.name()
+            ));
+        }
+    }
+    let mut comparison = match comparison_from_records(&plan, &records, Some(collected)) {
+        Ok(c) => c,
+        Err(e) => return fail(e),
+    };
+    comparison.peers = match load_peers(peers, cp) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    write_compare(&out_root.join(cp.case.stem()), &comparison, command)
+}
+
+fn write_compare(
+    dir: &Path,
+    comparison: &galsph_verify::compare::Comparison,
+    command: &str,
+) -> ExitCode {
+    match write_comparison(dir, comparison, command) {
         Ok(path) => {
             eprintln!("galsph: wrote {}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
+/// `galsph task DIR N`.
+fn task(dir: &Path, n: usize) -> ExitCode {
+    let start = Instant::now();
+    let progress = |line: &str| progress_line(start, &format!("task {n}: {line}"));
+    match batch::run_task_on_disk(dir, n, &progress) {
+        Ok(TaskDone::Skipped(r)) => {
+            eprintln!(
+                "galsph: task {n} ({}): its record is there, skipped",
+                r.label
+            );
+            ExitCode::SUCCESS
+        }
+        Ok(TaskDone::Ran(r)) => {
+            eprintln!(
+                "galsph: task {n} ({}) done in {:.1} s: {}",
+                r.label,
+                r.wall_seconds,
+                match &r.outcome {
+                    TaskOutcome::Run { trial } => trial.failure.clone().unwrap_or("ok".into()),
+                    TaskOutcome::Study { gates, failing, .. } =>
+                        format!("{} of {gates} gates fail", failing.len()),
+                }
+            );
             ExitCode::SUCCESS
         }
         Err(e) => fail(e),
@@ -128,6 +293,7 @@ fn main() -> ExitCode {
             full,
             out,
             peers,
+            sweep,
         } => {
             let axes = Axes {
                 approximations: approx,
@@ -140,8 +306,10 @@ fn main() -> ExitCode {
             };
             let levels = (quick, full);
             let choices = (resolutions, measure);
-            compare(&case, &axes, choices, levels, &out, &peers)
+            let paths = (out.as_deref(), peers.as_path());
+            compare(case.as_deref(), &axes, choices, levels, paths, &sweep)
         }
+        Command::Task { dir, n } => task(&dir, n),
         Command::List => {
             for s in STUDIES {
                 println!("{:<20} {}", s.name, s.about);
@@ -154,7 +322,14 @@ fn main() -> ExitCode {
             quick,
             out,
             strict,
-        } => report(&studies, Level::from_flags(quick, full), &out, strict),
+            sweep,
+        } => report(
+            &studies,
+            Level::from_flags(quick, full),
+            out.as_deref(),
+            strict,
+            &sweep,
+        ),
     }
 }
 
@@ -185,13 +360,24 @@ fn run(
     }
 }
 
-/// `galsph report`: the chosen studies (all when none is named) at `level`, each written to
-/// its folder under `out`, then the index.
-fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCode {
+/// `galsph report`: the chosen studies (all when none is named) at `level`: their plan
+/// written (`--plan-only`), or run here, each written to its folder under `out` as soon as it
+/// is done; or a plan's records collected into `out` (`--collect`). Then the index.
+fn report(
+    studies: &[String],
+    level: Level,
+    out: Option<&Path>,
+    strict: bool,
+    sweep: &SweepArgs,
+) -> ExitCode {
+    let reports = out.unwrap_or(Path::new("reports"));
+    if let Some(dir) = &sweep.collect {
+        return report_collect(dir, sweep.allow_missing, reports, strict);
+    }
     let mut chosen = Vec::new();
     for name in studies {
         match find(name) {
-            Some(s) => chosen.push(s),
+            Some(s) => chosen.push(s.name.to_string()),
             None => {
                 let known: Vec<&str> = STUDIES.iter().map(|s| s.name).collect();
                 return fail(format!(
@@ -202,53 +388,108 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
         }
     }
     if chosen.is_empty() {
-        chosen = STUDIES.iter().collect();
+        chosen = STUDIES.iter().map(|s| s.name.to_string()).collect();
     }
-    if let Err(e) = std::fs::create_dir_all(out) {
-        return fail(format!("cannot create {}: {e}", out.display()));
+    if sweep.plan_only {
+        let dir = match plan_dir(out) {
+            Ok(d) => d,
+            Err(e) => return fail(e),
+        };
+        // the costs are the wall times of the last report in the default folder
+        let previous = Path::new("reports");
+        return match batch::plan_report(&chosen, level, previous, sweep.cpus_per_task) {
+            Ok(p) => write_plan(&p, dir, sweep, "report"),
+            Err(e) => fail(e),
+        };
     }
+    if let Err(e) = std::fs::create_dir_all(reports) {
+        return fail(format!("cannot create {}: {e}", reports.display()));
+    }
+    let plan = match batch::plan_report(&chosen, level, reports, rayon::current_num_threads()) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
     // The studies run side by side, their runs sharing one pool: a study's serial stretches
     // (the column's long run, a study's last and largest run) no longer leave a core idle.
     // Every run gives the same bits for any thread count, so this changes wall times only;
     // a study whose figures are wall times runs alone afterwards.
     let start = Instant::now();
-    let (timed, shared): (Vec<&StudyDef>, Vec<&StudyDef>) =
-        chosen.iter().copied().partition(|s| s.timed);
-    let mut outcomes: Vec<Result<usize, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = shared
-            .iter()
-            .map(|study| scope.spawn(move || run_one(study, level, out, start)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err("a study panicked".into())))
-            .collect()
-    });
-    outcomes.extend(timed.iter().map(|study| run_one(study, level, out, start)));
-    let mut failed_gates = 0;
-    for outcome in outcomes {
-        match outcome {
-            Ok(n) => failed_gates += n,
-            Err(e) => return fail(e),
-        }
+    for t in &plan.tasks {
+        eprintln!("galsph: running {} ({level:?})", t.label);
     }
+    let progress = |line: &str| progress_line(start, line);
+    let records = match batch::run_in_process(&plan, reports, &progress) {
+        Ok(r) => r,
+        Err(e) => return fail(e),
+    };
     let wall = start.elapsed().as_secs_f64();
     eprintln!("galsph: {} studies in {:.1} min", chosen.len(), wall / 60.0);
-    if chosen.len() == STUDIES.len() {
-        let run = serde_json::json!({
+    let whole = (chosen.len() == STUDIES.len()).then(|| {
+        serde_json::json!({
             "level": level,
             "wall_seconds": wall,
             "threads": rayon::current_num_threads(),
-        });
-        let path = out.join(WHOLE_RUN);
+        })
+    });
+    finish_report(&records, reports, whole, strict)
+}
+
+/// `galsph report --collect DIR`.
+fn report_collect(dir: &Path, allow_missing: bool, reports: &Path, strict: bool) -> ExitCode {
+    let (plan, records, collected) = match collect_records(dir, allow_missing) {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
+    let (level, studies) = match report_job(&plan) {
+        Ok(j) => j,
+        Err(e) => return fail(e),
+    };
+    if let Err(e) = install_studies(dir, &records, reports) {
+        return fail(e);
+    }
+    let whole = (studies.len() == STUDIES.len() && collected.missing.is_empty())
+        .then(|| serde_json::json!({ "level": level, "collected": collected }));
+    let records: Vec<Record> = records.into_iter().flatten().collect();
+    finish_report(&records, reports, whole, strict)
+}
+
+/// The gates of every study's record on stderr, `whole` (a run of every study) into
+/// `report_run.json`, and the index.
+fn finish_report(
+    records: &[Record],
+    reports: &Path,
+    whole: Option<serde_json::Value>,
+    strict: bool,
+) -> ExitCode {
+    let mut failed_gates = 0;
+    for r in records {
+        if let TaskOutcome::Study {
+            name,
+            gates,
+            failing,
+        } = &r.outcome
+        {
+            eprintln!(
+                "galsph: {name}: {} of {gates} gates pass ({:.1} min)",
+                gates - failing.len(),
+                r.wall_seconds / 60.0
+            );
+            for f in failing {
+                eprintln!("  FAIL  {name}: {f}");
+            }
+            failed_gates += failing.len();
+        }
+    }
+    if let Some(run) = whole {
+        let path = reports.join(WHOLE_RUN);
         if let Err(e) = write_atomic(&path, run.to_string().as_bytes()) {
             return fail(format!("cannot write {}: {e}", path.display()));
         }
     }
-    if let Err(e) = write_index(out) {
+    if let Err(e) = write_index(reports) {
         return fail(e);
     }
-    eprintln!("galsph: wrote {}", out.join("README.md").display());
+    eprintln!("galsph: wrote {}", reports.join("README.md").display());
     if failed_gates > 0 {
         eprintln!("galsph: {failed_gates} gate(s) failed; see the reports");
         if strict {
@@ -256,34 +497,4 @@ fn report(studies: &[String], level: Level, out: &Path, strict: bool) -> ExitCod
         }
     }
     ExitCode::SUCCESS
-}
-
-/// Runs one study of `galsph report`, writes its folder under `out` as soon as it is done, and
-/// returns how many of its gates failed.
-fn run_one(study: &StudyDef, level: Level, out: &Path, start: Instant) -> Result<usize, String> {
-    eprintln!("galsph: running {} ({level:?})", study.name);
-    let progress = |line: &str| {
-        eprintln!(
-            "  [{:7.1} s] {} {line}",
-            start.elapsed().as_secs_f64(),
-            study.name
-        )
-    };
-    let report = (study.run)(level, &progress);
-    let dir = write_study(out, &report)?;
-    let mut failed = 0;
-    for g in &report.gates {
-        let verdict = if g.pass { "pass" } else { "FAIL" };
-        eprintln!(
-            "  {verdict}  {}: {} = {:.3e} ({} {:.3e})",
-            study.name, g.name, g.value, g.comparison, g.limit
-        );
-        failed += usize::from(!g.pass);
-    }
-    eprintln!(
-        "galsph: wrote {} ({:.1} min)",
-        dir.join("README.md").display(),
-        report.wall_seconds / 60.0
-    );
-    Ok(failed)
 }

@@ -17,6 +17,7 @@
 //!
 //! The run stops at the first of these, so a failing trial costs only the steps up to it.
 
+use crate::batch::floats;
 use crate::runner::CollapseJudge;
 
 use crate::cases::{h_over_dx, Case, Discretisation, Measurer, Setting, Stabilisation};
@@ -25,7 +26,7 @@ use galsph::mass::MassTreatment;
 use galsph::run::RunError;
 use galsph::scene::Scene;
 use galsph::simulation::Simulation;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Seed of the initial jitter (the same cloud for every variant of a case).
@@ -61,34 +62,42 @@ pub struct Knobs {
     pub condition_limit: Option<f64>,
 }
 
-/// How a trial ended.
-#[derive(Clone, Debug, Default, Serialize)]
+/// How a trial ended. It reads back from its JSON record bit for bit ([`crate::batch::floats`]).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Trial {
     /// None when the run completed; otherwise "refused: …" or why it stopped, one line.
     pub failure: Option<String>,
     /// The case's error (NaN unless the run completed): the first of `measures`, or the one a
     /// comparison chose ([`crate::compare::plan::Plan::measure`]).
+    #[serde(deserialize_with = "floats::f64_or_nan")]
     pub error: f64,
     /// Every error measure of the case by name ([`CaseKind::measures`]; empty unless the run
     /// completed).
+    #[serde(deserialize_with = "floats::named")]
     pub measures: Vec<(String, f64)>,
     /// Fluid particles at the end (0 when refused).
     pub particles: usize,
     pub steps: u64,
     /// Simulated time reached (s).
+    #[serde(deserialize_with = "floats::f64_or_nan")]
     pub end_time: f64,
     pub fallback_rows: u64,
     /// Wall time (s), trials running two at a time: for the reader, not a benchmark.
+    #[serde(deserialize_with = "floats::f64_or_nan")]
     pub wall_seconds: f64,
     /// The self-converging cases' measured quantities at every output, dimensionless (over D
     /// or R; angles in radians), by measure name: what the difference to the finest run is
     /// taken of ([`crate::report::rms_difference`]). Empty for the other cases.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "floats::named_series"
+    )]
     pub series: Vec<(String, Vec<f64>)>,
     /// Fluid particles behind a wall line, counted every step before any correction
     /// (particle × step), in a case whose runs go on past them (the mould filling, whose
     /// study gates them instead); any other case's run stops at the first.
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub penetrations: u64,
 }
 

@@ -15,10 +15,10 @@ use crate::report::Level;
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
 use galsph::walls::WallTreatment;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The cases of the map (the first three) and of `galsph compare` (all seven).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
     EllipticalDrop,
@@ -48,7 +48,7 @@ pub struct Setting {
 
 /// The discretisation of a run: approximation, weighting, kernel and wall treatment (one row of
 /// the stability map, the base of a `compare` variant).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Discretisation {
     pub approximation: ApproxKind,
     pub weighting: WeightingKind,

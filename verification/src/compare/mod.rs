@@ -77,61 +77,112 @@ pub struct Comparison {
     pub peers: Vec<PeerPoint>,
     /// Worker threads of the runs.
     pub threads: usize,
+    /// Where a comparison collected from task records came from (None in process).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collected: Option<crate::report::Collected>,
 }
 
 /// Why a c₀-multiple run was not made.
 const NOT_RUN: &str = "not run: the run at the case's c₀ did not complete";
 
-/// Runs every variant of `plan` at every resolution, then at the finest resolution with each
-/// c₀ multiple (only where the run at c₀ completed: a run that failed at c₀ says so instead).
-pub fn run(plan: &Plan, progress: Progress) -> Comparison {
-    let mut points = Vec::new();
+/// One run of a comparison: variant `variant` of the plan at `resolution`, its c₀ times
+/// `c0_multiple`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec {
+    pub variant: usize,
+    pub resolution: f64,
+    pub c0_multiple: f64,
+    /// The index of the run at c₀ that a c₀ multiple needs to have completed.
+    pub needs: Option<usize>,
+}
+
+/// Every run of `plan`, in its order: each variant at every resolution, then at the finest
+/// resolution with each c₀ multiple (for the first `c0_variants` variants).
+pub fn run_specs(plan: &Plan) -> Vec<RunSpec> {
     let finest = plan.finest();
-    for (vi, variant) in plan.variants.iter().enumerate() {
-        let label = variant.label(plan.case);
-        let run_one = |resolution: f64, multiple: f64| {
-            run_point(plan, variant, &label, resolution, multiple, progress)
-        };
-        let mut finest_completed = false;
-        let first = points.len();
+    let mut specs = Vec::new();
+    for variant in 0..plan.variants.len() {
+        let mut at_finest = None;
         for &resolution in &plan.resolutions {
-            let trial = run_one(resolution, 1.0);
             if resolution == finest {
-                finest_completed = trial.completed();
+                at_finest = Some(specs.len());
             }
-            points.push(Point {
-                variant: vi,
+            specs.push(RunSpec {
+                variant,
                 resolution,
-                dx: plan.dx(resolution),
                 c0_multiple: 1.0,
-                trial,
+                needs: None,
             });
         }
-        if plan.case.self_converging() {
-            against_finest(plan, &mut points[first..]);
+        if plan.c0_variants.is_none_or(|n| variant < n) {
+            for &c0_multiple in &plan.c0_multiples {
+                specs.push(RunSpec {
+                    variant,
+                    resolution: finest,
+                    c0_multiple,
+                    needs: at_finest,
+                });
+            }
         }
-        let multiples = if plan.c0_variants.is_none_or(|n| vi < n) {
-            &plan.c0_multiples[..]
-        } else {
-            &[]
+    }
+    specs
+}
+
+/// The trial knobs of `spec`.
+pub fn knobs(plan: &Plan, spec: &RunSpec) -> Knobs {
+    Knobs {
+        c0_multiple: (spec.c0_multiple != 1.0).then_some(spec.c0_multiple),
+        ..plan.variants[spec.variant].knobs()
+    }
+}
+
+/// The trial of a c₀ multiple whose run at c₀ did not complete.
+pub fn not_run() -> Trial {
+    Trial {
+        failure: Some(NOT_RUN.into()),
+        error: f64::NAN,
+        ..Trial::default()
+    }
+}
+
+/// Runs every run of `plan` one after the other (a c₀ multiple only where its run at c₀
+/// completed) and assembles the comparison.
+pub fn run(plan: &Plan, progress: Progress) -> Comparison {
+    let specs = run_specs(plan);
+    let mut trials: Vec<Trial> = Vec::with_capacity(specs.len());
+    for spec in &specs {
+        let trial = match spec.needs {
+            Some(k) if !trials[k].completed() => not_run(),
+            _ => run_spec(plan, spec, progress),
         };
-        for &multiple in multiples {
-            let trial = if finest_completed {
-                run_one(finest, multiple)
-            } else {
-                Trial {
-                    failure: Some(NOT_RUN.into()),
-                    error: f64::NAN,
-                    ..Trial::default()
-                }
-            };
-            points.push(Point {
-                variant: vi,
-                resolution: finest,
-                dx: plan.dx(finest),
-                c0_multiple: multiple,
-                trial,
-            });
+        trials.push(trial);
+    }
+    assemble(plan, &specs, trials, rayon::current_num_threads())
+}
+
+/// The comparison of `plan` from the trials of its runs (`specs`, in [`run_specs`]'s order):
+/// a c₀ multiple whose run at c₀ did not complete is not counted (it says so), and a
+/// self-converging case's errors are taken against each variant's finest run.
+pub fn assemble(plan: &Plan, specs: &[RunSpec], trials: Vec<Trial>, threads: usize) -> Comparison {
+    let mut points: Vec<Point> = Vec::with_capacity(specs.len());
+    for (spec, trial) in specs.iter().zip(trials) {
+        let needed_failed = spec.needs.is_some_and(|k| !points[k].completed());
+        points.push(Point {
+            variant: spec.variant,
+            resolution: spec.resolution,
+            dx: plan.dx(spec.resolution),
+            c0_multiple: spec.c0_multiple,
+            trial: if needed_failed { not_run() } else { trial },
+        });
+    }
+    if plan.case.self_converging() {
+        for v in 0..plan.variants.len() {
+            let series: Vec<usize> = (0..points.len())
+                .filter(|&i| points[i].variant == v && points[i].c0_multiple == 1.0)
+                .collect();
+            if let (Some(&a), Some(&b)) = (series.first(), series.last()) {
+                against_finest(plan, &mut points[a..=b]);
+            }
         }
     }
     Comparison {
@@ -139,25 +190,17 @@ pub fn run(plan: &Plan, progress: Progress) -> Comparison {
         plan: plan.clone(),
         points,
         peers: Vec::new(),
-        threads: rayon::current_num_threads(),
+        threads,
+        collected: None,
     }
 }
 
-/// One trial of `variant` at `resolution` with its c₀ times `multiple`, its error the plan's
-/// measure, with a progress line.
-fn run_point(
-    plan: &Plan,
-    variant: &plan::Line,
-    label: &str,
-    resolution: f64,
-    multiple: f64,
-    progress: Progress,
-) -> Trial {
-    let knobs = Knobs {
-        c0_multiple: (multiple != 1.0).then_some(multiple),
-        ..variant.knobs()
-    };
-    let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs);
+/// One trial of `spec`, its error the plan's measure, with a progress line.
+pub fn run_spec(plan: &Plan, spec: &RunSpec, progress: Progress) -> Trial {
+    let variant = &plan.variants[spec.variant];
+    let label = variant.label(plan.case);
+    let (resolution, multiple) = (spec.resolution, spec.c0_multiple);
+    let mut trial = run_trial(&plan.setting(resolution), &variant.base, &knobs(plan, spec));
     // the plan's measure is the error of the comparison (every measure stays recorded)
     let name = plan.error_measure().0;
     if let Some(m) = trial.measures.iter().find(|m| m.0 == name) {

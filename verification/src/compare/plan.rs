@@ -78,7 +78,7 @@ impl StabiliserChoice {
 }
 
 /// One line of a comparison: a variant of the case's method.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Line {
     /// Approximation, MLS weighting, kernel and walls (the stability map's row).
     pub base: Discretisation,
@@ -86,7 +86,7 @@ pub struct Line {
     pub stabiliser: StabiliserChoice,
     /// The Courant number (the scene's default when None): a larger step is part of a
     /// variant's cost, and its error shows what the time discretisation adds.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cfl: Option<f64>,
 }
 
@@ -277,7 +277,7 @@ pub fn default_variants(case: CaseKind, full: bool) -> Vec<Line> {
 }
 
 /// A comparison: a case, its variants and resolutions.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
     pub case: CaseKind,
     pub variants: Vec<Line>,
@@ -293,7 +293,7 @@ pub struct Plan {
     /// Simulated time of every run (s).
     pub end_time: f64,
     /// The error measure ([`CaseKind::measures`]; the case's first when None).
-    pub measure: Option<&'static str>,
+    pub measure: Option<String>,
     /// Error targets of the cheapest-variant table, in the case's error measure.
     pub targets: Vec<f64>,
 }
@@ -336,7 +336,7 @@ impl Plan {
         let known = self.case.measures();
         match known.iter().find(|m| m.0 == name) {
             Some(m) => {
-                self.measure = Some(m.0);
+                self.measure = Some(m.0.to_string());
                 Ok(())
             }
             None => Err(format!(
@@ -352,7 +352,7 @@ impl Plan {
         let known = self.case.measures();
         *known
             .iter()
-            .find(|m| Some(m.0) == self.measure)
+            .find(|m| Some(m.0) == self.measure.as_deref())
             .unwrap_or(&known[0])
     }
 

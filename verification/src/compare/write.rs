@@ -332,13 +332,16 @@ pub fn sections(c: &Comparison, heading: &str) -> String {
         "Error: {}, at t = {} s; Courant number {} (the scene's default) where a line names \
          none. Every run goes through the stability map's trial (it completes \
          with no step error, no Δt collapse, no fluid particle behind a wall counted before any \
-         correction, and a bounded kinetic energy), one run at a time on {} thread(s); wall \
-         times include building the scene and are of one run each on a shared machine \
-         (expect ±20 %).\n\n",
+         correction, and a bounded kinetic energy), {}; wall times include building the \
+         scene and are of one run each on a shared machine (expect ±20 %).\n\n",
         c.plan.error_measure().1,
         fmt_num(c.plan.end_time),
         fmt_num(galsph::scene::defaults::CFL),
-        c.threads
+        if c.collected.is_some() {
+            format!("each run a task of its own on {} thread(s)", c.threads)
+        } else {
+            format!("one run at a time on {} thread(s)", c.threads)
+        }
     );
     md += c.plan.case.error_note();
     md += "\n\n";
@@ -427,6 +430,10 @@ pub fn write_comparison(dir: &Path, c: &Comparison, command: &str) -> Result<Pat
          [`metrics.json`](metrics.json).\n\n",
         c.plan.case.name()
     );
+    if let Some(collected) = &c.collected {
+        md += &collected.sentence();
+        md += "\n\n";
+    }
     md += &sections(c, "##");
     md += "\n## Plots\n\n";
     for p in &plots {

@@ -77,7 +77,7 @@ pub fn failing_gates(gates: &[Gate]) -> Vec<String> {
 }
 
 /// How much of a study to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Level {
     /// The resolutions `cargo test` runs: seconds.
@@ -98,6 +98,48 @@ impl Level {
         } else {
             Level::Default
         }
+    }
+}
+
+/// Where a report collected from the records of a plan's tasks came from (`--collect DIR`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Collected {
+    /// The plan directory.
+    pub plan_dir: String,
+    pub plan_hash: String,
+    pub tasks: usize,
+    /// The tasks without a record, left out (`--allow-missing`).
+    pub missing: Vec<usize>,
+    /// The largest wall time of one task (s), and their sum.
+    pub longest_task_seconds: f64,
+    pub task_seconds: f64,
+}
+
+impl Collected {
+    /// One sentence for a report: where it was collected from, and what is missing.
+    pub fn sentence(&self) -> String {
+        let mut s = format!(
+            "Collected from the records of {} tasks of the plan in `{}` (plan {}); the tasks \
+             ran as separate processes, so each wall time depends on how many ran at once. The \
+             longest task took {} s, all of them {} s.",
+            self.tasks,
+            self.plan_dir,
+            &self.plan_hash[..self.plan_hash.len().min(12)],
+            fmt_num(self.longest_task_seconds),
+            fmt_num(self.task_seconds)
+        );
+        if !self.missing.is_empty() {
+            s += &format!(
+                " **Partial collection** (`--allow-missing`): tasks {} have no record and are \
+                 left out.",
+                self.missing
+                    .iter()
+                    .map(|n| n.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        s
     }
 }
 

@@ -193,17 +193,33 @@ pub fn write_index(root: &Path) -> Result<(), String> {
     if let Ok(text) = fs::read_to_string(root.join(WHOLE_RUN)) {
         let run: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| format!("{}: not valid JSON: {e}", root.join(WHOLE_RUN).display()))?;
-        md += &format!(
-            " The last run of every study (`galsph report`, level `{}`) took {} min on {} \
+        if let Some(c) = run.get("collected") {
+            md += &format!(
+                " The last run of every study (level `{}`) was collected from the records of \
+                 its plan's {} tasks (`galsph report --collect`); the longest task took {} min, \
+                 all of them {} min.",
+                run["level"].as_str().unwrap_or("?"),
+                c["tasks"].as_u64().map_or("?".into(), |n| n.to_string()),
+                c["longest_task_seconds"]
+                    .as_f64()
+                    .map_or("?".into(), |s| fmt_num(s / 60.0)),
+                c["task_seconds"]
+                    .as_f64()
+                    .map_or("?".into(), |s| fmt_num(s / 60.0)),
+            );
+        } else {
+            md += &format!(
+                " The last run of every study (`galsph report`, level `{}`) took {} min on {} \
              threads.",
-            run["level"].as_str().unwrap_or("?"),
-            run["wall_seconds"]
-                .as_f64()
-                .map_or("?".into(), |s| fmt_num(s / 60.0)),
-            run["threads"]
-                .as_u64()
-                .map_or("?".into(), |n| n.to_string()),
-        );
+                run["level"].as_str().unwrap_or("?"),
+                run["wall_seconds"]
+                    .as_f64()
+                    .map_or("?".into(), |s| fmt_num(s / 60.0)),
+                run["threads"]
+                    .as_u64()
+                    .map_or("?".into(), |n| n.to_string()),
+            );
+        }
     }
     md += "\n";
     let path = root.join("README.md");
