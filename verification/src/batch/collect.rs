@@ -101,7 +101,14 @@ pub fn collect_from_disk(
         tasks: plan.tasks.len(),
         missing,
         longest_task_seconds: done.clone().map(|r| r.wall_seconds).fold(0.0, f64::max),
-        task_seconds: done.map(|r| r.wall_seconds).sum(),
+        task_seconds: done.clone().map(|r| r.wall_seconds).sum(),
+        elapsed_seconds: done
+            .clone()
+            .map(|r| r.finished_unix_seconds)
+            .fold(f64::NEG_INFINITY, f64::max)
+            - done
+                .map(|r| r.finished_unix_seconds - r.wall_seconds)
+                .fold(f64::INFINITY, f64::min),
     };
     Ok((plan, records, collected))
 }

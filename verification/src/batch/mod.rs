@@ -203,6 +203,9 @@ pub struct Record {
     pub threads: usize,
     /// Wall time of the task (s).
     pub wall_seconds: f64,
+    /// When it finished (s since the Unix epoch): with the wall times, how long a whole sweep
+    /// took from its first task's start to its last task's end.
+    pub finished_unix_seconds: f64,
     pub outcome: Outcome,
 }
 

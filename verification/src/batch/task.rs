@@ -94,6 +94,9 @@ pub fn run_task(
         label: task.label.clone(),
         threads: rayon::current_num_threads(),
         wall_seconds: start.elapsed().as_secs_f64(),
+        finished_unix_seconds: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(f64::NAN, |d| d.as_secs_f64()),
         outcome,
     })
 }

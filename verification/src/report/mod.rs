@@ -113,6 +113,8 @@ pub struct Collected {
     /// The largest wall time of one task (s), and their sum.
     pub longest_task_seconds: f64,
     pub task_seconds: f64,
+    /// From the first task's start to the last one's end (s): the sweep's wall time.
+    pub elapsed_seconds: f64,
 }
 
 impl Collected {
@@ -121,12 +123,14 @@ impl Collected {
         let mut s = format!(
             "Collected from the records of {} tasks of the plan in `{}` (plan {}); the tasks \
              ran as separate processes, so each wall time depends on how many ran at once. The \
-             longest task took {} s, all of them {} s.",
+             longest task took {} s, all of them {} s, and the sweep {} s from its first task's \
+             start to its last one's end.",
             self.tasks,
             self.plan_dir,
             &self.plan_hash[..self.plan_hash.len().min(12)],
             fmt_num(self.longest_task_seconds),
-            fmt_num(self.task_seconds)
+            fmt_num(self.task_seconds),
+            fmt_num(self.elapsed_seconds)
         );
         if !self.missing.is_empty() {
             s += &format!(
