@@ -136,16 +136,25 @@ fn a_plan_run_as_separate_processes_collects_into_the_in_process_report() {
         assert!(cost["particle_steps"].as_f64().unwrap() > cost["particles"].as_f64().unwrap());
     }
     let lines = std::fs::read_to_string(plan.join("tasks.txt")).unwrap();
-    assert_eq!(lines.lines().count(), 8);
-    for (n, line) in lines.lines().enumerate() {
-        assert!(
-            line.ends_with(&format!(
-                " task '{}' {n}",
-                plan.canonicalize().unwrap().display()
-            )),
-            "{line}"
-        );
-    }
+    // every task once, the costliest first
+    let prefix = format!(" task '{}' ", plan.canonicalize().unwrap().display());
+    let listed: Vec<usize> = lines
+        .lines()
+        .map(|line| {
+            let (_, n) = line
+                .rsplit_once(&prefix)
+                .unwrap_or_else(|| panic!("{line}"));
+            n.parse().unwrap()
+        })
+        .collect();
+    let mut sorted = listed.clone();
+    sorted.sort();
+    assert_eq!(sorted, (0..8).collect::<Vec<_>>());
+    let cost = |n: usize| tasks[n]["cost"]["core_seconds"].as_f64().unwrap();
+    assert!(
+        listed.windows(2).all(|w| cost(w[0]) >= cost(w[1])),
+        "{listed:?}"
+    );
 
     // the Slurm script: its #SBATCH lines parse, and the array is the plan's
     let script = std::fs::read_to_string(plan.join("slurm.sbatch")).unwrap();

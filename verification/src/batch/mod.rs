@@ -8,7 +8,7 @@
 //! A plan directory holds
 //! - `plan.json`: the job, every task (its scene and variant for a run of `compare`, its study
 //!   for `report`) with an estimated cost, and the plan's hash;
-//! - `tasks.txt`: one command line per task;
+//! - `tasks.txt`: one command line per task, the costliest first;
 //! - `slurm.sbatch`: a job array over the tasks ([`sbatch`]);
 //! - `records/N.json`: task N's record, written atomically (a temporary name, then a rename),
 //!   with the plan's hash; a study task's report folder beside it in `records/N/`.

@@ -199,8 +199,18 @@ pub fn write_plan_dir(
         PLAN_FILE,
         &serde_json::to_string_pretty(plan).expect("a plan serialises"),
     )?;
+    // the costliest first (unknown costs before all), so that `xargs -P` or GNU parallel,
+    // which start the lines in order, do not leave the longest task to run alone at the end
+    let mut by_cost: Vec<&super::Task> = plan.tasks.iter().collect();
+    let cost = |t: &super::Task| t.cost.as_ref().and_then(|c| c.core_seconds);
+    by_cost.sort_by(|a, b| match (cost(a), cost(b)) {
+        (Some(x), Some(y)) => y.total_cmp(&x),
+        (None, Some(_)) => std::cmp::Ordering::Less,
+        (Some(_), None) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    });
     let mut lines = String::new();
-    for t in &plan.tasks {
+    for t in by_cost {
         lines += &task_command(&exe, plan.threads_per_task, &dir, &t.index.to_string());
         lines += "\n";
     }

@@ -197,13 +197,17 @@ pub fn write_index(root: &Path) -> Result<(), String> {
             md += &format!(
                 " The last run of every study (level `{}`) was collected from the records of \
                  its plan's {} tasks (`galsph report --collect`); the longest task took {} min, \
-                 all of them {} min.",
+                 all of them {} min, and the sweep {} min from its first task's start to its \
+                 last one's end.",
                 run["level"].as_str().unwrap_or("?"),
                 c["tasks"].as_u64().map_or("?".into(), |n| n.to_string()),
                 c["longest_task_seconds"]
                     .as_f64()
                     .map_or("?".into(), |s| fmt_num(s / 60.0)),
                 c["task_seconds"]
+                    .as_f64()
+                    .map_or("?".into(), |s| fmt_num(s / 60.0)),
+                c["elapsed_seconds"]
                     .as_f64()
                     .map_or("?".into(), |s| fmt_num(s / 60.0)),
             );
