@@ -98,8 +98,9 @@ pub enum Command {
     /// per simulated second, and why a run did not complete.
     Compare {
         /// elliptical_drop, hydrostatic, dam_break, drop_impact, mould_filling (these two by
-        /// self-convergence: each run against its variant's finest), taylor_green (Re = 100)
-        /// or channel (Poiseuille flow). Optional with --collect, which reads it from the plan.
+        /// self-convergence: each run against its variant's finest), taylor_green (Re = 100),
+        /// channel (Poiseuille flow), rotating_drop or rotating_tank (rigid rotation, three
+        /// turns). Optional with --collect, which reads it from the plan.
         #[arg(required_unless_present = "collect")]
         case: Option<String>,
         /// Approximations (classic_sph, symmetric_sph, corrected_sph, mls_linear,
@@ -127,7 +128,7 @@ pub enum Command {
         stabiliser: Vec<StabiliserChoice>,
         /// Resolutions, comma-separated: dx in m for the drop, H/dx for the column, a/dx for
         /// the dam break, D/dx for the drop impact, w/dx for the mould, L/dx for the vortex,
-        /// H/dx for the channel (default: three per case, four for the self-converging two,
+        /// H/dx for the channel, R/dx for the rotating flows (default: three per case, four for the self-converging two,
         /// whose finest is the reference; --quick and --full choose others).
         #[arg(long, value_delimiter = ',')]
         resolutions: Vec<f64>,
@@ -135,7 +136,9 @@ pub enum Command {
         /// the column; front (default), front_shifted or height for the dam break;
         /// drop_penetration (default), crater_depth or crown_height for the drop impact;
         /// front_right (default), front_left or jet_front for the mould; decay_rate (default),
-        /// l1_velocity or l2_velocity for the vortex; profile_l2 for the channel.
+        /// l1_velocity or l2_velocity for the vortex; profile_l2 for the channel;
+        /// angular_momentum (default), radius or pressure for the rotating drop;
+        /// angular_momentum (default), pressure or kinetic_energy for the rotating tank.
         #[arg(long)]
         measure: Option<String>,
         /// Courant numbers, comma-separated: each is a variant axis like the others (default:

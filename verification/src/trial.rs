@@ -258,6 +258,9 @@ pub fn run_trial(setting: &Setting, variant: &Discretisation, knobs: &Knobs) -> 
         Ok(sim) => sim,
         Err(e) => return Trial::refused_because(e.to_string()),
     };
+    if let Err(e) = case.initial_state(&mut sim) {
+        return Trial::refused_because(e);
+    }
     // potential energy above the lowest fluid particle at t = 0
     let datum = sim.pos[..sim.n_fluid]
         .iter()

@@ -9,6 +9,7 @@ use super::drop_impact::ImpactCase;
 use super::elliptical_drop::DropCase;
 use super::hydrostatic::ColumnCase;
 use super::mould_filling::MouldCase;
+use super::rotation::{Flow, RotationCase};
 use super::taylor_green::TaylorGreen;
 use super::{Case, Reference};
 use crate::report::Level;
@@ -32,6 +33,10 @@ pub enum CaseKind {
     TaylorGreen,
     /// Plane Poiseuille flow in a channel periodic in x.
     Channel,
+    /// A free circular drop in rigid rotation, held by tension alone.
+    RotatingDrop,
+    /// A circular tank in rigid rotation against a free-slip wall.
+    RotatingTank,
 }
 
 /// Where a case is run: its resolution and end time.
@@ -99,7 +104,7 @@ pub struct ComparisonSetup {
 }
 
 impl CaseKind {
-    pub const ALL: [CaseKind; 7] = [
+    pub const ALL: [CaseKind; 9] = [
         CaseKind::EllipticalDrop,
         CaseKind::HydrostaticColumn,
         CaseKind::DamBreak,
@@ -107,6 +112,8 @@ impl CaseKind {
         CaseKind::MouldFilling,
         CaseKind::TaylorGreen,
         CaseKind::Channel,
+        CaseKind::RotatingDrop,
+        CaseKind::RotatingTank,
     ];
 
     /// The case called `name` on the command line (its [`Self::stem`], or `hydrostatic`).
@@ -120,7 +127,8 @@ impl CaseKind {
             .ok_or_else(|| {
                 format!(
                     "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break, \
-                     drop_impact, mould_filling, taylor_green, channel)"
+                     drop_impact, mould_filling, taylor_green, channel, rotating_drop, \
+                     rotating_tank)"
                 )
             })
     }
@@ -136,6 +144,8 @@ impl CaseKind {
             CaseKind::MouldFilling => Box::new(MouldCase::study(res, d)),
             CaseKind::TaylorGreen => Box::new(TaylorGreen::study(res, d)),
             CaseKind::Channel => Box::new(ChannelCase::study(res, d)),
+            CaseKind::RotatingDrop => Box::new(RotationCase::study(Flow::Drop, res, d)),
+            CaseKind::RotatingTank => Box::new(RotationCase::study(Flow::Tank, res, d)),
         }
     }
 
@@ -148,6 +158,8 @@ impl CaseKind {
             CaseKind::MouldFilling => "mould filling",
             CaseKind::TaylorGreen => "Taylor–Green vortex",
             CaseKind::Channel => "Poiseuille channel",
+            CaseKind::RotatingDrop => "free rotating drop",
+            CaseKind::RotatingTank => "tank in rigid rotation",
         }
     }
 
@@ -161,6 +173,8 @@ impl CaseKind {
             CaseKind::MouldFilling => "mould_filling",
             CaseKind::TaylorGreen => "taylor_green",
             CaseKind::Channel => "channel",
+            CaseKind::RotatingDrop => "rotating_drop",
+            CaseKind::RotatingTank => "rotating_tank",
         }
     }
 
@@ -169,7 +183,10 @@ impl CaseKind {
     pub fn has_walls(self) -> bool {
         !matches!(
             self,
-            CaseKind::EllipticalDrop | CaseKind::DropImpact | CaseKind::TaylorGreen
+            CaseKind::EllipticalDrop
+                | CaseKind::DropImpact
+                | CaseKind::TaylorGreen
+                | CaseKind::RotatingDrop
         )
     }
 
@@ -179,7 +196,9 @@ impl CaseKind {
             CaseKind::EllipticalDrop
             | CaseKind::HydrostaticColumn
             | CaseKind::TaylorGreen
-            | CaseKind::Channel => Reference::Exact,
+            | CaseKind::Channel
+            | CaseKind::RotatingDrop
+            | CaseKind::RotatingTank => Reference::Exact,
             CaseKind::DamBreak => Reference::Experiment,
             CaseKind::DropImpact | CaseKind::MouldFilling => Reference::SelfConvergence,
         }
@@ -208,6 +227,7 @@ impl CaseKind {
             CaseKind::MouldFilling => format!("w/dx = {resolution}"),
             CaseKind::TaylorGreen => format!("L/dx = {resolution}"),
             CaseKind::Channel => format!("H/dx = {resolution}"),
+            CaseKind::RotatingDrop | CaseKind::RotatingTank => format!("R/dx = {resolution}"),
         }
     }
 
@@ -221,6 +241,7 @@ impl CaseKind {
             CaseKind::MouldFilling => MouldCase::paper(1.0).gate_width / resolution,
             CaseKind::TaylorGreen => 1.0 / resolution,
             CaseKind::Channel => super::channel::HEIGHT / resolution,
+            CaseKind::RotatingDrop | CaseKind::RotatingTank => super::rotation::RADIUS / resolution,
         }
     }
 
@@ -235,6 +256,8 @@ impl CaseKind {
             CaseKind::MouldFilling => super::mould_filling::MEASURES,
             CaseKind::TaylorGreen => super::taylor_green::MEASURES,
             CaseKind::Channel => super::channel::MEASURES,
+            CaseKind::RotatingDrop => super::rotation::DROP_MEASURES,
+            CaseKind::RotatingTank => super::rotation::TANK_MEASURES,
         }
     }
 
@@ -253,6 +276,7 @@ impl CaseKind {
             CaseKind::MouldFilling => super::mould_filling::ERROR_NOTE,
             CaseKind::TaylorGreen => super::taylor_green::ERROR_NOTE,
             CaseKind::Channel => super::channel::ERROR_NOTE,
+            CaseKind::RotatingDrop | CaseKind::RotatingTank => super::rotation::ERROR_NOTE,
         }
     }
 
@@ -343,6 +367,15 @@ impl CaseKind {
                 ),
                 ChannelCase::new(super::channel::Channel::Poiseuille, 10).settling_time(),
                 vec![0.05, 0.02, 0.01],
+            ),
+            CaseKind::RotatingDrop | CaseKind::RotatingTank => (
+                by_level(&[6.0, 8.0, 10.0], &[10.0, 14.0, 20.0], &[10.0, 20.0, 40.0]),
+                if level == Level::Quick {
+                    super::rotation::period()
+                } else {
+                    super::rotation::TURNS * super::rotation::period()
+                },
+                vec![1e-2, 3e-3, 1e-3],
             ),
         };
         ComparisonSetup {

@@ -16,6 +16,7 @@ pub mod elliptical_drop;
 pub mod hydrostatic;
 pub mod indicator;
 pub mod mould_filling;
+pub mod rotation;
 pub mod surface_quadrature;
 pub mod taylor_green;
 pub mod uniform_pressure;
@@ -49,6 +50,11 @@ pub trait Case {
     fn flow_speed(&self) -> f64;
     /// A measurer for a run that starts from `start` (the built simulation at t = 0).
     fn measurer(&self, start: &Simulation) -> Box<dyn Measurer + '_>;
+    /// Sets what the scene cannot say of the state at t = 0 on the built simulation (the
+    /// rotating flows' exact pressure); nothing by default.
+    fn initial_state(&self, _sim: &mut Simulation) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// What a case records of a run: [`Measurer::output`] at t = 0, every output time and the end,

@@ -8,6 +8,7 @@ pub mod hydrostatic;
 pub mod mass_matrix;
 pub mod mls_consistency;
 pub mod mould_filling;
+pub mod rotation;
 pub mod safeguard_share;
 pub mod stability;
 pub mod taylor_green;
@@ -110,6 +111,7 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<taylor_green::TaylorGreenStudy>(),
     StudyDef::of::<mass_matrix::MassMatrix>(),
     StudyDef::of::<channel::ChannelStudy>(),
+    StudyDef::of::<rotation::Rotation>(),
     StudyDef::of::<stability::Stability>(),
     StudyDef::of::<tuning::Tuning>(),
     StudyDef::of::<variants::Variants>(),
