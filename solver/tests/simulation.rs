@@ -639,3 +639,36 @@ fn a_consistent_mass_blow_up_names_the_mass_matrix() {
         Ok(err.step)
     );
 }
+
+/// A rigid rotation in a circular free-slip tank (`scenes/rotating_tank.toml`, R = 1 m,
+/// ω = 1 rad/s, dx = R/20): after a step, the dummies' velocities, which the fluid's passes
+/// read, are the rigid rotation ω ẑ × x_w itself with `method.wall_mirror = "curved"`, to an
+/// error of order ω dx² / R, while the plain mirror, which carries ṽ from the fluid in front
+/// unchanged, is short of it by about ω (d + s̃): a first-order kink in the velocity field at
+/// the wall.
+#[test]
+fn the_curved_mirror_continues_a_rigid_rotation_into_a_circular_wall() {
+    use galsph::walls::WallMirror;
+    let worst = |mirror: WallMirror| -> f64 {
+        let mut scene = Scene::from_toml(include_str!("../../scenes/rotating_tank.toml")).unwrap();
+        scene.method.wall_mirror = mirror;
+        scene.run.energy_budget = false;
+        let mut sim = scene.build().unwrap();
+        sim.step().unwrap();
+        let nf = sim.n_fluid;
+        // the wall nodes that took a velocity from the fluid (the deepest ring may have none)
+        (nf..sim.pos.len())
+            .filter(|&w| sim.vel[w] != Vector::<2>::zeros())
+            .map(|w| {
+                let x = sim.pos[w];
+                (sim.vel[w] - Vector::<2>::new(-x.y, x.x)).norm()
+            })
+            .fold(0.0, f64::max)
+    };
+    let (curved, plain) = (worst(WallMirror::Curved), worst(WallMirror::Plain));
+    let dx = 0.05;
+    assert!(
+        curved < 0.5 * dx * dx && curved < 0.05 * plain,
+        "worst |v_w − ω ẑ × x_w| / ωR: curved {curved:e}, plain {plain:e}"
+    );
+}

@@ -68,6 +68,7 @@ impl Scene {
             stabilisers: self.method.stabilisers(),
             wall_velocities: self.method.wall_velocities,
             wall_pressure: self.method.wall_pressure,
+            wall_mirror: self.method.wall_mirror,
             safeguards: self.safeguards,
             variant: self.variant(),
         };

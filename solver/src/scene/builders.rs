@@ -92,6 +92,7 @@ impl MethodSection {
             negative_pressure: NegativePressure::default(),
             wall_velocities: crate::walls::WallVelocities::default(),
             wall_pressure: crate::walls::WallPressure::default(),
+            wall_mirror: crate::walls::WallMirror::default(),
         }
     }
 

@@ -154,6 +154,11 @@ pub struct MethodSection {
     /// walls.
     #[serde(default)]
     pub wall_pressure: crate::walls::WallPressure,
+    /// How the fluid velocity is carried to a wall node: "plain" (default) or "curved" (the
+    /// shear-free continuation along a curved wall; [`crate::walls::WallMirror`]). The same
+    /// along straight walls.
+    #[serde(default)]
+    pub wall_mirror: crate::walls::WallMirror,
 }
 
 pub use crate::mass::{MassTreatment, DEFAULT_MASS_MIX};

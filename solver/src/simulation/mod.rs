@@ -132,6 +132,8 @@ pub struct Params {
     pub wall_velocities: crate::walls::WallVelocities,
     /// The fluid acceleration the wall pressure's extrapolation takes.
     pub wall_pressure: crate::walls::WallPressure,
+    /// How the fluid velocity is carried to a wall node.
+    pub wall_mirror: crate::walls::WallMirror,
     /// The safeguards the paper does not have, each switchable ([`safeguards`]).
     pub safeguards: Safeguards,
     pub variant: Variant,

@@ -95,6 +95,27 @@ pub enum WallPressure {
     Centripetal,
 }
 
+/// `method.wall_mirror`: how the fluid velocity ṽ interpolated in front of a wall node
+/// (Adami, Hu & Adams 2012) is carried to the node, for every pass but a no-slip wall's
+/// viscous stress.
+///
+/// A free-slip wall bears no shear. Along a straight wall that makes the tangential velocity
+/// even about the wall line, which the plain mirror gives. Along a curved wall of signed
+/// curvature κ it makes u_t / r even, r the distance from the centre of curvature (the shear
+/// rate r ∂(u_t/r)/∂r of a flow along a circle): the tangential velocity at the node, depth d
+/// behind the line, is ṽ's times (1 + κ d) / (1 − κ s̃), s̃ the kernel-weighted mean distance
+/// of the fluid it came from in front of the line. A rigid rotation then continues into the
+/// wall as itself, and a circular free-slip wall at rest does no work on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallMirror {
+    /// ṽ as it is, its normal part reversed at a dummy (the default).
+    #[default]
+    Plain,
+    /// ṽ's tangential part scaled by (1 + κ d) / (1 − κ s̃): the same along straight walls.
+    Curved,
+}
+
 /// A wall: a shape and its slip condition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {

@@ -24,7 +24,7 @@ use galsph::scene::{
     WallSpec,
 };
 use galsph::simulation::Simulation;
-use galsph::walls::{Side, Slip, WallTreatment};
+use galsph::walls::{Side, Slip, WallMirror, WallPressure, WallTreatment};
 use galsph::Vector;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -108,6 +108,10 @@ pub struct RotationCase {
     pub stabilisers: Stabilisation,
     /// Whether the run keeps the energy budget (each stabiliser's work, the wall's work).
     pub energy_budget: bool,
+    /// How the fluid velocity is carried to the tank's wall nodes, and the fluid acceleration
+    /// its pressure extrapolation takes (the scene's defaults unless a variant says).
+    pub wall_mirror: WallMirror,
+    pub wall_pressure: WallPressure,
 }
 
 impl RotationCase {
@@ -122,6 +126,8 @@ impl RotationCase {
             walls: d.walls,
             stabilisers: Stabilisation::recommended(),
             energy_budget: false,
+            wall_mirror: WallMirror::default(),
+            wall_pressure: WallPressure::default(),
         }
     }
 
@@ -172,6 +178,8 @@ impl RotationCase {
             weighting: self.weighting,
             kernel: self.kernel,
             walls: self.walls,
+            wall_mirror: self.wall_mirror,
+            wall_pressure: self.wall_pressure,
             ..MethodSection::new(self.dx())
         });
         // the tank's lattice stops half a spacing inside its wall (a site on the wall line is
@@ -222,7 +230,7 @@ impl Case for RotationCase {
         let dx = self.dx();
         for i in 0..sim.n_fluid {
             sim.rho[i] = self.exact_density(&m, sim.pos[i].norm());
-            if !(sim.rho[i] > 0.0) {
+            if sim.rho[i].is_nan() || sim.rho[i] <= 0.0 {
                 return Err(format!(
                     "no density holds the rotation at r = {} m (c₀ too small for ωR)",
                     sim.pos[i].norm()

@@ -2,7 +2,8 @@
 //! ([`crate::cases::rotation`]): a free drop held by tension alone and a tank against a
 //! free-slip circular wall, over three turns at three resolutions with the recommended scheme,
 //! then at the middle resolution with the paper's scheme and with each stabiliser switched off
-//! in turn. Every run keeps the energy budget, so that each stabiliser's and the wall's share
+//! in turn, and the tank with its wall's velocities carried shear-free along the circle
+//! (`method.wall_mirror = "curved"`, with and without the centripetal wall pressure). Every run keeps the energy budget, so that each stabiliser's and the wall's share
 //! of the kinetic energy's change is measured, not guessed. None of these flows tuned a
 //! default (the tuning study's rotating tank runs one turn from p = 0, not this start), so
 //! every gate here is a held-out check.
@@ -14,7 +15,7 @@ use crate::runner::{run_case, schedule, CollapseJudge, Hooks, RunRecord};
 use crate::studies::{Progress, Study};
 use galsph::approx::{ApproxKind, WeightingKind};
 use galsph::kernel::KernelKind;
-use galsph::walls::WallTreatment;
+use galsph::walls::{WallMirror, WallPressure, WallTreatment};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -41,33 +42,46 @@ pub struct Config {
 pub struct Variant {
     pub label: &'static str,
     pub stabilisers: Stabilisation,
+    /// The wall's mirror and pressure (the tank only).
+    pub wall_mirror: WallMirror,
+    pub wall_pressure: WallPressure,
 }
 
 /// The recommended scheme, the paper's, and the recommended scheme with each stabiliser off.
 pub fn variants() -> Vec<Variant> {
     let [paper, _, _, no_hourglass, no_shifting, no_diffusion, _] = Stabilisation::comparisons();
+    let v = |label, stabilisers| Variant {
+        label,
+        stabilisers,
+        wall_mirror: WallMirror::Plain,
+        wall_pressure: WallPressure::Hydrostatic,
+    };
+    let rec = Stabilisation::recommended();
     vec![
+        v("recommended", rec),
+        v("paper's scheme", paper),
+        v("no hourglass control", no_hourglass),
+        v("no shifting", no_shifting),
+        v("no density diffusion", no_diffusion),
         Variant {
-            label: "recommended",
-            stabilisers: Stabilisation::recommended(),
+            wall_mirror: WallMirror::Curved,
+            ..v(CURVED_MIRROR, rec)
         },
         Variant {
-            label: "paper's scheme",
-            stabilisers: paper,
-        },
-        Variant {
-            label: "no hourglass control",
-            stabilisers: no_hourglass,
-        },
-        Variant {
-            label: "no shifting",
-            stabilisers: no_shifting,
-        },
-        Variant {
-            label: "no density diffusion",
-            stabilisers: no_diffusion,
+            wall_mirror: WallMirror::Curved,
+            wall_pressure: WallPressure::Centripetal,
+            ..v(CURVED_MIRROR_CENTRIPETAL, rec)
         },
     ]
+}
+
+/// The wall variants' labels (the tank's only: the drop has no wall).
+const CURVED_MIRROR: &str = "curved wall mirror";
+const CURVED_MIRROR_CENTRIPETAL: &str = "curved mirror, centripetal wall pressure";
+
+/// Whether variant `label` runs for `flow`.
+fn runs_for(label: &str, flow: Flow) -> bool {
+    flow == Flow::Tank || (label != CURVED_MIRROR && label != CURVED_MIRROR_CENTRIPETAL)
 }
 
 /// Where the kinetic and elastic energy went (J/m, over K₀ in the tables): each term's
@@ -142,7 +156,6 @@ pub fn run(case: RotationCase, variant: &'static str, turns: f64) -> RotationRun
         &schedule(end, outputs, None),
         &mut observer,
     );
-    drop(observer);
     let start = history.first().copied().unwrap_or_default();
     let dx = case.dx();
     let mut l_per_turn = 0.0f64;
@@ -240,8 +253,9 @@ impl Study for Rotation {
         the angular momentum L, the kinetic energy, the drop's radius and the pressure; each \
         run measures how far each moves over three turns, with the energy budget saying where \
         the kinetic energy went. The recommended scheme at three resolutions, then the paper's \
-        scheme and the recommended one with each stabiliser off in turn. None of these flows \
-        tuned a default: every gate is held out.";
+        scheme and the recommended one with each stabiliser off in turn, and the tank with the \
+        curved wall mirror (method.wall_mirror = \"curved\"). None of these flows tuned a \
+        default: every gate is held out.";
     type Config = Config;
     type Runs = Runs;
 
@@ -272,10 +286,15 @@ impl Study for Rotation {
                 ));
             }
             for v in variants().into_iter().skip(1) {
+                if !runs_for(v.label, flow) {
+                    continue;
+                }
                 jobs.push((
                     RotationCase {
                         stabilisers: v.stabilisers,
                         energy_budget: true,
+                        wall_mirror: v.wall_mirror,
+                        wall_pressure: v.wall_pressure,
                         ..RotationCase::study(flow, cfg.variant_resolution, &d)
                     },
                     v.label,
@@ -359,7 +378,7 @@ impl Study for Rotation {
             );
             b += &table(&runs.refinement(flow, cfg), flow);
             b += &format!(
-                "\n### Each stabiliser, at R/dx = {}\n\n",
+                "\n### Each stabiliser off, and (the tank) the curved wall mirror, at R/dx = {}\n\n",
                 cfg.variant_resolution
             );
             b += &table(&runs.variants(flow, cfg), flow);
@@ -419,12 +438,8 @@ impl Study for Rotation {
                 equal_aspect: false,
             }));
             let dx = crate::cases::rotation::RADIUS / cfg.variant_resolution;
-            let (shape_stem, shape_title, shape_label, shape): (
-                _,
-                _,
-                _,
-                &dyn Fn(&State, &State) -> f64,
-            ) = match flow {
+            let (shape_stem, shape_title, shape_label, shape): (_, _, _, &Measure<'_>) = match flow
+            {
                 Flow::Drop => (
                     "radius",
                     "(R(t) − R(0)) / dx",
@@ -455,6 +470,9 @@ impl Study for Rotation {
         plots
     }
 }
+
+/// A quantity of a state against the first state, for a curve.
+type Measure<'a> = dyn Fn(&State, &State) -> f64 + 'a;
 
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();

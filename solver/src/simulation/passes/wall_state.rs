@@ -21,7 +21,7 @@ use crate::par::ROW_BLOCK;
 use crate::periodic::Periodicity;
 use crate::simulation::safeguards::wall_pressure;
 use crate::simulation::{Simulation, V2};
-use crate::walls::{Slip, WallParticles, WallPressure};
+use crate::walls::{Slip, WallMirror, WallParticles, WallPressure};
 use rayon::prelude::*;
 
 /// A wall node faces fluid, for the wall tension floor with `wall_mirrors_tension`, when a
@@ -90,6 +90,29 @@ const PARTICLE_WALL: WallVelocityRule = WallVelocityRule {
     kinematic: particle_wall_velocity,
     viscous: particle_wall_velocity,
 };
+
+/// ṽ, the fluid's velocity at x̃ (the kernel-weighted mean position of the fluid it came
+/// from, `x_w − mean_r`), carried to wall node x_w of signed curvature `kappa`, `depth` behind
+/// its wall line with normal `n` ([`WallMirror::Curved`]): in the polar frame about the centre
+/// of curvature, u_θ / r kept (no shear) and u_r kept, each taken from x̃'s frame to x_w's.
+/// The node's rule then reverses the normal part as for a straight wall. A rigid rotation
+/// about that centre, ṽ = ω ẑ × (x̃ − c), comes out as ω ẑ × (x_w − c) and continues into the
+/// wall as itself. `v` itself, bit for bit, along a straight wall and with the plain mirror.
+#[inline(always)]
+fn carry(mirror: WallMirror, kappa: f64, depth: f64, n: V2, mean_r: V2, v: V2) -> V2 {
+    if mirror == WallMirror::Plain || kappa == 0.0 {
+        return v;
+    }
+    // the centre of curvature, from x_w: (1/κ + d) along n (behind the node for a core)
+    let to_centre = n * (1.0 / kappa + depth);
+    // x̃ − c and x_w − c, from x_w's frame
+    let (at_fluid, at_wall) = (-mean_r - to_centre, -to_centre);
+    let (rf, rw) = (at_fluid.norm(), at_wall.norm());
+    let (er_f, er_w) = (at_fluid / rf, at_wall / rw);
+    let perp = |e: V2| V2::new(-e.y, e.x);
+    let (ut, ur) = (v.dot(&perp(er_f)), v.dot(&er_f));
+    perp(er_w) * (ut * rw / rf) + er_w * ur
+}
 
 /// ṽ with its normal part reversed.
 fn mirror_normal(v: V2, n: V2) -> V2 {
@@ -251,6 +274,7 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
         Velocities::Current => (&mut sim.vel, rule.kinematic),
         Velocities::Predicted => (&mut sim.vstar, rule.viscous),
     };
+    let mirror = sim.params.wall_mirror;
     let (fluid, wall) = field.split_at_mut(nf);
     let fluid = &*fluid;
     wall.par_iter_mut()
@@ -259,17 +283,20 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
         .for_each(|(w, vw)| {
             let w = nf + w;
             let k = w - nf;
-            let normal = walls.normals[k];
-            let (mut sw, mut sv) = (0.0, V2::zeros());
+            let (normal, depth) = (walls.normals[k], walls.depth[k]);
+            let (mut sw, mut sr, mut sv) = (0.0, V2::zeros(), V2::zeros());
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
+                sr += r * wk;
                 sv += fluid[f] * wk;
             });
             *vw = if sw <= 0.0 {
                 walls.velocity[k]
             } else {
-                rule(sv / sw, normal, walls.slip[k], walls.velocity[k])
+                let kappa = walls.curvature[k];
+                let v = carry(mirror, kappa, depth, normal, sr / sw, sv / sw);
+                rule(v, normal, walls.slip[k], walls.velocity[k])
             };
         });
 }
@@ -338,10 +365,12 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
         .with_min_len(ROW_BLOCK)
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
+            let mut sx = V2::zeros();
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
+                sx += r * wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
@@ -381,7 +410,9 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
                 Extrapolation::Plain
             };
             let k = w - nf;
-            let (v, n, slip, u) = (sv / sw, walls.normals[k], walls.slip[k], walls.velocity[k]);
+            let (n, slip, u) = (walls.normals[k], walls.slip[k], walls.velocity[k]);
+            let kappa_k = walls.curvature[k];
+            let v = carry(params.wall_mirror, kappa_k, depth, n, sx / sw, sv / sw);
             let (vw, vs) = (
                 (rule.kinematic)(v, n, slip, u),
                 (rule.viscous)(v, n, slip, u),
