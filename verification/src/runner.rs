@@ -129,6 +129,16 @@ impl RunRecord {
         }
     }
 
+    /// "ok (1200 steps, 3.4 s)", "failed: … (…)": a progress line's tail.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} ({} steps, {:.1} s)",
+            self.status(),
+            self.steps,
+            self.wall_seconds
+        )
+    }
+
     /// Wall clearance moves per particle-step (0 without walls or without a step).
     pub fn wall_corrections_per_particle_step(&self) -> f64 {
         let n = self.particles as f64 * self.steps as f64;

@@ -163,13 +163,11 @@ impl Study for ChannelStudy {
             .map(|case| {
                 let r = run(case);
                 progress(&format!(
-                    "{:?}, {:?} walls, n = {}: {} ({} steps, {:.1} s)",
+                    "{:?}, {:?} walls, n = {}: {}",
                     case.flow,
                     case.walls,
                     case.n,
-                    r.run.status(),
-                    r.run.steps,
-                    r.run.wall_seconds
+                    r.run.summary()
                 ));
                 r
             })

@@ -307,12 +307,10 @@ impl Study for Rotation {
             .map(|(case, label)| {
                 let r = run(case, label, cfg.turns);
                 progress(&format!(
-                    "{}, {label}, R/dx = {}: {} ({} steps, {:.1} s)",
+                    "{}, {label}, R/dx = {}: {}",
                     case.flow.name(),
                     case.n,
-                    r.run.status(),
-                    r.run.steps,
-                    r.run.wall_seconds
+                    r.run.summary()
                 ));
                 r
             })

@@ -255,12 +255,10 @@ impl Study for TaylorGreenStudy {
             .map(|(group, label, case, end)| {
                 let r = run(label, case, end, cfg.outputs);
                 progress(&format!(
-                    "Re = {} {}: {} ({} steps, {:.1} s)",
+                    "Re = {} {}: {}",
                     case.reynolds,
                     r.label,
-                    r.run.status(),
-                    r.run.steps,
-                    r.run.wall_seconds
+                    r.run.summary()
                 ));
                 (group, r)
             })
