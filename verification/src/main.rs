@@ -45,19 +45,29 @@ fn write_plan(plan: &PlanFile, dir: &Path, sweep: &SweepArgs, collect: &str) -> 
     };
     match batch::write_plan_dir(dir, plan, &options) {
         Ok(dir) => {
-            let core_hours: f64 = plan
+            let known: Vec<f64> = plan
                 .tasks
                 .iter()
                 .filter_map(|t| t.cost.as_ref().and_then(|c| c.core_seconds))
-                .sum::<f64>()
-                / 3600.0;
+                .collect();
+            let core_hours = known.iter().sum::<f64>() / 3600.0;
+            let cost = match plan.tasks.len() - known.len() {
+                0 => format!("about {} core-hours", fmt_num(core_hours)),
+                n if n == plan.tasks.len() => {
+                    "their costs unknown: no report of this level to take them from".into()
+                }
+                n => format!(
+                    "about {} core-hours for {} of them, {n} of unknown cost",
+                    fmt_num(core_hours),
+                    known.len()
+                ),
+            };
             eprintln!(
-                "galsph: wrote the plan of {} tasks (about {} core-hours) to {}\n  \
+                "galsph: wrote the plan of {} tasks ({cost}) to {}\n  \
                  on Slurm:      sbatch {}/slurm.sbatch\n  \
                  on one machine: xargs -d '\\n' -n 1 -P 2 sh -c < {}/tasks.txt\n  \
                  then:          galsph {collect} --collect {}",
                 plan.tasks.len(),
-                fmt_num(core_hours),
                 dir.display(),
                 dir.display(),
                 dir.display(),
