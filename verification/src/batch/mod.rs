@@ -30,8 +30,15 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 pub use collect::{collect_from_disk, run_in_process, Collected};
-pub use plan::{plan_compare, plan_report, write_plan_dir, PlanOptions};
+pub use plan::{plan_compare, plan_report, write_plan_dir};
+pub use sbatch::PlanOptions;
 pub use task::run_task_on_disk;
+
+/// Particle-steps a second on one core that the time limits assume: about half of what the
+/// recommended scheme ran at on one thread of this project's machine (3.98e5 on the elliptical
+/// drop, `reports/performance/peers.md`), since a quadratic MLS or a mass-matrix variant costs
+/// more a step and Δt shrinks below CFL h / c₀ once the fluid moves.
+pub const PARTICLE_STEPS_PER_CORE_SECOND: f64 = 2e5;
 
 /// The version of the plan directory's layout.
 pub const FORMAT: u32 = 1;
@@ -96,7 +103,7 @@ pub struct Cost {
     /// Particle-steps: particles × end time / (CFL h / c₀).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub particle_steps: Option<f64>,
-    /// Seconds on one core: particle-steps at [`plan::PARTICLE_STEPS_PER_CORE_SECOND`], or a
+    /// Seconds on one core: particle-steps at [`PARTICLE_STEPS_PER_CORE_SECOND`], or a
     /// study's wall time from its last report at the same level times the threads it had.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub core_seconds: Option<f64>,

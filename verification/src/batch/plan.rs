@@ -2,7 +2,8 @@
 //! their estimated costs, and the plan directory that a scheduler is handed (`plan.json`,
 //! `tasks.txt`, `slurm.sbatch`).
 
-use super::{sbatch, Cost, Job, PlanFile, Task, Work, PLAN_FILE};
+use super::sbatch::{self, task_command, PlanOptions};
+use super::{Cost, Job, PlanFile, Task, Work, PARTICLE_STEPS_PER_CORE_SECOND, PLAN_FILE};
 use crate::compare::plan::Plan as ComparePlan;
 use crate::compare::{knobs, run_specs};
 use crate::report::{write_atomic, Level, WHOLE_RUN};
@@ -10,30 +11,6 @@ use crate::studies::find;
 use crate::trial;
 use galsph::scene::Scene;
 use std::path::{Path, PathBuf};
-
-/// Particle-steps a second on one core that the time limits assume: about half of what the
-/// recommended scheme ran at on one thread of this project's machine (3.98e5 on the elliptical
-/// drop, `reports/performance/peers.md`), since a quadratic MLS or a mass-matrix variant costs
-/// more a step and Δt shrinks below CFL h / c₀ once the fluid moves.
-pub const PARTICLE_STEPS_PER_CORE_SECOND: f64 = 2e5;
-
-/// How the scheduler's files run the tasks.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlanOptions {
-    /// Worker threads (Slurm's `--cpus-per-task`) of each task.
-    pub threads_per_task: usize,
-    /// Tasks of the array running at once (Slurm's `%MAX`).
-    pub max_parallel: usize,
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        Self {
-            threads_per_task: 1,
-            max_parallel: 64,
-        }
-    }
-}
 
 /// The plan of a comparison: one task per run, in [`run_specs`]'s order, each with its scene
 /// and (when `costs`) its estimated cost, which builds the scene once.
@@ -217,18 +194,4 @@ pub fn write_plan_dir(
     write("tasks.txt", &lines)?;
     write("slurm.sbatch", &sbatch::script(plan, &dir, &exe, options))?;
     Ok(dir)
-}
-
-/// `'EXE' --threads T task 'DIR' N`, quoted for a POSIX shell.
-pub fn task_command(exe: &Path, threads: usize, dir: &Path, n: &str) -> String {
-    format!(
-        "{} --threads {threads} task {} {n}",
-        quote(&exe.to_string_lossy()),
-        quote(&dir.to_string_lossy())
-    )
-}
-
-/// `text` in single quotes for a POSIX shell.
-fn quote(text: &str) -> String {
-    format!("'{}'", text.replace('\'', r"'\''"))
 }

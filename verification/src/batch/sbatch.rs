@@ -1,8 +1,7 @@
 //! `slurm.sbatch`: the plan's tasks as one Slurm job array, and a reader of its `#SBATCH` lines
 //! that the tests lint it with.
 
-use super::plan::{task_command, PlanOptions};
-use super::{short, Job, PlanFile};
+use super::{short, Job, PlanFile, PARTICLE_STEPS_PER_CORE_SECOND};
 use std::path::Path;
 
 /// A task's time limit is this many times its estimated cost ...
@@ -11,6 +10,38 @@ const TIME_MARGIN: f64 = 3.0;
 const MIN_TIME_SECONDS: f64 = 600.0;
 /// The limit of a task whose cost is not known (s): a study that has no report yet.
 const UNKNOWN_TIME_SECONDS: f64 = 12.0 * 3600.0;
+
+/// How the scheduler's files run the tasks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanOptions {
+    /// Worker threads (Slurm's `--cpus-per-task`) of each task.
+    pub threads_per_task: usize,
+    /// Tasks of the array running at once (Slurm's `%MAX`).
+    pub max_parallel: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            threads_per_task: 1,
+            max_parallel: 64,
+        }
+    }
+}
+
+/// `'EXE' --threads T task 'DIR' N`, quoted for a POSIX shell.
+pub fn task_command(exe: &Path, threads: usize, dir: &Path, n: &str) -> String {
+    format!(
+        "{} --threads {threads} task {} {n}",
+        quote(&exe.to_string_lossy()),
+        quote(&dir.to_string_lossy())
+    )
+}
+
+/// `text` in single quotes for a POSIX shell.
+fn quote(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
+}
 
 /// The job array of `plan` in `dir` (absolute), run by `exe`.
 pub fn script(plan: &PlanFile, dir: &Path, exe: &Path, options: &PlanOptions) -> String {
@@ -49,7 +80,7 @@ pub fn script(plan: &PlanFile, dir: &Path, exe: &Path, options: &PlanOptions) ->
             Job::Report { .. } => "report",
         },
         margin = TIME_MARGIN,
-        rate = super::plan::PARTICLE_STEPS_PER_CORE_SECOND,
+        rate = PARTICLE_STEPS_PER_CORE_SECOND,
     )
 }
 

@@ -218,10 +218,7 @@ impl Case for RotationCase {
     fn measurer(&self, start: &Simulation) -> Box<dyn Measurer + '_> {
         Box::new(RotationMeasurer {
             case: *self,
-            start: State::of(start),
-            worst_l_per_turn: 0.0,
-            worst_radius: 0.0,
-            history: Vec::new(),
+            history: vec![State::of(start)],
         })
     }
 
@@ -294,12 +291,24 @@ impl State {
     }
 }
 
+/// The drifts of `states` from the first: the worst |L(t) − L(0)| / L(0) per turn elapsed (a
+/// turn at least), and the worst |R(t) − R(0)| in units of `dx`.
+pub fn worst_drifts(states: &[State], dx: f64) -> (f64, f64) {
+    let Some(start) = states.first() else {
+        return (f64::NAN, f64::NAN);
+    };
+    states.iter().fold((0.0f64, 0.0f64), |(l, r), s| {
+        let dl = (s.angular_momentum - start.angular_momentum).abs() / start.angular_momentum.abs();
+        (
+            l.max(dl / (s.time / period()).max(1.0)),
+            r.max((s.radius - start.radius).abs() / dx),
+        )
+    })
+}
+
 /// The measurer of a rotating flow: the state at every output.
 struct RotationMeasurer {
     case: RotationCase,
-    start: State,
-    worst_l_per_turn: f64,
-    worst_radius: f64,
     history: Vec<State>,
 }
 
@@ -328,13 +337,6 @@ impl Measurer for RotationMeasurer {
     fn output(&mut self, sim: &Simulation) {
         let mut s = State::of(sim);
         s.pressure_error = pressure_error(&self.case, sim);
-        let turns = (s.time / period()).max(1.0);
-        let dl = (s.angular_momentum - self.start.angular_momentum).abs()
-            / self.start.angular_momentum.abs();
-        self.worst_l_per_turn = self.worst_l_per_turn.max(dl / turns);
-        self.worst_radius = self
-            .worst_radius
-            .max((s.radius - self.start.radius).abs() / self.case.dx());
         self.history.push(s);
     }
 
@@ -343,21 +345,20 @@ impl Measurer for RotationMeasurer {
             return Measured::default();
         }
         let end = pressure_error(&self.case, sim);
+        let (l_per_turn, radius_dx) = worst_drifts(&self.history, self.case.dx());
+        let k0 = self.history[0].kinetic;
         let measures = match self.case.flow {
             Flow::Drop => vec![
-                ("angular_momentum", self.worst_l_per_turn),
-                ("radius", self.worst_radius),
+                ("angular_momentum", l_per_turn),
+                ("radius", radius_dx),
                 ("pressure", end),
             ],
             Flow::Tank => {
                 let k = State::of(sim).kinetic;
                 vec![
-                    ("angular_momentum", self.worst_l_per_turn),
+                    ("angular_momentum", l_per_turn),
                     ("pressure", end),
-                    (
-                        "kinetic_energy",
-                        (k - self.start.kinetic).abs() / self.start.kinetic,
-                    ),
+                    ("kinetic_energy", (k - k0).abs() / k0),
                 ]
             }
         };

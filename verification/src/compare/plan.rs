@@ -323,14 +323,6 @@ impl Plan {
         }
     }
 
-    /// The runs of the plan: every variant at every resolution, and the c₀ multiples.
-    pub fn runs(&self) -> usize {
-        let with_c0 = self
-            .c0_variants
-            .map_or(self.variants.len(), |n| n.min(self.variants.len()));
-        self.variants.len() * self.resolutions.len() + with_c0 * self.c0_multiples.len()
-    }
-
     /// The measure called `name`, or why there is none.
     pub fn set_measure(&mut self, name: &str) -> Result<(), String> {
         let known = self.case.measures();

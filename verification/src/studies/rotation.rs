@@ -8,7 +8,7 @@
 //! default (the tuning study's rotating tank runs one turn from p = 0, not this start), so
 //! every gate here is a held-out check.
 
-use crate::cases::rotation::{period, pressure_error, Flow, RotationCase, State};
+use crate::cases::rotation::{period, pressure_error, worst_drifts, Flow, RotationCase, State};
 use crate::cases::{Discretisation, Stabilisation};
 use crate::report::{fmt_num, worst, Curve, Gate, Level, Plot, Table, XyPlot};
 use crate::runner::{run_case, schedule, CollapseJudge, Hooks, RunRecord};
@@ -156,15 +156,7 @@ pub fn run(case: RotationCase, variant: &'static str, turns: f64) -> RotationRun
         &schedule(end, outputs, None),
         &mut observer,
     );
-    let start = history.first().copied().unwrap_or_default();
-    let dx = case.dx();
-    let mut l_per_turn = 0.0f64;
-    let mut radius_dx = 0.0f64;
-    for s in &history {
-        let dl = (s.angular_momentum - start.angular_momentum).abs() / start.angular_momentum;
-        l_per_turn = l_per_turn.max(dl / (s.time / period()).max(1.0));
-        radius_dx = radius_dx.max((s.radius - start.radius).abs() / dx);
-    }
+    let (l_per_turn, radius_dx) = worst_drifts(&history, case.dx());
     let d = sim.diagnostics();
     let dissipation = d.dissipation.unwrap_or_default();
     let kinetic_change = d.kinetic - start_energy.0;
@@ -409,68 +401,49 @@ impl Study for Rotation {
                     })
                     .collect()
             };
-            plots.push(Plot::Xy(XyPlot {
-                stem: format!("{stem}_angular_momentum"),
-                title: format!(
-                    "{}: L(t)/L(0) − 1, R/dx = {}",
-                    flow.name(),
-                    cfg.variant_resolution
-                ),
-                x_label: "turns".into(),
-                y_label: "L/L0 - 1".into(),
-                curves: curves(&|s, s0| s.angular_momentum / s0.angular_momentum - 1.0),
-                log_y: false,
-                equal_aspect: false,
-            }));
-            plots.push(Plot::Xy(XyPlot {
-                stem: format!("{stem}_kinetic_energy"),
-                title: format!(
-                    "{}: K(t)/K(0) − 1, R/dx = {}",
-                    flow.name(),
-                    cfg.variant_resolution
-                ),
-                x_label: "turns".into(),
-                y_label: "K/K0 - 1".into(),
-                curves: curves(&|s, s0| s.kinetic / s0.kinetic - 1.0),
-                log_y: false,
-                equal_aspect: false,
-            }));
-            let dx = crate::cases::rotation::RADIUS / cfg.variant_resolution;
-            let (shape_stem, shape_title, shape_label, shape): (_, _, _, &Measure<'_>) = match flow
-            {
-                Flow::Drop => (
+            let n = cfg.variant_resolution;
+            let xy = |name: &str, title: &str, y_label: &str, curves| {
+                Plot::Xy(XyPlot {
+                    stem: format!("{stem}_{name}"),
+                    title: format!("{}: {title}, R/dx = {n}", flow.name()),
+                    x_label: "turns".into(),
+                    y_label: y_label.into(),
+                    curves,
+                    log_y: false,
+                    equal_aspect: false,
+                })
+            };
+            plots.push(xy(
+                "angular_momentum",
+                "L(t)/L(0) − 1",
+                "L/L0 - 1",
+                curves(&|s, s0| s.angular_momentum / s0.angular_momentum - 1.0),
+            ));
+            plots.push(xy(
+                "kinetic_energy",
+                "K(t)/K(0) − 1",
+                "K/K0 - 1",
+                curves(&|s, s0| s.kinetic / s0.kinetic - 1.0),
+            ));
+            let dx = crate::cases::rotation::RADIUS / n;
+            plots.push(match flow {
+                Flow::Drop => xy(
                     "radius",
                     "(R(t) − R(0)) / dx",
                     "(R - R0) / dx",
-                    &|s, s0| (s.radius - s0.radius) / dx,
+                    curves(&|s, s0| (s.radius - s0.radius) / dx),
                 ),
-                Flow::Tank => (
+                Flow::Tank => xy(
                     "pressure",
                     "pressure L2 error / (ρ₀ω²R²/2)",
                     "pressure error",
-                    &|s, _| s.pressure_error,
+                    curves(&|s, _| s.pressure_error),
                 ),
-            };
-            plots.push(Plot::Xy(XyPlot {
-                stem: format!("{stem}_{shape_stem}"),
-                title: format!(
-                    "{}: {shape_title}, R/dx = {}",
-                    flow.name(),
-                    cfg.variant_resolution
-                ),
-                x_label: "turns".into(),
-                y_label: shape_label.into(),
-                curves: curves(shape),
-                log_y: false,
-                equal_aspect: false,
-            }));
+            });
         }
         plots
     }
 }
-
-/// A quantity of a state against the first state, for a curve.
-type Measure<'a> = dyn Fn(&State, &State) -> f64 + 'a;
 
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();

@@ -92,17 +92,23 @@ const PARTICLE_WALL: WallVelocityRule = WallVelocityRule {
 };
 
 /// ṽ, the fluid's velocity at x̃ (the kernel-weighted mean position of the fluid it came
-/// from, `x_w − mean_r`), carried to wall node x_w of signed curvature `kappa`, `depth` behind
+/// from, `x_w − mean_r()`, a second sweep of the row taken only here, so that the plain
+/// mirror's sums have no term for it), carried to wall node x_w of signed curvature `kappa`, `depth` behind
 /// its wall line with normal `n` ([`WallMirror::Curved`]): in the polar frame about the centre
 /// of curvature, u_θ / r kept (no shear) and u_r kept, each taken from x̃'s frame to x_w's.
 /// The node's rule then reverses the normal part as for a straight wall. A rigid rotation
 /// about that centre, ṽ = ω ẑ × (x̃ − c), comes out as ω ẑ × (x_w − c) and continues into the
 /// wall as itself. `v` itself, bit for bit, along a straight wall and with the plain mirror.
 #[inline(always)]
-fn carry(mirror: WallMirror, kappa: f64, depth: f64, n: V2, mean_r: V2, v: V2) -> V2 {
+fn carry(
+    (mirror, kappa, depth, n): (WallMirror, f64, f64, V2),
+    mean_r: impl FnOnce() -> V2,
+    v: V2,
+) -> V2 {
     if mirror == WallMirror::Plain || kappa == 0.0 {
         return v;
     }
+    let mean_r = mean_r();
     // the centre of curvature, from x_w: (1/κ + d) along n (behind the node for a core)
     let to_centre = n * (1.0 / kappa + depth);
     // x̃ − c and x_w − c, from x_w's frame
@@ -112,6 +118,25 @@ fn carry(mirror: WallMirror, kappa: f64, depth: f64, n: V2, mean_r: V2, v: V2) -
     let perp = |e: V2| V2::new(-e.y, e.x);
     let (ut, ur) = (v.dot(&perp(er_f)), v.dot(&er_f));
     perp(er_w) * (ut * rw / rf) + er_w * ur
+}
+
+/// Σ_f (x_w − x_f) W_wf / Σ_f W_wf over the fluid in front of wall node `w` (which has some).
+#[inline(always)]
+fn mean_offset<K: Kernel>(
+    kernel: &ScaledKernel<K, 2>,
+    pos: (&[V2], Periodicity<2>),
+    nbrs: &NeighbourList,
+    walls: &WallParticles,
+    nf: usize,
+    w: usize,
+) -> V2 {
+    let (mut sw, mut sr) = (0.0, V2::zeros());
+    for_fluid_in_front(pos, nbrs, walls, nf, w, |_, r| {
+        let wk = kernel.value(&r);
+        sw += wk;
+        sr += r * wk;
+    });
+    sr / sw
 }
 
 /// ṽ with its normal part reversed.
@@ -284,18 +309,18 @@ fn mirror_velocities<K: Kernel>(sim: &mut Simulation, which: Velocities, rule: W
             let w = nf + w;
             let k = w - nf;
             let (normal, depth) = (walls.normals[k], walls.depth[k]);
-            let (mut sw, mut sr, mut sv) = (0.0, V2::zeros(), V2::zeros());
+            let (mut sw, mut sv) = (0.0, V2::zeros());
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
-                sr += r * wk;
                 sv += fluid[f] * wk;
             });
             *vw = if sw <= 0.0 {
                 walls.velocity[k]
             } else {
-                let kappa = walls.curvature[k];
-                let v = carry(mirror, kappa, depth, normal, sr / sw, sv / sw);
+                let wall = (mirror, walls.curvature[k], depth, normal);
+                let mean_r = || mean_offset(&kernel, pos, nbrs, walls, nf, w);
+                let v = carry(wall, mean_r, sv / sw);
                 rule(v, normal, walls.slip[k], walls.velocity[k])
             };
         });
@@ -365,12 +390,10 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
         .with_min_len(ROW_BLOCK)
         .map(|w| {
             let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, V2::zeros(), V2::zeros());
-            let mut sx = V2::zeros();
             let (normal, depth) = (walls.normals[w - nf], walls.depth[w - nf]);
             for_fluid_in_front(pos, nbrs, walls, nf, w, |f, r| {
                 let wk = kernel.value(&r);
                 sw += wk;
-                sx += r * wk;
                 sp += params.pressure(rho_f[f]) * wk;
                 sr += r * (rho_f[f] * wk);
                 sv += vel_f[f] * wk;
@@ -411,8 +434,9 @@ fn extrapolate_to_walls<K: Kernel>(sim: &mut Simulation, rule: WallVelocityRule)
             };
             let k = w - nf;
             let (n, slip, u) = (walls.normals[k], walls.slip[k], walls.velocity[k]);
-            let kappa_k = walls.curvature[k];
-            let v = carry(params.wall_mirror, kappa_k, depth, n, sx / sw, sv / sw);
+            let wall = (params.wall_mirror, walls.curvature[k], depth, n);
+            let mean_r = || mean_offset(&kernel, pos, nbrs, walls, nf, w);
+            let v = carry(wall, mean_r, sv / sw);
             let (vw, vs) = (
                 (rule.kinematic)(v, n, slip, u),
                 (rule.viscous)(v, n, slip, u),
