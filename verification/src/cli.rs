@@ -100,7 +100,8 @@ pub enum Command {
         /// elliptical_drop, hydrostatic, dam_break, drop_impact, mould_filling (these two by
         /// self-convergence: each run against its variant's finest), taylor_green (Re = 100),
         /// channel (Poiseuille flow), rotating_drop or rotating_tank (rigid rotation, three
-        /// turns). Optional with --collect, which reads it from the plan.
+        /// turns), standing_wave (a sloshing mode, 50 periods). Optional with --collect,
+        /// which reads it from the plan.
         #[arg(required_unless_present = "collect")]
         case: Option<String>,
         /// Approximations (classic_sph, symmetric_sph, corrected_sph, mls_linear,

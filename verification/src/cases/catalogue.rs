@@ -10,6 +10,7 @@ use super::elliptical_drop::DropCase;
 use super::hydrostatic::ColumnCase;
 use super::mould_filling::MouldCase;
 use super::rotation::{Flow, RotationCase};
+use super::standing_wave::StandingWave;
 use super::taylor_green::TaylorGreen;
 use super::{Case, Reference};
 use crate::report::Level;
@@ -37,6 +38,8 @@ pub enum CaseKind {
     RotatingDrop,
     /// A circular tank in rigid rotation against a free-slip wall.
     RotatingTank,
+    /// The first sloshing mode of a closed tank, viscous, over 50 periods.
+    StandingWave,
 }
 
 /// Where a case is run: its resolution and end time.
@@ -104,7 +107,7 @@ pub struct ComparisonSetup {
 }
 
 impl CaseKind {
-    pub const ALL: [CaseKind; 9] = [
+    pub const ALL: [CaseKind; 10] = [
         CaseKind::EllipticalDrop,
         CaseKind::HydrostaticColumn,
         CaseKind::DamBreak,
@@ -114,6 +117,7 @@ impl CaseKind {
         CaseKind::Channel,
         CaseKind::RotatingDrop,
         CaseKind::RotatingTank,
+        CaseKind::StandingWave,
     ];
 
     /// The case called `name` on the command line (its [`Self::stem`], or `hydrostatic`).
@@ -128,7 +132,7 @@ impl CaseKind {
                 format!(
                     "unknown case '{name}' (known: elliptical_drop, hydrostatic, dam_break, \
                      drop_impact, mould_filling, taylor_green, channel, rotating_drop, \
-                     rotating_tank)"
+                     rotating_tank, standing_wave)"
                 )
             })
     }
@@ -146,6 +150,7 @@ impl CaseKind {
             CaseKind::Channel => Box::new(ChannelCase::study(res, d)),
             CaseKind::RotatingDrop => Box::new(RotationCase::study(Flow::Drop, res, d)),
             CaseKind::RotatingTank => Box::new(RotationCase::study(Flow::Tank, res, d)),
+            CaseKind::StandingWave => Box::new(StandingWave::study(res, d)),
         }
     }
 
@@ -160,6 +165,7 @@ impl CaseKind {
             CaseKind::Channel => "Poiseuille channel",
             CaseKind::RotatingDrop => "free rotating drop",
             CaseKind::RotatingTank => "tank in rigid rotation",
+            CaseKind::StandingWave => "standing gravity wave",
         }
     }
 
@@ -175,6 +181,7 @@ impl CaseKind {
             CaseKind::Channel => "channel",
             CaseKind::RotatingDrop => "rotating_drop",
             CaseKind::RotatingTank => "rotating_tank",
+            CaseKind::StandingWave => "standing_wave",
         }
     }
 
@@ -198,7 +205,8 @@ impl CaseKind {
             | CaseKind::TaylorGreen
             | CaseKind::Channel
             | CaseKind::RotatingDrop
-            | CaseKind::RotatingTank => Reference::Exact,
+            | CaseKind::RotatingTank
+            | CaseKind::StandingWave => Reference::Exact,
             CaseKind::DamBreak => Reference::Experiment,
             CaseKind::DropImpact | CaseKind::MouldFilling => Reference::SelfConvergence,
         }
@@ -228,6 +236,7 @@ impl CaseKind {
             CaseKind::TaylorGreen => format!("L/dx = {resolution}"),
             CaseKind::Channel => format!("H/dx = {resolution}"),
             CaseKind::RotatingDrop | CaseKind::RotatingTank => format!("R/dx = {resolution}"),
+            CaseKind::StandingWave => format!("h/dx = {resolution}"),
         }
     }
 
@@ -242,6 +251,7 @@ impl CaseKind {
             CaseKind::TaylorGreen => 1.0 / resolution,
             CaseKind::Channel => super::channel::HEIGHT / resolution,
             CaseKind::RotatingDrop | CaseKind::RotatingTank => super::rotation::RADIUS / resolution,
+            CaseKind::StandingWave => super::standing_wave::DEPTH / resolution,
         }
     }
 
@@ -258,6 +268,7 @@ impl CaseKind {
             CaseKind::Channel => super::channel::MEASURES,
             CaseKind::RotatingDrop => super::rotation::DROP_MEASURES,
             CaseKind::RotatingTank => super::rotation::TANK_MEASURES,
+            CaseKind::StandingWave => super::standing_wave::MEASURES,
         }
     }
 
@@ -277,6 +288,7 @@ impl CaseKind {
             CaseKind::TaylorGreen => super::taylor_green::ERROR_NOTE,
             CaseKind::Channel => super::channel::ERROR_NOTE,
             CaseKind::RotatingDrop | CaseKind::RotatingTank => super::rotation::ERROR_NOTE,
+            CaseKind::StandingWave => super::standing_wave::ERROR_NOTE,
         }
     }
 
@@ -374,6 +386,15 @@ impl CaseKind {
                     super::rotation::period()
                 } else {
                     super::rotation::TURNS * super::rotation::period()
+                },
+                vec![1e-2, 3e-3, 1e-3],
+            ),
+            CaseKind::StandingWave => (
+                by_level(&[6.0, 8.0, 10.0], &[8.0, 12.0, 16.0], &[12.0, 16.0, 24.0]),
+                if level == Level::Quick {
+                    5.0 * super::standing_wave::period()
+                } else {
+                    super::standing_wave::PERIODS * super::standing_wave::period()
                 },
                 vec![1e-2, 3e-3, 1e-3],
             ),

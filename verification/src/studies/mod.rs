@@ -5,12 +5,14 @@ pub mod dam_break;
 pub mod drop_impact;
 pub mod elliptical_drop;
 pub mod hydrostatic;
+pub mod inclined_tanks;
 pub mod mass_matrix;
 pub mod mls_consistency;
 pub mod mould_filling;
 pub mod rotation;
 pub mod safeguard_share;
 pub mod stability;
+pub mod standing_wave;
 pub mod taylor_green;
 pub mod tuning;
 pub mod variants;
@@ -112,6 +114,8 @@ pub const STUDIES: &[StudyDef] = &[
     StudyDef::of::<mass_matrix::MassMatrix>(),
     StudyDef::of::<channel::ChannelStudy>(),
     StudyDef::of::<rotation::Rotation>(),
+    StudyDef::of::<standing_wave::StandingWaveStudy>(),
+    StudyDef::of::<inclined_tanks::InclinedTanks>(),
     StudyDef::of::<stability::Stability>(),
     StudyDef::of::<tuning::Tuning>(),
     StudyDef::of::<variants::Variants>(),
