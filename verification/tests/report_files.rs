@@ -50,8 +50,17 @@ fn study_folder_and_index_are_written() {
         results: serde_json::json!({}),
         wall_seconds: 0.0,
     };
+    // an earlier run's pictures: a stem this run does not draw, and the SVG of a stem that is
+    // a PNG-only particle picture now (both removed), and a file that is not a picture (kept)
+    let earlier = root.join("demo");
+    std::fs::create_dir_all(&earlier).unwrap();
+    for stale in ["old.png", "old.svg", "cloud.svg", "notes.txt"] {
+        std::fs::write(earlier.join(stale), "earlier").unwrap();
+    }
     let dir = write_study(&root, &report).unwrap();
     write_index(&root).unwrap();
+    assert!(!dir.join("old.png").exists() && !dir.join("old.svg").exists());
+    assert!(dir.join("notes.txt").exists());
     let metrics: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metrics["gates"][0]["pass"], true);

@@ -24,17 +24,25 @@ pub fn write_study(root: &Path, report: &StudyReport) -> Result<PathBuf, String>
         plot.write(&dir)?;
     }
     // pictures of an earlier run that this one did not make (their names can follow the
-    // results, e.g. the mould's times from its impact) would be left beside the new ones
-    let stems: std::collections::HashSet<String> =
-        report.plots.iter().map(|p| p.stem().to_string()).collect();
+    // results, e.g. the mould's times from its impact; a line plot's SVG where a PNG-only
+    // picture now has its stem) would be left beside the new ones
+    let written: std::collections::HashSet<String> = report
+        .plots
+        .iter()
+        .flat_map(|p| {
+            let png = format!("{}.png", p.stem());
+            let svg = p.has_svg().then(|| format!("{}.svg", p.stem()));
+            std::iter::once(png).chain(svg)
+        })
+        .collect();
     for entry in fs::read_dir(&dir).map_err(|e| io_err(&dir, e))?.flatten() {
         let path = entry.path();
         let image = matches!(
             path.extension().and_then(|e| e.to_str()),
             Some("png" | "svg")
         );
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-        if image && !stems.contains(stem) {
+        let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("");
+        if image && !written.contains(name) {
             fs::remove_file(&path).map_err(|e| io_err(&path, e))?;
         }
     }
