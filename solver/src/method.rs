@@ -10,7 +10,7 @@
 //! a field here with its scene key (`scene/schema.rs`, read and written in
 //! `scene/builders.rs`) and its row in `docs/method.md`.
 
-use crate::physics::{DensityDiffusionForm, NegativePressure};
+use crate::physics::{DensityDiffusionForm, HourglassForm, NegativePressure};
 use serde::{Deserialize, Serialize};
 
 /// Monaghan's artificial viscosity ([`crate::physics::add_artificial_viscosity`]).
@@ -32,6 +32,8 @@ pub struct BulkViscosity {
 pub struct Hourglass {
     /// β > 0 (–).
     pub beta: f64,
+    /// The pair force alone, or with its adjoint part ([`HourglassForm`]).
+    pub form: HourglassForm,
 }
 
 /// Particle shifting δr = −A h U Δt ∇C with its free-surface treatment
@@ -130,6 +132,7 @@ impl Stabilisers {
             bulk_viscosity: None,
             hourglass: Some(Hourglass {
                 beta: RECOMMENDED_HOURGLASS,
+                form: HourglassForm::Pair,
             }),
             shifting: Some(Shifting {
                 a: RECOMMENDED_SHIFTING,

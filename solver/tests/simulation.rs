@@ -672,3 +672,122 @@ fn the_curved_mirror_continues_a_rigid_rotation_into_a_circular_wall() {
         "worst |v_w − ω ẑ × x_w| / ωR: curved {curved:e}, plain {plain:e}"
     );
 }
+
+/// The hourglass control's accelerations on a free patch at ρ₀ (no pressure, viscosity,
+/// gravity or wall: nothing else acts), the paper's scheme with β = 0.5 in `form`, for the
+/// velocity field `v(i, x)`, as forces M_i a_i.
+fn hourglass_forces(
+    form: galsph::physics::HourglassForm,
+    v: impl Fn(usize, Vector<2>) -> Vector<2>,
+) -> (Simulation, Vec<Vector<2>>) {
+    let method = MethodSection {
+        hourglass: Some(0.5),
+        hourglass_form: form,
+        ..MethodSection::new(0.1).paper()
+    };
+    let scene = Scene::new(
+        RunSection::new(1.0, 0.1),
+        method,
+        MaterialSection::new(1000.0, 100.0, 0.0),
+    )
+    .with_gravity([0.0, 0.0])
+    .with_fluid(FluidRegion {
+        initial_density: Some(InitialDensity::Reference),
+        ..FluidRegion::ellipse([0.1, -0.2], [1.0, 0.7])
+    });
+    let mut sim = scene.build().unwrap();
+    for i in 0..sim.n_fluid {
+        sim.vel[i] = v(i, sim.pos[i]);
+    }
+    let a = sim.accelerations().unwrap();
+    let f = (0..sim.n_fluid).map(|i| a[i] * sim.mass[i]).collect();
+    (sim, f)
+}
+
+/// A velocity field with no smoothness: each component uniform in ±1 m/s, from a seeded
+/// stream.
+fn rough_field(seed: u64) -> impl Fn(usize, Vector<2>) -> Vector<2> {
+    move |i, _| {
+        let mut x = seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        Vector::<2>::new(next(), next())
+    }
+}
+
+/// The adjoint hourglass form is the force of a dissipation function, F = −∂D/∂v with
+/// D = ¼ Σ κ u² (`solver/src/simulation/passes/hourglass_adjoint.rs`). So on a free patch
+/// its forces are a linear operator of the velocities that is symmetric, w·F(v) = v·F(w),
+/// and never does positive work, v·F(v) ≤ 0, for any fields v and w, however rough. Like
+/// the pair form it conserves linear and angular momentum, and vanishes on a linear field
+/// (linear MLS reproduces it). The pair form's operator is not symmetric: the same check
+/// fails for it by orders of magnitude, so this test tells the two apart.
+#[test]
+fn the_adjoint_hourglass_form_is_a_dissipation_functions_force() {
+    use galsph::physics::HourglassForm;
+    let dot =
+        |a: &[Vector<2>], b: &[Vector<2>]| a.iter().zip(b).map(|(x, y)| x.dot(y)).sum::<f64>();
+    let scale = |a: &[Vector<2>], b: &[Vector<2>]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.norm() * y.norm())
+            .sum::<f64>()
+    };
+    let asymmetry = |form| {
+        let (sim, fv) = hourglass_forces(form, rough_field(1));
+        let (_, fw) = hourglass_forces(form, rough_field(2));
+        let v: Vec<Vector<2>> = sim.vel[..sim.n_fluid].to_vec();
+        let w: Vec<Vector<2>> = (0..sim.n_fluid)
+            .map(|i| rough_field(2)(i, sim.pos[i]))
+            .collect();
+        ((dot(&w, &fv) - dot(&v, &fw)).abs() / scale(&w, &fv), v, fv)
+    };
+    // round-off: each force sums a few dozen terms of one size, the products a few hundred
+    // (measured: 2.4e-16 for the adjoint form, 4.8e-4 for the pair form)
+    let tol = 1e3 * f64::EPSILON;
+    let (adjoint, v, fv) = asymmetry(HourglassForm::Adjoint);
+    assert!(
+        adjoint < tol,
+        "adjoint: w·F(v) − v·F(w) = {adjoint:e} of the scale"
+    );
+    let (pair, _, _) = asymmetry(HourglassForm::Pair);
+    assert!(
+        pair > 1e6 * tol,
+        "the pair form's asymmetry {pair:e} is not told apart"
+    );
+    for seed in 1..=8 {
+        let (sim, f) = hourglass_forces(HourglassForm::Adjoint, rough_field(seed));
+        let v = &sim.vel[..sim.n_fluid];
+        let work = dot(v, &f);
+        assert!(
+            work < tol * scale(v, &f),
+            "seed {seed}: v·F(v) = {work:e} > 0"
+        );
+        let total: Vector<2> = f.iter().sum();
+        let torque: f64 = (0..sim.n_fluid).map(|i| sim.pos[i].perp(&f[i])).sum();
+        let size: f64 = f.iter().map(|x| x.norm()).sum();
+        let arm: f64 = (0..sim.n_fluid)
+            .map(|i| sim.pos[i].norm() * f[i].norm())
+            .sum();
+        assert!(total.norm() < tol * size, "seed {seed}: Σ F = {total:?}");
+        assert!(
+            torque.abs() < tol * arm,
+            "seed {seed}: Σ x × F = {torque:e}"
+        );
+    }
+    // a linear field: U + G x, of the rough field's size
+    let (_, fl) = hourglass_forces(HourglassForm::Adjoint, |_, x| {
+        Vector::<2>::new(0.3 - 0.8 * x.x + 0.5 * x.y, -0.2 + 0.6 * x.x + 0.4 * x.y)
+    });
+    let linear: f64 = fl.iter().map(|x| x.norm()).sum();
+    let rough: f64 = fv.iter().map(|x| x.norm()).sum();
+    assert!(
+        linear < tol * rough,
+        "a linear field: Σ|F| = {linear:e} against {rough:e}"
+    );
+    assert!(dot(&v, &fv) < 0.0);
+}

@@ -124,7 +124,8 @@ pub enum Command {
         walls: Vec<WallTreatment>,
         /// Stabiliser configurations (recommended, paper, paper_alpha, former, no_hourglass,
         /// no_shifting, no_diffusion, bulk_viscosity: the recommended scheme with b = 0.03,
-        /// narrow_surface_region: with method.shifting_region = 1).
+        /// narrow_surface_region: with method.shifting_region = 1, adjoint_hourglass: with
+        /// method.hourglass_form = "adjoint").
         #[arg(long, value_delimiter = ',', value_parser = parse_name::<StabiliserChoice>)]
         stabiliser: Vec<StabiliserChoice>,
         /// Resolutions, comma-separated: dx in m for the drop, H/dx for the column, a/dx for

@@ -32,6 +32,26 @@ use wide::f64x4;
 
 type V2 = Vector<2>;
 
+/// Which force the hourglass control's pair residual gives (`method.hourglass_form`).
+///
+/// Both start from the same pair terms κ_ij u_ij, u_ij = ε_ij·x_ij, κ_ij ≥ 0 (Monaghan's
+/// coefficient with α = β). The pair form applies them along x_ij and stops there: its
+/// power is not of one sign. The adjoint form is the force of the dissipation function
+/// D = ¼ Σ_i Σ_j κ_ij u_ij² over the velocities, F = −∂D/∂v, which adds the residual's
+/// dependence on the nodal gradients L_i to the pair form. Its power is −2D ≤ 0 for any field
+/// when the wall nodes' velocities do not move with the fluid's, and D is unchanged by rigid
+/// motion wherever the shape functions reproduce linear fields. So the adjoint form conserves
+/// linear and angular momentum, and vanishes for every field the basis reproduces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HourglassForm {
+    /// Monaghan's pair force on the residual, after Ganzenmüller (2015); the default.
+    #[default]
+    Pair,
+    /// The pair force and the gradients' part of −∂D/∂v.
+    Adjoint,
+}
+
 /// The nodes the hourglass term reads: the fluid nodes first (`gradients.len()` of them, with
 /// their velocity gradients), then any wall nodes, with their neighbour rows.
 pub struct HourglassNodes<'a> {

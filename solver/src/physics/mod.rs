@@ -20,8 +20,8 @@ pub use density_diffusion::{
 };
 pub use eos::{Material, NegativePressure};
 pub use hourglass::{
-    add_hourglass_control, add_hourglass_control_and_density_diffusion, HourglassNodes,
-    HourglassScratch,
+    add_hourglass_control, add_hourglass_control_and_density_diffusion, HourglassForm,
+    HourglassNodes, HourglassScratch,
 };
 pub use shifting::{shift_displacements, Shift, ShiftCounts, ShiftNodes, ShiftRow};
 pub use stress::{cauchy_stress, deviatoric_rate};

@@ -85,6 +85,7 @@ impl MethodSection {
             bulk_viscosity: None,
             scheme: Scheme::default(),
             hourglass: None,
+            hourglass_form: crate::physics::HourglassForm::default(),
             shifting: None,
             shifting_region: defaults::shifting_region(),
             density_diffusion: None,
@@ -117,7 +118,10 @@ impl MethodSection {
             artificial_viscosity: on(Some(self.artificial_viscosity), 0.0)
                 .map(|alpha| ArtificialViscosity { alpha }),
             bulk_viscosity: on(self.bulk_viscosity, scheme.bulk()).map(|b| BulkViscosity { b }),
-            hourglass: on(self.hourglass, scheme.beta()).map(|beta| Hourglass { beta }),
+            hourglass: on(self.hourglass, scheme.beta()).map(|beta| Hourglass {
+                beta,
+                form: self.hourglass_form,
+            }),
             shifting: on(self.shifting, scheme.shift()).map(|a| Shifting {
                 a,
                 region: self.shifting_region,
@@ -140,6 +144,7 @@ impl MethodSection {
             artificial_viscosity: s.alpha(),
             bulk_viscosity: Some(s.bulk()),
             hourglass: Some(s.beta()),
+            hourglass_form: s.hourglass.map_or(self.hourglass_form, |x| x.form),
             shifting: Some(s.shift()),
             shifting_region: s.shifting.map_or(self.shifting_region, |x| x.region),
             density_diffusion: Some(s.delta()),

@@ -119,6 +119,11 @@ pub struct MethodSection {
     /// scheme's ([`Scheme::hourglass`]).
     #[serde(default)]
     pub hourglass: Option<f64>,
+    /// "pair" (default, Monaghan's pair force on the residual) or "adjoint" (the same with
+    /// the part the residual owes the nodal gradients: the force of a dissipation function,
+    /// whose power is never positive; [`crate::physics::HourglassForm`]).
+    #[serde(default)]
+    pub hourglass_form: crate::physics::HourglassForm,
     /// A ≥ 0 of the particle shift δr = −A h U Δt ∇C with its free-surface treatment (–), a
     /// regulariser the paper does not use. Default: the scheme's ([`Scheme::shifting`]).
     #[serde(default)]

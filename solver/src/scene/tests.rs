@@ -473,7 +473,13 @@ fn the_scheme_gives_the_stabilisers_a_scene_leaves_out() {
     assert_eq!(params(&paper).stabilisers, Stabilisers::paper());
     let mixed = paper.replace("scheme = \"paper\"", "scheme = \"paper\"\nhourglass = 0.3");
     let beta = params(&mixed).stabilisers.hourglass;
-    assert_eq!(beta, Some(crate::method::Hourglass { beta: 0.3 }));
+    assert_eq!(
+        beta,
+        Some(crate::method::Hourglass {
+            beta: 0.3,
+            form: crate::physics::HourglassForm::Pair
+        })
+    );
     let off = TANK.replace("dx = 0.05", "dx = 0.05\nshifting = 0.0");
     let p = params(&off).stabilisers;
     assert_eq!((p.shifting, p.beta()), (None, RECOMMENDED_HOURGLASS));
@@ -492,7 +498,10 @@ fn unusual_stabilisers() -> Stabilisers {
     Stabilisers {
         artificial_viscosity: Some(ArtificialViscosity { alpha: 0.07 }),
         bulk_viscosity: None,
-        hourglass: Some(Hourglass { beta: 0.25 }),
+        hourglass: Some(Hourglass {
+            beta: 0.25,
+            form: crate::physics::HourglassForm::Adjoint,
+        }),
         shifting: Some(Shifting {
             a: 3.0,
             region: 1.5,

@@ -148,6 +148,16 @@ impl Stabilisation {
         self
     }
 
+    /// The same, with the hourglass control (if on) in its adjoint form
+    /// (`method.hourglass_form = "adjoint"`), whose work is never positive.
+    pub fn adjoint_hourglass(self) -> Self {
+        self.with(|s| {
+            if let Some(h) = s.hourglass.as_mut() {
+                h.form = galsph::physics::HourglassForm::Adjoint;
+            }
+        })
+    }
+
     /// The paper's scheme with Monaghan's α = [`STABILISER_ALPHA`].
     pub fn paper_alpha() -> Self {
         Self::paper().with(|s| {
@@ -227,6 +237,11 @@ impl Stabilisation {
         {
             parts.push(format!("surface region {} dx", x.region));
         }
+        if s.hourglass
+            .is_some_and(|h| h.form == galsph::physics::HourglassForm::Adjoint)
+        {
+            parts.push("adjoint hourglass form".into());
+        }
         if s.negative_pressure == NegativePressure::Clip {
             parts.push("tension clipped".into());
         }
@@ -256,6 +271,9 @@ impl serde::Serialize for Stabilisation {
             /// The shift's surface region (lattice spacings) where it is not the default.
             #[serde(skip_serializing_if = "Option::is_none")]
             shifting_region: Option<f64>,
+            /// The hourglass control's form where it is not the pair form.
+            #[serde(skip_serializing_if = "Option::is_none")]
+            hourglass_form: Option<galsph::physics::HourglassForm>,
         }
         let s = &self.stabilisers;
         Keys {
@@ -270,6 +288,10 @@ impl serde::Serialize for Stabilisation {
                 .shifting
                 .map(|x| x.region)
                 .filter(|&r| r != galsph::method::DEFAULT_SHIFTING_REGION),
+            hourglass_form: s
+                .hourglass
+                .map(|x| x.form)
+                .filter(|&f| f != galsph::physics::HourglassForm::Pair),
         }
         .serialize(serializer)
     }

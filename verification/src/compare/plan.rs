@@ -37,13 +37,16 @@ pub enum StabiliserChoice {
     /// The recommended scheme with a surface region for the shift one lattice spacing deep,
     /// `method.shifting_region = 1` ([`NARROW_SURFACE_REGION`]; the default is Sun et al.'s two).
     NarrowSurfaceRegion,
+    /// The recommended scheme with the hourglass control's adjoint form,
+    /// `method.hourglass_form = "adjoint"`.
+    AdjointHourglass,
 }
 
 /// The shift's surface region of [`StabiliserChoice::NarrowSurfaceRegion`] (lattice spacings).
 pub const NARROW_SURFACE_REGION: f64 = 1.0;
 
 impl StabiliserChoice {
-    pub const ALL: [StabiliserChoice; 9] = [
+    pub const ALL: [StabiliserChoice; 10] = [
         StabiliserChoice::Recommended,
         StabiliserChoice::Paper,
         StabiliserChoice::PaperAlpha,
@@ -53,6 +56,7 @@ impl StabiliserChoice {
         StabiliserChoice::NoDiffusion,
         StabiliserChoice::BulkViscosity,
         StabiliserChoice::NarrowSurfaceRegion,
+        StabiliserChoice::AdjointHourglass,
     ];
 
     /// The stabilisers and the clearance of the choice.
@@ -73,6 +77,7 @@ impl StabiliserChoice {
             StabiliserChoice::NoShifting => no_shifting,
             StabiliserChoice::NoDiffusion => no_diffusion,
             StabiliserChoice::BulkViscosity => bulk,
+            StabiliserChoice::AdjointHourglass => Stabilisation::recommended().adjoint_hourglass(),
         }
     }
 }

@@ -63,6 +63,10 @@ pub fn variants() -> Vec<Variant> {
         v("no hourglass control", no_hourglass),
         v("no shifting", no_shifting),
         v("no density diffusion", no_diffusion),
+        v(
+            "adjoint hourglass form",
+            Stabilisation::recommended().adjoint_hourglass(),
+        ),
         Variant {
             wall_mirror: WallMirror::Curved,
             ..v(CURVED_MIRROR, rec)

@@ -1,4 +1,5 @@
-//! `galsph report standing_wave`: a standing gravity wave in a closed tank over 50 periods
+//! `galsph report standing_wave`: a standing gravity wave in a closed tank over 20 periods
+//! (50 with `--full`)
 //! ([`crate::cases::standing_wave`]), a long run with an answer: linear theory's frequency
 //! ω² = gk tanh kh and viscous theory's damping γ = 2νk². The recommended scheme at three
 //! resolutions, then at the middle one without the fluid's viscosity (the scheme's own
@@ -79,6 +80,10 @@ pub fn variants() -> Vec<Variant> {
             ..v("recommended, still water", Stabilisation::recommended())
         },
         v(HYDROSTATIC_DIFFUSION, hydrostatic),
+        v(
+            "adjoint hourglass form",
+            Stabilisation::recommended().adjoint_hourglass(),
+        ),
         Variant {
             amplitude: 0.0,
             ..v("hydrostatic δ-SPH form, still water", hydrostatic)
@@ -267,8 +272,8 @@ pub struct StandingWaveStudy;
 impl Study for StandingWaveStudy {
     const NAME: &'static str = "standing_wave";
     const ABOUT: &'static str =
-        "a standing gravity wave in a closed tank over 50 periods: frequency against linear theory, damping against viscous theory, what drains it";
-    const TITLE: &'static str = "A standing gravity wave over 50 periods";
+        "a standing gravity wave in a closed tank over 20 periods (50 with --full): frequency against linear theory, damping against viscous theory, what drains it";
+    const TITLE: &'static str = "A standing gravity wave over many periods";
     const SUMMARY: &'static str = "The first sloshing mode of water 0.5 m deep in a 1 m tank \
         between free-slip walls (kh = π/2), amplitude a = 1 cm, viscous (ν = 1e-3 m²/s), \
         started flat with the potential flow's velocity. Linear theory gives its frequency \
@@ -277,8 +282,9 @@ impl Study for StandingWaveStudy {
         −2a sin(ωt) e^{−γt} / (k²Lh) from the middle, gives the frequency (its zero crossings) \
         and the damping (its peaks). The recommended scheme at three resolutions, then at the \
         middle one inviscid (the scheme's own damping), on still water (the column's own \
-        motion), with the density diffusion's hydrostatic form, the paper's scheme, and each \
-        stabiliser off in turn, each with its energy budget. The wave tuned no default: every gate is \
+        motion), with the density diffusion's hydrostatic form, with the hourglass control's \
+        adjoint form, the paper's scheme, and each stabiliser off in turn, each with its \
+        energy budget. The wave tuned no default: every gate is \
         held out.";
     type Config = Config;
     type Runs = Runs;
@@ -286,8 +292,10 @@ impl Study for StandingWaveStudy {
     fn config(level: Level) -> Config {
         let (resolutions, variant_resolution, periods) = match level {
             Level::Quick => (vec![6.0, 8.0, 10.0], 8.0, 5.0),
-            Level::Default => (vec![8.0, 12.0, 16.0], 12.0, 50.0),
-            Level::Full => (vec![12.0, 16.0, 24.0], 16.0, 50.0),
+            // 20 periods by default (the report's time; the recommended scheme's wave is
+            // gone within ten), issue #47's 50 with --full
+            Level::Default => (vec![8.0, 12.0, 16.0], 12.0, 20.0),
+            Level::Full => (vec![8.0, 12.0, 16.0], 12.0, 50.0),
         };
         Config {
             resolutions,

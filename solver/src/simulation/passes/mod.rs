@@ -10,6 +10,7 @@
 //! | [`symmetric_sph`] | instead of the two Galerkin forms for `symmetric_sph`: a_i = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij + g, D_i = Σ_j m_j v_ij·∇_i W_ij, v̂ = v | — |
 //! | [`mass_treatment`] | the row-sum or consistent mass matrix instead of M_i | eq. 30–31 |
 //! | [`stabilisers`] | artificial viscosity and hourglass control (after the forces) and δ-SPH density diffusion (after continuity), when a scene asks | not in the paper |
+//! | [`hourglass_adjoint`] | the hourglass control's adjoint part, with `method.hourglass_form = "adjoint"` | not in the paper |
 //! | [`time_step`] | Δt = min(CFL·h / max(c + \|v\|), C_ν h²/ν, C_a √(h/max\|a\|)) | eq. 37–38 |
 //! | [`leapfrog`] | v^{k+½} (kick), ρ^{k+1} and x^{k+1} (drift) | eq. 34–36 |
 //! | [`velocity_gradient`] | l_k, the continuity rate D_i = −ρ_i div v_i and v̂_i = Σ_j v_j N_j(x_i) | eq. 29, 36 |
@@ -42,6 +43,7 @@ macro_rules! shapes {
 
 pub mod body_and_boundary;
 pub mod energy_budget;
+pub mod hourglass_adjoint;
 pub mod inlet_particles;
 pub mod internal_force;
 pub mod leapfrog;

@@ -13,6 +13,7 @@
 //! | tension clipping | p = max(p, 0) wherever eq. 16 is used ([`crate::simulation::Params::pressure`]) | `method.negative_pressure` | `"keep"` (off) | `"keep"` (off) |
 
 use super::energy_budget::{with_acceleration_term, with_density_term, AccelerationTerm};
+use super::hourglass_adjoint::add_hourglass_adjoint;
 use super::shifting::ShiftingPass;
 use super::velocity_gradient::{density_gradient, velocity_gradient};
 use crate::kernel::Kernel;
@@ -22,8 +23,8 @@ use crate::physics::{
     add_artificial_viscosity, add_density_diffusion, add_hourglass_control,
     add_hourglass_control_and_density_diffusion, add_hydrostatic_density_diffusion,
     bulk_viscous_pressure, hydrostatic_potential, Bracket, DensityDiffusionForm, DiffusionNodes,
-    DiffusionPairs, GradientBracket, HourglassNodes, HourglassScratch, HydrostaticBracket,
-    HydrostaticDiffusionNodes, PairNodes,
+    DiffusionPairs, GradientBracket, HourglassForm, HourglassNodes, HourglassScratch,
+    HydrostaticBracket, HydrostaticDiffusionNodes, PairNodes,
 };
 use crate::simulation::memory::vec_bytes;
 use crate::simulation::shapes::{self, PairShape, ShapeMode};
@@ -273,17 +274,30 @@ pub(in crate::simulation) fn apply_hourglass_control<S: ShapeMode>(sim: &mut Sim
             *c = material.sound_speed(rho[i]);
         });
     let mut scratch = std::mem::take(&mut pass.scratch);
+    // the adjoint form's part, after the pair force and in the same budget term; one branch
+    // per step
+    type Adjoint = fn(&Simulation, f64, &[f64], &mut [V2]);
+    let adjoint = (pass.of.form == HourglassForm::Adjoint).then(|| -> Adjoint {
+        crate::with_kernel!(sim.params.variant.kernel, K => add_hourglass_adjoint::<K, S>)
+    });
+    let add_adjoint = |sim: &Simulation, pass: &HourglassPass, acc: &mut [V2]| {
+        if let Some(add) = adjoint {
+            add(sim, pass.of.beta, &pass.sound_speeds, acc);
+        }
+    };
     match (pass.with_diffusion, diffusion.as_mut()) {
         (Some(run), Some(d)) => {
             let mut rates = std::mem::take(&mut d.rates);
             rates.resize(nf, 0.0);
             with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
-                run(sim, &pass, d, &mut scratch, (acc, &mut rates))
+                run(sim, &pass, d, &mut scratch, (acc, &mut rates));
+                add_adjoint(sim, &pass, acc);
             });
             d.rates = rates;
         }
         _ => with_acceleration_term(sim, AccelerationTerm::Hourglass, |sim, acc| {
-            (pass.run)(sim, &pass, &mut scratch, acc)
+            (pass.run)(sim, &pass, &mut scratch, acc);
+            add_adjoint(sim, &pass, acc);
         }),
     }
     pass.scratch = scratch;
