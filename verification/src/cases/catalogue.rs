@@ -66,6 +66,18 @@ pub struct Discretisation {
 }
 
 impl Discretisation {
+    /// What a scene gets when it names none: linear MLS W_V, cubic spline, dummy walls
+    /// ([`galsph::scene::defaults`]).
+    pub fn scene_defaults() -> Self {
+        use galsph::scene::defaults;
+        Self {
+            approximation: defaults::APPROXIMATION,
+            weighting: defaults::WEIGHTING,
+            kernel: defaults::KERNEL,
+            walls: defaults::WALLS,
+        }
+    }
+
     /// "MLS W_V · cubic spline · dummy" (no walls for the cases without them).
     pub fn label(&self, case: CaseKind) -> String {
         let approx = match (self.approximation, self.weighting) {

@@ -381,13 +381,7 @@ mod tests {
     /// record, sampled as a run samples it: the measure of the scheme is not the fit's error.
     #[test]
     fn the_fit_reads_linear_theory_back() {
-        let d = Discretisation {
-            approximation: ApproxKind::MlsLinear,
-            weighting: WeightingKind::Volume,
-            kernel: KernelKind::CubicSpline,
-            walls: WallTreatment::Dummy,
-        };
-        let case = StandingWave::study(10.0, &d);
+        let case = StandingWave::study(10.0, &Discretisation::scene_defaults());
         // a sampling interval that does not divide the half period, so that no sample lands
         // on a crossing
         let dt = period() / (OUTPUTS_PER_PERIOD as f64 - 0.7);
@@ -437,15 +431,7 @@ mod tests {
     #[test]
     fn the_initial_velocity_is_the_potential_flow() {
         let k = wavenumber();
-        let case = StandingWave::study(
-            10.0,
-            &Discretisation {
-                approximation: ApproxKind::MlsLinear,
-                weighting: WeightingKind::Volume,
-                kernel: KernelKind::CubicSpline,
-                walls: WallTreatment::Dummy,
-            },
-        );
+        let case = StandingWave::study(10.0, &Discretisation::scene_defaults());
         let x = Vector::<2>::new(0.3, DEPTH);
         let u = case.exact_velocity(x);
         let rel = (u.y - AMPLITUDE * omega() * (k * x.x).cos()).abs() / (AMPLITUDE * omega());

@@ -12,10 +12,7 @@ use crate::report::{fmt_num, worst, Curve, Gate, Level, ParticlePlot, Plot, Tabl
 use crate::runner::{run_case, schedule, watch, RunRecord};
 use crate::studies::hydrostatic::kinetic_quarter_ratio;
 use crate::studies::{Progress, Study};
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::kernel::KernelKind;
 use galsph::physics::DensityDiffusionForm;
-use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -144,15 +141,6 @@ impl Runs {
     }
 }
 
-fn default_discretisation() -> Discretisation {
-    Discretisation {
-        approximation: ApproxKind::MlsLinear,
-        weighting: WeightingKind::Volume,
-        kernel: KernelKind::CubicSpline,
-        walls: WallTreatment::Dummy,
-    }
-}
-
 pub struct InclinedTanks;
 
 impl Study for InclinedTanks {
@@ -188,7 +176,7 @@ impl Study for InclinedTanks {
     }
 
     fn run_all(cfg: &Config, progress: Progress) -> Runs {
-        let d = default_discretisation();
+        let d = Discretisation::scene_defaults();
         let mut jobs: Vec<(f64, &'static str, Stabilisation)> = ANGLES
             .iter()
             .chain(&[CONTROL])

@@ -13,9 +13,7 @@ use crate::cases::{Discretisation, Stabilisation};
 use crate::report::{fmt_num, worst, Curve, Gate, Level, Plot, Table, XyPlot};
 use crate::runner::{run_case, schedule, CollapseJudge, Hooks, RunRecord};
 use crate::studies::{Progress, Study};
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::kernel::KernelKind;
-use galsph::walls::{WallMirror, WallPressure, WallTreatment};
+use galsph::walls::{WallMirror, WallPressure};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -223,16 +221,6 @@ impl Runs {
     }
 }
 
-/// The default discretisation: linear MLS W_V, cubic spline, dummy walls.
-fn default_discretisation() -> Discretisation {
-    Discretisation {
-        approximation: ApproxKind::MlsLinear,
-        weighting: WeightingKind::Volume,
-        kernel: KernelKind::CubicSpline,
-        walls: WallTreatment::Dummy,
-    }
-}
-
 const FLOWS: [Flow; 2] = [Flow::Drop, Flow::Tank];
 
 pub struct Rotation;
@@ -269,7 +257,7 @@ impl Study for Rotation {
     }
 
     fn run_all(cfg: &Config, progress: Progress) -> Runs {
-        let d = default_discretisation();
+        let d = Discretisation::scene_defaults();
         let mut jobs: Vec<(RotationCase, &'static str)> = Vec::new();
         for flow in FLOWS {
             for &n in &cfg.resolutions {

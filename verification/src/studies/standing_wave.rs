@@ -15,10 +15,7 @@ use crate::cases::{Case, Discretisation, Stabilisation};
 use crate::report::{fmt_num, least, worst, Curve, Gate, Level, Plot, Table, XyPlot};
 use crate::runner::{run_case, schedule, CollapseJudge, Hooks, RunRecord};
 use crate::studies::{Progress, Study};
-use galsph::approx::{ApproxKind, WeightingKind};
-use galsph::kernel::KernelKind;
 use galsph::physics::DensityDiffusionForm;
-use galsph::walls::WallTreatment;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -257,16 +254,6 @@ impl Runs {
     }
 }
 
-/// The default discretisation: linear MLS W_V, cubic spline, dummy walls.
-fn default_discretisation() -> Discretisation {
-    Discretisation {
-        approximation: ApproxKind::MlsLinear,
-        weighting: WeightingKind::Volume,
-        kernel: KernelKind::CubicSpline,
-        walls: WallTreatment::Dummy,
-    }
-}
-
 pub struct StandingWaveStudy;
 
 impl Study for StandingWaveStudy {
@@ -305,7 +292,7 @@ impl Study for StandingWaveStudy {
     }
 
     fn run_all(cfg: &Config, progress: Progress) -> Runs {
-        let d = default_discretisation();
+        let d = Discretisation::scene_defaults();
         let with = |n, v: &Variant| StandingWave {
             stabilisers: v.stabilisers,
             nu: v.nu,
@@ -403,7 +390,7 @@ impl Study for StandingWaveStudy {
     }
 
     fn body(cfg: &Config, runs: &Runs) -> String {
-        let reference = StandingWave::study(cfg.resolutions[0], &default_discretisation());
+        let reference = StandingWave::study(cfg.resolutions[0], &Discretisation::scene_defaults());
         let mut b = format!(
             "## Setup\n\nL = {LENGTH} m, h = {DEPTH} m, a = {AMPLITUDE} m, g = {G} m/s², \
              ρ₀ = {RHO0} kg/m³, ν = {NU} m²/s, c₀ = 10√(gh) = {} m/s; ω = {} rad/s (T = {} s), \
@@ -469,7 +456,7 @@ impl Study for StandingWaveStudy {
                     dots: true,
                 })
                 .collect();
-            let exact = StandingWave::study(cfg.resolutions[0], &default_discretisation());
+            let exact = StandingWave::study(cfg.resolutions[0], &Discretisation::scene_defaults());
             let a0 = exact_first_peak(&exact);
             curves.push(Curve {
                 label: format!("viscous theory, ν = {NU} m²/s"),
